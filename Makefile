@@ -1,0 +1,44 @@
+# The whole set-up on a fresh machine is `make run` or `make test`: each creates the venv from
+# requirements.txt and the colcon build when they are missing or older than their sources.
+SHELL := /bin/bash
+.SHELLFLAGS := -e -o pipefail -c
+.DEFAULT_GOAL := run
+
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+VENV_STAMP := $(VENV)/.requirements-installed
+BUILD_STAMP := install/.colcon-built
+SOURCES := $(shell find src config -type f -o -type l 2>/dev/null)
+DURATION ?= 20
+ENV := source scripts/env.sh
+
+.PHONY: run test lint build benchmark clean
+
+$(VENV_STAMP): requirements.txt
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "Python 3.11 is needed (ROS 2 Jazzy wheels); set PYTHON=/path/to/python3.11")'
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet -r requirements.txt 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' || true; }
+	touch $@
+
+$(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
+	$(ENV) && colcon --log-level warning build --base-paths src --symlink-install --event-handlers console_direct-
+	touch $@
+
+build: $(BUILD_STAMP)
+
+## The main job: start the simulated maze cell for $(DURATION) s (0 runs until Ctrl-C).
+run: $(BUILD_STAMP)
+	$(ENV) && cell maze_sim $(if $(filter 0,$(DURATION)),,--duration $(DURATION))
+
+## Every test, as CI runs it.
+test: $(BUILD_STAMP) lint
+	$(ENV) && python -m pytest
+
+lint: $(VENV_STAMP)
+	$(VENV)/bin/ruff check src test benchmarks
+
+benchmark: $(BUILD_STAMP)
+	$(ENV) && python benchmarks/image_transport.py
+
+clean:
+	rm -rf build install log

@@ -1,0 +1,1 @@
+"""The rclpy half of the message layer, shared by every node of the graph."""

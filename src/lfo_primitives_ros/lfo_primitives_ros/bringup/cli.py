@@ -1,0 +1,72 @@
+"""``cell``: start a cell's nodes as separate processes from its description.
+
+    cell maze_sim                         # until Ctrl-C, or until a required node exits
+    cell maze_sim --duration 30           # stop cleanly after 30 s
+    cell my_cells/lab.yaml --config-dir my_config
+    cell maze_sim --dry-run [--json]      # print the command lines, start nothing
+
+Exit codes: 0 a clean stop; 1 a required node exited or a node failed; 2 the description or an
+executable is wrong (nothing was started).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+
+from lfo_primitives_ros.bringup.description import CellDescriptionError, dds_profile_path, load_cell
+from lfo_primitives_ros.bringup.supervisor import CellSupervisor, ExecutableNotFound, plan
+
+EXIT_BAD_DESCRIPTION = 2
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f'{text} is not a positive number of seconds')
+    return value
+
+
+def cell_environment(config_dir: Path) -> dict[str, str]:
+    """The nodes' environment: ours, plus the project's DDS profile unless one is already chosen."""
+    env = dict(os.environ)
+    env.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(dds_profile_path(config_dir)))
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog='cell', description=__doc__.split('\n\n')[0])
+    parser.add_argument('cell', help='a cell name from config/cells (maze_sim) or the path of a cell YAML file')
+    parser.add_argument('--config-dir', type=Path, help='where parameter files are resolved (default: the installed config/)')
+    parser.add_argument('--duration', type=_positive, help='stop the cell cleanly after this many seconds')
+    parser.add_argument('--stop-timeout', type=_positive, default=10.0,
+                        help='seconds a node gets to exit after SIGINT before SIGTERM (default 10)')
+    parser.add_argument('--dry-run', action='store_true', help='print the command lines and start nothing')
+    parser.add_argument('--json', action='store_true', help='with --dry-run: print the plan as JSON')
+    args = parser.parse_args(argv)
+
+    try:
+        cell = load_cell(args.cell, config_dir=args.config_dir)
+        processes = plan(cell)
+    except (CellDescriptionError, ExecutableNotFound) as error:
+        print(f'[cell] error: {error}', file=sys.stderr)
+        sys.exit(EXIT_BAD_DESCRIPTION)
+
+    env = cell_environment(cell.config_dir)
+    if args.dry_run:
+        if args.json:
+            print(json.dumps({'cell': cell.name, 'env': {'FASTRTPS_DEFAULT_PROFILES_FILE': env['FASTRTPS_DEFAULT_PROFILES_FILE']},
+                              'nodes': [p.as_json() for p in processes]}, indent=2))
+        else:
+            for process in processes:
+                print(shlex.join(process.command))
+        return
+
+    supervisor = CellSupervisor(processes=processes, env=env, out=sys.stdout, stop_timeout_s=args.stop_timeout)
+    supervisor.log(f"cell '{cell.name}' from {cell.source}: {len(processes)} node(s)")
+    sys.exit(supervisor.run(duration_s=args.duration))

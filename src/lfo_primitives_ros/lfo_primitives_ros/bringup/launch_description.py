@@ -1,0 +1,42 @@
+"""The launch_ros form of a cell description, for ``ros2 launch`` on a robot PC.
+
+Launch files stay one line over :func:`cell_launch_description`, so the nodes, parameter files,
+remappings, ``required`` (a Shutdown on exit) and ``respawn`` that ``ros2 launch`` starts are
+exactly those the ``cell`` supervisor starts from the same YAML file.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from lfo_primitives_ros.bringup.description import dds_profile_path, load_cell
+
+__all__ = ['cell_launch_description']
+
+
+def cell_launch_description(cell_name: str) -> Any:
+    """A ``launch.LaunchDescription`` starting every node of ``cell_name``."""
+    from launch import LaunchDescription
+    from launch.actions import SetEnvironmentVariable, Shutdown
+    from launch_ros.actions import Node
+
+    cell = load_cell(cell_name)
+    actions: list[Any] = []
+    if 'FASTRTPS_DEFAULT_PROFILES_FILE' not in os.environ:
+        actions.append(SetEnvironmentVariable('FASTRTPS_DEFAULT_PROFILES_FILE', str(dds_profile_path(cell.config_dir))))
+    for node in cell.nodes:
+        actions.append(
+            Node(
+                package=node.package,
+                executable=node.executable,
+                name=node.name,
+                parameters=[*(str(path) for path in node.params_files), dict(node.parameters)],
+                remappings=list(node.remappings),
+                respawn=node.respawn,
+                respawn_delay=node.respawn_delay_s,
+                on_exit=Shutdown(reason=f"required node '{node.name}' exited") if node.required else None,
+                output='screen',
+            )
+        )
+    return LaunchDescription(actions)

@@ -1,0 +1,1 @@
+"""ROS adapters of the simulation bridge: each module is one executable."""

@@ -1,0 +1,44 @@
+"""The fixed topic names other teams rely on, and what each carries."""
+
+from __future__ import annotations
+
+import pytest
+
+from lfo_msgs_py import topics
+from lfo_msgs_py.topics import QosKind
+
+
+def test_the_fixed_names_and_types() -> None:
+    assert {t.name: t.msg_type for t in topics.ALL_TOPICS} | {topics.vision_topic('marble').name: 'nav_msgs/msg/Odometry'} == {
+        '/camera/image_raw': 'sensor_msgs/msg/Image',
+        '/camera/camera_info': 'sensor_msgs/msg/CameraInfo',
+        '/vision/marble': 'nav_msgs/msg/Odometry',
+        '/maze/joint_states': 'sensor_msgs/msg/JointState',
+        '/maze/knobs': 'sensor_msgs/msg/JointState',
+        '/maze/tilt_controller/commands': 'std_msgs/msg/Float64MultiArray',
+        '/maze/game_events': 'std_msgs/msg/String',
+        '/primitives/active': 'std_msgs/msg/String',
+        '/primitives/status': 'std_msgs/msg/String',
+        '/primitives/instances': 'std_msgs/msg/String',
+        '/clock': 'rosgraph_msgs/msg/Clock',
+        '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+        '/sim/board': 'sensor_msgs/msg/JointState',
+    }
+
+
+def test_every_message_type_imports() -> None:
+    for topic in (*topics.ALL_TOPICS, topics.vision_topic('puck'), topics.sim_object_topic('marble')):
+        assert topic.msg_class().__name__ == topic.msg_type.rsplit('/', 1)[1]
+
+
+def test_images_use_sensor_data_qos_and_ground_truth_is_marked() -> None:
+    assert topics.CAMERA_IMAGE.qos is QosKind.SENSOR_DATA
+    simulation_only = {t.name for t in topics.ALL_TOPICS if t.simulation_only}
+    assert simulation_only == {t.name for t in topics.ALL_TOPICS if t.name.startswith('/sim/')}
+    assert topics.sim_object_topic('marble').simulation_only
+
+
+@pytest.mark.parametrize('name', ['', '1marble', 'marble/x', 'mar ble'])
+def test_object_names_must_be_ros_name_tokens(name: str) -> None:
+    with pytest.raises(ValueError, match='not a valid ROS name token'):
+        topics.vision_topic(name)

@@ -1,0 +1,1 @@
+"""Helpers shared by the tests: isolated ROS domains, real processes, a graph probe."""
