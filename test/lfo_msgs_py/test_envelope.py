@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 from hypothesis import given
@@ -90,7 +91,7 @@ def test_malformed_envelopes_are_refused_with_the_reason(text: str, reason: str)
 
 def test_an_unknown_enum_value_names_the_allowed_ones() -> None:
     text = envelope.encode(GameEvent(stamp_ns=0, game=1, kind=GameEventKind.GOAL)).replace('"goal"', '"won"')
-    with pytest.raises(EncodingError, match="lfo/GameEvent.kind: 'won' is not one of 'started'"):
+    with pytest.raises(EncodingError, match=re.escape("lfo/GameEvent.kind: 'won' is not one of 'started'")):
         envelope.decode(text, GameEvent)
 
 

@@ -42,3 +42,11 @@ def test_images_use_sensor_data_qos_and_ground_truth_is_marked() -> None:
 def test_object_names_must_be_ros_name_tokens(name: str) -> None:
     with pytest.raises(ValueError, match='not a valid ROS name token'):
         topics.vision_topic(name)
+
+
+def test_the_readme_documents_every_topic() -> None:
+    from support.ros_graph import REPO_ROOT
+
+    readme = (REPO_ROOT / 'README.md').read_text()
+    missing = [t.name for t in topics.ALL_TOPICS if f'`{t.name}`' not in readme and f'`{t.name},' not in readme]
+    assert missing == []

@@ -32,7 +32,7 @@ def claim_domain_id() -> Iterator[int]:
     start = os.getpid() % len(_DOMAIN_RANGE)
     for offset in range(len(_DOMAIN_RANGE)):
         domain = _DOMAIN_RANGE[(start + offset) % len(_DOMAIN_RANGE)]
-        lock = open(f'/tmp/lfo-ros-domain-{domain}.lock', 'w')  # noqa: SIM115
+        lock = open(f'/tmp/lfo-ros-domain-{domain}.lock', 'w')
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -114,15 +114,23 @@ class ProcessRunner:
         self._log_dir = log_dir
         self._started: list[RunningProcess] = []
 
-    def start(self, argv: Sequence[str | os.PathLike[str]], *, name: str, env: dict[str, str] | None = None) -> RunningProcess:
+    def start(
+        self,
+        argv: Sequence[str | os.PathLike[str]],
+        *,
+        name: str,
+        env: dict[str, str] | None = None,
+        base_env: dict[str, str] | None = None,
+    ) -> RunningProcess:
+        """Start ``argv`` with the test's environment (or ``base_env``) updated by ``env``."""
         log_path = self._log_dir / f'{name}-{len(self._started)}.log'
-        log_file = open(log_path, 'wb')  # noqa: SIM115
+        log_file = open(log_path, 'wb')
         popen = subprocess.Popen(
             [str(a) for a in argv],
             stdin=subprocess.DEVNULL,
             stdout=log_file,
             stderr=subprocess.STDOUT,
-            env={**self.env, **(env or {})},
+            env={**(self.env if base_env is None else base_env), **(env or {}), _MARKER: self._marker},
             start_new_session=True,
         )
         process = RunningProcess(popen, log_path, log_file)
@@ -198,6 +206,20 @@ class GraphProbe:
             if not self.spin_until(lambda: len(received) >= count, timeout):
                 raise AssertionError(f'{len(received)} of {count} messages on {topic.name} within {timeout} s')
             return received[:count]
+        finally:
+            self.node.destroy_subscription(subscription)
+
+    def record(self, topic: Any, *, seconds: float) -> list[tuple[float, Any]]:
+        """Every message on ``topic`` for ``seconds`` of wall time, with its monotonic arrival time."""
+        from lfo_msgs_py.ros.qos import qos_profile
+
+        received: list[tuple[float, Any]] = []
+        subscription = self.node.create_subscription(
+            topic.msg_class(), topic.name, lambda msg: received.append((time.monotonic(), msg)), qos_profile(topic)
+        )
+        try:
+            self.spin_until(lambda: False, seconds)
+            return received
         finally:
             self.node.destroy_subscription(subscription)
 

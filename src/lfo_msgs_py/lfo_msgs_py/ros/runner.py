@@ -40,6 +40,12 @@ def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | No
             executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
+        except Exception:
+            # A signal shuts the context down from rclpy's handler; if that lands while the
+            # executor builds its wait set, rcl reports an invalid context. That is a stop, not
+            # a crash; any error while the context is still valid is a real one.
+            if rclpy.ok():
+                raise
         finally:
             executor.remove_node(node)
             node.destroy_node()

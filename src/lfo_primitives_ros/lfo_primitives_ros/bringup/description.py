@@ -39,8 +39,8 @@ __all__ = [
     'CellDescriptionError',
     'NodeDescription',
     'ParamValue',
-    'default_config_dir',
     'dds_profile_path',
+    'default_config_dir',
     'load_cell',
 ]
 
