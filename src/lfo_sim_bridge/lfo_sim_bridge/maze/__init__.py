@@ -1,0 +1,1 @@
+"""The simulated marble maze cell: marble physics, motors and sensors, games, the demonstrator."""

@@ -1,0 +1,133 @@
+"""The maze cell's motor board as the simulator emulates it: motors, encoders, knobs, level sensor.
+
+It speaks the real board's protocol (:mod:`lfo_primitives_ros.maze.board_protocol`), so the driver
+that will run the real cell runs here unchanged. What the driver cannot see is modelled too: at
+power-up the board rests off level by a few milliradians and the encoders count from there, so the
+driver must level it with the level sensor before the encoder angles mean anything.
+
+Each tilt axis is a geared DC motor under voltage control: its rate approaches ``effort * max_rate``
+with the motor's time constant (so the acceleration is torque-limited), efforts inside a small
+deadband do not move it (static friction), and mechanical stops end the travel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo_primitives_ros.maze.board_protocol import BoardCommand, BoardStatus, BoardZero, StatusFlags
+
+__all__ = ['BoardParams', 'SimulatedMotorBoard', 'TiltMotor']
+
+
+@dataclass(frozen=True, kw_only=True)
+class BoardParams:
+    max_rate: float = 1.0
+    """Motor rate at full effort (rad/s of board tilt)."""
+    time_constant_s: float = 0.03
+    deadband: float = 0.02
+    stop_rad: float = 0.12
+    """Mechanical end stops of the tilt travel (rad either way)."""
+    motor_counts_per_rad: float = 400_000 / (2 * math.pi)
+    """2000-line quadrature encoder (x4) on the motor, 50:1 gear to the board."""
+    knob_counts_per_rad: float = 4096 / (2 * math.pi)
+    level_noise_rad: float = 2e-4
+    initial_offset_rad: float = 0.01
+    """Largest off-level tilt the board may rest at after power-up (drawn per axis)."""
+    watchdog_s: float = 0.05
+    """The board stops the motors when no COMMAND has arrived for this long."""
+    status_rate_hz: float = 240.0
+
+
+class TiltMotor:
+    """One tilt axis: angle (rad, true tilt of the board about this axis) and rate (rad/s)."""
+
+    def __init__(self, params: BoardParams, angle: float) -> None:
+        self._p = params
+        self.angle = angle
+        self.rate = 0.0
+
+    def step(self, effort: float, dt: float) -> None:
+        p = self._p
+        drive = 0.0 if abs(effort) < p.deadband else max(-1.0, min(1.0, effort)) * p.max_rate
+        self.rate += (drive - self.rate) * min(1.0, dt / p.time_constant_s)
+        self.angle += self.rate * dt
+        if abs(self.angle) > p.stop_rad:
+            self.angle = math.copysign(p.stop_rad, self.angle)
+            self.rate = 0.0
+
+
+class SimulatedMotorBoard:
+    """The board's state and its side of the protocol, advanced by the simulator's clock."""
+
+    def __init__(self, params: BoardParams, rng: np.random.Generator) -> None:
+        self.params = params
+        self._rng = rng
+        offsets = rng.uniform(-params.initial_offset_rad, params.initial_offset_rad, 2)
+        self.motors = (TiltMotor(params, float(offsets[0])), TiltMotor(params, float(offsets[1])))
+        self._encoder_zero = [float(offsets[0]), float(offsets[1])]
+        self.zeroed = False
+        self.knobs = [0.0, 0.0]
+        self.enabled = False
+        self._efforts = (0.0, 0.0)
+        self._last_command_s = -math.inf
+        self.watchdog_tripped = False
+        self._seq = 0
+        self.last_answered = -1
+
+    @property
+    def tilt(self) -> tuple[float, float]:
+        """The board's true tilt (rad) about x and y."""
+        return (self.motors[0].angle, self.motors[1].angle)
+
+    @property
+    def tilt_rate(self) -> tuple[float, float]:
+        return (self.motors[0].rate, self.motors[1].rate)
+
+    def receive(self, frame: object, now_s: float) -> None:
+        """Act on one frame from the host."""
+        if isinstance(frame, BoardCommand):
+            self.enabled = frame.enable
+            self._efforts = (frame.effort_x, frame.effort_y)
+            self._last_command_s = now_s
+            self.watchdog_tripped = False
+            self.last_answered = frame.answers
+        elif isinstance(frame, BoardZero):
+            self._encoder_zero = [m.angle for m in self.motors]
+            self.zeroed = True
+
+    def advance(self, dt: float, now_s: float) -> None:
+        """Run the motors for ``dt`` seconds ending at board time ``now_s``."""
+        if now_s - self._last_command_s > self.params.watchdog_s:
+            self.watchdog_tripped = self.enabled or self.watchdog_tripped
+            self._efforts = (0.0, 0.0)
+        efforts = self._efforts if self.enabled else (0.0, 0.0)
+        for motor, effort in zip(self.motors, efforts, strict=True):
+            motor.step(effort, dt)
+
+    def status(self, now_s: float) -> BoardStatus:
+        """The status frame the board sends now; each call is the next sequence number."""
+        p = self.params
+        flags = StatusFlags(0)
+        if self.enabled and not self.watchdog_tripped:
+            flags |= StatusFlags.MOTORS_ENABLED
+        if self.watchdog_tripped:
+            flags |= StatusFlags.WATCHDOG
+        if self.zeroed:
+            flags |= StatusFlags.ZEROED
+        level = self._rng.normal(0.0, p.level_noise_rad, 2)
+        seq = self._seq
+        self._seq = (self._seq + 1) & 0xFFFF
+        return BoardStatus(
+            seq=seq,
+            time_us=int(now_s * 1e6),
+            flags=flags,
+            motor_x=round((self.motors[0].angle - self._encoder_zero[0]) * p.motor_counts_per_rad),
+            motor_y=round((self.motors[1].angle - self._encoder_zero[1]) * p.motor_counts_per_rad),
+            knob_x=round(self.knobs[0] * p.knob_counts_per_rad),
+            knob_y=round(self.knobs[1] * p.knob_counts_per_rad),
+            level_x=self.motors[0].angle + float(level[0]),
+            level_y=self.motors[1].angle + float(level[1]),
+        )

@@ -1,0 +1,74 @@
+"""The simulated maze cell: motor board, marble and referee advanced together, one board period at a time.
+
+One period is one STATUS frame of the motor board (1/240 s) and five marble steps (1/1200 s).
+The host's bytes go in through :meth:`SimulatedMazeCell.receive`; each :meth:`step` returns the
+next STATUS frame's bytes and the game events of that period. Nothing here knows about ROS, pseudo
+terminals or wall time, so the ``maze_sim`` node, the tests and the experiment harness run the same
+cell and get the same result for the same seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lfo_msgs_py.values import GameEvent
+from lfo_primitives_ros.maze.board_protocol import FrameDecoder, encode_status
+from lfo_primitives_ros.maze.layout import Layout
+from lfo_sim_bridge.maze.board import BoardParams, SimulatedMotorBoard
+from lfo_sim_bridge.maze.game import GameReferee, RefereeParams
+from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics
+
+__all__ = ['CellParams', 'SimulatedMazeCell']
+
+
+@dataclass(frozen=True, kw_only=True)
+class CellParams:
+    marble: MarbleParams = field(default_factory=MarbleParams)
+    board: BoardParams = field(default_factory=BoardParams)
+    referee: RefereeParams = field(default_factory=RefereeParams)
+
+
+class SimulatedMazeCell:
+    def __init__(self, layout: Layout, params: CellParams, *, seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        self.layout = layout
+        self.params = params
+        self.period_s = 1.0 / params.board.status_rate_hz
+        self.substeps = max(1, round(self.period_s / params.marble.step_s))
+        if abs(self.substeps * params.marble.step_s - self.period_s) > 1e-9:
+            raise ValueError(
+                f'the marble step {params.marble.step_s} s must divide the board period {self.period_s} s'
+            )
+        self.board = SimulatedMotorBoard(params.board, rng)
+        self.physics = MarblePhysics(layout, params.marble, rng)
+        self.referee = GameReferee(layout, params.referee)
+        self._decoder = FrameDecoder()
+        self.periods = 0
+        self.time_s = 0.0
+
+    @property
+    def link_errors(self) -> int:
+        return self._decoder.dropped
+
+    def receive(self, data: bytes) -> None:
+        """Bytes from the host (the driver) to the board."""
+        for frame in self._decoder.feed(data):
+            self.board.receive(frame, self.time_s)
+
+    def start_game(self) -> GameEvent:
+        self.physics.place(*self.layout.start)
+        return self.referee.start(self.time_s)
+
+    def step(self) -> tuple[bytes, list[GameEvent]]:
+        """Advance one board period; the STATUS frame to send and the period's game events."""
+        self.periods += 1
+        self.time_s = self.periods * self.period_s
+        before = self.board.tilt
+        self.board.advance(self.period_s, self.time_s)
+        fell = self.physics.advance(before, self.board.tilt, self.substeps)
+        events, resume = self.referee.update(self.time_s, self.physics.x, self.physics.y, fell)
+        if resume is not None:
+            self.physics.place(*resume)
+        return encode_status(self.board.status(self.time_s)), events
