@@ -48,7 +48,8 @@ demonstration:
   - {kind: leave_corner, to: [0.1256, 0.080], press: [0.08, 0.0]}
   - {kind: roll_to_corner, to: [0.1256, -0.0286], press: [0.08, 0.0]}
   - {kind: leave_corner, to: [0.100, -0.0284], press: [0.0, -0.08]}
-  - {kind: roll_off_wall, to: [-0.078, -0.030], press: [0.0, -0.08]}
+  - {kind: roll_off_wall, to: [-0.086, -0.031], press: [0.0, -0.08]}
+  - {kind: guide, to: [-0.080, -0.062]}
   - {kind: guide, to: [-0.058, -0.1029]}
   - {kind: roll_from_wall, to: [-0.025, -0.1029], press: [0.0, -0.06]}
   - {kind: roll_from_wall, to: [0.008, -0.076]}
