@@ -20,7 +20,9 @@ $(VENV_STAMP): requirements.txt
 	$(VENV)/bin/pip install --quiet -r requirements.txt 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' || true; }
 	touch $@
 
+# Always from scratch: a symlink install keeps links to files that were since removed.
 $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
+	rm -rf build install
 	$(ENV) && colcon --log-level warning build --base-paths src --symlink-install --event-handlers console_direct-
 	touch $@
 

@@ -29,6 +29,7 @@ setup(
     entry_points={
         'console_scripts': [
             'cell = lfo_primitives_ros.bringup.cli:main',
+            'maze_driver = lfo_primitives_ros.nodes.maze_driver:main',
         ],
     },
 )

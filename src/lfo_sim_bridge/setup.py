@@ -19,6 +19,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_clock = lfo_sim_bridge.nodes.sim_clock:main',
+            'maze_sim = lfo_sim_bridge.nodes.maze_sim:main',
         ],
     },
 )

@@ -12,12 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from lfo_msgs_py.topics import CLOCK
+from lfo_msgs_py.topics import CAMERA_IMAGE, CLOCK
+from support.cells import maze_cell
 from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner
 
 pytestmark = pytest.mark.integration
 
-EXECUTABLES = {'lfo_sim_bridge': ['sim_clock'], 'lfo_primitives_ros': ['cell']}
+EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim'], 'lfo_primitives_ros': ['cell', 'maze_driver']}
 PACKAGES = ['lfo_msgs_py', 'lfo_vision', 'lfo_primitives_ros', 'lfo_sim_bridge']
 
 
@@ -47,12 +48,17 @@ def test_a_clean_clone_builds_and_its_cell_publishes(processes: ProcessRunner, p
     assert (share / 'launch' / 'maze_sim.launch.py').is_file()
     assert (share / 'config' / 'dds' / 'fastdds_profile.xml').is_file()
 
+    installed_config = share / 'config'
     start = (
         f'export AMENT_PREFIX_PATH="$VIRTUAL_ENV" && source {clone}/install/setup.bash && '
         f'export AMENT_PREFIX_PATH="$AMENT_PREFIX_PATH:$VIRTUAL_ENV" && '
-        f'exec {clone}/install/lfo_primitives_ros/lib/lfo_primitives_ros/cell maze_sim'
+        f'exec {clone}/install/lfo_primitives_ros/lib/lfo_primitives_ros/cell '
+        f'{maze_cell(tmp_path, config_dir=installed_config)} --config-dir {installed_config}'
     )
     cell = processes.start(['bash', '-c', start], name='cell', base_env=env)
-    output = cell.wait_for_output("started 'sim_clock'", timeout=30)
-    assert f'from {clone}/install/lfo_primitives_ros/share/lfo_primitives_ros/config/cells/maze_sim.yaml' in output
+    output = cell.wait_for_output('[maze_driver] [INFO]', timeout=30)
+    assert f"started 'maze_sim'" in output
     assert probe.collect(CLOCK, count=3, timeout=20)
+    cell.wait_for_output('motor board answering', timeout=20)
+    [image] = probe.collect(CAMERA_IMAGE, timeout=20)
+    assert (image.width, image.height, image.encoding) == (640, 480, 'bgr8')

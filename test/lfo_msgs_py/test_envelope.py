@@ -15,6 +15,7 @@ from lfo_msgs_py.values import (
     ActivePrimitive,
     GameEvent,
     GameEventKind,
+    IntentLabel,
     OutcomeResult,
     PrimitiveInstance,
     PrimitiveOutcome,
@@ -42,8 +43,10 @@ events = st.builds(
     x=finite, y=finite, detail=st.text(max_size=40),
 )
 
+intents = st.builds(IntentLabel, stamp_ns=stamps, game=st.integers(0, 10_000), step=st.integers(0, 100), kind=kinds)
 
-@given(st.one_of(active_primitives, outcomes, instances, events))
+
+@given(st.one_of(active_primitives, outcomes, instances, events, intents))
 def test_every_envelope_value_round_trips(value: object) -> None:
     assert envelope.decode(envelope.encode(value), type(value)) == value
 

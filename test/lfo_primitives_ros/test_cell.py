@@ -40,8 +40,9 @@ def _alive(pid: int) -> bool:
 CLOCK_NODE = {'name': 'clock', 'package': 'lfo_sim_bridge', 'executable': 'sim_clock'}
 
 
-def test_the_maze_cell_runs_and_stops_on_sigterm(processes: ProcessRunner, probe: GraphProbe) -> None:
-    cell = processes.start([CELL, 'maze_sim'], name='cell')
+def test_a_cell_runs_and_stops_on_sigterm(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
+    path = _cell_file(tmp_path, {**CLOCK_NODE, 'name': 'sim_clock', 'required': True})
+    cell = processes.start([CELL, path, '--config-dir', tmp_path], name='cell')
     cell.wait_for_output("started 'sim_clock'")
     probe.collect(CLOCK, count=3)  # seen from another process
     cell.signal(signal.SIGTERM)
@@ -129,7 +130,11 @@ def test_a_bad_description_starts_nothing(processes: ProcessRunner, tmp_path: Pa
 def test_dry_run_prints_what_ros2_run_would_start(processes: ProcessRunner) -> None:
     code, output = processes.run([CELL, 'maze_sim', '--dry-run'], name='cell')
     assert code == 0
-    [line] = output.splitlines()
-    assert line.split()[0].endswith('/lib/lfo_sim_bridge/sim_clock')
-    assert '--ros-args -r __node:=sim_clock --params-file ' in line
-    assert line.endswith('/config/maze/sim_clock.yaml -p use_sim_time:=true')
+    sim, line = output.splitlines()
+    assert sim.split()[0].endswith('/lib/lfo_sim_bridge/maze_sim')
+    assert line.split()[0].endswith('/lib/lfo_primitives_ros/maze_driver')
+    assert '--ros-args -r __node:=maze_driver --params-file ' in line
+    assert '/config/maze/cell.yaml --params-file ' in line
+    overrides = Path(line.split()[-1])
+    assert overrides.name == 'maze_driver.overrides.yaml'
+    assert yaml.safe_load(overrides.read_text()) == {'maze_driver': {'ros__parameters': {'use_sim_time': True}}}

@@ -15,9 +15,9 @@ CONFIG = REPO_ROOT / 'config'
 
 def test_the_shipped_maze_cell_loads() -> None:
     cell = load_cell('maze_sim', config_dir=CONFIG)
-    clock = next(node for node in cell.nodes if node.name == 'sim_clock')
-    assert (clock.package, clock.executable, clock.required) == ('lfo_sim_bridge', 'sim_clock', True)
-    assert clock.params_files == ((CONFIG / 'maze' / 'sim_clock.yaml').resolve(),)
+    sim = next(node for node in cell.nodes if node.name == 'maze_sim')
+    assert (sim.package, sim.executable, sim.required) == ('lfo_sim_bridge', 'maze_sim', True)
+    assert sim.params_files == ((CONFIG / 'maze' / 'cell.yaml').resolve(), (CONFIG / 'maze' / 'sim.yaml').resolve())
     assert all(node.parameters['use_sim_time'] is True for node in cell.nodes)
 
 

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import yaml
 
 from support.ros_graph import INSTALL, REPO_ROOT, ProcessRunner, executable
 
@@ -61,8 +62,8 @@ def test_launch_file_and_cell_start_the_same_nodes(
             'name': node.name,
             'package': node.package,
             'executable': node.executable,
-            'params_files': [p for p in node.parameters if isinstance(p, str)],
-            'parameters': {k: v for p in node.parameters if isinstance(p, dict) for k, v in p.items()},
+            'params_files': node.parameters[:-1],
+            'parameters': yaml.safe_load(Path(node.parameters[-1]).read_text())[node.name]['ros__parameters'],
             'remappings': [list(r) for r in node.remappings],
             'required': isinstance(node.on_exit, Shutdown),
             'respawn': node.respawn,

@@ -31,6 +31,7 @@ __all__ = [
     'PRIMITIVE_INSTANCES',
     'PRIMITIVE_STATUS',
     'SIM_BOARD',
+    'SIM_INTENT',
     'QosKind',
     'TopicSpec',
     'sim_object_topic',
@@ -195,6 +196,14 @@ SIM_BOARD = TopicSpec(
     simulation_only=True,
 )
 
+SIM_INTENT = TopicSpec(
+    name='/sim/demonstrator/intent',
+    msg_type='std_msgs/msg/String',
+    qos=QosKind.EVENTS,
+    description="The scripted demonstrator's intended primitive from each stamp on (IntentLabel envelope).",
+    simulation_only=True,
+)
+
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CAMERA_IMAGE,
     CAMERA_INFO,
@@ -208,5 +217,6 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK,
     DIAGNOSTICS,
     SIM_BOARD,
+    SIM_INTENT,
 )
 """The fixed topics; per-object topics come from :func:`vision_topic` and :func:`sim_object_topic`."""

@@ -21,6 +21,7 @@ __all__ = [
     'BoardTilt',
     'GameEvent',
     'GameEventKind',
+    'IntentLabel',
     'KnobAngles',
     'ObjectState',
     'OutcomeResult',
@@ -165,3 +166,20 @@ class GameEvent:
     x: float = 0.0
     y: float = 0.0
     detail: str = ''
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class IntentLabel:
+    """From ``stamp_ns`` on, the scripted demonstrator intends a primitive of ``kind``.
+
+    Simulation only: the labels primitive recognition is checked against. ``step`` is the index
+    of the manoeuvre in the demonstrator's plan.
+    """
+
+    SCHEMA: ClassVar[str] = 'lfo/IntentLabel'
+    VERSION: ClassVar[int] = 1
+
+    stamp_ns: int
+    game: int
+    step: int
+    kind: str

@@ -1,33 +1,44 @@
-"""The main loop every node of the graph shares: init, spin, clean exit on SIGINT and SIGTERM.
+"""The main loop every node of the graph shares: init, spin, orderly exit on SIGINT and SIGTERM.
 
 A node that cannot start because of its configuration exits with code 2 after one log line that
 names the parameter, which is what `cell` and launch files report; a node stopped by a signal
-exits with 0 after destroying its publishers, so a supervisor can tell a crash from a stop.
+exits with 0, so a supervisor can tell a crash from a stop.
+
+rclpy's own signal handler shuts the context down at once, while a node's worker threads (a serial
+link, a simulation loop) may still be publishing. Here a signal only asks the loop to end; the node
+is then destroyed (stopping its threads) while the context is still valid, and only then is the
+context shut down.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from lfo_msgs_py.ros.params import ParameterError
 
 __all__ = ['EXIT_BAD_CONFIG', 'run_node']
 
 EXIT_BAD_CONFIG = 2
+_POLL_S = 0.1
 
 
 def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | None = None) -> int:
-    """Create the node with ``factory`` and spin it until shutdown; return the exit code.
+    """Create the node with ``factory`` and spin it until SIGINT or SIGTERM; return the exit code.
 
     The single-threaded executor is used on purpose: on two cores the multi-threaded one starves
     60 Hz timers, and the events executor does not return on SIGINT in this rclpy.
     """
-    rclpy.init(args=list(sys.argv if args is None else args))
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(args=list(sys.argv if args is None else args), signal_handler_options=SignalHandlerOptions.NO)
     try:
         try:
             node = factory()
@@ -37,18 +48,15 @@ def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | No
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
-            executor.spin()
+            while not stop.is_set():
+                executor.spin_once(timeout_sec=_POLL_S)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
-        except Exception:
-            # A signal shuts the context down from rclpy's handler; if that lands while the
-            # executor builds its wait set, rcl reports an invalid context. That is a stop, not
-            # a crash; any error while the context is still valid is a real one.
-            if rclpy.ok():
-                raise
         finally:
             executor.remove_node(node)
             node.destroy_node()
         return 0
     finally:
         rclpy.try_shutdown()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)

@@ -16,10 +16,11 @@ import json
 import os
 import shlex
 import sys
+import tempfile
 from pathlib import Path
 
-from lfo_primitives_ros.bringup.description import CellDescriptionError, dds_profile_path, load_cell
-from lfo_primitives_ros.bringup.supervisor import CellSupervisor, ExecutableNotFound, plan
+from lfo_primitives_ros.bringup.description import CellDescription, CellDescriptionError, dds_profile_path, load_cell
+from lfo_primitives_ros.bringup.supervisor import CellSupervisor, ExecutableNotFound, NodeProcess, plan
 
 EXIT_BAD_DESCRIPTION = 2
 
@@ -50,13 +51,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument('--json', action='store_true', help='with --dry-run: print the plan as JSON')
     args = parser.parse_args(argv)
 
-    try:
-        cell = load_cell(args.cell, config_dir=args.config_dir)
-        processes = plan(cell)
-    except (CellDescriptionError, ExecutableNotFound) as error:
-        print(f'[cell] error: {error}', file=sys.stderr)
-        sys.exit(EXIT_BAD_DESCRIPTION)
+    # A dry run's command lines must stay runnable, so its override files are kept.
+    overrides = tempfile.mkdtemp(prefix='cell-') if args.dry_run else None
+    with tempfile.TemporaryDirectory(prefix='cell-') as run_dir:
+        try:
+            cell = load_cell(args.cell, config_dir=args.config_dir)
+            processes = plan(cell, overrides_dir=Path(overrides or run_dir))
+        except (CellDescriptionError, ExecutableNotFound) as error:
+            print(f'[cell] error: {error}', file=sys.stderr)
+            sys.exit(EXIT_BAD_DESCRIPTION)
+        _run(cell, processes, args)
 
+
+def _run(cell: CellDescription, processes: list[NodeProcess], args: argparse.Namespace) -> None:
+    """Print the plan or supervise the cell; exits non-zero when the cell did not stop cleanly."""
     env = cell_environment(cell.config_dir)
     if args.dry_run:
         if args.json:
@@ -69,4 +77,6 @@ def main(argv: list[str] | None = None) -> None:
 
     supervisor = CellSupervisor(processes=processes, env=env, out=sys.stdout, stop_timeout_s=args.stop_timeout)
     supervisor.log(f"cell '{cell.name}' from {cell.source}: {len(processes)} node(s)")
-    sys.exit(supervisor.run(duration_s=args.duration))
+    code = supervisor.run(duration_s=args.duration)
+    if code:
+        sys.exit(code)

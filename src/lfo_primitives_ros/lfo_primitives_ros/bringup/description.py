@@ -42,6 +42,8 @@ __all__ = [
     'dds_profile_path',
     'default_config_dir',
     'load_cell',
+    'resolve_config_path',
+    'write_overrides',
 ]
 
 ParamValue = bool | int | float | str | list[bool] | list[int] | list[float] | list[str]
@@ -95,6 +97,16 @@ def default_config_dir() -> Path:
             f'package {_CONFIG_PACKAGE} is not on AMENT_PREFIX_PATH; source install/setup.bash '
             'or pass --config-dir'
         ) from None
+
+
+def resolve_config_path(path: str | Path) -> Path:
+    """An absolute path as given; a relative one inside the installed ``config/``.
+
+    Nodes take file parameters (layouts, calibrations) this way, so a parameter file can name
+    ``maze/layouts/serpentine.yaml`` on any machine the workspace is installed on.
+    """
+    path = Path(path)
+    return path if path.is_absolute() else default_config_dir() / path
 
 
 def dds_profile_path(config_dir: Path) -> Path:
@@ -189,6 +201,18 @@ def _node(entry: Any, index: int, cell_use_sim_time: bool | None, config_dir: Pa
         respawn=respawn,
         respawn_delay_s=delay,
     )
+
+
+def write_overrides(node: NodeDescription, directory: Path) -> Path:
+    """A parameter file holding the node's ``parameters``, keyed by its name, for after its own files.
+
+    Keyed by the node's name because rcl lets node-named entries of any file win over wildcard
+    ones, and ``-p name:=value`` counts as a wildcard: overrides given that way would lose to the
+    parameter files. The ``cell`` supervisor and the launch files both pass this file last.
+    """
+    path = directory / f'{node.name}.overrides.yaml'
+    path.write_text(yaml.safe_dump({node.name: {'ros__parameters': dict(node.parameters)}}, sort_keys=True))
+    return path
 
 
 def load_cell(cell: str, *, config_dir: Path | None = None) -> CellDescription:

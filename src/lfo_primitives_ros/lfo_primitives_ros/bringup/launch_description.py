@@ -8,9 +8,11 @@ exactly those the ``cell`` supervisor starts from the same YAML file.
 from __future__ import annotations
 
 import os
+import tempfile
+from pathlib import Path
 from typing import Any
 
-from lfo_primitives_ros.bringup.description import dds_profile_path, load_cell
+from lfo_primitives_ros.bringup.description import dds_profile_path, load_cell, write_overrides
 
 __all__ = ['cell_launch_description']
 
@@ -22,6 +24,7 @@ def cell_launch_description(cell_name: str) -> Any:
     from launch_ros.actions import Node
 
     cell = load_cell(cell_name)
+    overrides = Path(tempfile.mkdtemp(prefix=f'{cell.name}-launch-'))
     actions: list[Any] = []
     if 'FASTRTPS_DEFAULT_PROFILES_FILE' not in os.environ:
         actions.append(SetEnvironmentVariable('FASTRTPS_DEFAULT_PROFILES_FILE', str(dds_profile_path(cell.config_dir))))
@@ -31,7 +34,7 @@ def cell_launch_description(cell_name: str) -> Any:
                 package=node.package,
                 executable=node.executable,
                 name=node.name,
-                parameters=[*(str(path) for path in node.params_files), dict(node.parameters)],
+                parameters=[str(path) for path in (*node.params_files, write_overrides(node, overrides))],
                 remappings=list(node.remappings),
                 respawn=node.respawn,
                 respawn_delay=node.respawn_delay_s,

@@ -11,7 +11,6 @@ Plain Python: it imports neither rclpy nor launch, so it runs wherever the insta
 
 from __future__ import annotations
 
-import json
 import os
 import queue
 import signal
@@ -23,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
-from lfo_primitives_ros.bringup.description import CellDescription, NodeDescription, ParamValue
+from lfo_primitives_ros.bringup.description import CellDescription, NodeDescription, write_overrides
 
 __all__ = ['CellSupervisor', 'ExecutableNotFound', 'NodeProcess', 'find_executable', 'plan']
 
@@ -48,11 +47,6 @@ def find_executable(package: str, executable: str) -> Path:
     return path
 
 
-def _param_arg(value: ParamValue) -> str:
-    """A ``-p name:=value`` value: rcl parses it as YAML, and JSON scalars and lists are YAML."""
-    return json.dumps(value)
-
-
 @dataclass(frozen=True, kw_only=True)
 class NodeProcess:
     """A node of the cell with the command line that starts it."""
@@ -75,15 +69,16 @@ class NodeProcess:
         }
 
 
-def plan(cell: CellDescription) -> list[NodeProcess]:
-    """The command line of every node; raises ExecutableNotFound before anything starts."""
+def plan(cell: CellDescription, *, overrides_dir: Path) -> list[NodeProcess]:
+    """The command line of every node; raises ExecutableNotFound before anything starts.
+
+    Each node's ``parameters`` are written to a file in ``overrides_dir`` passed after its own.
+    """
     processes = []
     for node in cell.nodes:
         command = [str(find_executable(node.package, node.executable)), '--ros-args', '-r', f'__node:={node.name}']
-        for path in node.params_files:
+        for path in (*node.params_files, write_overrides(node, overrides_dir)):
             command += ['--params-file', str(path)]
-        for key, value in node.parameters.items():
-            command += ['-p', f'{key}:={_param_arg(value)}']
         for old, new in node.remappings:
             command += ['-r', f'{old}:={new}']
         processes.append(NodeProcess(node=node, command=tuple(command)))

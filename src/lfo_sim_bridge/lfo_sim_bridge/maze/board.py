@@ -75,6 +75,7 @@ class SimulatedMotorBoard:
         self._last_command_s = -math.inf
         self.watchdog_tripped = False
         self._seq = 0
+        self.last_sent_seq = -1
         self.last_answered = -1
 
     @property
@@ -118,7 +119,7 @@ class SimulatedMotorBoard:
         if self.zeroed:
             flags |= StatusFlags.ZEROED
         level = self._rng.normal(0.0, p.level_noise_rad, 2)
-        seq = self._seq
+        seq = self.last_sent_seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
         return BoardStatus(
             seq=seq,

@@ -1,0 +1,307 @@
+"""``maze_sim``: the simulated marble maze cell, standing in for the board, its camera and motor board.
+
+It publishes what the real cell would: 60 Hz camera images and camera info, and the motor board's
+frames on an emulated serial line (a pseudo terminal at ``link_path``) that ``maze_driver`` opens
+like the real port. It owns simulated time (``/clock``), runs games as the paper plays them
+(``/maze/game_events``) and, with ``player:=demonstrator``, a scripted person turning the knobs
+(``/sim/demonstrator/intent``). Ground truth goes to ``/sim/marble`` and ``/sim/board`` only.
+
+Time modes: ``real_time`` paces board periods against the wall clock (times ``real_time_factor``);
+``synchronous`` simulates the next period as soon as the driver has answered the last STATUS
+frame, or after ``sync_timeout_s``, so a run is deterministic and as fast as the graph allows.
+
+    ros2 run lfo_sim_bridge maze_sim --ros-args -p player:=demonstrator -p time_mode:=synchronous
+
+Fault injection for tests: the service ``~/set_link_connected`` (std_srvs/SetBool) pulls the
+board's cable out (false) and puts it back (true).
+"""
+
+from __future__ import annotations
+
+import select
+import sys
+import threading
+import time
+
+import numpy as np
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import String
+from std_srvs.srv import SetBool
+
+from lfo_msgs_py import codecs, frames, topics
+from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.ros.runner import run_node
+from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
+from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.maze.layout import LayoutError, load_layout
+from lfo_sim_bridge.camera import CameraModel
+from lfo_sim_bridge.device_link import PtyLink
+from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
+from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams
+from lfo_sim_bridge.maze.game import RefereeParams
+from lfo_sim_bridge.maze.physics import MarbleParams
+from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
+from lfo_sim_bridge.pacing import FramePacer
+
+PARAMS = (
+    Param(name='layout', type=str, default='maze/layouts/serpentine.yaml',
+          description='Layout file; a relative path is looked up in the installed config directory.'),
+    Param(name='seed', type=int, default=0, low=0, high=2**31 - 1, description='Seed of every random draw.'),
+    Param(name='time_mode', type=str, default='real_time', choices=('real_time', 'synchronous'),
+          description='Pace against the wall clock, or step as soon as the driver has answered.'),
+    Param(name='real_time_factor', type=float, default=1.0, low=0.01, high=100.0,
+          description='Simulated seconds per wall second in real_time mode.'),
+    Param(name='sync_timeout_s', type=float, default=0.05, low=0.001, high=10.0,
+          description='In synchronous mode, the longest wait (wall s) for the driver to answer a frame.'),
+    Param(name='link_path', type=str, default='/tmp/lfo_maze_board',
+          description="Where the emulated motor board's serial device appears (a symbolic link)."),
+    Param(name='camera_rate_hz', type=float, default=60.0, low=1.0, high=240.0,
+          description='Camera frame rate; the board period (1/240 s) must divide the frame period.'),
+    Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
+    Param(name='player', type=str, default='none', choices=('none', 'demonstrator'),
+          description='Who turns the knobs: nobody, or the scripted demonstrator.'),
+    Param(name='games', type=int, default=0, low=0, high=100_000,
+          description='Games to play before stopping play; 0 keeps starting new ones.'),
+    Param(name='game_pause_s', type=float, default=2.0, low=0.0, high=60.0,
+          description='Simulated pause between a goal and the next game.'),
+    Param(name='start_delay_s', type=float, default=3.0, low=0.0, high=600.0,
+          description='Simulated time before the first game starts (for levelling).'),
+    Param(name='stuck_timeout_s', type=float, default=10.0, low=0.5, high=600.0,
+          description='No progress along the reference path for this long is a stuck marble.'),
+    Param(name='dynamics_noise', type=float, default=0.0, low=0.0, high=1.0,
+          description='Standard deviation (m/s^2) of random accelerations added to the marble.'),
+    Param(name='image_noise', type=float, default=2.0, low=0.0, high=50.0,
+          description='Camera sensor noise (grey levels, standard deviation).'),
+    Param(name='image_blur', type=bool, default=False, description='Blur images slightly (3x3 Gaussian).'),
+    Param(name='lighting_gain', type=float, default=1.0, low=0.2, high=3.0,
+          description='Brightness of the scene relative to nominal.'),
+    Param(name='knob_ratio', type=float, default=0.1, low=0.001, high=1.0,
+          description="Board tilt per knob angle: the demonstrator's hands assume the driver's teleop ratio."),
+    Param(name='progress_period_s', type=float, default=5.0, low=0.0, high=3600.0,
+          description='Wall seconds between progress log lines; 0 logs none.'),
+)
+
+_CAMERA_FRAME = 'camera_optical_frame'
+
+
+class MazeSimNode(Node):
+    def __init__(self) -> None:
+        super().__init__('maze_sim')
+        config = declare_parameters(self, PARAMS)
+        try:
+            layout = load_layout(resolve_config_path(config['layout']))
+        except LayoutError as error:
+            raise ParameterError(f"parameter 'layout': {error}") from None
+        cell_params = CellParams(
+            marble=MarbleParams(acceleration_noise=config['dynamics_noise']),
+            referee=RefereeParams(stuck_timeout_s=config['stuck_timeout_s']),
+        )
+        self._cell = SimulatedMazeCell(layout, cell_params, seed=config['seed'])
+        frame_periods = round(cell_params.board.status_rate_hz / config['camera_rate_hz'])
+        if abs(frame_periods * config['camera_rate_hz'] - cell_params.board.status_rate_hz) > 1e-6:
+            raise ParameterError(
+                f"parameter 'camera_rate_hz': {config['camera_rate_hz']} Hz does not divide the board's "
+                f'{cell_params.board.status_rate_hz:g} Hz'
+            )
+        self._frame_periods = frame_periods
+        self._config = config
+        rng = np.random.default_rng(config['seed'] + 1)
+        self._camera = CameraModel()
+        self._renderer = MazeRenderer(layout, self._camera, RenderParams(
+            noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain']), rng)
+        self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng) if config['player'] == 'demonstrator' else None
+        self._link = PtyLink(config['link_path'])
+        self._sync = config['time_mode'] == 'synchronous'
+
+        def publisher(topic: topics.TopicSpec):
+            return self.create_publisher(topic.msg_class(), topic.name, qos_profile(topic))
+
+        self._clock_pub = publisher(topics.CLOCK)
+        self._image_pub = publisher(topics.CAMERA_IMAGE)
+        self._info_pub = publisher(topics.CAMERA_INFO)
+        self._marble_pub = publisher(topics.sim_object_topic('marble'))
+        self._board_pub = publisher(topics.SIM_BOARD)
+        self._events_pub = publisher(topics.MAZE_GAME_EVENTS)
+        self._intent_pub = publisher(topics.SIM_INTENT)
+        self._camera_info = self._make_camera_info()
+        self.create_service(SetBool, '~/set_link_connected', self._set_link_connected)
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id='simulation', tasks={'simulation': self._health})
+
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._games_played = 0
+        self._next_game_s: float | None = config['start_delay_s']
+        self._intents_sent = 0
+        self._late_answers = 0
+        self._wall_start = time.monotonic()
+        self._thread = threading.Thread(target=self._run, name='maze_sim', daemon=True)
+        self.get_logger().info(
+            f"layout '{layout.name}', motor board on {self._link.path}, {config['time_mode']} time, "
+            f"player {config['player']}"
+        )
+        self._thread.start()
+
+    def destroy_node(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=2.0)
+        self._link.close()
+        super().destroy_node()
+
+    # -- services -----------------------------------------------------------------------------------
+    def _set_link_connected(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
+        with self._lock:
+            if request.data:
+                self._link.plug()
+            else:
+                self._link.unplug()
+        response.success = True
+        response.message = f"motor board link {'connected' if request.data else 'disconnected'} at {self._link.path}"
+        self.get_logger().warn(response.message)
+        return response
+
+    # -- the simulation loop (its own thread, so pacing does not depend on the executor) -------------
+    def _run(self) -> None:
+        cell = self._cell
+        pacer = FramePacer(frame_period_ns=round(cell.period_s * 1e9),
+                           real_time_factor=self._config['real_time_factor'], start_wall_s=time.monotonic())
+        progress_period = self._config['progress_period_s']
+        next_progress = time.monotonic() + progress_period
+        while not self._stop.is_set():
+            if self._sync:
+                self._period()
+                self._await_answer()
+            else:
+                due = pacer.advance(time.monotonic())
+                for _ in range(due):
+                    self._period()
+                if not due:
+                    time.sleep(min(cell.period_s / self._config['real_time_factor'], 0.002))
+            if progress_period and time.monotonic() >= next_progress:
+                next_progress += progress_period
+                self._log_progress()
+
+    def _await_answer(self) -> None:
+        """Block until the driver answered the last STATUS frame, or the timeout passed."""
+        deadline = time.monotonic() + self._config['sync_timeout_s']
+        expected = self._cell.board.last_sent_seq
+        while not self._stop.is_set():
+            with self._lock:
+                self._cell.receive(self._link.read())
+                if self._cell.board.last_answered == expected:
+                    return
+                fd = self._link.fileno()
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self._late_answers += 1
+                return
+            if fd is None:
+                time.sleep(min(remaining, 0.005))
+            else:
+                select.select([fd], [], [], min(remaining, 0.005))
+
+    def _period(self) -> None:
+        cell = self._cell
+        with self._lock:
+            cell.receive(self._link.read())
+            if self._player is not None:
+                cell.board.knobs = list(self._player.act(cell.time_s, cell.physics.state))
+            data, events = cell.step()
+            self._link.write(data)
+        now = cell.time_s
+        self._clock_pub.publish(ClockMsg(clock=codecs.stamp_to_msg(round(now * 1e9))))
+        for event in events:
+            self._on_event(event)
+        if self._next_game_s is not None and now >= self._next_game_s:
+            self._next_game_s = None
+            self._start_game()
+        if cell.periods % self._frame_periods == 0:
+            self._publish_frame(now)
+        self._publish_intents()
+
+    def _start_game(self) -> None:
+        event = self._cell.start_game()
+        if self._player is not None:
+            self._player.restart(self._cell.time_s)
+        self._on_event(event)
+
+    def _on_event(self, event: GameEvent) -> None:
+        self._events_pub.publish(codecs.envelope_to_msg(event))
+        text = f'game {event.game}: {event.kind.value} at ({event.x:.3f}, {event.y:.3f}) m {event.detail}'.rstrip()
+        if event.kind in (GameEventKind.FELL, GameEventKind.STUCK, GameEventKind.ABORTED):
+            self.get_logger().warn(text)
+        else:
+            self.get_logger().info(text)
+        if event.kind is GameEventKind.RESUMED and self._player is not None:
+            self._player.resume_at(self._cell.time_s, event.x, event.y)
+        if event.kind in (GameEventKind.GOAL, GameEventKind.ABORTED):
+            self._games_played += 1
+            games = self._config['games']
+            if games == 0 or self._games_played < games:
+                self._next_game_s = self._cell.time_s + self._config['game_pause_s']
+
+    def _publish_intents(self) -> None:
+        if self._player is None:
+            return
+        for intent in self._player.intents[self._intents_sent:]:
+            self._intent_pub.publish(codecs.envelope_to_msg(IntentLabel(
+                stamp_ns=round(intent.time_s * 1e9), game=self._cell.referee.game, step=intent.index, kind=intent.kind)))
+        self._intents_sent = len(self._player.intents)
+
+    def _publish_frame(self, now: float) -> None:
+        cell = self._cell
+        stamp = codecs.stamp_to_msg(round(now * 1e9))
+        tilt, rate = cell.board.tilt, cell.board.tilt_rate
+        marble = cell.physics.state
+        self._marble_pub.publish(codecs.object_state_to_msg(ObjectState(
+            stamp_ns=round(now * 1e9), frame_id=frames.BOARD, object_name='marble',
+            x=marble.x, y=marble.y, vx=marble.vx, vy=marble.vy)))
+        self._board_pub.publish(codecs.board_tilt_to_msg(BoardTilt(
+            stamp_ns=round(now * 1e9), x=tilt[0], y=tilt[1], vx=rate[0], vy=rate[1])))
+        if not self._config['publish_images']:
+            return
+        frame = self._renderer.render(tilt, (marble.x, marble.y))
+        image = Image(height=frame.shape[0], width=frame.shape[1], encoding='bgr8', step=frame.shape[1] * 3)
+        image.header.stamp = stamp
+        image.header.frame_id = _CAMERA_FRAME
+        image.data.frombytes(frame.data)
+        self._image_pub.publish(image)
+        self._camera_info.header.stamp = stamp
+        self._info_pub.publish(self._camera_info)
+
+    def _make_camera_info(self) -> CameraInfo:
+        camera = self._camera
+        info = CameraInfo(width=camera.width, height=camera.height_px, distortion_model='plumb_bob')
+        info.header.frame_id = _CAMERA_FRAME
+        info.d = [0.0] * 5
+        info.k = camera.matrix.flatten().tolist()
+        info.r = np.eye(3).flatten().tolist()
+        info.p = np.hstack((camera.matrix, np.zeros((3, 1)))).flatten().tolist()
+        return info
+
+    def _log_progress(self) -> None:
+        cell = self._cell
+        wall = time.monotonic() - self._wall_start
+        referee = cell.referee
+        self.get_logger().info(
+            f'sim time {cell.time_s:.1f} s ({cell.time_s / wall:.2f}x real time), game {referee.game}, '
+            f'progress {referee.progress:.3f}/{cell.layout.path.length:.3f} m, link '
+            f"{'up' if self._link.connected else 'down'}"
+        )
+
+    def _health(self) -> Health:
+        cell = self._cell
+        values = {'sim_time_s': f'{cell.time_s:.3f}', 'game': cell.referee.game, 'link_errors': cell.link_errors,
+                  'late_answers': self._late_answers, 'link_connected': self._link.connected}
+        if not self._link.connected:
+            return Health(level=Level.WARN, message='motor board link disconnected (fault injection)', values=values)
+        return Health(level=Level.OK, message='simulating', values=values)
+
+
+def main() -> None:
+    sys.exit(run_node(MazeSimNode, name='maze_sim'))
+
