@@ -27,6 +27,7 @@ Board to host:
 from __future__ import annotations
 
 import enum
+import math
 import struct
 from dataclasses import dataclass
 
@@ -124,6 +125,9 @@ def _frame(kind: FrameType, payload: bytes) -> bytes:
 
 
 def _effort(value: float) -> int:
+    """Effort on the wire, clamped to full scale; a non-finite effort is none at all."""
+    if not math.isfinite(value):
+        return 0
     return max(-EFFORT_SCALE, min(EFFORT_SCALE, round(value * EFFORT_SCALE)))
 
 

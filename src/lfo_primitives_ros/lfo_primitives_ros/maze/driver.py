@@ -64,8 +64,12 @@ class DriverParams:
     """Smallest effort that moves a motor (static friction); smaller demands are raised to it."""
     rate_deadzone: float = 2e-3
     """Rate demands below this (rad/s) are left at zero, so a held board does not hunt."""
-    braking: float = 8.0
-    """Deceleration (rad/s^2) the driver plans with when approaching a tilt limit."""
+    motor_time_constant_s: float = 0.04
+    """How slowly (s) a motor's rate follows its drive; set at or above the real one, as it sizes
+    the braking distance the driver keeps from the limits."""
+    barrier_margin: float = 0.0015
+    """The coasting stop point is kept this far (rad) inside the hard limit: it covers the lag and
+    quantisation of the measured rate and the levelling residual between encoders and true tilt."""
     knob_ratio: float = 0.1
     """Board tilt per knob angle in teleop mode."""
     command_timeout_s: float = 0.1
@@ -91,32 +95,39 @@ class _Axis:
     def __init__(self) -> None:
         self.angle = 0.0
         self.rate = 0.0
+        self.raw_rate = 0.0
         self.reference = 0.0
 
     def measure(self, angle: float, dt: float) -> None:
         if dt > 0:
-            # One encoder count per frame is 4 mrad/s: smooth over 20 ms.
-            self.rate += ((angle - self.angle) / dt - self.rate) * min(1.0, dt / 0.02)
+            self.raw_rate = (angle - self.angle) / dt
+            # One encoder count per frame is 4 mrad/s: smooth over 20 ms for reporting.
+            self.rate += (self.raw_rate - self.rate) * min(1.0, dt / 0.02)
         self.angle = angle
 
     def effort(self, setpoint: float, dt: float, p: DriverParams, reach: float, limit: float) -> float:
         """Move the reference towards ``setpoint`` within ``reach``; the effort that tracks it.
 
-        ``limit`` is the hard limit the board must never pass, braked against from the measured angle.
+        ``limit`` is the hard limit the board must never pass. The motor's rate follows its drive
+        with time constant tau, so a board turning at w coasts w * tau further once the drive is
+        cut. The rate demand is bounded so that after this step that coasting stop point stays
+        inside the limit (less a margin): a barrier that holds for every set-point sequence.
         """
         target = _clamp(setpoint, reach)
         previous = self.reference
         self.reference = _clamp(previous + _clamp(target - previous, p.max_rate * dt), reach)
         reference_rate = (self.reference - previous) / dt if dt > 0 else 0.0
         demand = _clamp(reference_rate + p.position_gain * (self.reference - self.angle), p.max_rate)
-        # Never ask for more speed towards a limit than can be braked away before reaching it.
-        room_up = max(0.0, limit - self.angle)
-        room_down = max(0.0, limit + self.angle)
-        demand = min(demand, math.sqrt(2 * p.braking * room_up))
-        demand = max(demand, -math.sqrt(2 * p.braking * room_down))
         if abs(demand) < p.rate_deadzone:
-            return 0.0
-        return math.copysign(max(abs(demand) / p.motor_max_rate, p.motor_deadband), demand)
+            demand = 0.0
+        else:
+            demand = math.copysign(max(abs(demand), p.motor_deadband * p.motor_max_rate), demand)
+        tau, w = p.motor_time_constant_s, self.raw_rate
+        bound = limit - p.barrier_margin
+        highest = w + ((bound - self.angle) / (dt + tau) - w) * tau / dt
+        lowest = w + ((-bound - self.angle) / (dt + tau) - w) * tau / dt
+        demand = _clamp(min(max(demand, lowest), highest), p.max_rate)
+        return demand / p.motor_max_rate
 
 
 class MazeDriverCore:
