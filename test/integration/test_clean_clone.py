@@ -57,7 +57,7 @@ def test_a_clean_clone_builds_and_its_cell_publishes(processes: ProcessRunner, p
     )
     cell = processes.start(['bash', '-c', start], name='cell', base_env=env)
     output = cell.wait_for_output('[maze_driver] [INFO]', timeout=30)
-    assert f"started 'maze_sim'" in output
+    assert "started 'maze_sim'" in output
     assert probe.collect(CLOCK, count=3, timeout=20)
     cell.wait_for_output('motor board answering', timeout=20)
     [image] = probe.collect(CAMERA_IMAGE, timeout=20)

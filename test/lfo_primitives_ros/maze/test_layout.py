@@ -65,7 +65,7 @@ def test_malformed_layouts_are_rejected_naming_the_problem(tmp_path: Path, chang
 
 
 def test_a_missing_or_unparsable_file_is_named(tmp_path: Path) -> None:
-    with pytest.raises(LayoutError, match='cannot read layout .*nope.yaml'):
+    with pytest.raises(LayoutError, match=r'cannot read layout .*nope\.yaml'):
         load_layout(tmp_path / 'nope.yaml')
     bad = tmp_path / 'bad.yaml'
     bad.write_text('walls: [unclosed')

@@ -269,7 +269,8 @@ class MazeDriverCore:
             command = BoardCommand(status.seq, enable, 0.0, 0.0)
         else:
             limit = p.max_tilt if self.state is DriverState.READY else p.max_tilt / 2
-            efforts = [axis.effort(sp, dt, p, limit - p.limit_margin, limit) for axis, sp in zip(self._axes, setpoints, strict=True)]
+            efforts = [axis.effort(sp, dt, p, limit - p.limit_margin, limit)
+                       for axis, sp in zip(self._axes, setpoints, strict=True)]
             command = BoardCommand(status.seq, True, efforts[0], efforts[1])
         return encode_command(command) + extra
 

@@ -77,6 +77,7 @@ class MazeDriverNode(Node):
         self._link_up = False
         self._level_requested = config['level_on_start']
         self._statuses = 0
+        self._was_ready = False
         self._decoder = FrameDecoder()
         self._last_rejection = ''
         self._joint_pub = self.create_publisher(topics.MAZE_JOINT_STATES.msg_class(), topics.MAZE_JOINT_STATES.name,
@@ -158,6 +159,8 @@ class MazeDriverNode(Node):
             reason = self._core.set_mode(self._wanted_mode)
         if reason:
             self.get_logger().warn(reason)
+        else:
+            self.get_logger().info(f'mode {self._wanted_mode.value}')
 
     # -- the link thread -----------------------------------------------------------------------------
     def _run_link(self) -> None:
@@ -223,8 +226,12 @@ class MazeDriverNode(Node):
         self._statuses += 1
         stamp = self.get_clock().now().nanoseconds
         if ready:
-            self._joint_pub.publish(codecs.board_tilt_to_msg(BoardTilt(stamp_ns=stamp, x=tilt[0], y=tilt[1], vx=rate[0], vy=rate[1])))
+            self._joint_pub.publish(codecs.board_tilt_to_msg(
+                BoardTilt(stamp_ns=stamp, x=tilt[0], y=tilt[1], vx=rate[0], vy=rate[1])))
         self._knob_pub.publish(codecs.knobs_to_msg(KnobAngles(stamp_ns=stamp, x=knobs[0], y=knobs[1])))
+        if ready and not self._was_ready:
+            self.get_logger().info('board levelled: encoders zeroed at level')
+        self._was_ready = ready
         if ready and self._mode_pending:
             self._mode_pending = False
             self._apply_wanted_mode()

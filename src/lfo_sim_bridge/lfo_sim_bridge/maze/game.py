@@ -66,7 +66,9 @@ class GameReferee:
         x, y = layout.path.points[-1]
         return x, y, layout.path.length
 
-    def update(self, now_s: float, x: float, y: float, fell_into: Hole | None) -> tuple[list[GameEvent], tuple[float, float] | None]:
+    def update(
+        self, now_s: float, x: float, y: float, fell_into: Hole | None
+    ) -> tuple[list[GameEvent], tuple[float, float] | None]:
         """Events since the last update, and where to put the marble if play resumes elsewhere."""
         if not self.running:
             return [], None

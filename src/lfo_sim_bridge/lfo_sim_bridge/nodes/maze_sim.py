@@ -26,8 +26,7 @@ import time
 import numpy as np
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import CameraInfo, Image, JointState
-from std_msgs.msg import String
+from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, frames, topics
@@ -113,7 +112,9 @@ class MazeSimNode(Node):
         self._camera = CameraModel()
         self._renderer = MazeRenderer(layout, self._camera, RenderParams(
             noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain']), rng)
-        self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng) if config['player'] == 'demonstrator' else None
+        self._player = None
+        if config['player'] == 'demonstrator':
+            self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng)
         self._link = PtyLink(config['link_path'])
         self._sync = config['time_mode'] == 'synchronous'
 

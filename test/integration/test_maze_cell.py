@@ -1,0 +1,119 @@
+"""The simulated maze cell as separate processes: maze_sim, maze_driver and the graph around them."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Iterator
+
+import pytest
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_srvs.srv import SetBool
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.qos import qos_profile
+from support.cells import maze_cell
+from support.ros_graph import GraphProbe, ProcessRunner, executable
+
+pytestmark = pytest.mark.integration
+CELL = executable('lfo_primitives_ros', 'cell')
+MAX_TILT = 0.06
+
+
+@pytest.fixture(scope='module')
+def agent_cell(tmp_path_factory: pytest.TempPathFactory) -> Iterator[GraphProbe]:
+    """A levelled cell whose driver is in agent mode, nobody on the knobs, no images."""
+    tmp_path = tmp_path_factory.mktemp('agent_cell')
+    runner = ProcessRunner(env=dict(os.environ), log_dir=tmp_path)
+    path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False}, driver={'mode': 'agent'})
+    cell = runner.start([CELL, path], name='cell')
+    probe = GraphProbe()
+    try:
+        probe.collect(topics.MAZE_JOINT_STATES, timeout=30)  # published once the board is levelled
+        cell.wait_for_output('mode agent', timeout=10)
+        yield probe
+    finally:
+        probe.close()
+        runner.stop_all()
+
+
+def _command(x: float, y: float, length: int = 2) -> Float64MultiArray:
+    return Float64MultiArray(layout=_LAYOUT, data=[x, y, 0.0][:length])
+
+
+_LAYOUT = Float64MultiArray().layout
+_LAYOUT.dim = [MultiArrayDimension(label='board_tilt', size=2, stride=2)]
+
+
+def _drive(probe: GraphProbe, commands: list[Float64MultiArray], *, rate_hz: float) -> list[float]:
+    """Publish the commands at ``rate_hz``; every true board tilt seen meanwhile on /sim/board."""
+    publisher = probe.node.create_publisher(Float64MultiArray, topics.MAZE_TILT_COMMANDS.name,
+                                            qos_profile(topics.MAZE_TILT_COMMANDS))
+    tilts: list[float] = []
+    board = probe.node.create_subscription(
+        topics.SIM_BOARD.msg_class(), topics.SIM_BOARD.name,
+        lambda msg: tilts.append(max(abs(p) for p in msg.position)), qos_profile(topics.SIM_BOARD))
+    try:
+        probe.spin_until(lambda: publisher.get_subscription_count() > 0, 5)
+        for command in commands:
+            publisher.publish(command)
+            probe.spin_until(lambda: False, 1 / rate_hz)
+        return tilts
+    finally:
+        probe.node.destroy_publisher(publisher)
+        probe.node.destroy_subscription(board)
+
+
+def _status(probe: GraphProbe, name: str, timeout: float = 10.0):
+    """The next DiagnosticStatus called ``name`` on /diagnostics (several nodes publish there)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for array in probe.collect(topics.DIAGNOSTICS, timeout=timeout):
+            for status in array.status:
+                if status.name == name:
+                    return status
+    raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
+
+
+def test_the_board_follows_tilt_commands_through_the_driver(agent_cell: GraphProbe) -> None:
+    _drive(agent_cell, [_command(0.03, -0.02)] * 75, rate_hz=50)
+    [measured] = agent_cell.collect(topics.MAZE_JOINT_STATES)
+    [truth] = agent_cell.collect(topics.SIM_BOARD)
+    assert codecs.board_tilt_from_msg(measured).x == pytest.approx(0.03, abs=5e-4)
+    assert codecs.board_tilt_from_msg(truth).y == pytest.approx(-0.02, abs=1e-3)
+
+
+def test_fuzzed_commands_over_ros_never_break_the_tilt_limit(agent_cell: GraphProbe) -> None:
+    bad = [_command(math.nan, 0.0), _command(0.0, math.inf), _command(1e6, -1e6), _command(0.01, 0.01, length=3),
+           _command(0.01, 0.0, length=1), _command(0.2, 0.0)]
+    good = [_command(0.058, -0.058), _command(-0.058, 0.058)]
+    commands = [bad[i % len(bad)] if i % 3 else good[(i // 3) % 2] for i in range(600)]
+    tilts = _drive(agent_cell, commands, rate_hz=200)
+    assert len(tilts) > 100
+    assert max(tilts) <= MAX_TILT
+    board = _status(agent_cell, 'maze_driver: board')
+    rejected = int({kv.key: kv.value for kv in board.values}['rejected_commands'])
+    assert rejected >= 350
+
+
+def test_a_dropped_link_is_reported_and_recovers_without_a_restart(agent_cell: GraphProbe) -> None:
+    client = agent_cell.node.create_client(SetBool, '/maze_sim/set_link_connected')
+
+    def call(connected: bool) -> None:
+        assert client.wait_for_service(timeout_sec=5)
+        future = client.call_async(SetBool.Request(data=connected))
+        assert agent_cell.spin_until(future.done, 5) and future.result().success
+
+    call(False)
+    deadline = time.monotonic() + 5
+    while (link := _status(agent_cell, 'maze_driver: link')).level != b'\x02':
+        assert time.monotonic() < deadline, link.message
+    assert 'motors off' in link.message
+    call(True)
+    deadline = time.monotonic() + 10
+    while (link := _status(agent_cell, 'maze_driver: link')).level != b'\x00':
+        assert time.monotonic() < deadline, link.message
+    assert agent_cell.collect(topics.MAZE_JOINT_STATES, timeout=5)
+    board = _status(agent_cell, 'maze_driver: board')
+    assert {kv.key: kv.value for kv in board.values}['mode'] == 'hold'  # nothing moves until asked again

@@ -1,0 +1,51 @@
+"""The maze cell's nodes on their own: a demonstrated game through the graph, and bad parameters."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.values import GameEvent, GameEventKind
+from support.cells import maze_cell
+from support.ros_graph import GraphProbe, ProcessRunner, executable
+
+pytestmark = pytest.mark.integration
+CELL = executable('lfo_primitives_ros', 'cell')
+
+
+def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
+    path = maze_cell(tmp_path, sim={'time_mode': 'synchronous', 'games': 1, 'start_delay_s': 2.0, 'seed': 4})
+    processes.start([CELL, path], name='cell')
+    events: list[GameEvent] = []
+    intents: list[str] = []
+    probe.node.create_subscription(topics.MAZE_GAME_EVENTS.msg_class(), topics.MAZE_GAME_EVENTS.name,
+                                   lambda m: events.append(codecs.envelope_from_msg(m, GameEvent)),
+                                   qos_profile(topics.MAZE_GAME_EVENTS))
+    probe.node.create_subscription(topics.SIM_INTENT.msg_class(), topics.SIM_INTENT.name,
+                                   lambda m: intents.append(m.data), qos_profile(topics.SIM_INTENT))
+    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 120), events
+    kinds = [e.kind for e in events]
+    assert kinds[0] is GameEventKind.STARTED and GameEventKind.FELL not in kinds
+    assert 20e9 <= events[-1].stamp_ns - events[0].stamp_ns <= 40e9
+    assert len(intents) >= 5
+
+
+@pytest.mark.parametrize(
+    ('package', 'name', 'arguments', 'reason'),
+    [
+        ('lfo_sim_bridge', 'maze_sim', ['-p', 'layout:=/nonexistent.yaml'], "parameter 'layout': cannot read layout"),
+        ('lfo_sim_bridge', 'maze_sim', ['-p', 'camera_rate_hz:=50.0'], "parameter 'camera_rate_hz'"),
+        ('lfo_primitives_ros', 'maze_driver', [], "parameter 'port' is required"),
+        ('lfo_primitives_ros', 'maze_driver', ['-p', 'port:=/tmp/x', '-p', 'max_tilt:=0.5'], "parameter 'max_tilt'"),
+    ],
+)
+def test_bad_parameters_stop_the_maze_nodes_naming_them(
+    processes: ProcessRunner, package: str, name: str, arguments: list[str], reason: str
+) -> None:
+    code, output = processes.run([executable(package, name), '--ros-args', *arguments], name=name)
+    assert code == 2
+    assert reason in output
+    assert 'Traceback' not in output
