@@ -9,7 +9,7 @@ VENV := .venv
 VENV_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.colcon-built
 SOURCES := $(shell find src config -type f -o -type l 2>/dev/null)
-DURATION ?= 20
+DURATION ?= 40
 ENV := source scripts/env.sh
 
 .PHONY: run test lint build benchmark clean
@@ -40,7 +40,7 @@ lint: $(VENV_STAMP)
 	$(VENV)/bin/ruff check src test benchmarks
 
 benchmark: $(BUILD_STAMP)
-	$(ENV) && python benchmarks/image_transport.py
+	$(ENV) && python benchmarks/image_transport.py && python benchmarks/maze_sim.py
 
 clean:
 	rm -rf build install log

@@ -3,8 +3,9 @@
 The supervisor resolves each node's executable exactly as ``ros2 run`` does, starts it with its
 parameter files and remappings on the command line, prefixes every line it prints with the node's
 name, restarts nodes marked ``respawn``, and stops the whole cell (non-zero exit) when a
-``required`` node exits. On SIGINT or SIGTERM it asks every node to stop with SIGINT, as launch
-does, then escalates to SIGTERM and SIGKILL after a timeout, so nothing is left running.
+``required`` node exits. On SIGINT or SIGTERM it asks each node to stop with SIGINT, as launch
+does (last started first), then escalates to SIGTERM and SIGKILL after a timeout, so nothing is
+left running.
 
 Plain Python: it imports neither rclpy nor launch, so it runs wherever the install tree does.
 """
@@ -208,30 +209,32 @@ class CellSupervisor:
                 return 0 if all(r.exit_code == 0 for r in self._nodes.values()) else 1
 
     def _stop_all(self) -> None:
-        """SIGINT to every node, then SIGTERM, then SIGKILL, each after the stop timeout."""
+        """Stop the nodes in reverse start order: SIGINT, then SIGTERM, then SIGKILL after timeouts.
+
+        Reverse order lets a node stop before what it depends on (a driver before the simulated
+        board it talks to), so shutting a cell down does not read as a fault in its logs.
+        """
         for running in self._nodes.values():
             running.respawn_at = None
-        for signum, timeout in ((signal.SIGINT, self._stop_timeout_s), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
-            alive = [r for r in self._nodes.values() if r.process is not None and r.process.poll() is None]
-            if not alive:
-                break
-            if signum != signal.SIGINT:
-                self.log(f"{', '.join(r.spec.node.name for r in alive)} still running; sending {signum.name}")
-            for running in alive:
+        for running in reversed(self._nodes.values()):
+            process = running.process
+            if process is None:
+                continue
+            for signum, timeout in ((signal.SIGINT, self._stop_timeout_s), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
+                if process.poll() is not None:
+                    break
+                if signum != signal.SIGINT:
+                    self.log(f'{running.spec.node.name} still running; sending {signum.name}')
                 try:
-                    os.killpg(running.process.pid, signum)  # type: ignore[union-attr]
+                    os.killpg(process.pid, signum)
                 except ProcessLookupError:
-                    pass
-            end = time.monotonic() + timeout
-            for running in alive:
+                    break
                 try:
-                    running.process.wait(max(0.0, end - time.monotonic()))  # type: ignore[union-attr]
+                    process.wait(timeout)
                 except subprocess.TimeoutExpired:
                     pass
-        for running in self._nodes.values():
-            if running.process is not None:
-                running.exit_code = running.process.wait()
-                running.process = None
+            running.exit_code = process.wait()
+            running.process = None
 
     def _summary(self) -> None:
         self.log(f"{'node':<{self._width}}  starts  last pid  exit code")

@@ -171,7 +171,7 @@ class MazeDriverNode(Node):
                 link = serial.Serial(port, self._config['baud_rate'], timeout=0.01)
             except (serial.SerialException, OSError) as error:
                 if not lost_logged:
-                    self.get_logger().error(f'cannot open motor board at {port}: {error}; retrying')
+                    self.get_logger().warn(f'cannot open motor board at {port}: {error}; retrying')
                     lost_logged = True
                 self._stop.wait(self._config['reconnect_period_s'])
                 continue
@@ -185,12 +185,14 @@ class MazeDriverNode(Node):
                 link.close()
                 with self._lock:
                     self._core.link_lost()
-                if self._link_up:
-                    self.get_logger().error('motor board link lost: motors off, mode hold; reconnecting')
-                    # The board resumes in hold; the parameter says so, and a new mode must be asked for.
-                    self._wanted_mode = Mode.HOLD
-                    self.set_parameters([Parameter('mode', value=Mode.HOLD.value)])
-                self._link_up = False
+            if self._stop.is_set():
+                break  # shutting down: the link was closed on purpose
+            if self._link_up:
+                self.get_logger().error('motor board link lost: motors off, mode hold; reconnecting')
+                # The board resumes in hold; the parameter says so, and a new mode must be asked for.
+                self._wanted_mode = Mode.HOLD
+                self.set_parameters([Parameter('mode', value=Mode.HOLD.value)])
+            self._link_up = False
             self._stop.wait(self._config['reconnect_period_s'])
 
     def _serve(self, link: serial.Serial) -> None:

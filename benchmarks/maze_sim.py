@@ -1,0 +1,145 @@
+"""Speed of the simulated maze cell: physics, rendering, and camera frames delivered through DDS.
+
+    source scripts/env.sh && python benchmarks/maze_sim.py [--dds-seconds 60]
+
+1. Physics without rendering, as a multiple of real time: the marble alone, replaying the board
+   tilts of a demonstrated game; and the whole cell in one process (board, marble, referee, the
+   real driver over the protocol's bytes, the demonstrator on the knobs).
+2. Render time of one 640x480 frame on one core (median, p99).
+3. The maze cell started as separate processes (`cell`), in real time: camera frames received by
+   another process per second over the run, and frames lost (their sim-time stamps skipped).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / 'test'))
+
+from lfo_msgs_py.values import GameEventKind  # noqa: E402
+from lfo_primitives_ros.maze.driver import Mode  # noqa: E402
+from lfo_primitives_ros.maze.layout import load_layout  # noqa: E402
+from lfo_sim_bridge.camera import CameraModel  # noqa: E402
+from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams  # noqa: E402
+from lfo_sim_bridge.maze.in_process import InProcessMaze  # noqa: E402
+from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics  # noqa: E402
+from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams  # noqa: E402
+
+LAYOUT = load_layout(ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
+
+
+def demonstrated_game(seed: int) -> tuple[float, float, list[tuple[float, float]]]:
+    """(game seconds, wall seconds, board tilt at every board period) of one demonstrated game."""
+    maze = InProcessMaze(LAYOUT, seed=seed)
+    maze.level()
+    maze.set_mode(Mode.TELEOP)
+    player = Demonstrator(LAYOUT, DemonstratorParams(), np.random.default_rng(seed))
+    start = maze.cell.start_game().stamp_ns / 1e9
+    player.restart(maze.time_s)
+    tilts = []
+    wall = time.perf_counter()
+    done = False
+    while not done:
+        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state))
+        done = any(e.kind is GameEventKind.GOAL for e in maze.step())
+        tilts.append(maze.cell.board.tilt)
+    return maze.time_s - start, time.perf_counter() - wall, tilts
+
+
+def physics_only(tilts: list[tuple[float, float]]) -> float:
+    physics = MarblePhysics(LAYOUT, MarbleParams())
+    previous = tilts[0]
+    wall = time.perf_counter()
+    for tilt in tilts:
+        physics.advance(previous, tilt, 5)
+        previous = tilt
+    return len(tilts) / 240 / (time.perf_counter() - wall)
+
+
+def render_times(frames: int = 600) -> list[float]:
+    cv2.setNumThreads(1)
+    renderer = MazeRenderer(LAYOUT, CameraModel(), RenderParams(), np.random.default_rng(0))
+    times = []
+    for i in range(frames):
+        tilt = (0.03 * np.sin(i / 40), 0.02 * np.cos(i / 55))
+        start = time.perf_counter()
+        renderer.render(tilt, (0.1 * np.sin(i / 30), 0.05))
+        times.append((time.perf_counter() - start) * 1e3)
+    return sorted(times)
+
+
+def dds_delivery(seconds: float) -> dict[str, float]:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from lfo_msgs_py import topics
+    from lfo_msgs_py.ros.qos import qos_profile
+    from support.cells import maze_cell
+
+    os.environ.setdefault('ROS_DOMAIN_ID', '102')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    with tempfile.TemporaryDirectory() as tmp:
+        path = maze_cell(Path(tmp), sim={'player': 'demonstrator'})
+        cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        rclpy.init()
+        node = rclpy.create_node('frame_counter')
+        stamps: list[int] = []
+        node.create_subscription(topics.CAMERA_IMAGE.msg_class(), topics.CAMERA_IMAGE.name,
+                                 lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
+                                 qos_profile(topics.CAMERA_IMAGE))
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            deadline = time.monotonic() + 30
+            while not stamps and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.1)
+            stamps.clear()
+            start = time.monotonic()
+            while time.monotonic() - start < seconds:
+                executor.spin_once(timeout_sec=0.1)
+            elapsed = time.monotonic() - start
+        finally:
+            os.killpg(cell.pid, signal.SIGINT)
+            cell.wait(30)
+            node.destroy_node()
+            rclpy.shutdown()
+    period = round(1e9 / 60)
+    expected = round((stamps[-1] - stamps[0]) / period) + 1 if stamps else 0
+    return {'received': len(stamps), 'per_second': len(stamps) / elapsed,
+            'lost': expected - len(set(stamps)), 'expected': expected}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--dds-seconds', type=float, default=60.0)
+    args = parser.parse_args()
+
+    game_s, wall_s, tilts = demonstrated_game(seed=0)
+    physics_speed = physics_only(tilts)
+    print(f'demonstrated game: {game_s:.2f} s of play')
+    print(f'  marble physics alone (1200 Hz steps):             {physics_speed:7.0f}x real time (goal >= 200x)')
+    print(f'  whole cell + driver + demonstrator, one process:  {game_s / wall_s:7.0f}x real time')
+    times = render_times()
+    print(f'render 640x480 bgr8, one core: median {statistics.median(times):.2f} ms, '
+          f'p99 {times[int(0.99 * (len(times) - 1))]:.2f} ms (goal < 2 ms)')
+    print(f'camera frames through DDS to another process, real time, {args.dds_seconds:g} s ...', flush=True)
+    dds = dds_delivery(args.dds_seconds)
+    print(f"  {dds['received']} frames, {dds['per_second']:.2f} per second, "
+          f"{dds['lost']} lost of {dds['expected']} published (goal: 60 per second, none lost)")
+
+
+if __name__ == '__main__':
+    main()
