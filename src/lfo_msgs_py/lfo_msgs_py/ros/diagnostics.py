@@ -15,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.topics import DIAGNOSTICS
 
 __all__ = ['DiagnosticsPublisher', 'Health', 'Level']
@@ -51,7 +51,7 @@ class DiagnosticsPublisher:
         self._node = node
         self._hardware_id = hardware_id
         self._tasks = dict(tasks)
-        self._publisher = node.create_publisher(DiagnosticArray, DIAGNOSTICS.name, qos_profile(DIAGNOSTICS))
+        self._publisher = publisher(node, DIAGNOSTICS)
         self._timer = node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publish(self) -> None:

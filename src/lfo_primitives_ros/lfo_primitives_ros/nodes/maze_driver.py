@@ -33,8 +33,8 @@ from std_srvs.srv import Trigger
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
-from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, KnobAngles
 from lfo_primitives_ros.maze.board_protocol import BoardStatus, FrameDecoder
@@ -80,12 +80,9 @@ class MazeDriverNode(Node):
         self._was_ready = False
         self._decoder = FrameDecoder()
         self._last_rejection = ''
-        self._joint_pub = self.create_publisher(topics.MAZE_JOINT_STATES.msg_class(), topics.MAZE_JOINT_STATES.name,
-                                                qos_profile(topics.MAZE_JOINT_STATES))
-        self._knob_pub = self.create_publisher(topics.MAZE_KNOBS.msg_class(), topics.MAZE_KNOBS.name,
-                                               qos_profile(topics.MAZE_KNOBS))
-        self.create_subscription(Float64MultiArray, topics.MAZE_TILT_COMMANDS.name, self._on_command,
-                                 qos_profile(topics.MAZE_TILT_COMMANDS))
+        self._joint_pub = publisher(self, topics.MAZE_JOINT_STATES)
+        self._knob_pub = publisher(self, topics.MAZE_KNOBS)
+        subscription(self, topics.MAZE_TILT_COMMANDS, self._on_command)
         self.create_service(Trigger, '~/level', self._on_level)
         self.add_on_set_parameters_callback(self._on_parameters)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id=config['port'],

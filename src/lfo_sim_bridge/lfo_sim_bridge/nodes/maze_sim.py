@@ -31,8 +31,8 @@ from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, frames, topics
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
-from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
 from lfo_primitives_ros.bringup.description import resolve_config_path
@@ -118,16 +118,13 @@ class MazeSimNode(Node):
         self._link = PtyLink(config['link_path'])
         self._sync = config['time_mode'] == 'synchronous'
 
-        def publisher(topic: topics.TopicSpec):
-            return self.create_publisher(topic.msg_class(), topic.name, qos_profile(topic))
-
-        self._clock_pub = publisher(topics.CLOCK)
-        self._image_pub = publisher(topics.CAMERA_IMAGE)
-        self._info_pub = publisher(topics.CAMERA_INFO)
-        self._marble_pub = publisher(topics.sim_object_topic('marble'))
-        self._board_pub = publisher(topics.SIM_BOARD)
-        self._events_pub = publisher(topics.MAZE_GAME_EVENTS)
-        self._intent_pub = publisher(topics.SIM_INTENT)
+        self._clock_pub = publisher(self, topics.CLOCK)
+        self._image_pub = publisher(self, topics.CAMERA_IMAGE)
+        self._info_pub = publisher(self, topics.CAMERA_INFO)
+        self._marble_pub = publisher(self, topics.sim_object_topic('marble'))
+        self._board_pub = publisher(self, topics.SIM_BOARD)
+        self._events_pub = publisher(self, topics.MAZE_GAME_EVENTS)
+        self._intent_pub = publisher(self, topics.SIM_INTENT)
         self._camera_info = self._make_camera_info()
         self.create_service(SetBool, '~/set_link_connected', self._set_link_connected)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='simulation', tasks={'simulation': self._health})

@@ -18,8 +18,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from lfo_msgs_py.codecs import stamp_to_msg
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.ros.params import Param, declare_parameters
-from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.topics import CLOCK
 from lfo_sim_bridge.pacing import FramePacer
@@ -51,7 +51,7 @@ class SimClockNode(Node):
             max_lag_frames=math.ceil(tick_s / frame_wall_s) + 10,
         )
         self._target_factor = config['real_time_factor']
-        self._publisher = self.create_publisher(ClockMsg, CLOCK.name, qos_profile(CLOCK))
+        self._publisher = publisher(self, CLOCK)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(tick_s, self._tick, clock=steady)
         if config['progress_period_s'] > 0:
