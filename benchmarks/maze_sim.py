@@ -28,44 +28,24 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'test'))
 
-from lfo_msgs_py.values import GameEventKind  # noqa: E402
-from lfo_primitives_ros.maze.driver import Mode  # noqa: E402
 from lfo_primitives_ros.maze.layout import load_layout  # noqa: E402
 from lfo_sim_bridge.camera import CameraModel  # noqa: E402
-from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams  # noqa: E402
-from lfo_sim_bridge.maze.in_process import InProcessMaze  # noqa: E402
 from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics  # noqa: E402
+from lfo_sim_bridge.maze.play import CameraFrame, play_demonstration  # noqa: E402
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams  # noqa: E402
 
 LAYOUT = load_layout(ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
 
 
-def demonstrated_game(seed: int) -> tuple[float, float, list[tuple[float, float]]]:
-    """(game seconds, wall seconds, board tilt at every board period) of one demonstrated game."""
-    maze = InProcessMaze(LAYOUT, seed=seed)
-    maze.level()
-    maze.set_mode(Mode.TELEOP)
-    player = Demonstrator(LAYOUT, DemonstratorParams(), np.random.default_rng(seed))
-    start = maze.cell.start_game().stamp_ns / 1e9
-    player.restart(maze.time_s)
-    tilts = []
-    wall = time.perf_counter()
-    done = False
-    while not done:
-        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state))
-        done = any(e.kind is GameEventKind.GOAL for e in maze.step())
-        tilts.append(maze.cell.board.tilt)
-    return maze.time_s - start, time.perf_counter() - wall, tilts
-
-
-def physics_only(tilts: list[tuple[float, float]]) -> float:
+def physics_only(frames: list[CameraFrame]) -> float:
+    """Replay the game's board tilts through the marble alone: 20 steps per 60 Hz frame."""
     physics = MarblePhysics(LAYOUT, MarbleParams())
-    previous = tilts[0]
+    previous = frames[0].tilt
     wall = time.perf_counter()
-    for tilt in tilts:
-        physics.advance(previous, tilt, 5)
-        previous = tilt
-    return len(tilts) / 240 / (time.perf_counter() - wall)
+    for frame in frames:
+        physics.advance(previous, frame.tilt, 20)
+        previous = frame.tilt
+    return len(frames) / 60 / (time.perf_counter() - wall)
 
 
 def render_times(frames: int = 600) -> list[float]:
@@ -127,8 +107,9 @@ def main() -> None:
     parser.add_argument('--dds-seconds', type=float, default=60.0)
     args = parser.parse_args()
 
-    game_s, wall_s, tilts = demonstrated_game(seed=0)
-    physics_speed = physics_only(tilts)
+    game = play_demonstration(LAYOUT, seed=0)
+    game_s, wall_s = game.duration_s, game.wall_s
+    physics_speed = physics_only(game.frames)
     print(f'demonstrated game: {game_s:.2f} s of play')
     print(f'  marble physics alone (1200 Hz steps):             {physics_speed:7.0f}x real time (goal >= 200x)')
     print(f'  whole cell + driver + demonstrator, one process:  {game_s / wall_s:7.0f}x real time')

@@ -14,3 +14,9 @@ nodes:
     executable: maze_driver
     params_files: [maze/cell.yaml, maze/driver.yaml]
     required: true
+  - name: blob_tracker
+    package: lfo_vision
+    executable: blob_tracker
+    params_files: [maze/vision.yaml]
+    respawn: true
+    respawn_delay: 1.0

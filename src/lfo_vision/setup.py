@@ -16,4 +16,10 @@ setup(
     maintainer_email='engineering@lfo-robotics.dev',
     description='60 Hz colour-blob vision: camera, calibration, tracking.',
     license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'blob_tracker = lfo_vision.nodes.blob_tracker:main',
+            'camera = lfo_vision.nodes.camera:main',
+        ],
+    },
 )

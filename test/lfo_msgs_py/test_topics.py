@@ -13,6 +13,7 @@ def test_the_fixed_names_and_types() -> None:
         '/camera/image_raw': 'sensor_msgs/msg/Image',
         '/camera/camera_info': 'sensor_msgs/msg/CameraInfo',
         '/vision/marble': 'nav_msgs/msg/Odometry',
+        '/vision/debug_image': 'sensor_msgs/msg/Image',
         '/maze/joint_states': 'sensor_msgs/msg/JointState',
         '/maze/knobs': 'sensor_msgs/msg/JointState',
         '/maze/tilt_controller/commands': 'std_msgs/msg/Float64MultiArray',

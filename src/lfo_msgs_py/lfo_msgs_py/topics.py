@@ -32,6 +32,7 @@ __all__ = [
     'PRIMITIVE_STATUS',
     'SIM_BOARD',
     'SIM_INTENT',
+    'VISION_DEBUG_IMAGE',
     'QosKind',
     'TopicSpec',
     'sim_object_topic',
@@ -131,6 +132,12 @@ CAMERA_INFO = TopicSpec(
     qos=QosKind.SENSOR_DATA,
     description='Intrinsics of the overhead camera, one per image, with the same stamp.',
 )
+VISION_DEBUG_IMAGE = TopicSpec(
+    name='/vision/debug_image',
+    msg_type='sensor_msgs/msg/Image',
+    qos=QosKind.SENSOR_DATA,
+    description='Camera images annotated by blob_tracker with its estimates and the markers (off by default).',
+)
 MAZE_JOINT_STATES = TopicSpec(
     name='/maze/joint_states',
     msg_type='sensor_msgs/msg/JointState',
@@ -207,6 +214,7 @@ SIM_INTENT = TopicSpec(
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CAMERA_IMAGE,
     CAMERA_INFO,
+    VISION_DEBUG_IMAGE,
     MAZE_JOINT_STATES,
     MAZE_KNOBS,
     MAZE_TILT_COMMANDS,

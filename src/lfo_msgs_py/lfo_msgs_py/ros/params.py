@@ -21,11 +21,14 @@ from rclpy.parameter import Parameter
 
 __all__ = ['Param', 'ParameterError', 'declare_parameters']
 
-_TYPES: dict[type, Parameter.Type] = {
+_TYPES: dict[Any, Parameter.Type] = {
     bool: Parameter.Type.BOOL,
     int: Parameter.Type.INTEGER,
     float: Parameter.Type.DOUBLE,
     str: Parameter.Type.STRING,
+    list[int]: Parameter.Type.INTEGER_ARRAY,
+    list[float]: Parameter.Type.DOUBLE_ARRAY,
+    list[str]: Parameter.Type.STRING_ARRAY,
 }
 
 
@@ -43,12 +46,15 @@ class Param:
     """
 
     name: str
-    type: type
+    type: Any
+    """bool, int, float, str, or list[int], list[float], list[str] for arrays."""
     description: str
     default: Any = None
     low: float | None = None
     high: float | None = None
     choices: tuple[str, ...] = ()
+    length: int | None = None
+    """For arrays: the number of elements required."""
     read_only: bool = True
 
     def descriptor(self) -> ParameterDescriptor:
@@ -72,7 +78,16 @@ class Param:
         return descriptor
 
     def check(self, value: Any) -> None:
-        """Checks rclpy's descriptors cannot express: string choices and half-open ranges."""
+        """Checks rclpy's descriptors cannot express: choices, half-open ranges, array lengths."""
+        if isinstance(value, (list, tuple)):
+            if self.length is not None and len(value) != self.length:
+                raise ParameterError(f"parameter '{self.name}': expected {self.length} values, got {len(value)}")
+            for item in value:
+                self._check_scalar(item)
+            return
+        self._check_scalar(value)
+
+    def _check_scalar(self, value: Any) -> None:
         if self.choices and value not in self.choices:
             raise ParameterError(f"parameter '{self.name}': {value!r} is not one of {', '.join(self.choices)}")
         if self.low is not None and value < self.low:
@@ -95,6 +110,8 @@ def declare_parameters(node: Node, params: Sequence[Param]) -> dict[str, Any]:
                 f"parameter '{param.name}' is required ({param.description}); "
                 f'set it in the parameter file or with -p {param.name}:=VALUE'
             )
+        if not isinstance(value, (bool, int, float, str)):
+            value = list(value)  # rclpy gives arrays as array.array
         param.check(value)
         values[param.name] = value
     return values

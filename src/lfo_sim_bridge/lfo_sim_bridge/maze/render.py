@@ -39,6 +39,8 @@ class RenderParams:
     """Sensor noise (grey levels, standard deviation)."""
     blur: bool = False
     lighting_gain: float = 1.0
+    hidden_markers: tuple[int, ...] = ()
+    """Markers covered (by a hand, by glare): not drawn. For testing calibration."""
 
 
 class MazeRenderer:
@@ -79,7 +81,9 @@ class MazeRenderer:
         for wall in layout.walls:
             cv2.rectangle(texture, self._to_texture(wall.x_min, wall.y_max), self._to_texture(wall.x_max, wall.y_min),
                           p.wall_bgr, -1, cv2.LINE_8, _SHIFT)
-        for x, y in layout.markers:
+        for i, (x, y) in enumerate(layout.markers):
+            if i in p.hidden_markers:
+                continue
             cv2.circle(texture, self._to_texture(x, y), round(p.marker_radius * _PX_PER_M * (1 << _SHIFT)),
                        p.marker_bgr, -1, cv2.LINE_AA, _SHIFT)
         return texture

@@ -26,7 +26,7 @@ import time
 import numpy as np
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import Image
 from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, frames, topics
@@ -45,6 +45,7 @@ from lfo_sim_bridge.maze.game import RefereeParams
 from lfo_sim_bridge.maze.physics import MarbleParams
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
 from lfo_sim_bridge.pacing import FramePacer
+from lfo_vision.camera_info import CalibrationError, calibration_to_msg, load_calibration
 
 PARAMS = (
     Param(name='layout', type=str, default='maze/layouts/serpentine.yaml',
@@ -58,6 +59,8 @@ PARAMS = (
           description='In synchronous mode, the longest wait (wall s) for the driver to answer a frame.'),
     Param(name='link_path', type=str, default='/tmp/lfo_maze_board',
           description="Where the emulated motor board's serial device appears (a symbolic link)."),
+    Param(name='camera_calibration', type=str, default='maze/camera.yaml',
+          description="Intrinsics of the simulated camera: the real camera's calibration file."),
     Param(name='camera_rate_hz', type=float, default=60.0, low=1.0, high=240.0,
           description='Camera frame rate; the board period (1/240 s) must divide the frame period.'),
     Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
@@ -109,7 +112,13 @@ class MazeSimNode(Node):
         self._frame_periods = frame_periods
         self._config = config
         rng = np.random.default_rng(config['seed'] + 1)
-        self._camera = CameraModel()
+        try:
+            calibration = load_calibration(resolve_config_path(config['camera_calibration']))
+        except CalibrationError as error:
+            raise ParameterError(f"parameter 'camera_calibration': {error}") from None
+        k = calibration.k
+        self._camera = CameraModel(width=calibration.width, height_px=calibration.height, fx=k[0], fy=k[4], cx=k[2], cy=k[5])
+        self._camera_info = calibration_to_msg(calibration, frame_id=_CAMERA_FRAME)
         self._renderer = MazeRenderer(layout, self._camera, RenderParams(
             noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain']), rng)
         self._player = None
@@ -125,7 +134,6 @@ class MazeSimNode(Node):
         self._board_pub = publisher(self, topics.SIM_BOARD)
         self._events_pub = publisher(self, topics.MAZE_GAME_EVENTS)
         self._intent_pub = publisher(self, topics.SIM_INTENT)
-        self._camera_info = self._make_camera_info()
         self.create_service(SetBool, '~/set_link_connected', self._set_link_connected)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='simulation', tasks={'simulation': self._health})
 
@@ -270,16 +278,6 @@ class MazeSimNode(Node):
         self._image_pub.publish(image)
         self._camera_info.header.stamp = stamp
         self._info_pub.publish(self._camera_info)
-
-    def _make_camera_info(self) -> CameraInfo:
-        camera = self._camera
-        info = CameraInfo(width=camera.width, height=camera.height_px, distortion_model='plumb_bob')
-        info.header.frame_id = _CAMERA_FRAME
-        info.d = [0.0] * 5
-        info.k = camera.matrix.flatten().tolist()
-        info.r = np.eye(3).flatten().tolist()
-        info.p = np.hstack((camera.matrix, np.zeros((3, 1)))).flatten().tolist()
-        return info
 
     def _log_progress(self) -> None:
         cell = self._cell

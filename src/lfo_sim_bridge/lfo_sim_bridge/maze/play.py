@@ -1,0 +1,70 @@
+"""One game of the scripted demonstrator in one process, recorded as the camera would see it.
+
+The cell, the real driver in teleop mode and the demonstrator on the knobs, exactly as a
+demonstration is played in the node graph; what comes back is the game's events, the
+demonstrator's intents, and the ground truth at every camera frame. Tests of the demonstrator and
+of vision, and the benchmarks, all play their games through here.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo_msgs_py.values import GameEvent, GameEventKind
+from lfo_primitives_ros.maze.driver import Mode
+from lfo_primitives_ros.maze.layout import Layout
+from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
+from lfo_sim_bridge.maze.in_process import InProcessMaze
+
+__all__ = ['CameraFrame', 'DemonstratedGame', 'play_demonstration']
+
+
+@dataclass(frozen=True, slots=True)
+class CameraFrame:
+    """Ground truth when a camera frame is taken."""
+
+    stamp_ns: int
+    tilt: tuple[float, float]
+    x: float
+    y: float
+    vx: float
+    vy: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class DemonstratedGame:
+    events: list[GameEvent]
+    intents: list[Intent]
+    frames: list[CameraFrame]
+    wall_s: float
+
+    @property
+    def duration_s(self) -> float:
+        return (self.events[-1].stamp_ns - self.events[0].stamp_ns) / 1e9
+
+
+def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.0,
+                       params: DemonstratorParams | None = None) -> DemonstratedGame:
+    maze = InProcessMaze(layout, seed=seed)
+    maze.level()
+    maze.set_mode(Mode.TELEOP)
+    player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000))
+    periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
+    events = [maze.cell.start_game()]
+    player.restart(maze.time_s)
+    frames = []
+    started = time.perf_counter()
+    while events[-1].kind not in (GameEventKind.GOAL, GameEventKind.ABORTED):
+        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state))
+        for event in maze.step():
+            events.append(event)
+            if event.kind is GameEventKind.RESUMED:
+                player.resume_at(maze.time_s, event.x, event.y)
+        if maze.cell.periods % periods_per_frame == 0:
+            s = maze.cell.physics.state
+            frames.append(CameraFrame(round(maze.time_s * 1e9), maze.cell.board.tilt, s.x, s.y, s.vx, s.vy))
+    return DemonstratedGame(events=events, intents=list(player.intents), frames=frames,
+                            wall_s=time.perf_counter() - started)

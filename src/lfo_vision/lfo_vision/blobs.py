@@ -1,0 +1,110 @@
+"""Colour segmentation: where a blob of one colour is in an image, to a fraction of a pixel.
+
+Colours are HSV boxes in OpenCV's scale (hue 0-180, saturation and value 0-255); a box whose low
+hue is above its high hue wraps around red. Centroids are the first moments of the colour mask,
+which for a disc of ten pixels' radius are accurate to about a tenth of a pixel. A blob whose
+area or shape is implausible for the object (a reflection, two objects touching, a sliver at the
+image border) is rejected rather than reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ['Blob', 'ColourRange', 'find_blob', 'find_blobs', 'roi', 'to_hsv']
+
+
+@dataclass(frozen=True, kw_only=True)
+class ColourRange:
+    low: tuple[int, int, int]
+    high: tuple[int, int, int]
+
+    def __post_init__(self) -> None:
+        for name, hsv in (('low', self.low), ('high', self.high)):
+            if len(hsv) != 3 or not (0 <= hsv[0] <= 180 and 0 <= hsv[1] <= 255 and 0 <= hsv[2] <= 255):
+                raise ValueError(f'colour {name} {hsv} is not an OpenCV HSV triple (h 0-180, s and v 0-255)')
+        if self.low[1] > self.high[1] or self.low[2] > self.high[2]:
+            raise ValueError(f'colour range {self.low}..{self.high} has low saturation or value above high')
+
+    def mask(self, hsv: np.ndarray) -> np.ndarray:
+        low, high = self.low, self.high
+        if low[0] <= high[0]:
+            return cv2.inRange(hsv, low, high)
+        upper = cv2.inRange(hsv, low, (180, high[1], high[2]))
+        return cv2.bitwise_or(upper, cv2.inRange(hsv, (0, low[1], low[2]), high), dst=upper)
+
+
+@dataclass(frozen=True, slots=True)
+class Blob:
+    u: float
+    v: float
+    area: float
+
+
+def to_hsv(bgr: np.ndarray) -> np.ndarray:
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+
+
+def _plausible(area: float, width: int, height: int, min_area: float, max_area: float) -> bool:
+    """Area in range, roughly as wide as tall, and filling its box the way a disc does (pi/4)."""
+    if not min_area <= area <= max_area:
+        return False
+    if max(width, height) > 1.6 * min(width, height):
+        return False
+    return area >= 0.5 * width * height
+
+
+def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float,
+              offset: tuple[int, int] = (0, 0)) -> Blob | None:
+    """The largest plausible blob of ``colour`` in a small window (around a prediction).
+
+    Stray pixels of the colour elsewhere in the window (noise, an edge) are separate components
+    and do not move the centroid; a blob cut by the window's edge is refused, as its centroid
+    would be biased.
+    """
+    count, _, stats, centroids = cv2.connectedComponentsWithStats(colour.mask(hsv), connectivity=8)
+    best = None
+    height, width = hsv.shape[:2]
+    for i in range(1, count):
+        x, y, w, h, area = stats[i]
+        if x == 0 or y == 0 or x + w == width or y + h == height:
+            continue
+        if _plausible(area, w, h, min_area, max_area) and (best is None or area > stats[best][4]):
+            best = i
+    if best is None:
+        return None
+    u, v = centroids[best]
+    return Blob(offset[0] + float(u), offset[1] + float(v), float(stats[best][4]))
+
+
+def find_blobs(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float, scale: int = 1) -> list[Blob]:
+    """Every plausible blob of ``colour`` in a whole image, given at 1/``scale`` resolution.
+
+    Coordinates and areas are returned at full resolution.
+    """
+    mask = colour.mask(hsv)
+    count, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    blobs = []
+    s2 = scale * scale
+    for i in range(1, count):
+        x, y, w, h, area = stats[i]
+        inside = x > 0 and y > 0 and x + w < mask.shape[1] and y + h < mask.shape[0]
+        if inside and _plausible(area * s2, w, h, min_area, max_area):
+            u, v = centroids[i]
+            blobs.append(Blob((u + 0.5) * scale - 0.5, (v + 0.5) * scale - 0.5, float(area * s2)))
+    return blobs
+
+
+def roi(shape: tuple[int, ...], u: float, v: float, half: int) -> tuple[int, int, int, int] | None:
+    """A window of ``2 * half`` pixels around (u, v) clipped to the image, or None if outside it."""
+    if not (math.isfinite(u) and math.isfinite(v)):
+        return None
+    x0, y0 = max(0, int(u) - half), max(0, int(v) - half)
+    x1, y1 = min(shape[1], int(u) + half), min(shape[0], int(v) + half)
+    if x1 - x0 < 4 or y1 - y0 < 4:
+        return None
+    return x0, y0, x1, y1

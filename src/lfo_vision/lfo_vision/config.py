@@ -1,0 +1,62 @@
+"""Tracker settings from parameter values, as the node declares them or as its YAML file holds them.
+
+One conversion serves the ``blob_tracker`` node (its declared parameters) and everything that
+runs the tracker without ROS (tests, benchmarks, the experiment harness) from the same
+``config/<cell>/vision.yaml``, so they cannot drift apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from lfo_vision.blobs import ColourRange
+from lfo_vision.tracker import ObjectSpec, TrackerParams
+
+__all__ = ['load_tracker_params', 'tracker_params']
+
+_OPTIONAL = ('calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise')
+
+
+def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:
+    try:
+        return ColourRange(low=tuple(values[f'{prefix}hsv_low']), high=tuple(values[f'{prefix}hsv_high']))
+    except ValueError as error:
+        raise ValueError(f"parameter '{prefix}hsv_low/high': {error}") from None
+
+
+def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
+    """TrackerParams from flat parameter names (``markers``, ``marble.hsv_low``, ...)."""
+    markers = list(values['markers'])
+    if len(markers) != 8:
+        raise ValueError(f"parameter 'markers': expected 8 values (4 corners), got {len(markers)}")
+    objects = tuple(
+        ObjectSpec(name=name, colour=_colour(values, f'{name}.'), radius_m=float(values[f'{name}.radius_m']),
+                   min_area_px=float(values.get(f'{name}.min_area_px', 20.0)),
+                   max_area_px=float(values.get(f'{name}.max_area_px', 5000.0)))
+        for name in values['objects']
+    )
+    return TrackerParams(
+        frame_id=values.get('frame_id', 'board'), markers=tuple((markers[i], markers[i + 1]) for i in range(0, 8, 2)),
+        marker_colour=_colour(values, 'marker_'), objects=objects,
+        **{key: values[key] for key in _OPTIONAL if key in values},
+    )
+
+
+def _flatten(document: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in document.items():
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
+
+
+def load_tracker_params(path: str | Path, *, node: str = 'blob_tracker') -> TrackerParams:
+    """TrackerParams from a ROS parameter file's ``<node>: ros__parameters:`` section."""
+    document = yaml.safe_load(Path(path).read_text())
+    return tracker_params(_flatten(document[node]['ros__parameters']))

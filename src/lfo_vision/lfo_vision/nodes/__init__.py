@@ -1,0 +1,1 @@
+"""ROS adapters of the vision package: each module is one executable."""

@@ -1,0 +1,183 @@
+"""``blob_tracker``: camera images to object positions and velocities on ``/vision/<object>``.
+
+Subscribes ``/camera/image_raw`` (sensor-data QoS) and ``/camera/camera_info``; publishes one
+nav_msgs/Odometry per object per image it was seen in, in the surface frame (``frame_id``),
+stamped with that image's stamp. Objects, their colours and the surface's corner markers are
+parameters (``config/maze/vision.yaml`` for the maze), so the same node tracks the air hockey
+puck and paddles.
+
+    ros2 run lfo_vision blob_tracker --ros-args --params-file config/maze/vision.yaml
+
+Images it cannot use (another encoding, a size that disagrees with its data or the camera info,
+an empty image, a stamp not after the last) are skipped and each cause is logged once and
+counted on ``/diagnostics``, with the input rate, processing time and each object's state.
+``publish_debug_image:=true`` adds an annotated image on ``/vision/debug_image``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import Counter, deque
+
+import cv2
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import publisher, subscription
+from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.ros.runner import run_node
+from lfo_vision.config import tracker_params
+from lfo_vision.images import image_to_bgr
+from lfo_vision.tracker import BlobTracker, FrameError
+
+PARAMS = (
+    Param(name='frame_id', type=str, default='board', description='The surface frame estimates are given in.'),
+    Param(name='markers', type=list[float], length=8,
+          description='Surface positions (m) of the four corner markers: x0, y0, ..., x3, y3.'),
+    Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
+    Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
+    Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
+    Param(name='calibration_period_s', type=float, default=0.05, low=0.0, high=60.0,
+          description='How often the surface calibration is refreshed from the markers; 0 is every image.'),
+    Param(name='lost_after_s', type=float, default=0.1, low=0.0, high=10.0,
+          description='An object not seen for this long is reported lost.'),
+    Param(name='search_px', type=int, default=24, low=4, high=200,
+          description='Half size of the window searched around a prediction before the whole image.'),
+    Param(name='acceleration_noise', type=float, default=3.0, low=0.001, high=1000.0,
+          description='Kalman filter process noise: the objects\' acceleration (m/s^2, standard deviation).'),
+    Param(name='measurement_noise', type=float, default=3e-4, low=1e-6, high=1.0,
+          description='Kalman filter measurement noise (m, standard deviation).'),
+    Param(name='publish_debug_image', type=bool, default=False, description='Publish /vision/debug_image.'),
+)
+
+
+def _object_params(name: str) -> tuple[Param, ...]:
+    return (
+        Param(name=f'{name}.hsv_low', type=list[int], length=3, low=0, high=255, description=f'{name} colour, HSV low.'),
+        Param(name=f'{name}.hsv_high', type=list[int], length=3, low=0, high=255, description=f'{name} colour, HSV high.'),
+        Param(name=f'{name}.radius_m', type=float, low=0.0, high=1.0,
+              description=f"Height of {name}'s centre above the surface (m)."),
+        Param(name=f'{name}.min_area_px', type=float, default=20.0, low=1.0, high=1e6, description='Smallest blob area.'),
+        Param(name=f'{name}.max_area_px', type=float, default=5000.0, low=1.0, high=1e6, description='Largest blob area.'),
+    )
+
+
+class BlobTrackerNode(Node):
+    def __init__(self) -> None:
+        super().__init__('blob_tracker')
+        config = declare_parameters(self, PARAMS)
+        if not config['objects']:
+            raise ParameterError("parameter 'objects': name at least one object to track")
+        values = dict(config)
+        for name in config['objects']:
+            try:
+                topics.vision_topic(name)
+            except ValueError as error:
+                raise ParameterError(f"parameter 'objects': {error}") from None
+            values.update(declare_parameters(self, _object_params(name)))
+        try:
+            self._params = tracker_params(values)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
+        self._tracker: BlobTracker | None = None
+        self._info: CameraInfo | None = None
+        self._object_pubs = {spec.name: publisher(self, topics.vision_topic(spec.name)) for spec in self._params.objects}
+        self._debug = publisher(self, topics.VISION_DEBUG_IMAGE) if config['publish_debug_image'] else None
+        subscription(self, topics.CAMERA_INFO, self._on_info)
+        subscription(self, topics.CAMERA_IMAGE, self._on_image)
+        self._skipped: Counter[str] = Counter()
+        self.received = self.processed = 0
+        self._arrivals: deque[float] = deque(maxlen=120)
+        self._durations: deque[float] = deque(maxlen=120)
+        self._last_result = None
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id='camera', tasks={'tracking': self._health})
+        self.get_logger().info(f"tracking {', '.join(config['objects'])} in the {config['frame_id']} frame")
+
+    def _on_info(self, msg: CameraInfo) -> None:
+        if self._info is None or list(msg.k) != list(self._info.k):
+            k = np.array(msg.k, dtype=float).reshape(3, 3)
+            if not (k[0, 0] > 0 and k[1, 1] > 0):
+                self._skip('camera_info', f'camera_info has no usable intrinsics: K = {list(msg.k)}')
+                return
+            self._tracker = BlobTracker(self._params, k)
+            self.get_logger().info(f'camera intrinsics from {topics.CAMERA_INFO.name}: fx {k[0, 0]:.1f}, fy {k[1, 1]:.1f}')
+        self._info = msg
+
+    def _skip(self, cause: str, message: str) -> None:
+        if not self._skipped[cause]:
+            self.get_logger().warn(f'skipping images: {message} (logged once; counted on /diagnostics)')
+        self._skipped[cause] += 1
+
+    def _on_image(self, msg: Image) -> None:
+        self.received += 1
+        self._arrivals.append(time.monotonic())
+        if self._tracker is None or self._info is None:
+            self._skip('no_camera_info', f'no {topics.CAMERA_INFO.name} received yet')
+            return
+        try:
+            if (msg.width, msg.height) != (self._info.width, self._info.height):
+                raise FrameError('size', f'image {msg.width}x{msg.height} does not match camera_info '
+                                         f'{self._info.width}x{self._info.height}')
+            result = self._tracker.process(image_to_bgr(msg), codecs.stamp_from_msg(msg.header.stamp))
+        except (FrameError, codecs.EncodingError) as error:
+            self._skip(getattr(error, 'cause', 'stamp'), str(error))
+            return
+        self.processed += 1
+        self._durations.append(result.seconds)
+        self._last_result = result
+        for state in result.states:
+            self._object_pubs[state.object_name].publish(codecs.object_state_to_msg(state))
+        for name in result.lost:
+            self.get_logger().warn(f'{name} lost')
+        for name in result.found:
+            self.get_logger().info(f'{name} found')
+        if self._debug is not None:
+            self._publish_debug(msg)
+
+    def _publish_debug(self, msg: Image) -> None:
+        tracker = self._tracker
+        calibration = tracker.calibration if tracker else None
+        image = image_to_bgr(msg).copy()
+        if calibration is not None and self._last_result is not None:
+            for state in self._last_result.states:
+                spec = next(s for s in self._params.objects if s.name == state.object_name)
+                u, v = calibration.surface_to_image(state.x, state.y, height=spec.radius_m)
+                cv2.circle(image, (round(u), round(v)), 14, (0, 255, 0), 1)
+            for x, y in self._params.markers:
+                u, v = calibration.surface_to_image(x, y)
+                cv2.drawMarker(image, (round(u), round(v)), (0, 255, 255), cv2.MARKER_CROSS, 12)
+        out = Image(height=image.shape[0], width=image.shape[1], encoding='bgr8', step=image.shape[1] * 3)
+        out.header = msg.header
+        out.data.frombytes(image.data)
+        self._debug.publish(out)  # type: ignore[union-attr]
+
+    def _health(self) -> Health:
+        now = time.monotonic()
+        recent = [t for t in self._arrivals if now - t < 2.0]
+        rate = (len(recent) - 1) / (recent[-1] - recent[0]) if len(recent) > 1 and recent[-1] > recent[0] else 0.0
+        durations = sorted(self._durations)
+        values: dict[str, object] = {
+            'input_rate_hz': f'{rate:.1f}', 'images_received': self.received, 'images_processed': self.processed,
+            'processing_ms_median': f'{durations[len(durations) // 2] * 1e3:.3f}' if durations else '-',
+            'processing_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
+            **{f'skipped_{cause}': count for cause, count in self._skipped.items()},
+        }
+        tracker, result = self._tracker, self._last_result
+        if tracker is None or result is None:
+            return Health(level=Level.WARN, message='waiting for camera images and camera_info', values=values)
+        lost = [s.name for s in self._params.objects if tracker.lost(s.name)]
+        values['markers_seen'] = result.markers_seen
+        values.update({f'{s.name}': 'lost' if s.name in lost else 'tracked' for s in self._params.objects})
+        if not result.calibrated:
+            return Health(level=Level.ERROR, message='surface not found: fewer than 3 markers visible', values=values)
+        if lost:
+            return Health(level=Level.WARN, message=f"lost: {', '.join(lost)}", values=values)
+        return Health(level=Level.OK, message='tracking', values=values)
+
+
+def main() -> None:
+    sys.exit(run_node(BlobTrackerNode, name='blob_tracker'))

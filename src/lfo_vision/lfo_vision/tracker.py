@@ -1,0 +1,191 @@
+"""Colour-blob tracking: camera images in, object positions and velocities on the surface out.
+
+Per image: refresh the surface calibration from the corner markers (every ``calibration_period_s``),
+then for each object search a small window around where its filter predicts it, falling back to
+the whole image at half resolution when it is not there; map the blob's centroid through the plane
+at the object's centre height; and fuse it in that object's constant-velocity Kalman filter. An
+estimate is only ever produced from the image it is stamped with: an object not seen in a frame
+yields nothing for that frame, and after ``lost_after_s`` without a sighting it is reported lost
+and its filter restarts when it is seen again.
+
+Nothing here is marble-specific: objects, colours and the surface's markers are configuration,
+so the air hockey table's puck and paddles are tracked by the same code.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from lfo_msgs_py.values import ObjectState
+from lfo_vision.blobs import Blob, ColourRange, find_blob, find_blobs, roi
+from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
+from lfo_vision.kalman import ConstantVelocityFilter
+
+__all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult']
+
+
+class FrameError(ValueError):
+    """An image that cannot be tracked; ``cause`` groups them so each is logged once."""
+
+    def __init__(self, cause: str, message: str) -> None:
+        super().__init__(message)
+        self.cause = cause
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObjectSpec:
+    name: str
+    colour: ColourRange
+    radius_m: float
+    """The object's centre height above the surface (a ball's radius, a puck's half height)."""
+    min_area_px: float
+    max_area_px: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrackerParams:
+    frame_id: str
+    markers: tuple[tuple[float, float], ...]
+    marker_colour: ColourRange
+    marker_min_area_px: float = 20.0
+    marker_max_area_px: float = 400.0
+    objects: tuple[ObjectSpec, ...]
+    calibration_period_s: float = 0.05
+    lost_after_s: float = 0.1
+    search_px: int = 24
+    acceleration_noise: float = 3.0
+    measurement_noise: float = 3e-4
+    initial_velocity_std: float = 0.3
+
+
+@dataclass
+class _Track:
+    spec: ObjectSpec
+    filter: ConstantVelocityFilter
+    last_seen_ns: int | None = None
+    lost: bool = True
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrackingResult:
+    states: list[ObjectState]
+    lost: list[str]
+    """Objects that became lost with this image."""
+    found: list[str]
+    """Objects seen again with this image after being lost (or seen for the first time)."""
+    calibrated: bool
+    markers_seen: int
+    full_frame_searches: int
+    seconds: float = field(default=0.0)
+
+
+class BlobTracker:
+    def __init__(self, params: TrackerParams, camera_matrix: np.ndarray) -> None:
+        self.params = params
+        self._calibrator = SurfaceCalibrator(
+            markers=params.markers, colour=params.marker_colour, camera_matrix=camera_matrix,
+            min_area=params.marker_min_area_px, max_area=params.marker_max_area_px)
+        self._tracks = [
+            _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
+                                             measurement_noise=params.measurement_noise,
+                                             initial_velocity_std=params.initial_velocity_std))
+            for o in params.objects
+        ]
+        self._calibration: SurfaceCalibration | None = None
+        self._calibrated_ns: int | None = None
+        self._last_stamp_ns: int | None = None
+
+    @property
+    def calibration(self) -> SurfaceCalibration | None:
+        return self._calibration
+
+    def lost(self, name: str) -> bool:
+        return next(t.lost for t in self._tracks if t.spec.name == name)
+
+    def process(self, bgr: np.ndarray, stamp_ns: int) -> TrackingResult:
+        """Track every object in one bgr8 image taken at ``stamp_ns``."""
+        started = time.perf_counter()
+        if bgr.ndim != 3 or bgr.shape[2] != 3 or bgr.dtype != np.uint8 or bgr.size == 0:
+            raise FrameError('shape', f'expected an HxWx3 uint8 image, got {bgr.shape} {bgr.dtype}')
+        if self._last_stamp_ns is not None and stamp_ns <= self._last_stamp_ns:
+            raise FrameError('out_of_order', f'image stamp {stamp_ns} ns is not after the last one ({self._last_stamp_ns} ns)')
+        self._last_stamp_ns = stamp_ns
+
+        period_ns = self.params.calibration_period_s * 1e9
+        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
+            self._calibration = self._calibrator.update(bgr)
+            self._calibrated_ns = stamp_ns
+        calibration = self._calibration
+
+        states, lost, found, full_searches = [], [], [], 0
+        hsv_small = None
+        for track in self._tracks:
+            seen = None
+            if calibration is not None:
+                seen = self._search_window(bgr, track, calibration, stamp_ns)
+                if seen is None:
+                    full_searches += 1
+                    if hsv_small is None:
+                        small = cv2.resize(bgr, (bgr.shape[1] // 2, bgr.shape[0] // 2), interpolation=cv2.INTER_AREA)
+                        hsv_small = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
+                    seen = self._search_whole(bgr, hsv_small, track)
+            if seen is None:
+                unseen_ns = stamp_ns - (track.last_seen_ns or 0)
+                if not track.lost and unseen_ns > self.params.lost_after_s * 1e9:
+                    track.lost = True
+                    track.filter.reset()
+                    lost.append(track.spec.name)
+                continue
+            x, y = self._to_surface(calibration, track.spec, seen)
+            track_dt = 0.0 if track.last_seen_ns is None else (stamp_ns - track.last_seen_ns) / 1e9
+            if track.lost:
+                found.append(track.spec.name)
+                track.lost = False
+            track.filter.update(x, y, track_dt)
+            track.last_seen_ns = stamp_ns
+            fx, fy, fvx, fvy = track.filter.state()
+            position_cov, velocity_cov = track.filter.covariances()
+            states.append(ObjectState(stamp_ns=stamp_ns, frame_id=self.params.frame_id, object_name=track.spec.name,
+                                      x=fx, y=fy, vx=fvx, vy=fvy, position_covariance=position_cov,
+                                      velocity_covariance=velocity_cov))
+        return TrackingResult(states=states, lost=lost, found=found, calibrated=calibration is not None,
+                              markers_seen=calibration.markers_seen if calibration else 0,
+                              full_frame_searches=full_searches, seconds=time.perf_counter() - started)
+
+    @staticmethod
+    def _to_surface(calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float]:
+        assert calibration is not None
+        return calibration.image_to_surface(blob.u, blob.v, height=spec.radius_m)
+
+    def _search_window(self, bgr: np.ndarray, track: _Track, calibration: SurfaceCalibration, stamp_ns: int) -> Blob | None:
+        """The object near where its filter predicts it now, or None."""
+        if track.lost or not track.filter.initialised or track.last_seen_ns is None:
+            return None
+        x, y = track.filter.predict_position((stamp_ns - track.last_seen_ns) / 1e9)
+        u, v = calibration.surface_to_image(x, y, height=track.spec.radius_m)
+        window = roi(bgr.shape, u, v, self.params.search_px)
+        if window is None:
+            return None
+        x0, y0, x1, y1 = window
+        hsv = cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
+        return find_blob(hsv, track.spec.colour, min_area=track.spec.min_area_px, max_area=track.spec.max_area_px,
+                         offset=(x0, y0))
+
+    def _search_whole(self, bgr: np.ndarray, hsv_small: np.ndarray, track: _Track) -> Blob | None:
+        """Find the object anywhere at half resolution, then measure it at full resolution."""
+        spec = track.spec
+        blobs = find_blobs(hsv_small, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px, scale=2)
+        if not blobs:
+            return None
+        coarse = max(blobs, key=lambda b: b.area)
+        window = roi(bgr.shape, coarse.u, coarse.v, self.params.search_px)
+        if window is None:
+            return None
+        x0, y0, x1, y1 = window
+        hsv = cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
+        return find_blob(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px, offset=(x0, y0))
+

@@ -1,0 +1,26 @@
+"""A rendered maze and a tracker configured as config/maze/vision.yaml configures the node."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from lfo_primitives_ros.maze.layout import load_layout
+from lfo_sim_bridge.camera import CameraModel
+from lfo_vision.config import load_tracker_params
+from lfo_vision.tracker import TrackerParams
+from support.ros_graph import REPO_ROOT
+
+LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
+CAMERA = CameraModel()
+
+
+def shipped_tracker_params(**changes: object) -> TrackerParams:
+    return dataclasses.replace(load_tracker_params(REPO_ROOT / 'config' / 'maze' / 'vision.yaml'), **changes)
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(0)

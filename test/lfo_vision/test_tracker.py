@@ -1,0 +1,99 @@
+"""Tracking the marble in simulated camera images against the simulator's ground truth."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from lfo_sim_bridge.maze.play import CameraFrame, play_demonstration
+from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
+from lfo_vision.tracker import BlobTracker, FrameError
+
+from .conftest import CAMERA, LAYOUT, shipped_tracker_params
+
+FRAME_NS = round(1e9 / 60)
+
+
+@pytest.fixture(scope='module')
+def game() -> list[CameraFrame]:
+    return play_demonstration(LAYOUT, seed=0).frames
+
+
+def _rms(values: list[float]) -> float:
+    return math.sqrt(sum(v * v for v in values) / len(values))
+
+
+@pytest.mark.parametrize('render', [RenderParams(), RenderParams(blur=True, lighting_gain=0.7),
+                                    RenderParams(lighting_gain=1.3, noise_std=4.0)],
+                         ids=['nominal', 'blur-dim', 'bright-noisy'])
+def test_a_whole_game_is_tracked_within_a_millimetre_and_two_centimetres_per_second(game, render, rng) -> None:
+    renderer = MazeRenderer(LAYOUT, CAMERA, render, rng)
+    tracker = BlobTracker(shipped_tracker_params(), CAMERA.matrix)
+    position_errors, velocity_errors = [], []
+    for frame in game:
+        result = tracker.process(renderer.render(frame.tilt, (frame.x, frame.y)), frame.stamp_ns)
+        assert result.calibrated
+        [state] = result.states  # seen in every frame
+        assert state.stamp_ns == frame.stamp_ns and state.frame_id == 'board'
+        position_errors.append(math.hypot(state.x - frame.x, state.y - frame.y))
+        velocity_errors.append(math.hypot(state.vx - frame.vx, state.vy - frame.vy))
+    assert len(game) > 20 * 60
+    assert _rms(position_errors) <= 0.001
+    assert _rms(velocity_errors[10:]) <= 0.02  # after the filter's first few frames
+
+
+def test_a_hidden_marble_is_reported_lost_and_reacquired_within_two_frames(game, rng) -> None:
+    renderer = MazeRenderer(LAYOUT, CAMERA, RenderParams(), rng)
+    tracker = BlobTracker(shipped_tracker_params(), CAMERA.matrix)
+    hidden = range(600, 630)  # 0.5 s
+    lost_at = found_at = None
+    for i, frame in enumerate(game[:700]):
+        visible = i not in hidden
+        result = tracker.process(renderer.render(frame.tilt, (frame.x, frame.y) if visible else None), frame.stamp_ns)
+        if not visible:
+            assert result.states == []  # nothing stale is published as fresh
+        if 'marble' in result.lost:
+            lost_at = i
+        if i >= hidden.stop and result.states and found_at is None:
+            found_at = i
+            assert math.hypot(result.states[0].x - frame.x, result.states[0].y - frame.y) < 0.002
+    assert lost_at is not None and lost_at - hidden.start <= 0.1 * 60 + 1
+    assert found_at is not None and found_at - hidden.stop < 2
+
+
+def test_one_hidden_marker_does_not_break_calibration_but_two_stop_estimates(game, rng) -> None:
+    tracker = BlobTracker(shipped_tracker_params(calibration_period_s=0.0), CAMERA.matrix)
+    full = MazeRenderer(LAYOUT, CAMERA, RenderParams(), rng)
+    one_hidden = MazeRenderer(LAYOUT, CAMERA, RenderParams(hidden_markers=(1,)), rng)
+    two_hidden = MazeRenderer(LAYOUT, CAMERA, RenderParams(hidden_markers=(1, 3)), rng)
+    errors = []
+    for i, frame in enumerate(game[:400]):
+        renderer = full if i < 60 else one_hidden if i < 300 else two_hidden
+        result = tracker.process(renderer.render(frame.tilt, (frame.x, frame.y)), frame.stamp_ns)
+        if 60 <= i < 300:
+            assert result.calibrated and result.markers_seen == 3
+            errors.append(math.hypot(result.states[0].x - frame.x, result.states[0].y - frame.y))
+        elif i >= 300:
+            assert not result.calibrated and result.states == []  # not found is reported, not guessed
+    assert _rms(errors) <= 0.001
+
+
+def test_a_board_never_seen_with_four_markers_is_not_guessed(game, rng) -> None:
+    tracker = BlobTracker(shipped_tracker_params(), CAMERA.matrix)
+    renderer = MazeRenderer(LAYOUT, CAMERA, RenderParams(hidden_markers=(0,)), rng)
+    frame = game[0]
+    result = tracker.process(renderer.render(frame.tilt, (frame.x, frame.y)), frame.stamp_ns)
+    assert not result.calibrated and result.states == []
+
+
+def test_unusable_frames_raise_with_their_cause(rng) -> None:
+    tracker = BlobTracker(shipped_tracker_params(), CAMERA.matrix)
+    image = MazeRenderer(LAYOUT, CAMERA, RenderParams(), rng).render((0.0, 0.0), LAYOUT.start)
+    tracker.process(image, 2 * FRAME_NS)
+    with pytest.raises(FrameError) as error:
+        tracker.process(image, FRAME_NS)
+    assert error.value.cause == 'out_of_order'
+    with pytest.raises(FrameError) as error:
+        tracker.process(image[:, :, 0], 3 * FRAME_NS)
+    assert error.value.cause == 'shape'
