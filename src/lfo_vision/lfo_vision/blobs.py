@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ['Blob', 'ColourRange', 'find_blob', 'find_blobs', 'roi', 'to_hsv']
+__all__ = ['COARSE_SCALE', 'Blob', 'ColourRange', 'coarse_hsv', 'find_blob', 'find_blobs', 'measure', 'roi']
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -45,8 +45,15 @@ class Blob:
     area: float
 
 
-def to_hsv(bgr: np.ndarray) -> np.ndarray:
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+def measure(bgr: np.ndarray, colour: ColourRange, u: float, v: float, half: int, *, min_area: float,
+            max_area: float) -> Blob | None:
+    """The blob of ``colour`` in the full-resolution window of ``half`` pixels around (u, v)."""
+    window = roi(bgr.shape, u, v, half)
+    if window is None:
+        return None
+    x0, y0, x1, y1 = window
+    return find_blob(cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV), colour, min_area=min_area, max_area=max_area,
+                     offset=(x0, y0))
 
 
 def _plausible(area: float, width: int, height: int, min_area: float, max_area: float) -> bool:
@@ -81,22 +88,26 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
     return Blob(offset[0] + float(u), offset[1] + float(v), float(stats[best][4]))
 
 
-def find_blobs(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float, scale: int = 1) -> list[Blob]:
-    """Every plausible blob of ``colour`` in a whole image, given at 1/``scale`` resolution.
+COARSE_SCALE = 4
+"""Whole-image searches run at a quarter of the resolution, then each find is measured in full."""
 
-    Coordinates and areas are returned at full resolution.
+
+def coarse_hsv(bgr: np.ndarray) -> np.ndarray:
+    """The image at 1/COARSE_SCALE resolution in HSV, for whole-image searches."""
+    small = cv2.resize(bgr, (bgr.shape[1] // COARSE_SCALE, bgr.shape[0] // COARSE_SCALE), interpolation=cv2.INTER_NEAREST)
+    return cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
+
+
+def find_blobs(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float) -> list[Blob]:
+    """Candidate blobs of ``colour`` in a coarse image, at full-resolution coordinates.
+
+    At this resolution a marble is a few pixels wide, so only the area is checked here; the
+    shape is checked when each candidate is measured in full (:func:`find_blob`).
     """
-    mask = colour.mask(hsv)
-    count, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    blobs = []
-    s2 = scale * scale
-    for i in range(1, count):
-        x, y, w, h, area = stats[i]
-        inside = x > 0 and y > 0 and x + w < mask.shape[1] and y + h < mask.shape[0]
-        if inside and _plausible(area * s2, w, h, min_area, max_area):
-            u, v = centroids[i]
-            blobs.append(Blob((u + 0.5) * scale - 0.5, (v + 0.5) * scale - 0.5, float(area * s2)))
-    return blobs
+    count, _, stats, centroids = cv2.connectedComponentsWithStats(colour.mask(hsv), connectivity=8)
+    s, s2 = COARSE_SCALE, COARSE_SCALE * COARSE_SCALE
+    return [Blob((centroids[i][0] + 0.5) * s - 0.5, (centroids[i][1] + 0.5) * s - 0.5, float(stats[i][4] * s2))
+            for i in range(1, count) if min_area * 0.3 <= stats[i][4] * s2 <= max_area * 2]
 
 
 def roi(shape: tuple[int, ...], u: float, v: float, half: int) -> tuple[int, int, int, int] | None:

@@ -16,12 +16,12 @@ and each object is mapped through the plane at its own centre's height.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import cv2
 import numpy as np
 
-from lfo_vision.blobs import Blob, ColourRange, find_blob, find_blobs, roi
+from lfo_vision.blobs import Blob, ColourRange, find_blobs, measure
 
 __all__ = ['SurfaceCalibration', 'SurfaceCalibrator']
 
@@ -85,10 +85,11 @@ class SurfaceCalibrator:
         self._full: np.ndarray | None = None
         self.calibration: SurfaceCalibration | None = None
 
-    def update(self, bgr: np.ndarray) -> SurfaceCalibration | None:
+    def update(self, bgr: np.ndarray, coarse: Callable[[], np.ndarray]) -> SurfaceCalibration | None:
+        """Find the markers in ``bgr``; ``coarse`` gives the frame's coarse HSV image if needed."""
         found = self._search_near_last(bgr) if self._full is not None else [None] * 4
         if sum(b is not None for b in found) < 4:
-            found = self._search_whole(bgr, found)
+            found = self._search_whole(bgr, coarse(), found)
         self._seen = found
         points = [(i, b) for i, b in enumerate(found) if b is not None]
         if len(points) == 4:
@@ -127,22 +128,12 @@ class SurfaceCalibrator:
     def _search_near_last(self, bgr: np.ndarray) -> list[Blob | None]:
         assert self._full is not None
         predicted = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
-        found: list[Blob | None] = []
-        for u, v in predicted:
-            window = roi(bgr.shape, u, v, self._search)
-            if window is None:
-                found.append(None)
-                continue
-            x0, y0, x1, y1 = window
-            hsv = cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-            found.append(find_blob(hsv, self._colour, min_area=self._min_area, max_area=self._max_area, offset=(x0, y0)))
-        return found
+        return [measure(bgr, self._colour, u, v, self._search, min_area=self._min_area, max_area=self._max_area)
+                for u, v in predicted]
 
-    def _search_whole(self, bgr: np.ndarray, found: list[Blob | None]) -> list[Blob | None]:
+    def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, found: list[Blob | None]) -> list[Blob | None]:
         """Assign blobs found anywhere to markers: by the last mapping if any, else by corner."""
-        small = cv2.resize(bgr, (bgr.shape[1] // 2, bgr.shape[0] // 2), interpolation=cv2.INTER_AREA)
-        blobs = find_blobs(cv2.cvtColor(small, cv2.COLOR_BGR2HSV), self._colour,
-                           min_area=self._min_area, max_area=self._max_area, scale=2)
+        blobs = find_blobs(hsv, self._colour, min_area=self._min_area, max_area=self._max_area)
         result = list(found)
         if self._full is not None:
             expected = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
@@ -156,5 +147,6 @@ class SurfaceCalibrator:
             distances = [math.hypot(blob.u - e[0], blob.v - e[1]) for e in expected]
             i = int(np.argmin(distances))
             if result[i] is None and (self._full is None or distances[i] < 4 * self._search):
-                result[i] = blob
+                result[i] = measure(bgr, self._colour, blob.u, blob.v, self._search,
+                                    min_area=self._min_area, max_area=self._max_area)
         return result

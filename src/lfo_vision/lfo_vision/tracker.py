@@ -2,8 +2,9 @@
 
 Per image: refresh the surface calibration from the corner markers (every ``calibration_period_s``),
 then for each object search a small window around where its filter predicts it, falling back to
-the whole image at half resolution when it is not there; map the blob's centroid through the plane
-at the object's centre height; and fuse it in that object's constant-velocity Kalman filter. An
+the whole image (found at a quarter of the resolution, measured in full) when it is not there;
+map the blob's centroid through the plane at the object's centre height; and fuse it in that
+object's constant-velocity Kalman filter. An
 estimate is only ever produced from the image it is stamped with: an object not seen in a frame
 yields nothing for that frame, and after ``lost_after_s`` without a sighting it is reported lost
 and its filter restarts when it is seen again.
@@ -17,11 +18,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
 from lfo_msgs_py.values import ObjectState
-from lfo_vision.blobs import Blob, ColourRange, find_blob, find_blobs, roi
+from lfo_vision.blobs import Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
 
@@ -115,24 +115,27 @@ class BlobTracker:
             raise FrameError('out_of_order', f'image stamp {stamp_ns} ns is not after the last one ({self._last_stamp_ns} ns)')
         self._last_stamp_ns = stamp_ns
 
+        coarse: list[np.ndarray] = []
+
+        def coarse_image() -> np.ndarray:  # computed at most once per frame, only when needed
+            if not coarse:
+                coarse.append(coarse_hsv(bgr))
+            return coarse[0]
+
         period_ns = self.params.calibration_period_s * 1e9
         if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
-            self._calibration = self._calibrator.update(bgr)
+            self._calibration = self._calibrator.update(bgr, coarse_image)
             self._calibrated_ns = stamp_ns
         calibration = self._calibration
 
         states, lost, found, full_searches = [], [], [], 0
-        hsv_small = None
         for track in self._tracks:
             seen = None
             if calibration is not None:
                 seen = self._search_window(bgr, track, calibration, stamp_ns)
                 if seen is None:
                     full_searches += 1
-                    if hsv_small is None:
-                        small = cv2.resize(bgr, (bgr.shape[1] // 2, bgr.shape[0] // 2), interpolation=cv2.INTER_AREA)
-                        hsv_small = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
-                    seen = self._search_whole(bgr, hsv_small, track)
+                    seen = self._search_whole(bgr, coarse_image(), track)
             if seen is None:
                 unseen_ns = stamp_ns - (track.last_seen_ns or 0)
                 if not track.lost and unseen_ns > self.params.lost_after_s * 1e9:
@@ -167,25 +170,16 @@ class BlobTracker:
             return None
         x, y = track.filter.predict_position((stamp_ns - track.last_seen_ns) / 1e9)
         u, v = calibration.surface_to_image(x, y, height=track.spec.radius_m)
-        window = roi(bgr.shape, u, v, self.params.search_px)
-        if window is None:
-            return None
-        x0, y0, x1, y1 = window
-        hsv = cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-        return find_blob(hsv, track.spec.colour, min_area=track.spec.min_area_px, max_area=track.spec.max_area_px,
-                         offset=(x0, y0))
-
-    def _search_whole(self, bgr: np.ndarray, hsv_small: np.ndarray, track: _Track) -> Blob | None:
-        """Find the object anywhere at half resolution, then measure it at full resolution."""
         spec = track.spec
-        blobs = find_blobs(hsv_small, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px, scale=2)
-        if not blobs:
-            return None
-        coarse = max(blobs, key=lambda b: b.area)
-        window = roi(bgr.shape, coarse.u, coarse.v, self.params.search_px)
-        if window is None:
-            return None
-        x0, y0, x1, y1 = window
-        hsv = cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-        return find_blob(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px, offset=(x0, y0))
+        return measure(bgr, spec.colour, u, v, self.params.search_px, min_area=spec.min_area_px, max_area=spec.max_area_px)
 
+    def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, track: _Track) -> Blob | None:
+        """The object anywhere: candidates in the coarse image, the largest that measures well in full."""
+        spec = track.spec
+        for candidate in sorted(find_blobs(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px),
+                                key=lambda b: -b.area):
+            blob = measure(bgr, spec.colour, candidate.u, candidate.v, self.params.search_px,
+                           min_area=spec.min_area_px, max_area=spec.max_area_px)
+            if blob is not None:
+                return blob
+        return None
