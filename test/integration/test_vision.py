@@ -11,7 +11,7 @@ import pytest
 from sensor_msgs.msg import Image
 
 from lfo_msgs_py import codecs, topics
-from lfo_msgs_py.ros.endpoints import publisher
+from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_primitives_ros.maze.layout import load_layout
 from lfo_sim_bridge.camera import CameraModel
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
@@ -61,7 +61,9 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
 
 def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: ProcessRunner, probe: GraphProbe) -> None:
     tracker = processes.start([executable('lfo_vision', 'blob_tracker'), '--ros-args', '--params-file',
-                               CONFIG / 'maze' / 'vision.yaml'], name='tracker')
+                               CONFIG / 'maze' / 'vision.yaml', '-p', 'publish_debug_image:=true'], name='tracker')
+    debug: list[Image] = []
+    subscription(probe.node, topics.VISION_DEBUG_IMAGE, debug.append)
     image_pub = publisher(probe.node, topics.CAMERA_IMAGE)
     info_pub = publisher(probe.node, topics.CAMERA_INFO)
     probe.spin_until(lambda: image_pub.get_subscription_count() > 0 and info_pub.get_subscription_count() > 0, 10)
@@ -85,6 +87,7 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
     status = _tracking_status(probe)
     assert tracker.popen.poll() is None
     assert int(status['images_processed']) == 2
+    assert len(debug) == 2 and debug[0].header.stamp == codecs.stamp_to_msg(500_000_000)  # one per tracked image
     for cause in ('encoding', 'size', 'empty', 'out_of_order'):
         assert int(status[f'skipped_{cause}']) >= 1, status
     output = tracker.output()
