@@ -24,14 +24,14 @@ CONFIG = REPO_ROOT / 'config'
 LAYOUT = load_layout(CONFIG / 'maze' / 'layouts' / 'serpentine.yaml')
 
 
-def _tracking_status(probe: GraphProbe, timeout: float = 10.0) -> dict[str, str]:
+def _status(probe: GraphProbe, name: str = 'blob_tracker: tracking', timeout: float = 10.0) -> dict[str, str]:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         for array in probe.collect(topics.DIAGNOSTICS, timeout=timeout):
             for status in array.status:
-                if status.name == 'blob_tracker: tracking':
+                if status.name == name:
                     return {'level': status.level, 'message': status.message, **{kv.key: kv.value for kv in status.values}}
-    raise AssertionError('no blob_tracker status on /diagnostics')
+    raise AssertionError(f'no {name!r} status on /diagnostics')
 
 
 def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: ProcessRunner, probe: GraphProbe,
@@ -46,13 +46,17 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
     probe.node.create_subscription(topics.vision_topic('marble').msg_class(), '/vision/marble',
                                    lambda m: seen.__setitem__(codecs.stamp_from_msg(m.header.stamp),
                                                               (m.pose.pose.position.x, m.pose.pose.position.y)), 10)
-    before = _tracking_status(probe)
+    # Diagnostics of both nodes, a second apart, bracket the window (their timers are not in step).
+    sim_before, before = _status(probe, 'maze_sim: simulation'), _status(probe)
     probe.spin_until(lambda: False, 8.0)
-    after = _tracking_status(probe)
+    after, sim_after = _status(probe), _status(probe, 'maze_sim: simulation')
     received = int(after['images_received']) - int(before['images_received'])
     processed = int(after['images_processed']) - int(before['images_processed'])
+    published = int(sim_after['camera_frames']) - int(sim_before['camera_frames'])
     assert received > 8 * 50 and processed == received  # no frame left unprocessed
-    assert not any(key.startswith('skipped_') for key in after)
+    assert received >= published - 2 * 60  # and none lost on the way, within the brackets' uncertainty
+    skipped = {k: int(v) - int(before.get(k, 0)) for k, v in after.items() if k.startswith('skipped_')}
+    assert not any(skipped.values()), skipped
     matched = [np.hypot(seen[s][0] - truth[s][0], seen[s][1] - truth[s][1]) for s in seen if s in truth]
     assert len(matched) > 8 * 50
     assert float(np.sqrt(np.mean(np.square(matched)))) < 0.001
@@ -84,7 +88,7 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
         probe.spin_until(lambda: False, 0.05)
         image_pub.publish(msg)
         probe.spin_until(lambda: False, 0.1 if t else 1.0)
-    status = _tracking_status(probe)
+    status = _status(probe)
     assert tracker.popen.poll() is None
     assert int(status['images_processed']) == 2
     assert len(debug) == 2 and debug[0].header.stamp == codecs.stamp_to_msg(500_000_000)  # one per tracked image

@@ -142,6 +142,7 @@ class MazeSimNode(Node):
         self._games_played = 0
         self._next_game_s: float | None = config['start_delay_s']
         self._intents_sent = 0
+        self._frames_published = 0
         self._late_answers = 0
         self._wall_start = time.monotonic()
         self._thread = threading.Thread(target=self._run, name='maze_sim', daemon=True)
@@ -276,6 +277,7 @@ class MazeSimNode(Node):
         image.header.frame_id = _CAMERA_FRAME
         image.data.frombytes(frame.data)
         self._image_pub.publish(image)
+        self._frames_published += 1
         self._camera_info.header.stamp = stamp
         self._info_pub.publish(self._camera_info)
 
@@ -292,6 +294,7 @@ class MazeSimNode(Node):
     def _health(self) -> Health:
         cell = self._cell
         values = {'sim_time_s': f'{cell.time_s:.3f}', 'game': cell.referee.game, 'link_errors': cell.link_errors,
+                  'camera_frames': self._frames_published,
                   'late_answers': self._late_answers, 'link_connected': self._link.connected}
         if not self._link.connected:
             return Health(level=Level.WARN, message='motor board link disconnected (fault injection)', values=values)
