@@ -65,17 +65,6 @@ def _drive(probe: GraphProbe, commands: list[Float64MultiArray], *, rate_hz: flo
         probe.node.destroy_subscription(board)
 
 
-def _status(probe: GraphProbe, name: str, timeout: float = 10.0):
-    """The next DiagnosticStatus called ``name`` on /diagnostics (several nodes publish there)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        for array in probe.collect(topics.DIAGNOSTICS, timeout=timeout):
-            for status in array.status:
-                if status.name == name:
-                    return status
-    raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
-
-
 def test_the_board_follows_tilt_commands_through_the_driver(agent_cell: GraphProbe) -> None:
     _drive(agent_cell, [_command(0.03, -0.02)] * 75, rate_hz=50)
     [measured] = agent_cell.collect(topics.MAZE_JOINT_STATES)
@@ -92,8 +81,7 @@ def test_fuzzed_commands_over_ros_never_break_the_tilt_limit(agent_cell: GraphPr
     tilts = _drive(agent_cell, commands, rate_hz=200)
     assert len(tilts) > 100
     assert max(tilts) <= MAX_TILT
-    board = _status(agent_cell, 'maze_driver: board')
-    rejected = int({kv.key: kv.value for kv in board.values}['rejected_commands'])
+    rejected = int(agent_cell.diagnostic('maze_driver: board')['rejected_commands'])
     assert rejected >= 350
 
 
@@ -107,13 +95,12 @@ def test_a_dropped_link_is_reported_and_recovers_without_a_restart(agent_cell: G
 
     call(False)
     deadline = time.monotonic() + 5
-    while (link := _status(agent_cell, 'maze_driver: link')).level != b'\x02':
-        assert time.monotonic() < deadline, link.message
-    assert 'motors off' in link.message
+    while (link := agent_cell.diagnostic('maze_driver: link'))['level'] != b'\x02':
+        assert time.monotonic() < deadline, link['message']
+    assert 'motors off' in link['message']
     call(True)
     deadline = time.monotonic() + 10
-    while (link := _status(agent_cell, 'maze_driver: link')).level != b'\x00':
-        assert time.monotonic() < deadline, link.message
+    while (link := agent_cell.diagnostic('maze_driver: link'))['level'] != b'\x00':
+        assert time.monotonic() < deadline, link['message']
     assert agent_cell.collect(topics.MAZE_JOINT_STATES, timeout=5)
-    board = _status(agent_cell, 'maze_driver: board')
-    assert {kv.key: kv.value for kv in board.values}['mode'] == 'hold'  # nothing moves until asked again
+    assert agent_cell.diagnostic('maze_driver: board')['mode'] == 'hold'  # nothing moves until asked again

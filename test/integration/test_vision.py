@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import cv2
@@ -24,16 +23,6 @@ CONFIG = REPO_ROOT / 'config'
 LAYOUT = load_layout(CONFIG / 'maze' / 'layouts' / 'serpentine.yaml')
 
 
-def _status(probe: GraphProbe, name: str = 'blob_tracker: tracking', timeout: float = 10.0) -> dict[str, str]:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        for array in probe.collect(topics.DIAGNOSTICS, timeout=timeout):
-            for status in array.status:
-                if status.name == name:
-                    return {'level': status.level, 'message': status.message, **{kv.key: kv.value for kv in status.values}}
-    raise AssertionError(f'no {name!r} status on /diagnostics')
-
-
 def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: ProcessRunner, probe: GraphProbe,
                                                                 tmp_path: Path) -> None:
     processes.start([executable('lfo_primitives_ros', 'cell'), maze_cell(tmp_path)], name='cell')
@@ -47,9 +36,9 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
                                    lambda m: seen.__setitem__(codecs.stamp_from_msg(m.header.stamp),
                                                               (m.pose.pose.position.x, m.pose.pose.position.y)), 10)
     # Diagnostics of both nodes, a second apart, bracket the window (their timers are not in step).
-    sim_before, before = _status(probe, 'maze_sim: simulation'), _status(probe)
+    sim_before, before = probe.diagnostic('maze_sim: simulation'), probe.diagnostic('blob_tracker: tracking')
     probe.spin_until(lambda: False, 8.0)
-    after, sim_after = _status(probe), _status(probe, 'maze_sim: simulation')
+    after, sim_after = probe.diagnostic('blob_tracker: tracking'), probe.diagnostic('maze_sim: simulation')
     received = int(after['images_received']) - int(before['images_received'])
     processed = int(after['images_processed']) - int(before['images_processed'])
     published = int(sim_after['camera_frames']) - int(sim_before['camera_frames'])
@@ -88,7 +77,7 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
         probe.spin_until(lambda: False, 0.05)
         image_pub.publish(msg)
         probe.spin_until(lambda: False, 0.1 if t else 1.0)
-    status = _status(probe)
+    status = probe.diagnostic('blob_tracker: tracking')
     assert tracker.popen.poll() is None
     assert int(status['images_processed']) == 2
     assert len(debug) == 2 and debug[0].header.stamp == codecs.stamp_to_msg(500_000_000)  # one per tracked image

@@ -223,6 +223,22 @@ class GraphProbe:
         finally:
             self.node.destroy_subscription(subscription)
 
+    def diagnostic(self, name: str, *, timeout: float = 10.0) -> dict[str, Any]:
+        """The next status called ``name`` on /diagnostics, as {level, message, key: value...}.
+
+        Several nodes publish on /diagnostics, so arrays are read until one holds that status.
+        """
+        from lfo_msgs_py.topics import DIAGNOSTICS
+
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            for array in self.collect(DIAGNOSTICS, timeout=timeout):
+                for status in array.status:
+                    if status.name == name:
+                        return {'level': status.level, 'message': status.message,
+                                **{kv.key: kv.value for kv in status.values}}
+        raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
+
     def close(self) -> None:
         self._executor.shutdown()
         self.node.destroy_node()
