@@ -34,6 +34,7 @@ from lfo_sim_bridge.camera import CameraModel  # noqa: E402
 from lfo_sim_bridge.maze.play import play_demonstration  # noqa: E402
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams  # noqa: E402
 from lfo_vision.config import load_tracker_params  # noqa: E402
+from lfo_vision.lens import Lens  # noqa: E402
 from lfo_vision.tracker import BlobTracker  # noqa: E402
 
 LAYOUT = load_layout(ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
@@ -54,12 +55,12 @@ def processing() -> None:
     stamps = [f.stamp_ns for f in frames[:900]]
     first_sight = []
     for image, stamp in zip(images[::10], stamps[::10], strict=True):
-        tracker = BlobTracker(SHIPPED, camera.matrix)
+        tracker = BlobTracker(SHIPPED, Lens(camera.matrix))
         first_sight.append(tracker.process(image, stamp).seconds * 1e3)
     print(f'full-frame detection (nothing known):      {_summary(first_sight)}   (goal < 1 ms)')
     for label, period in (('tracking, calibration at 20 Hz (shipped)', None), ('tracking, calibration every frame', 0.0)):
         params = SHIPPED if period is None else dataclasses.replace(SHIPPED, calibration_period_s=period)
-        tracker = BlobTracker(params, camera.matrix)
+        tracker = BlobTracker(params, Lens(camera.matrix))
         times = [tracker.process(image, stamp).seconds * 1e3 for image, stamp in zip(images, stamps, strict=True)]
         print(f'{label + ":":<42} {_summary(times[5:])}   (goal < 0.2 ms)')
 

@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 
 from lfo_vision.blobs import Blob, ColourRange, find_blobs, measure
+from lfo_vision.lens import Lens
 
 __all__ = ['SurfaceCalibration', 'SurfaceCalibrator']
 
@@ -71,13 +72,14 @@ class SurfaceCalibration:
 class SurfaceCalibrator:
     """Finds the markers in each image it is given and keeps the current calibration."""
 
-    def __init__(self, *, markers: Sequence[tuple[float, float]], colour: ColourRange, camera_matrix: np.ndarray,
+    def __init__(self, *, markers: Sequence[tuple[float, float]], colour: ColourRange, lens: Lens,
                  min_area: float, max_area: float, search_px: int = 14) -> None:
         if len(markers) != 4:
             raise ValueError(f'need 4 markers, one per corner, got {len(markers)}')
         self._markers = np.array(markers, dtype=float)
         self._colour = colour
-        self._k = np.asarray(camera_matrix, dtype=float)
+        self._lens = lens
+        self._k = lens.matrix
         self._k_inverse = np.linalg.inv(self._k)
         self._min_area, self._max_area = min_area, max_area
         self._search = search_px
@@ -128,7 +130,8 @@ class SurfaceCalibrator:
     def _search_near_last(self, bgr: np.ndarray) -> list[Blob | None]:
         assert self._full is not None
         predicted = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
-        return [measure(bgr, self._colour, u, v, self._search, min_area=self._min_area, max_area=self._max_area)
+        return [self._lens.undistort(measure(bgr, self._colour, *self._lens.distort(u, v), self._search,
+                                             min_area=self._min_area, max_area=self._max_area))
                 for u, v in predicted]
 
     def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, found: list[Blob | None]) -> list[Blob | None]:
@@ -144,9 +147,10 @@ class SurfaceCalibrator:
             span = np.array([bgr.shape[1] / 2, -bgr.shape[0] / 2])
             expected = centre + np.sign(self._markers) * span
         for blob in blobs:
-            distances = [math.hypot(blob.u - e[0], blob.v - e[1]) for e in expected]
+            ideal = self._lens.undistort(blob)
+            distances = [math.hypot(ideal.u - e[0], ideal.v - e[1]) for e in expected]
             i = int(np.argmin(distances))
             if result[i] is None and (self._full is None or distances[i] < 4 * self._search):
-                result[i] = measure(bgr, self._colour, blob.u, blob.v, self._search,
-                                    min_area=self._min_area, max_area=self._max_area)
+                result[i] = self._lens.undistort(measure(bgr, self._colour, blob.u, blob.v, self._search,
+                                                         min_area=self._min_area, max_area=self._max_area))
         return result

@@ -24,6 +24,7 @@ from lfo_msgs_py.values import ObjectState
 from lfo_vision.blobs import Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
+from lfo_vision.lens import Lens
 
 __all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult']
 
@@ -84,10 +85,11 @@ class TrackingResult:
 
 
 class BlobTracker:
-    def __init__(self, params: TrackerParams, camera_matrix: np.ndarray) -> None:
+    def __init__(self, params: TrackerParams, lens: Lens) -> None:
         self.params = params
+        self._lens = lens
         self._calibrator = SurfaceCalibrator(
-            markers=params.markers, colour=params.marker_colour, camera_matrix=camera_matrix,
+            markers=params.markers, colour=params.marker_colour, lens=lens,
             min_area=params.marker_min_area_px, max_area=params.marker_max_area_px)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
@@ -169,9 +171,10 @@ class BlobTracker:
         if track.lost or not track.filter.initialised or track.last_seen_ns is None:
             return None
         x, y = track.filter.predict_position((stamp_ns - track.last_seen_ns) / 1e9)
-        u, v = calibration.surface_to_image(x, y, height=track.spec.radius_m)
+        u, v = self._lens.distort(*calibration.surface_to_image(x, y, height=track.spec.radius_m))
         spec = track.spec
-        return measure(bgr, spec.colour, u, v, self.params.search_px, min_area=spec.min_area_px, max_area=spec.max_area_px)
+        return self._lens.undistort(measure(bgr, spec.colour, u, v, self.params.search_px,
+                                            min_area=spec.min_area_px, max_area=spec.max_area_px))
 
     def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, track: _Track) -> Blob | None:
         """The object anywhere: candidates in the coarse image, the largest that measures well in full."""
@@ -181,5 +184,5 @@ class BlobTracker:
             blob = measure(bgr, spec.colour, candidate.u, candidate.v, self.params.search_px,
                            min_area=spec.min_area_px, max_area=spec.max_area_px)
             if blob is not None:
-                return blob
+                return self._lens.undistort(blob)
         return None

@@ -32,6 +32,7 @@ from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_vision.config import tracker_params
 from lfo_vision.images import image_to_bgr
+from lfo_vision.lens import SUPPORTED_MODELS, Lens
 from lfo_vision.tracker import BlobTracker, FrameError
 
 PARAMS = (
@@ -98,12 +99,15 @@ class BlobTrackerNode(Node):
         self.get_logger().info(f"tracking {', '.join(config['objects'])} in the {config['frame_id']} frame")
 
     def _on_info(self, msg: CameraInfo) -> None:
-        if self._info is None or list(msg.k) != list(self._info.k):
+        if self._info is None or list(msg.k) != list(self._info.k) or list(msg.d) != list(self._info.d):
             k = np.array(msg.k, dtype=float).reshape(3, 3)
             if not (k[0, 0] > 0 and k[1, 1] > 0):
                 self._skip('camera_info', f'camera_info has no usable intrinsics: K = {list(msg.k)}')
                 return
-            self._tracker = BlobTracker(self._params, k)
+            if any(msg.d) and msg.distortion_model not in SUPPORTED_MODELS:
+                self._skip('camera_info', f'distortion model {msg.distortion_model!r} is not one of {SUPPORTED_MODELS}')
+                return
+            self._tracker = BlobTracker(self._params, Lens(k, list(msg.d)))
             self.get_logger().info(f'camera intrinsics from {topics.CAMERA_INFO.name}: fx {k[0, 0]:.1f}, fy {k[1, 1]:.1f}')
         self._info = msg
 

@@ -1,0 +1,39 @@
+"""The camera's lens: intrinsics and distortion, between image pixels and ideal pinhole pixels.
+
+Blob centroids are measured in the image as the lens forms it and undistorted before any
+geometry, so the surface homography and the tracking live in an ideal pinhole camera; predictions
+are distorted back to find the window to search in. With zero distortion (the simulator, a
+rectified camera) both directions are the identity and cost nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from lfo_vision.blobs import Blob
+
+__all__ = ['SUPPORTED_MODELS', 'Lens']
+
+SUPPORTED_MODELS = ('plumb_bob', 'rational_polynomial')
+
+
+class Lens:
+    def __init__(self, camera_matrix: np.ndarray, distortion: Sequence[float] = ()) -> None:
+        self.matrix = np.asarray(camera_matrix, dtype=float).reshape(3, 3)
+        self._d = np.asarray(distortion, dtype=float) if any(distortion) else None
+
+    def undistort(self, blob: Blob | None) -> Blob | None:
+        if blob is None or self._d is None:
+            return blob
+        [[(u, v)]] = cv2.undistortPoints(np.array([[[blob.u, blob.v]]]), self.matrix, self._d, P=self.matrix)
+        return Blob(float(u), float(v), blob.area)
+
+    def distort(self, u: float, v: float) -> tuple[float, float]:
+        if self._d is None:
+            return u, v
+        ray = np.linalg.solve(self.matrix, np.array([u, v, 1.0]))
+        [[(du, dv)]], _ = cv2.projectPoints(ray.reshape(1, 1, 3), np.zeros(3), np.zeros(3), self.matrix, self._d)
+        return float(du), float(dv)
