@@ -70,17 +70,33 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
         msg.data.frombytes(frame.tobytes() if data is None else data)
         return msg
 
-    bad = [image(1.0, encoding='mono8'), image(1.1, width=320), image(1.2, data=b''), image(1.3, data=frame.tobytes()[:1000])]
-    for t, msg in enumerate([image(0.5), *bad * 3, image(2.0), image(1.5)]):
+    def send(msg: Image, wait: float = 0.1) -> None:
         info.header.stamp = msg.header.stamp
         info_pub.publish(info)
-        probe.spin_until(lambda: False, 0.05)
+        probe.spin_until(lambda: False, 0.02)
         image_pub.publish(msg)
-        probe.spin_until(lambda: False, 0.1 if t else 1.0)
+        probe.spin_until(lambda: False, wait)
+
+    def processed() -> int:
+        return int(probe.diagnostic('blob_tracker: tracking').get('images_processed', 0))
+
+    # Best-effort images may be lost while the link is young: repeat a good one until it is tracked.
+    stamp = 0.5
+    while processed() == 0:
+        assert stamp < 5.0, 'no image was tracked'
+        send(image(stamp), wait=0.3)
+        stamp += 0.1
+    before = processed()
+    for msg in [image(10.0, encoding='mono8'), image(10.1, width=320), image(10.2, data=b''),
+                image(10.3, data=frame.tobytes()[:1000])] * 3:
+        send(msg)
+    for good in (12.0, 12.1, 12.2):
+        send(image(good))
+    send(image(11.5))  # older than the last: out of order
     status = probe.diagnostic('blob_tracker: tracking')
     assert tracker.popen.poll() is None
-    assert int(status['images_processed']) == 2
-    assert len(debug) == 2 and debug[0].header.stamp == codecs.stamp_to_msg(500_000_000)  # one per tracked image
+    assert before + 1 <= int(status['images_processed']) <= before + 3  # only the good ones
+    assert 1 <= len(debug) <= int(status['images_processed'])  # annotated images of tracked ones
     for cause in ('encoding', 'size', 'empty', 'out_of_order'):
         assert int(status[f'skipped_{cause}']) >= 1, status
     output = tracker.output()
