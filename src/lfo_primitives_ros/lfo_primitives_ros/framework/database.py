@@ -1,0 +1,158 @@
+"""The primitive database: every observed (and later practised) primitive instance, in SQLite.
+
+One row per instance: its kind, the task state where it started, the sub-goal it reached, where
+it came from (a bag and game, live observation, practice) and when. SQLite in WAL mode with one
+transaction per instance means a crash (even ``kill -9``) loses nothing already reported, and
+readers (the selector) see a consistent snapshot while the recogniser or the learner writes.
+
+The file carries a schema version; a file of another version, or one that is not a primitive
+database, is refused with :class:`DatabaseError` naming the file and the problem, never
+half-read. ``revision`` changes with every committed write, so a reader knows when to reload.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lfo_msgs_py.values import PrimitiveInstance
+
+__all__ = ['SCHEMA_VERSION', 'DatabaseError', 'PointSet', 'PrimitiveDatabase']
+
+SCHEMA_VERSION = 1
+_APPLICATION_ID = 0x4C464F31  # 'LFO1'
+
+_SCHEMA = """
+CREATE TABLE instances (
+    id INTEGER PRIMARY KEY,
+    kind TEXT NOT NULL,
+    state BLOB NOT NULL,            -- float64 little-endian, the task's selection state
+    sub_goal TEXT NOT NULL,         -- JSON object of the kind's outputs
+    source TEXT NOT NULL,
+    game INTEGER NOT NULL,
+    start_ns INTEGER NOT NULL,
+    end_ns INTEGER NOT NULL,
+    origin TEXT NOT NULL CHECK (origin IN ('observed', 'practice'))
+);
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+"""
+
+
+class DatabaseError(RuntimeError):
+    """A database file that cannot be used as it is."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PointSet:
+    """A snapshot of the database as arrays, for nearest-neighbour queries."""
+
+    ids: np.ndarray
+    states: np.ndarray
+    """N x D float64."""
+    kinds: np.ndarray
+    """N int codes into ``kind_names``."""
+    kind_names: tuple[str, ...]
+    sub_goals: tuple[dict[str, float], ...]
+    origins: tuple[str, ...]
+    revision: int
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+
+class PrimitiveDatabase:
+    def __init__(self, path: str | Path, *, create: bool = False) -> None:
+        self.path = Path(path)
+        if not create and not self.path.exists():
+            raise DatabaseError(f'no primitive database at {self.path}')
+        try:
+            self._db = sqlite3.connect(self.path, isolation_level=None, timeout=5.0)
+            self._db.execute('PRAGMA journal_mode=WAL')
+            self._db.execute('PRAGMA synchronous=FULL')
+            application_id = self._db.execute('PRAGMA application_id').fetchone()[0]
+            tables = {row[0] for row in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        except sqlite3.DatabaseError as error:
+            raise DatabaseError(f'{self.path} is not a primitive database: {error}') from None
+        if not tables and create:
+            # One script, one transaction: a crash while creating leaves no half-made schema.
+            self._db.executescript(
+                f"BEGIN IMMEDIATE; {_SCHEMA} INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');"
+                f" INSERT INTO meta VALUES ('revision', '0'); PRAGMA application_id={_APPLICATION_ID}; COMMIT;")
+            return
+        if application_id != _APPLICATION_ID or not {'instances', 'meta'} <= tables:
+            raise DatabaseError(f'{self.path} is an SQLite file but not a primitive database')
+        version = self._meta('schema_version')
+        if version != str(SCHEMA_VERSION):
+            raise DatabaseError(f'{self.path} has schema version {version}; this software reads version {SCHEMA_VERSION}')
+
+    def close(self) -> None:
+        self._db.close()
+
+    def __enter__(self) -> PrimitiveDatabase:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _meta(self, key: str) -> str | None:
+        row = self._db.execute('SELECT value FROM meta WHERE key = ?', (key,)).fetchone()
+        return None if row is None else row[0]
+
+    def _transaction(self, mode: str = 'IMMEDIATE') -> _Transaction:
+        return _Transaction(self._db, mode)
+
+    @property
+    def revision(self) -> int:
+        return int(self._meta('revision') or 0)
+
+    def add(self, instance: PrimitiveInstance, *, origin: str = 'observed') -> int:
+        """Store one instance in its own transaction; returns its id once it is durable."""
+        state = np.asarray(instance.start_state, dtype='<f8')
+        if not np.all(np.isfinite(state)):
+            raise ValueError(f'instance start state {instance.start_state} is not finite')
+        with self._transaction():
+            cursor = self._db.execute(
+                'INSERT INTO instances (kind, state, sub_goal, source, game, start_ns, end_ns, origin) '
+                'VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
+                (instance.kind, state.tobytes(), json.dumps(instance.sub_goal, allow_nan=False), instance.source,
+                 instance.game, instance.start_ns, instance.end_ns, origin))
+            self._db.execute("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
+        return int(cursor.lastrowid)  # type: ignore[arg-type]
+
+    def count(self) -> int:
+        return int(self._db.execute('SELECT COUNT(*) FROM instances').fetchone()[0])
+
+    def snapshot(self) -> PointSet:
+        """Every instance, read in one transaction: a consistent view while others write."""
+        with self._transaction('DEFERRED'):
+            revision = self.revision
+            rows = self._db.execute('SELECT id, kind, state, sub_goal, origin FROM instances ORDER BY id').fetchall()
+        names = tuple(sorted({row[1] for row in rows}))
+        code = {name: i for i, name in enumerate(names)}
+        dims = {len(row[2]) for row in rows}
+        if len(dims) > 1:
+            raise DatabaseError(f'{self.path} mixes states of {sorted(d // 8 for d in dims)} dimensions')
+        states = np.frombuffer(b''.join(row[2] for row in rows), dtype='<f8').reshape(len(rows), -1) if rows \
+            else np.empty((0, 0))
+        return PointSet(ids=np.array([row[0] for row in rows], dtype=np.int64), states=states,
+                        kinds=np.array([code[row[1]] for row in rows], dtype=np.int32), kind_names=names,
+                        sub_goals=tuple(json.loads(row[3]) for row in rows), origins=tuple(row[4] for row in rows),
+                        revision=revision)
+
+
+class _Transaction:
+    """BEGIN ... COMMIT, rolled back on error: each write all or nothing, each read one snapshot."""
+
+    def __init__(self, db: sqlite3.Connection, mode: str) -> None:
+        self._db = db
+        self._mode = mode
+
+    def __enter__(self) -> None:
+        self._db.execute(f'BEGIN {self._mode}')
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        self._db.execute('ROLLBACK' if exc_type else 'COMMIT')

@@ -1,0 +1,116 @@
+"""Primitive selection by nearest neighbour and sub-goal generation by locally weighted learning.
+
+The paper's section 3: the distance from a data point x to the query q is
+``d = sqrt(sum_j w_j (x_j - q_j)^2)``; the nearest point chooses the primitive's kind (or, with
+``vote > 1``, the kind most frequent among the ``vote`` nearest); the sub-goal is the kernel-
+weighted average ``y(q) = sum y_i K(d_i) / sum K(d_i)``, ``K(d) = exp(-alpha d^2)``, over the
+``n`` nearest points OF THAT KIND only, since sub-goals of different kinds mean different things.
+
+Scaling each coordinate by sqrt(w_j) makes d the Euclidean distance, so k-d trees (one over all
+points, one per kind) answer both queries in microseconds at a million points. The neighbours the
+selection found are reused for the sub-goal whenever enough of them are of the chosen kind.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from lfo_primitives_ros.framework.database import PointSet
+
+__all__ = ['Decision', 'SelectionError', 'SelectionParams', 'Selector']
+
+
+class SelectionError(RuntimeError):
+    """No decision can be made: an empty database, or a query of the wrong size."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class SelectionParams:
+    weights: tuple[float, ...]
+    alpha: float
+    n: int = 4
+    """Points of the chosen kind the sub-goal is averaged over (1: do what the nearest did)."""
+    vote: int = 1
+    """1: the nearest point chooses the kind (the paper's choice); N: a vote among the N nearest."""
+
+    def __post_init__(self) -> None:
+        if not self.weights or any(not (math.isfinite(w) and w >= 0) for w in self.weights):
+            raise ValueError(f'weights {self.weights} must be finite and non-negative')
+        if not (math.isfinite(self.alpha) and self.alpha >= 0):
+            raise ValueError(f'alpha {self.alpha} must be finite and non-negative')
+        if self.n < 1 or self.vote < 1:
+            raise ValueError(f'n ({self.n}) and vote ({self.vote}) must be at least 1')
+
+
+@dataclass(frozen=True, kw_only=True)
+class Decision:
+    kind: str
+    sub_goal: dict[str, float]
+    neighbours: tuple[int, ...]
+    """Database ids of the points the sub-goal was made from, nearest first."""
+    distances: tuple[float, ...]
+
+
+class Selector:
+    def __init__(self, points: PointSet, params: SelectionParams) -> None:
+        if len(points) == 0:
+            raise SelectionError('the primitive database is empty: nothing has been observed yet')
+        if points.states.shape[1] != len(params.weights):
+            raise SelectionError(f'the database holds {points.states.shape[1]}-dimensional states but '
+                                 f'{len(params.weights)} weights are configured')
+        self.points = points
+        self.params = params
+        self._scale = np.sqrt(np.asarray(params.weights, dtype=float))
+        scaled = points.states * self._scale
+        self._tree = cKDTree(scaled)
+        self._by_kind = {}
+        for code in range(len(points.kind_names)):
+            members = np.flatnonzero(points.kinds == code)
+            self._by_kind[code] = (members, cKDTree(scaled[members]))
+        self._k = max(params.vote, params.n * 4)
+
+    @property
+    def revision(self) -> int:
+        return self.points.revision
+
+    def decide(self, query: Sequence[float]) -> Decision:
+        q = np.asarray(query, dtype=float)
+        if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
+            raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
+        q = q * self._scale
+        k = min(self._k, len(self.points))
+        distances, index = self._tree.query(q, k=k)
+        distances, index = np.atleast_1d(distances), np.atleast_1d(index)
+        kinds = self.points.kinds[index]
+        if self.params.vote == 1:
+            code = int(kinds[0])
+        else:
+            votes = Counter(kinds[:self.params.vote].tolist())
+            best = max(votes.values())
+            code = next(int(c) for c in kinds[:self.params.vote] if votes[int(c)] == best)  # ties: nearest wins
+        same = kinds == code
+        if same.sum() >= self.params.n:
+            chosen, chosen_d = index[same][:self.params.n], distances[same][:self.params.n]
+        else:
+            members, tree = self._by_kind[code]
+            m = min(self.params.n, len(members))
+            chosen_d, local = tree.query(q, k=m)
+            chosen_d, local = np.atleast_1d(chosen_d), np.atleast_1d(local)
+            chosen = members[local]
+        return Decision(kind=self.points.kind_names[code], sub_goal=self._sub_goal(chosen, chosen_d),
+                        neighbours=tuple(int(self.points.ids[i]) for i in chosen),
+                        distances=tuple(float(d) for d in chosen_d))
+
+    def _sub_goal(self, chosen: np.ndarray, distances: np.ndarray) -> dict[str, float]:
+        kernel = np.exp(-self.params.alpha * distances**2)
+        total = float(kernel.sum())
+        if not total > 0:  # every neighbour too far for the kernel: do what the nearest did
+            return dict(self.points.sub_goals[int(chosen[0])])
+        goals = [self.points.sub_goals[int(i)] for i in chosen]
+        return {key: float(sum(g[key] * w for g, w in zip(goals, kernel, strict=True)) / total) for key in goals[0]}

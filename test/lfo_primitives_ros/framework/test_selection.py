@@ -1,0 +1,105 @@
+"""Selection by nearest neighbour and sub-goals by locally weighted learning (the paper, section 3)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lfo_primitives_ros.framework.database import PointSet
+from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
+
+
+def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]]) -> PointSet:
+    names = tuple(sorted(set(kinds)))
+    return PointSet(ids=np.arange(100, 100 + len(states)), states=np.array(states, dtype=float),
+                    kinds=np.array([names.index(k) for k in kinds], dtype=np.int32), kind_names=names,
+                    sub_goals=tuple(goals), origins=('observed',) * len(states), revision=1)
+
+
+DATA = points(
+    [(0.0, 0.0), (0.1, 0.0), (0.2, 0.0), (1.0, 0.0), (1.1, 0.0)],
+    ['guide', 'guide', 'guide', 'roll_off_wall', 'roll_off_wall'],
+    [{'vx': 1.0}, {'vx': 2.0}, {'vx': 3.0}, {'exit_vx': 10.0, 'tilt': 0.01}, {'exit_vx': 20.0, 'tilt': 0.02}],
+)
+
+
+def test_the_nearest_point_chooses_the_kind() -> None:
+    selector = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=1))
+    assert selector.decide((0.05, 0.0)).kind == 'guide'
+    assert selector.decide((0.9, 0.0)).kind == 'roll_off_wall'
+
+
+def test_weights_scale_the_distance() -> None:
+    assert Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=1)).decide((0.65, 0.0)).kind == 'roll_off_wall'
+    decision = Selector(DATA, SelectionParams(weights=(0.01, 1.0), alpha=0.0, n=1)).decide((0.45, 0.0))
+    assert decision.distances[0] == pytest.approx(math.sqrt(0.01 * 0.25**2))
+
+
+def test_the_sub_goal_is_the_kernel_weighted_average_of_the_n_nearest_of_that_kind() -> None:
+    alpha = 50.0
+    decision = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=alpha, n=2)).decide((0.12, 0.0))
+    assert decision.kind == 'guide' and decision.neighbours == (101, 102)
+    k1, k2 = math.exp(-alpha * 0.02**2), math.exp(-alpha * 0.08**2)
+    assert decision.sub_goal == {'vx': pytest.approx((2.0 * k1 + 3.0 * k2) / (k1 + k2))}
+
+
+def test_sub_goals_of_different_kinds_are_never_mixed() -> None:
+    # The two nearest points are a wall point and a guide point; n=2 must take two wall points.
+    decision = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=1.0, n=2)).decide((0.95, 0.0))
+    assert decision.kind == 'roll_off_wall' and set(decision.sub_goal) == {'exit_vx', 'tilt'}
+    assert decision.neighbours == (103, 104)
+
+
+def test_n_of_one_does_what_the_nearest_did() -> None:
+    decision = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=5.0, n=1)).decide((1.09, 0.0))
+    assert decision.sub_goal == {'exit_vx': 20.0, 'tilt': 0.02}
+
+
+def test_a_vote_among_the_nearest_can_overrule_the_nearest() -> None:
+    data = points([(0.0,), (0.1,), (0.11,), (0.12,)], ['a', 'b', 'b', 'b'], [{'v': 0.0}] * 4)
+    assert Selector(data, SelectionParams(weights=(1.0,), alpha=0.0, n=1)).decide((0.04,)).kind == 'a'
+    assert Selector(data, SelectionParams(weights=(1.0,), alpha=0.0, n=1, vote=3)).decide((0.04,)).kind == 'b'
+
+
+def test_a_query_beyond_the_kernel_falls_back_to_the_nearest() -> None:
+    decision = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=1e6, n=3)).decide((5.0, 5.0))
+    assert decision.sub_goal == {'exit_vx': 20.0, 'tilt': 0.02}
+
+
+def test_too_few_points_of_the_kind_uses_all_there_are() -> None:
+    decision = Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=4)).decide((1.0, 0.0))
+    assert decision.neighbours == (103, 104) and decision.sub_goal['exit_vx'] == pytest.approx(15.0)
+
+
+@pytest.mark.parametrize(('query', 'reason'), [((0.0,), 'not a finite 2-dimensional'), ((math.nan, 0.0), 'not a finite')])
+def test_bad_queries_are_refused(query: tuple[float, ...], reason: str) -> None:
+    with pytest.raises(SelectionError, match=reason):
+        Selector(DATA, SelectionParams(weights=(1.0, 1.0), alpha=0.0)).decide(query)
+
+
+def test_an_empty_or_mismatched_database_is_refused() -> None:
+    empty = PointSet(ids=np.empty(0, np.int64), states=np.empty((0, 0)), kinds=np.empty(0, np.int32), kind_names=(),
+                     sub_goals=(), origins=(), revision=0)
+    with pytest.raises(SelectionError, match='empty'):
+        Selector(empty, SelectionParams(weights=(1.0, 1.0), alpha=0.0))
+    with pytest.raises(SelectionError, match='2-dimensional states but 6 weights'):
+        Selector(DATA, SelectionParams(weights=(1.0,) * 6, alpha=0.0))
+
+
+def test_decisions_match_a_brute_force_search_on_random_data() -> None:
+    rng = np.random.default_rng(1)
+    states = rng.uniform(-1, 1, (500, 3))
+    kinds = [str(k) for k in rng.integers(0, 4, 500)]
+    data = points([tuple(s) for s in states], kinds, [{'y': float(i)} for i in range(500)])
+    weights = np.array([2.0, 0.5, 1.0])
+    selector = Selector(data, SelectionParams(weights=tuple(weights), alpha=3.0, n=5))
+    for q in rng.uniform(-1, 1, (50, 3)):
+        d = np.sqrt(((states - q) ** 2 * weights).sum(axis=1))
+        kind = kinds[int(np.argmin(d))]
+        same = [i for i in np.argsort(d) if kinds[i] == kind][:5]
+        k = np.exp(-3.0 * d[same] ** 2)
+        decision = selector.decide(q)
+        assert decision.kind == kind
+        assert decision.sub_goal['y'] == pytest.approx(float((np.array(same) * k).sum() / k.sum()))
