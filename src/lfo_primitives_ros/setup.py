@@ -30,6 +30,8 @@ setup(
         'console_scripts': [
             'cell = lfo_primitives_ros.bringup.cli:main',
             'maze_driver = lfo_primitives_ros.nodes.maze_driver:main',
+            'bag_record = lfo_primitives_ros.nodes.bag_record:main',
+            'bag_play = lfo_primitives_ros.nodes.bag_play:main',
         ],
     },
 )

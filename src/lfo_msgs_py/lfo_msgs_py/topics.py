@@ -35,6 +35,7 @@ __all__ = [
     'VISION_DEBUG_IMAGE',
     'QosKind',
     'TopicSpec',
+    'find_topic',
     'sim_object_topic',
     'vision_topic',
 ]
@@ -85,6 +86,20 @@ class TopicSpec:
         """Import the message class, so modules that only need names never load type support."""
         package, _, message = self.msg_type.split('/')
         return getattr(importlib.import_module(f'{package}.msg'), message)
+
+
+def find_topic(name: str) -> TopicSpec | None:
+    """The graph's definition of a topic by its name, including per-object topics; None if unknown."""
+    for topic in ALL_TOPICS:
+        if topic.name == name:
+            return topic
+    for prefix, make in (('/vision/', vision_topic), ('/sim/', sim_object_topic)):
+        if name.startswith(prefix) and name.count('/') == 2:
+            try:
+                return make(name[len(prefix):])
+            except ValueError:
+                return None
+    return None
 
 
 def _object_name(name: str) -> str:

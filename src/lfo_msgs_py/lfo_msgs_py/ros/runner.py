@@ -48,14 +48,15 @@ def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | No
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
-            while not stop.is_set():
+            # A node with a job that ends (bag_play) sets ``finished`` (and ``exit_code``) to stop.
+            while not stop.is_set() and not getattr(node, 'finished', False):
                 executor.spin_once(timeout_sec=_POLL_S)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
             executor.remove_node(node)
             node.destroy_node()
-        return 0
+        return getattr(node, 'exit_code', 0)
     finally:
         rclpy.try_shutdown()
         for signum, handler in previous.items():
