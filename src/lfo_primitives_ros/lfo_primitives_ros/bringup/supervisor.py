@@ -197,6 +197,9 @@ class CellSupervisor:
             running.process, running.exit_code = None, code
             node = running.spec.node
             if node.required:
+                if code == 0:  # it finished its job (a simulator that played its games)
+                    self.log(f"required node '{name}' finished; stopping the cell")
+                    return 0
                 self.log(f"required node '{name}' exited with code {code}; stopping the cell")
                 return 1
             if node.respawn:

@@ -68,6 +68,8 @@ PARAMS = (
           description='Who turns the knobs: nobody, or the scripted demonstrator.'),
     Param(name='games', type=int, default=0, low=0, high=100_000,
           description='Games to play before stopping play; 0 keeps starting new ones.'),
+    Param(name='exit_after_games', type=bool, default=False,
+          description='Exit (code 0) once `games` games are played, ending a recording or an experiment.'),
     Param(name='game_pause_s', type=float, default=2.0, low=0.0, high=60.0,
           description='Simulated pause between a goal and the next game.'),
     Param(name='start_delay_s', type=float, default=3.0, low=0.0, high=600.0,
@@ -139,6 +141,7 @@ class MazeSimNode(Node):
 
         self._lock = threading.Lock()
         self._stop = threading.Event()
+        self.finished = False
         self._games_played = 0
         self._next_game_s: float | None = config['start_delay_s']
         self._intents_sent = 0
@@ -250,6 +253,10 @@ class MazeSimNode(Node):
             games = self._config['games']
             if games == 0 or self._games_played < games:
                 self._next_game_s = self._cell.time_s + self._config['game_pause_s']
+            elif self._config['exit_after_games']:
+                self.get_logger().info(f'{self._games_played} game(s) played; exiting')
+                self._stop.set()
+                self.finished = True
 
     def _publish_intents(self) -> None:
         if self._player is None:
