@@ -26,6 +26,7 @@ Board to host:
 
 from __future__ import annotations
 
+import binascii
 import enum
 import math
 import struct
@@ -100,23 +101,9 @@ class BoardStatus:
     level_y: float
 
 
-def _table_entry(index: int) -> int:
-    crc = index << 8
-    for _ in range(8):
-        crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-    return crc
-
-
-_CRC_TABLE = [_table_entry(i) for i in range(256)]
-
-
 def crc16(data: bytes) -> int:
-    """CRC-16/CCITT-FALSE, table-driven (a status frame is checked 240 times a second)."""
-    crc = 0xFFFF
-    table = _CRC_TABLE
-    for byte in data:
-        crc = ((crc << 8) & 0xFFFF) ^ table[((crc >> 8) ^ byte) & 0xFF]
-    return crc
+    """CRC-16/CCITT-FALSE: the standard library's crc_hqx from 0xFFFF (C speed, 240 frames/s)."""
+    return binascii.crc_hqx(data, 0xFFFF)
 
 
 def _frame(kind: FrameType, payload: bytes) -> bytes:

@@ -77,7 +77,6 @@ class Demonstrator:
         self._speed = params.speed
         self._from = layout.start
         self.intents: list[Intent] = []
-        self.finished = False
 
     @property
     def plan(self) -> tuple[Manoeuvre, ...]:
@@ -86,7 +85,6 @@ class Demonstrator:
     def restart(self, now_s: float) -> None:
         """A new game: back to the first manoeuvre."""
         self.step = 0
-        self.finished = False
         self._seen.clear()
         self._from = self.layout.start
         self._speed = self.params.speed * float(np.exp(self._rng.normal(0.0, self.params.speed_spread)))
@@ -143,14 +141,12 @@ class Demonstrator:
         x, y = seen.x + seen.vx * age_s, seen.y + seen.vy * age_s
         vx, vy = seen.vx, seen.vy
         manoeuvre = self.plan[self.step]
-        if self._passed(manoeuvre, x, y) or self._arrived(manoeuvre, x, y, math.hypot(vx, vy)):
-            if self.step + 1 < len(self.plan):
-                self.step += 1
-                self._from = (x, y)
-                self._log(now_s)
-                manoeuvre = self.plan[self.step]
-            else:
-                self.finished = True
+        done = self._passed(manoeuvre, x, y) or self._arrived(manoeuvre, x, y, math.hypot(vx, vy))
+        if done and self.step + 1 < len(self.plan):  # the last manoeuvre steers on into the goal
+            self.step += 1
+            self._from = (x, y)
+            self._log(now_s)
+            manoeuvre = self.plan[self.step]
         tx, ty = manoeuvre.to
         distance = math.hypot(tx - x, ty - y)
         wanted = self._speed

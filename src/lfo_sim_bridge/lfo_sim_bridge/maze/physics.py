@@ -87,7 +87,6 @@ class MarblePhysics:
         self._noise: list[float] = []
         self.x, self.y = layout.start
         self.vx = self.vy = 0.0
-        self.time_s = 0.0
 
     @property
     def state(self) -> MarbleState:
@@ -185,5 +184,4 @@ class MarblePhysics:
                 vx = vy = 0.0
                 break
         self.x, self.y, self.vx, self.vy = x, y, vx, vy
-        self.time_s += k * dt
         return fallen
