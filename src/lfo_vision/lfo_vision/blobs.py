@@ -69,13 +69,21 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
               offset: tuple[int, int] = (0, 0)) -> Blob | None:
     """The largest plausible blob of ``colour`` in a small window (around a prediction).
 
-    Stray pixels of the colour elsewhere in the window (noise, an edge) are separate components
-    and do not move the centroid; a blob cut by the window's edge is refused, as its centroid
-    would be biased.
+    Usually the window holds the one blob and its mask's moments are the answer. When they are not
+    plausible, stray pixels of the colour (noise, an edge) are told apart as separate components so
+    they do not move the centroid. A blob cut by the window's edge is refused, as its centroid would
+    be biased.
     """
-    count, _, stats, centroids = cv2.connectedComponentsWithStats(colour.mask(hsv), connectivity=8)
+    mask = colour.mask(hsv)
+    height, width = mask.shape
+    x, y, w, h = cv2.boundingRect(mask)
+    if w and x > 0 and y > 0 and x + w < width and y + h < height:
+        moments = cv2.moments(mask, binaryImage=True)
+        area = moments['m00']
+        if _plausible(area, w, h, min_area, max_area):
+            return Blob(offset[0] + moments['m10'] / area, offset[1] + moments['m01'] / area, float(area))
+    count, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     best = None
-    height, width = hsv.shape[:2]
     for i in range(1, count):
         x, y, w, h, area = stats[i]
         if x == 0 or y == 0 or x + w == width or y + h == height:
