@@ -42,14 +42,15 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
     received = int(after['images_received']) - int(before['images_received'])
     processed = int(after['images_processed']) - int(before['images_processed'])
     published = int(sim_after['camera_frames']) - int(sim_before['camera_frames'])
-    assert received > 8 * 50 and processed == received  # no frame left unprocessed
-    assert received >= published - 2 * 60  # and none lost on the way, within the brackets' uncertainty
+    window = f'tracker {before} -> {after}; sim {sim_before} -> {sim_after}'
+    assert received > 8 * 50 and processed == received, window  # no frame left unprocessed
+    assert received >= published - 2 * 60, window  # and none lost on the way, within the brackets' uncertainty
     skipped = {k: int(v) - int(before.get(k, 0)) for k, v in after.items() if k.startswith('skipped_')}
     assert not any(skipped.values()), skipped
     matched = [np.hypot(seen[s][0] - truth[s][0], seen[s][1] - truth[s][1]) for s in seen if s in truth]
-    assert len(matched) > 8 * 50
+    assert len(matched) > 8 * 50, window
     assert float(np.sqrt(np.mean(np.square(matched)))) < 0.001
-    assert after['level'] == b'\x00' and after['marble'] == 'tracked'
+    assert after['level'] == b'\x00' and after['marble'] == 'tracked', window
 
 
 def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: ProcessRunner, probe: GraphProbe) -> None:
