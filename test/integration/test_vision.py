@@ -35,20 +35,19 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
     probe.node.create_subscription(topics.vision_topic('marble').msg_class(), '/vision/marble',
                                    lambda m: seen.__setitem__(codecs.stamp_from_msg(m.header.stamp),
                                                               (m.pose.pose.position.x, m.pose.pose.position.y)), 10)
-    # Diagnostics of both nodes, a second apart, bracket the window (their timers are not in step).
-    sim_before, before = probe.diagnostic('maze_sim: simulation'), probe.diagnostic('blob_tracker: tracking')
+    before = probe.diagnostic('blob_tracker: tracking')
     probe.spin_until(lambda: False, 8.0)
-    after, sim_after = probe.diagnostic('blob_tracker: tracking'), probe.diagnostic('maze_sim: simulation')
+    after = probe.diagnostic('blob_tracker: tracking')
+    window = f'tracker {before} -> {after}'
     received = int(after['images_received']) - int(before['images_received'])
     processed = int(after['images_processed']) - int(before['images_processed'])
-    published = int(sim_after['camera_frames']) - int(sim_before['camera_frames'])
-    window = f'tracker {before} -> {after}; sim {sim_before} -> {sim_after}'
     assert received > 8 * 50 and processed == received, window  # no frame left unprocessed
-    assert received >= published - 2 * 60, window  # and none lost on the way, within the brackets' uncertainty
     skipped = {k: int(v) - int(before.get(k, 0)) for k, v in after.items() if k.startswith('skipped_')}
     assert not any(skipped.values()), skipped
-    matched = [np.hypot(seen[s][0] - truth[s][0], seen[s][1] - truth[s][1]) for s in seen if s in truth]
-    assert len(matched) > 8 * 50, window
+    # Every camera frame (the simulator's ground truth is stamped like each image) has its estimate.
+    frames = [s for s in truth if min(seen) <= s <= max(seen)]
+    matched = [np.hypot(seen[s][0] - truth[s][0], seen[s][1] - truth[s][1]) for s in frames if s in seen]
+    assert len(frames) > 8 * 50 and len(matched) >= len(frames) - 3, (len(frames), len(matched))
     assert float(np.sqrt(np.mean(np.square(matched)))) < 0.001
     assert after['level'] == b'\x00' and after['marble'] == 'tracked', window
 
