@@ -40,7 +40,7 @@ lint: $(VENV_STAMP)
 	$(VENV)/bin/ruff check src test benchmarks
 
 benchmark: $(BUILD_STAMP)
-	$(ENV) && for b in benchmarks/*.py; do echo "== $$b"; python $$b; done
+	$(ENV) && for b in benchmarks/[!_]*.py; do echo "== $$b"; python $$b; done
 
 clean:
 	rm -rf build install log

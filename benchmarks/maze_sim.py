@@ -13,12 +13,7 @@
 from __future__ import annotations
 
 import argparse
-import os
-import signal
 import statistics
-import subprocess
-import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -26,7 +21,8 @@ import cv2
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / 'test'))
+
+from _live_cell import LiveCell  # noqa: E402
 
 from lfo_primitives_ros.maze.layout import load_layout  # noqa: E402
 from lfo_sim_bridge.camera import CameraModel  # noqa: E402
@@ -61,41 +57,15 @@ def render_times(frames: int = 600) -> list[float]:
 
 
 def dds_delivery(seconds: float) -> dict[str, float]:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from lfo_msgs_py import codecs, topics
+    from lfo_msgs_py.ros.endpoints import subscription
 
-    from lfo_msgs_py import topics
-    from lfo_msgs_py.ros.qos import qos_profile
-    from support.cells import maze_cell
-
-    os.environ.setdefault('ROS_DOMAIN_ID', '102')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    with tempfile.TemporaryDirectory() as tmp:
-        path = maze_cell(Path(tmp), sim={'player': 'demonstrator'})
-        cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                start_new_session=True)
-        rclpy.init()
-        node = rclpy.create_node('frame_counter')
-        stamps: list[int] = []
-        node.create_subscription(topics.CAMERA_IMAGE.msg_class(), topics.CAMERA_IMAGE.name,
-                                 lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec),
-                                 qos_profile(topics.CAMERA_IMAGE))
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        try:
-            deadline = time.monotonic() + 30
-            while not stamps and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.1)
-            stamps.clear()
-            start = time.monotonic()
-            while time.monotonic() - start < seconds:
-                executor.spin_once(timeout_sec=0.1)
-            elapsed = time.monotonic() - start
-        finally:
-            os.killpg(cell.pid, signal.SIGINT)
-            cell.wait(30)
-            node.destroy_node()
-            rclpy.shutdown()
+    stamps: list[int] = []
+    with LiveCell(node_name='frame_counter', domain_id=102) as live:
+        subscription(live.node, topics.CAMERA_IMAGE, lambda m: stamps.append(codecs.stamp_from_msg(m.header.stamp)))
+        live.spin_until_seen(lambda: bool(stamps))
+        stamps.clear()
+        elapsed = live.spin(seconds)
     period = round(1e9 / 60)
     expected = round((stamps[-1] - stamps[0]) / period) + 1 if stamps else 0
     return {'received': len(stamps), 'per_second': len(stamps) / elapsed,

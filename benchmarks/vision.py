@@ -14,12 +14,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
-import signal
 import statistics
-import subprocess
-import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -27,7 +22,8 @@ import cv2
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / 'test'))
+
+from _live_cell import LiveCell  # noqa: E402
 
 from lfo_primitives_ros.maze.layout import load_layout  # noqa: E402
 from lfo_sim_bridge.camera import CameraModel  # noqa: E402
@@ -66,46 +62,24 @@ def processing() -> None:
 
 
 def live(seconds: float) -> None:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
     from lfo_msgs_py import codecs, topics
     from lfo_msgs_py.ros.endpoints import subscription
-    from support.cells import maze_cell
 
-    os.environ.setdefault('ROS_DOMAIN_ID', '103')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     images: dict[int, float] = {}
     estimates: dict[int, float] = {}
     counts: list[dict[str, str]] = []
-    with tempfile.TemporaryDirectory() as tmp:
-        cell = subprocess.Popen(['cell', str(maze_cell(Path(tmp)))], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, start_new_session=True)
-        rclpy.init()
-        node = rclpy.create_node('vision_latency')
-        subscription(node, topics.CAMERA_IMAGE,
+    with LiveCell(node_name='vision_latency', domain_id=103) as live:
+        subscription(live.node, topics.CAMERA_IMAGE,
                      lambda m: images.setdefault(codecs.stamp_from_msg(m.header.stamp), time.monotonic()))
-        subscription(node, topics.vision_topic('marble'),
+        subscription(live.node, topics.vision_topic('marble'),
                      lambda m: estimates.setdefault(codecs.stamp_from_msg(m.header.stamp), time.monotonic()))
-        subscription(node, topics.DIAGNOSTICS, lambda a: counts.extend(
+        subscription(live.node, topics.DIAGNOSTICS, lambda a: counts.extend(
             {kv.key: kv.value for kv in s.values} for s in a.status if s.name == 'blob_tracker: tracking'))
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        try:
-            deadline = time.monotonic() + 30
-            while not estimates and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.1)
-            images.clear()
-            estimates.clear()
-            start_counts = len(counts)
-            start = time.monotonic()
-            while time.monotonic() - start < seconds:
-                executor.spin_once(timeout_sec=0.1)
-        finally:
-            os.killpg(cell.pid, signal.SIGINT)
-            cell.wait(30)
-            node.destroy_node()
-            rclpy.shutdown()
+        live.spin_until_seen(lambda: bool(estimates))
+        images.clear()
+        estimates.clear()
+        start_counts = len(counts)
+        live.spin(seconds)
     window = counts[start_counts:]
     received = int(window[-1]['images_received']) - int(window[0]['images_received'])
     processed = int(window[-1]['images_processed']) - int(window[0]['images_processed'])

@@ -1,0 +1,70 @@
+"""Run the simulated maze cell as processes and watch it from this one, for the benchmarks.
+
+    with LiveCell(node_name='frame_counter') as live:
+        subscription(live.node, topic, callback)
+        live.spin_until_seen(lambda: bool(received))
+        elapsed = live.spin(seconds)
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
+
+from support.cells import maze_cell
+
+__all__ = ['LiveCell']
+
+
+class LiveCell:
+    """The shipped maze cell (demonstrator playing, real time) on a domain of the benchmark's own."""
+
+    def __init__(self, *, node_name: str, domain_id: int, sim: dict[str, Any] | None = None) -> None:
+        self._node_name = node_name
+        self._sim = sim or {'player': 'demonstrator'}
+        os.environ.setdefault('ROS_DOMAIN_ID', str(domain_id))
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+    def __enter__(self) -> LiveCell:
+        self._tmp = tempfile.TemporaryDirectory()
+        path = maze_cell(Path(self._tmp.name), sim=self._sim)
+        self._cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                      start_new_session=True)
+        rclpy.init()
+        self.node = rclpy.create_node(self._node_name)
+        self._executor = SingleThreadedExecutor()
+        self._executor.add_node(self.node)
+        return self
+
+    def spin_until_seen(self, seen: Callable[[], bool], timeout: float = 30.0) -> None:
+        deadline = time.monotonic() + timeout
+        while not seen():
+            if time.monotonic() > deadline:
+                raise RuntimeError(f'the cell published nothing within {timeout} s')
+            self._executor.spin_once(timeout_sec=0.1)
+
+    def spin(self, seconds: float) -> float:
+        """Process messages for ``seconds``; the wall time that took."""
+        start = time.monotonic()
+        while time.monotonic() - start < seconds:
+            self._executor.spin_once(timeout_sec=0.1)
+        return time.monotonic() - start
+
+    def __exit__(self, *exc: object) -> None:
+        os.killpg(self._cell.pid, signal.SIGINT)
+        self._cell.wait(30)
+        self.node.destroy_node()
+        rclpy.shutdown()
+        self._tmp.cleanup()
