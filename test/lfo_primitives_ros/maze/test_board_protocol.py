@@ -1,7 +1,8 @@
-"""The motor board protocol: frames survive the trip, and line noise never yields a wrong value."""
+"""The motor board protocol: frames survive the trip; corruption is refused as far as the CRC can tell."""
 
 from __future__ import annotations
 
+import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -54,13 +55,29 @@ def test_frames_round_trip_however_the_stream_is_split(frames: list, chunk: int)
 
 @settings(max_examples=300)
 @given(st.lists(statuses, min_size=1, max_size=10), st.data())
-def test_corruption_loses_frames_but_never_invents_one(frames: list, data: st.DataObject) -> None:
+def test_a_burst_of_up_to_16_bits_loses_the_frame_but_never_invents_one(frames: list, data: st.DataObject) -> None:
     stream = bytearray(b''.join(encode_status(f) for f in frames))
-    for _ in range(data.draw(st.integers(1, 5))):
-        position = data.draw(st.integers(0, len(stream) - 1))
-        stream[position] ^= data.draw(st.integers(1, 255))
+    frame_size = len(stream) // len(frames)
+    hit = data.draw(st.integers(0, len(frames) - 1))
+    start = hit * frame_size + data.draw(st.integers(5, frame_size - 2))  # within payload and CRC
+    stream[start] ^= data.draw(st.integers(1, 255))
+    stream[start + 1] ^= data.draw(st.integers(0, 255))
     decoded = FrameDecoder().feed(bytes(stream))
+    assert frames[hit] not in decoded or frames.count(frames[hit]) > 1
     assert all(frame in frames for frame in decoded)
+
+
+def test_random_corruption_slips_through_at_most_as_often_as_a_16_bit_crc_allows() -> None:
+    rng = np.random.default_rng(0)  # fixed: the figure is a measurement, not a dice roll per run
+    frame = encode_status(BoardStatus(7, 123456, StatusFlags.ZEROED, 10, -20, 30, -40, 0.001, -0.002))
+    invented = 0
+    trials = 100_000
+    for _ in range(trials):
+        corrupted = bytearray(frame)
+        for position in rng.choice(len(frame), size=3, replace=False):
+            corrupted[position] ^= int(rng.integers(1, 256))
+        invented += sum(1 for f in FrameDecoder().feed(bytes(corrupted)) if encode_status(f) != frame)
+    assert invented <= 10 * trials / 65536  # about 1.5 expected
 
 
 def test_garbage_between_frames_is_skipped() -> None:

@@ -9,7 +9,9 @@ at its fixed rate (240 Hz) whether or not it is commanded. Every frame is::
 The CRC is CRC-16/CCITT-FALSE (polynomial 0x1021, initial 0xFFFF) over version, type, length and
 payload. All multi-byte fields are little-endian. A receiver scans for the sync bytes, drops any
 frame with a bad CRC, an unknown type, another version or the wrong length, and resynchronises on
-the next sync bytes, so line noise costs frames, never a wrong value.
+the next sync bytes. The CRC catches every error burst of up to 16 bits and every odd number of
+flipped bits; other corruption slips through about once in 65,536 corrupted frames, which is why the
+driver still bounds what any frame can make the motors do.
 
 Host to board:
     COMMAND (0x01): answers (u16, the seq of the status being answered), flags (u8: bit 0 motors
