@@ -46,7 +46,11 @@ class SimulatedMazeCell:
         self.referee = GameReferee(layout, params.referee)
         self._decoder = FrameDecoder()
         self.periods = 0
-        self.time_s = 0.0
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time: whole board periods since power-up."""
+        return self.periods * self.period_s
 
     @property
     def link_errors(self) -> int:
@@ -64,7 +68,6 @@ class SimulatedMazeCell:
     def step(self) -> tuple[bytes, list[GameEvent]]:
         """Advance one board period; the STATUS frame to send and the period's game events."""
         self.periods += 1
-        self.time_s = self.periods * self.period_s
         before = self.board.tilt
         self.board.advance(self.period_s, self.time_s)
         fell = self.physics.advance(before, self.board.tilt, self.substeps)
