@@ -5,15 +5,15 @@ rosbag2_bagfile_information:
     description: lfo_sim_bridge maze demonstrator, layout serpentine, seed 1
     origin: scripted demonstrator (simulation)
   duration:
-    nanoseconds: 29833333333
+    nanoseconds: 30850000000
   files:
   - duration:
-      nanoseconds: 29833333333
-    message_count: 15877
+      nanoseconds: 30850000000
+    message_count: 16405
     path: demo_1.mcap
     starting_time:
       nanoseconds_since_epoch: 16666667
-  message_count: 15877
+  message_count: 16405
   relative_file_paths:
   - demo_1.mcap
   ros_distro: rosbags
@@ -21,7 +21,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 16666667
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 1790
+  - message_count: 1835
     topic_metadata:
       name: /vision/marble
       offered_qos_profiles: []
@@ -29,7 +29,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 7159
+  - message_count: 7400
     topic_metadata:
       name: /maze/knobs
       offered_qos_profiles: []
@@ -37,7 +37,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 6917
+  - message_count: 7158
     topic_metadata:
       name: /maze/joint_states
       offered_qos_profiles: []
@@ -45,17 +45,17 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 2
+  - message_count: 10
     topic_metadata:
-      name: /maze/game_events
+      name: /sim/demonstrator/intent
       offered_qos_profiles: []
       serialization_format: cdr
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 9
+  - message_count: 2
     topic_metadata:
-      name: /sim/demonstrator/intent
+      name: /maze/game_events
       offered_qos_profiles: []
       serialization_format: cdr
       type: std_msgs/msg/String

@@ -5,15 +5,15 @@ rosbag2_bagfile_information:
     description: lfo_sim_bridge maze demonstrator, layout serpentine, seed 2
     origin: scripted demonstrator (simulation)
   duration:
-    nanoseconds: 32400000000
+    nanoseconds: 32512500000
   files:
   - duration:
-      nanoseconds: 32400000000
-    message_count: 17261
+      nanoseconds: 32512500000
+    message_count: 17326
     path: demo_2.mcap
     starting_time:
       nanoseconds_since_epoch: 16666667
-  message_count: 17261
+  message_count: 17326
   relative_file_paths:
   - demo_2.mcap
   ros_distro: rosbags
@@ -21,7 +21,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 16666667
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 1945
+  - message_count: 1951
     topic_metadata:
       name: /vision/marble
       offered_qos_profiles: []
@@ -29,7 +29,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 7773
+  - message_count: 7803
     topic_metadata:
       name: /maze/knobs
       offered_qos_profiles: []
@@ -37,7 +37,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 7531
+  - message_count: 7560
     topic_metadata:
       name: /maze/joint_states
       offered_qos_profiles: []

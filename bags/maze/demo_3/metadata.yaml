@@ -5,15 +5,15 @@ rosbag2_bagfile_information:
     description: lfo_sim_bridge maze demonstrator, layout serpentine, seed 3
     origin: scripted demonstrator (simulation)
   duration:
-    nanoseconds: 31583333333
+    nanoseconds: 31983333333
   files:
   - duration:
-      nanoseconds: 31583333333
-    message_count: 16794
+      nanoseconds: 31983333333
+    message_count: 17036
     path: demo_3.mcap
     starting_time:
       nanoseconds_since_epoch: 16666667
-  message_count: 16794
+  message_count: 17036
   relative_file_paths:
   - demo_3.mcap
   ros_distro: rosbags
@@ -21,7 +21,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 16666667
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 1872
+  - message_count: 1918
     topic_metadata:
       name: /vision/marble
       offered_qos_profiles: []
@@ -29,7 +29,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 7576
+  - message_count: 7674
     topic_metadata:
       name: /maze/knobs
       offered_qos_profiles: []
@@ -37,7 +37,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 7334
+  - message_count: 7432
     topic_metadata:
       name: /maze/joint_states
       offered_qos_profiles: []

@@ -43,14 +43,15 @@ path:
   - [0.0100, -0.0750]
   - [0.1080, -0.0750]
 demonstration:
-  - {kind: leave_corner, to: [-0.100, 0.1029], press: [0.0, 0.08]}
+  - {kind: leave_corner, to: [-0.1094, 0.1029], press: [0.0, 0.08]}
   - {kind: roll_to_corner, to: [0.1256, 0.1031], press: [0.0, 0.08]}
-  - {kind: leave_corner, to: [0.1256, 0.080], press: [0.08, 0.0]}
+  - {kind: leave_corner, to: [0.1256, 0.0869], press: [0.08, 0.0]}
   - {kind: roll_to_corner, to: [0.1256, -0.0286], press: [0.08, 0.0]}
-  - {kind: leave_corner, to: [0.100, -0.0284], press: [0.0, -0.08]}
-  - {kind: roll_off_wall, to: [-0.086, -0.031], press: [0.0, -0.08]}
+  - {kind: leave_corner, to: [0.1094, -0.0284], press: [0.0, -0.08]}
+  - {kind: roll_off_wall, to: [-0.089, -0.032], press: [0.0, -0.08]}
   - {kind: guide, to: [-0.080, -0.062]}
-  - {kind: guide, to: [-0.058, -0.1029]}
-  - {kind: roll_from_wall, to: [-0.025, -0.1029], press: [0.0, -0.06]}
-  - {kind: roll_from_wall, to: [0.008, -0.076]}
+  - {kind: guide, to: [-0.050, -0.108]}
+  - {kind: roll_from_wall, to: [-0.025, -0.1029], press: [0.0, -0.10]}
+  - {kind: roll_from_wall, to: [-0.016, -0.093]}
+  - {kind: guide, to: [0.008, -0.076]}
   - {kind: guide, to: [0.108, -0.075]}

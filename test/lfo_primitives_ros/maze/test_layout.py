@@ -53,7 +53,7 @@ def _variant(tmp_path: Path, change) -> Path:
         (lambda d: d.update(markers=d['markers'][:3]), 'markers must list 4 points'),
         (lambda d: d['path'].insert(1, [0.0, 0.0375]), 'path[1] (0.0, 0.0375) is closer to a wall'),
         (lambda d: d['path'].pop(), 'the path must end inside the goal'),
-        (lambda d: d['demonstration'].append({'kind': 'guide'}), 'demonstration[11]: expected {kind, to, press}'),
+        (lambda d: d['demonstration'].insert(0, {'kind': 'guide'}), 'demonstration[0]: expected {kind, to, press}'),
     ],
 )
 def test_malformed_layouts_are_rejected_naming_the_problem(tmp_path: Path, change, reason: str) -> None:

@@ -49,6 +49,8 @@ class DemonstratorParams:
     tremor_rad: float = 5e-4
     tremor_time_s: float = 0.15
     arrive_radius: float = 0.008
+    corner_radius: float = 0.005
+    """A corner is reached only this close: people push the marble right into it before leaving it."""
     corner_speed: float = 0.01
     knob_ratio: float = 0.1
 
@@ -123,10 +125,10 @@ class Demonstrator:
         return (tilt_x / p.knob_ratio, tilt_y / p.knob_ratio)
 
     def _arrived(self, manoeuvre: Manoeuvre, x: float, y: float, speed: float) -> bool:
-        close = math.hypot(manoeuvre.to[0] - x, manoeuvre.to[1] - y) < self.params.arrive_radius
+        distance = math.hypot(manoeuvre.to[0] - x, manoeuvre.to[1] - y)
         if manoeuvre.kind == 'roll_to_corner':
-            return close and speed < self.params.corner_speed
-        return close
+            return distance < self.params.corner_radius and speed < self.params.corner_speed
+        return distance < self.params.arrive_radius
 
     def _passed(self, manoeuvre: Manoeuvre, x: float, y: float) -> bool:
         """Whether the marble went beyond the target, seen from where the manoeuvre began."""

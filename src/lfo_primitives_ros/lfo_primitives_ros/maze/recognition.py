@@ -1,0 +1,165 @@
+"""Primitive recognition for the maze: observed play cut into instances of the five primitives.
+
+An instance runs from one observable event to the next (see :mod:`lfo_primitives_ros.maze.task`):
+
+- *leave_corner*: from the marble's capture in a corner until it is clear of that corner;
+- *roll_to_corner*: from wherever it began until the marble is captured in a corner;
+- *roll_off_wall* / *roll_from_wall*: begun on a wall, ended by leaving it past its end / along it;
+- *guide*: begun touching no wall, ended by the first lasting touch (or the goal).
+
+Each instance becomes a data point: the state where it began, its kind, and the outcome it reached
+(the sub-goal). Recognition is causal, so the same object segments a replayed bag and live play;
+confirmed events (a lasting touch, a lasting release) are dated back to when they began, so an
+instance's boundary is where the event happened, not where it was confirmed.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
+from lfo_primitives_ros.maze.layout import Layout
+from lfo_primitives_ros.maze.task import (
+    ContactEvents,
+    ContactParams,
+    Event,
+    EventKind,
+    MazeGeometry,
+    Observation,
+    ObservationAssembler,
+)
+
+__all__ = ['MazeRecognizer', 'PlayObserver']
+
+_ENDS_ON_WALL = {EventKind.ROLLED_OFF: 'roll_off_wall', EventKind.RELEASED: 'roll_from_wall'}
+
+
+class MazeRecognizer:
+    """Feeds on observations one game at a time and returns each instance once it has ended."""
+
+    def __init__(self, layout: Layout, params: ContactParams, *, source: str) -> None:
+        self.source = source
+        self._events = ContactEvents(MazeGeometry(layout, params))
+        # Long enough to date a confirmed event back to its beginning at any camera rate up to 240 Hz.
+        self._recent: deque[Observation] = deque(maxlen=240)
+        self.game = 0
+        self._start: Observation | None = None
+        self._kind: str | None = None
+        self._began_on_wall = False
+        self._fresh = False
+
+    def start(self, game: int) -> None:
+        """A game starts (or play resumes elsewhere after a failure): the next observation begins an instance."""
+        self.game = game
+        self.abandon()
+
+    def abandon(self) -> None:
+        """Drop the instance in progress: the marble fell or got stuck, so it reached no outcome."""
+        self._start = None
+        self._fresh = True
+        self._recent.clear()
+
+    def feed(self, obs: Observation) -> list[PrimitiveInstance]:
+        """One observation; the instances it completed (usually none)."""
+        if self._recent and obs.stamp_ns <= self._recent[-1].stamp_ns:
+            raise ValueError(f'observation at {obs.stamp_ns} ns is not after the previous one '
+                             f'({self._recent[-1].stamp_ns} ns)')
+        self._recent.append(obs)
+        if self._fresh:
+            self._fresh = False
+            self._events.reset()
+            self._events.update(obs)
+            self._begin(obs, 'leave_corner' if self._events.capture_now(obs) else None)
+            return []
+        found = []
+        for event in self._events.update(obs):
+            found.extend(self._on(event))
+        return found
+
+    def finish(self) -> list[PrimitiveInstance]:
+        """The game reached its goal: a free roll in progress ends there; anything else never reached its outcome."""
+        found = []
+        if self._start is not None and self._kind is None and not self._began_on_wall and self._recent:
+            found = self._end('guide', self._recent[-1])
+        self._start = None
+        return found
+
+    def _on(self, event: Event) -> list[PrimitiveInstance]:
+        at = self._at(event.stamp_ns)
+        if self._kind == 'leave_corner':
+            if event.kind is not EventKind.CLEARED:
+                return []
+            found = self._end('leave_corner', at)
+            self._begin(at, None)
+        elif event.kind is EventKind.CAPTURED:
+            found = self._end('roll_to_corner', at)
+            self._begin(at, 'leave_corner')
+        elif event.kind is EventKind.TOUCHED and not self._began_on_wall:
+            found = self._end('guide', at)
+            self._begin(at, None)
+        elif event.kind in _ENDS_ON_WALL and self._began_on_wall:
+            found = self._end(_ENDS_ON_WALL[event.kind], at)
+            self._begin(at, None)
+        else:
+            return []
+        return found
+
+    def _at(self, stamp_ns: int) -> Observation:
+        """The observation an event is dated to (never before the instance in progress began)."""
+        floor = self._start.stamp_ns if self._start is not None else 0
+        for obs in self._recent:
+            if obs.stamp_ns >= max(stamp_ns, floor):
+                return obs
+        return self._recent[-1]
+
+    def _begin(self, obs: Observation, kind: str | None) -> None:
+        self._start = obs
+        self._kind = kind
+        self._began_on_wall = bool(self._events.on_wall)
+
+    def _end(self, kind: str, at: Observation) -> list[PrimitiveInstance]:
+        start = self._start
+        if start is None or at.stamp_ns <= start.stamp_ns:
+            return []
+        return [PrimitiveInstance(kind=kind, start_state=start.state, sub_goal=at.sub_goal(kind), source=self.source,
+                                  game=self.game, start_ns=start.stamp_ns, end_ns=at.stamp_ns)]
+
+
+class PlayObserver:
+    """Recognition of whole games from the cell's topics, live or replayed from a bag.
+
+    Marble states are paired with the board tilt at their time; games are followed through the
+    game events, so an instance cut short by a fall or a stuck marble is dropped, not stored with
+    an outcome it never reached. Observations outside a game are ignored.
+    """
+
+    def __init__(self, recognizer: MazeRecognizer) -> None:
+        self.recognizer = recognizer
+        self._assembler = ObservationAssembler()
+        self._playing = False
+        self._last_ns = -1
+
+    def on_tilt(self, tilt: BoardTilt) -> None:
+        self._assembler.on_tilt(tilt)
+
+    def on_marble(self, marble: ObjectState) -> list[PrimitiveInstance]:
+        obs = self._assembler.observe(marble)
+        if not self._playing or obs is None or obs.stamp_ns <= self._last_ns:
+            return []
+        self._last_ns = obs.stamp_ns
+        return self.recognizer.feed(obs)
+
+    def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]:
+        if event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED):
+            self.recognizer.start(event.game)
+            self._playing = True
+            self._last_ns = -1  # another bag, or a restarted simulator, may run on a clock from zero again
+        elif event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
+            self.recognizer.abandon()
+        elif event.kind is GameEventKind.GOAL and self._playing:
+            self._playing = False
+            return self.recognizer.finish()
+        else:  # ABORTED, or a goal outside a game
+            self.recognizer.abandon()
+            self._playing = False
+        return []

@@ -1,0 +1,270 @@
+"""The maze task as the framework sees it: its primitives, its selection state, and what is observable.
+
+Everything the generic framework (database, selection, controller gating) must not know about
+marbles lives here: the five primitive kinds of the paper, the state ``(Mx, My, dMx, dMy, Bx, By)``
+a decision is made in, each kind's sub-goal keys, and the contact geometry both recognition and the
+controllers decide with. Recognition and execution use the same events, so that "the primitive
+ended" means the same thing when a person was observed and when the agent plays: a marble
+*captured* in a corner, *clear* of the corner it was captured in, *touching* a wall, *released*
+from it, and whether it left past the wall's end.
+"""
+
+from __future__ import annotations
+
+import bisect
+import enum
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from lfo_msgs_py.values import BoardTilt, ObjectState
+from lfo_primitives_ros.maze.layout import Layout, Wall
+
+__all__ = [
+    'KINDS',
+    'STATE_NAMES',
+    'SUB_GOAL_KEYS',
+    'Contact',
+    'ContactEvents',
+    'ContactParams',
+    'Event',
+    'EventKind',
+    'MazeGeometry',
+    'Observation',
+    'ObservationAssembler',
+]
+
+KINDS = ('leave_corner', 'roll_to_corner', 'roll_off_wall', 'roll_from_wall', 'guide')
+STATE_NAMES = ('Mx', 'My', 'dMx', 'dMy', 'Bx', 'By')
+
+SUB_GOAL_KEYS: dict[str, tuple[str, ...]] = {
+    # The board's tilt once the marble is moving out, and the marble's velocity leaving.
+    'leave_corner': ('bx', 'by', 'vx', 'vy'),
+    # The corner the marble ends in, and the tilt holding it there.
+    'roll_to_corner': ('x', 'y', 'bx', 'by'),
+    # Where and how fast the marble rolls off the wall's end, and the tilt at that moment (paper, sec. 2).
+    'roll_off_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
+    # Where and how fast the marble leaves the wall.
+    'roll_from_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
+    # Where the free roll ends and the velocity there.
+    'guide': ('x', 'y', 'vx', 'vy'),
+}
+"""Each kind's sub-goal: the outcome its instance reached, in the end-of-primitive state's terms."""
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """One camera frame of the task: marble position (m) and velocity (m/s), board tilt (rad)."""
+
+    stamp_ns: int
+    x: float
+    y: float
+    vx: float
+    vy: float
+    bx: float
+    by: float
+
+    @property
+    def state(self) -> tuple[float, float, float, float, float, float]:
+        """The selection state ``(Mx, My, dMx, dMy, Bx, By)``."""
+        return (self.x, self.y, self.vx, self.vy, self.bx, self.by)
+
+    @property
+    def speed(self) -> float:
+        return math.hypot(self.vx, self.vy)
+
+    def sub_goal(self, kind: str) -> dict[str, float]:
+        """This frame as the outcome of a primitive of ``kind`` that ended here."""
+        return {key: getattr(self, key) for key in SUB_GOAL_KEYS[kind]}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactParams:
+    touch_m: float = 0.0015
+    """A marble whose surface is nearer a wall than this touches it (vision noise is ~0.4 mm)."""
+    release_m: float = 0.006
+    """...and is released once it is farther than this: wooden walls bounce a marble that hits them a few
+    millimetres back, which is still rolling on the wall."""
+    corner_m: float = 0.006
+    """A marble touching one wall and this near a wall across is in the corner (people stop a little short of it)."""
+    capture_speed: float = 0.012
+    """A marble in a corner moving on average slower than this (m/s) ..."""
+    capture_dwell_s: float = 0.15
+    """... for this long is captured."""
+    clear_m: float = 0.008
+    """A captured marble this far from where it was captured has left the corner."""
+    end_margin_m: float = 0.001
+    """A marble released beyond a wall's end (by this much) rolled off the end rather than away."""
+    touch_dwell_s: float = 0.15
+    """A touch shorter than this is a brush in passing, not rolling on the wall."""
+    release_dwell_s: float = 0.3
+    """A release shorter than this is a bounce, not leaving the wall."""
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """A wall the marble touches; ``(nx, ny)`` is the unit normal from the wall to the marble."""
+
+    wall: Wall
+    gap: float
+    """Distance between the marble's surface and the wall (m)."""
+    nx: float
+    ny: float
+
+    @property
+    def horizontal(self) -> bool:
+        """Whether the wall is below or above the marble (its normal is along y)."""
+        return abs(self.ny) > abs(self.nx)
+
+
+class MazeGeometry:
+    """The layout's walls seen from the marble: contacts, corners, wall ends."""
+
+    def __init__(self, layout: Layout, params: ContactParams) -> None:
+        self.layout = layout
+        self.params = params
+
+    def contacts(self, x: float, y: float, *, within: float) -> list[Contact]:
+        """The walls the marble's surface is within ``within`` of, nearest first."""
+        radius = self.layout.marble_radius
+        found = []
+        for wall in self.layout.walls:
+            px, py = min(max(x, wall.x_min), wall.x_max), min(max(y, wall.y_min), wall.y_max)
+            distance = math.hypot(x - px, y - py)
+            if distance - radius < within and distance > 1e-9:
+                found.append(Contact(wall, distance - radius, (x - px) / distance, (y - py) / distance))
+        return sorted(found, key=lambda c: c.gap)
+
+    def in_corner(self, x: float, y: float) -> bool:
+        """Touching one wall and near one across it: the inside of a corner."""
+        near = self.contacts(x, y, within=self.params.corner_m)
+        return any(c.gap < self.params.touch_m for c in near) and \
+            any(c.horizontal for c in near) and any(not c.horizontal for c in near)
+
+    def beyond_end(self, wall: Wall, x: float, y: float) -> bool:
+        """Whether the marble's centre is past an end of the wall (along its length): it rolled off the end."""
+        margin = self.params.end_margin_m
+        if wall.x_max - wall.x_min >= wall.y_max - wall.y_min:
+            return x < wall.x_min - margin or x > wall.x_max + margin
+        return y < wall.y_min - margin or y > wall.y_max + margin
+
+
+class EventKind(enum.Enum):
+    CAPTURED = 'captured'
+    """Came to rest in a corner."""
+    CLEARED = 'cleared'
+    """Moved ``clear_m`` away from where it was captured."""
+    TOUCHED = 'touched'
+    """Began rolling on a wall."""
+    ROLLED_OFF = 'rolled_off'
+    """Left the wall past its end."""
+    RELEASED = 'released'
+    """Left the wall along its length."""
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    kind: EventKind
+    stamp_ns: int
+    """When it happened; confirmed events (touch, release) are dated back to their beginning."""
+
+
+class ContactEvents:
+    """Turns a stream of observations into the task's observable events, with hysteresis and dwell.
+
+    Both primitive recognition (where one primitive ends and the next begins) and the controllers
+    (when their primitive is complete) decide by these events.
+    """
+
+    def __init__(self, geometry: MazeGeometry) -> None:
+        self.geometry = geometry
+        self.reset()
+
+    def reset(self) -> None:
+        """A new game, or the marble put elsewhere: nothing is known about contacts yet."""
+        self.touching = False
+        self.on_wall: bool | None = None
+        """Confirmed (after the dwell) rolling on a wall; None until the first observation."""
+        self._changed_ns = 0
+        self._last_wall: Wall | None = None
+        self._released_at: tuple[float, float] = (0.0, 0.0)
+        self._in_corner: deque[Observation] = deque()
+        self.captured_at: tuple[float, float] | None = None
+
+    def update(self, obs: Observation) -> list[Event]:
+        p = self.geometry.params
+        contacts = self.geometry.contacts(obs.x, obs.y, within=p.release_m if self.touching else p.touch_m)
+        events = []
+        if self.on_wall is None:  # the first sighting: whatever it touches now it has been touching
+            self.touching = self.on_wall = bool(contacts)
+            self._changed_ns = obs.stamp_ns
+        elif bool(contacts) != self.touching:
+            self.touching = bool(contacts)
+            self._changed_ns = obs.stamp_ns
+            self._released_at = (obs.x, obs.y)
+        if contacts:
+            self._last_wall = contacts[0].wall
+        dwell = p.touch_dwell_s if self.touching else p.release_dwell_s
+        if self.on_wall != self.touching and obs.stamp_ns - self._changed_ns >= dwell * 1e9:
+            self.on_wall = self.touching
+            if self.touching:
+                kind = EventKind.TOUCHED
+            elif self._last_wall is not None and self.geometry.beyond_end(self._last_wall, *self._released_at):
+                kind = EventKind.ROLLED_OFF
+            else:
+                kind = EventKind.RELEASED
+            events.append(Event(kind, self._changed_ns))
+        if self.captured_at is None:
+            # Slow means a small net displacement over the dwell: it averages out vision's velocity noise
+            # and a marble's small bounces in the corner, and a slow approach still counts as moving.
+            if self.geometry.in_corner(obs.x, obs.y):
+                self._in_corner.append(obs)
+                while obs.stamp_ns - self._in_corner[0].stamp_ns > p.capture_dwell_s * 1e9 * 1.5:
+                    self._in_corner.popleft()
+                first = self._in_corner[0]
+                held_s = (obs.stamp_ns - first.stamp_ns) / 1e9
+                if held_s >= p.capture_dwell_s and math.hypot(obs.x - first.x, obs.y - first.y) < p.capture_speed * held_s:
+                    self.captured_at = (obs.x, obs.y)
+                    events.append(Event(EventKind.CAPTURED, obs.stamp_ns))
+            else:
+                self._in_corner.clear()
+        elif math.hypot(obs.x - self.captured_at[0], obs.y - self.captured_at[1]) > p.clear_m:
+            self.captured_at = None
+            self._in_corner.clear()
+            events.append(Event(EventKind.CLEARED, obs.stamp_ns))
+        return events
+
+    def capture_now(self, obs: Observation) -> bool:
+        """Count a marble in a corner as captured at once: a game starts with it placed there at rest
+        (its first velocity estimates still remember where it was before)."""
+        if self.geometry.in_corner(obs.x, obs.y):
+            self.captured_at = (obs.x, obs.y)
+            return True
+        return False
+
+
+class ObservationAssembler:
+    """Pairs each marble state with the board tilt measured at its time.
+
+    Vision reports at 60 Hz stamped with the image's time, the driver at 240 Hz; the tilt taken is
+    the last one measured at or before the image (the board was there when the picture was taken).
+    """
+
+    def __init__(self, *, keep_s: float = 0.5) -> None:
+        self._keep_ns = round(keep_s * 1e9)
+        self._tilts: deque[BoardTilt] = deque()
+
+    def on_tilt(self, tilt: BoardTilt) -> None:
+        if self._tilts and tilt.stamp_ns < self._tilts[-1].stamp_ns:
+            self._tilts.clear()  # time went back (a bag replayed again, a simulator restarted)
+        self._tilts.append(tilt)
+        while self._tilts[-1].stamp_ns - self._tilts[0].stamp_ns > self._keep_ns:
+            self._tilts.popleft()
+
+    def observe(self, marble: ObjectState) -> Observation | None:
+        """The observation at the marble's stamp; None while no tilt has been measured."""
+        if not self._tilts:
+            return None
+        index = bisect.bisect_right([t.stamp_ns for t in self._tilts], marble.stamp_ns) - 1
+        tilt = self._tilts[max(index, 0)]
+        return Observation(marble.stamp_ns, marble.x, marble.y, marble.vx, marble.vy, tilt.x, tilt.y)

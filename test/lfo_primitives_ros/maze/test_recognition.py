@@ -1,0 +1,134 @@
+"""Primitive recognition: the shipped demonstrations segment into what the demonstrator intended."""
+
+from __future__ import annotations
+
+import functools
+import sqlite3
+from pathlib import Path
+
+from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState, PrimitiveInstance
+from lfo_primitives_ros.bags import recognize
+from lfo_primitives_ros.bags.recognize import BagRecognition, recognise_bag
+from lfo_primitives_ros.bags.store import BagRecorder
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
+from lfo_primitives_ros.framework.segments import Segment, agreement, labelled_segments
+from lfo_primitives_ros.maze.layout import load_layout
+from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
+from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
+from lfo_sim_bridge.maze.play import play_demonstration
+from support.ros_graph import REPO_ROOT
+
+LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
+BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+
+
+@functools.cache
+def _recognised(bag: Path) -> BagRecognition:
+    return recognise_bag(bag, PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='')))
+
+
+def test_the_three_bags_hold_all_five_primitives_as_the_demonstrator_intended_them() -> None:
+    recognised = [i for bag in BAGS for i in _recognised(bag).instances]
+    assert {i.kind for i in recognised} == set(KINDS)
+    matched = total = 0
+    for bag in BAGS:
+        result = _recognised(bag).agreement(tolerance_s=0.2)
+        matched += result.matched
+        total += max(result.recognised, result.labelled)
+    assert matched / total >= 0.9, f'{matched} of {total} instances agree with the intent labels'
+
+
+def test_an_instance_is_a_data_point_with_its_start_state_outcome_and_source() -> None:
+    for instance in _recognised(BAGS[0]).instances:
+        assert len(instance.start_state) == 6
+        assert set(instance.sub_goal) == set(SUB_GOAL_KEYS[instance.kind])
+        assert instance.source == str(BAGS[0]) and instance.game == 1
+        assert instance.end_ns > instance.start_ns
+    corners = [i for i in _recognised(BAGS[0]).instances if i.kind == 'roll_to_corner']
+    for corner in corners:  # its outcome is a corner of the maze: touching two walls
+        assert LAYOUT.clearance(corner.sub_goal['x'], corner.sub_goal['y']) < LAYOUT.marble_radius + 0.002
+
+
+def test_ten_simulated_games_segment_within_the_tolerance_on_ground_truth() -> None:
+    """Independent of vision: the segmentation itself, over games the bags do not contain."""
+    matched = total = 0
+    for seed in range(11, 21):
+        game = play_demonstration(LAYOUT, seed=seed)
+        recognizer = MazeRecognizer(LAYOUT, ContactParams(), source='sim')
+        recognizer.start(1)
+        found: list[PrimitiveInstance] = []
+        for f in game.frames:
+            found += recognizer.feed(Observation(f.stamp_ns, f.x, f.y, f.vx, f.vy, *f.tilt))
+        found += recognizer.finish()
+        labels = labelled_segments([(round(i.time_s * 1e9), i.kind) for i in game.intents], game.events[-1].stamp_ns)
+        result = agreement([Segment(i.kind, i.start_ns, i.end_ns) for i in found], labels, tolerance_s=0.2)
+        matched += result.matched
+        total += max(result.recognised, result.labelled)
+    assert matched / total >= 0.9
+
+
+def _observer() -> PlayObserver:
+    return PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='test'))
+
+
+def _marble(t: float, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> ObjectState:
+    return ObjectState(stamp_ns=round(t * 1e9), frame_id='board', object_name='marble', x=x, y=y, vx=vx, vy=vy)
+
+
+def _tilt(t: float):
+    from lfo_msgs_py.values import BoardTilt
+    return BoardTilt(stamp_ns=round(t * 1e9), x=0.0, y=0.0)
+
+
+def test_an_instance_cut_short_by_a_fall_is_not_stored() -> None:
+    observer = _observer()
+    observer.on_tilt(_tilt(0.0))
+    observer.on_game_event(GameEvent(stamp_ns=0, game=1, kind=GameEventKind.STARTED))
+    x, y = LAYOUT.start
+    found = []
+    for i in range(120):  # resting in the start corner, then rolling out along the top wall
+        t = i / 60
+        px = x + max(0.0, t - 0.5) * 0.04
+        observer.on_tilt(_tilt(t))
+        found += observer.on_marble(_marble(t, px, y, 0.04 if t > 0.5 else 0.0))
+    assert [i.kind for i in found] == ['leave_corner']
+    observer.on_game_event(GameEvent(stamp_ns=2 * 10**9, game=1, kind=GameEventKind.FELL))
+    assert observer.on_game_event(GameEvent(stamp_ns=2 * 10**9, game=1, kind=GameEventKind.ABORTED)) == []
+
+
+def test_observations_outside_a_game_are_ignored() -> None:
+    observer = _observer()
+    observer.on_tilt(_tilt(0.0))
+    assert observer.on_marble(_marble(0.1, *LAYOUT.start)) == []
+    assert observer.recognizer.game == 0
+
+
+def test_the_command_writes_every_instance_to_the_database(tmp_path: Path, capsys) -> None:
+    database = tmp_path / 'observed.db'
+    assert recognize.main([*map(str, BAGS), '--database', str(database)]) == 0
+    table = capsys.readouterr().out
+    assert all(bag.name in table for bag in BAGS)
+    with PrimitiveDatabase(database) as db:
+        assert db.count() == sum(len(_recognised(bag).instances) for bag in BAGS)
+    assert recognize.main([str(BAGS[0]), '--database', str(database), '--replace']) == 0
+    with PrimitiveDatabase(database) as db:
+        assert db.count() == len(_recognised(BAGS[0]).instances)
+
+
+def test_a_bag_of_something_else_is_refused_by_name_and_nothing_is_stored(tmp_path: Path, capsys) -> None:
+    foreign = tmp_path / 'chatter'
+    recorder = BagRecorder(foreign)
+    recorder.write('/chatter', 'std_msgs/msg/String', 1, b'\x00\x01\x00\x00\x05\x00\x00\x00hello\x00')
+    recorder.close()
+    database = tmp_path / 'observed.db'
+    assert recognize.main([str(BAGS[0]), str(foreign), '--database', str(database)]) == 2
+    error = capsys.readouterr().err
+    assert str(foreign) in error and 'not a recording of a maze cell' in error
+    assert not database.exists()
+
+
+def test_a_database_that_is_not_a_primitive_database_is_refused(tmp_path: Path, capsys) -> None:
+    other = tmp_path / 'other.db'
+    sqlite3.connect(other).execute('CREATE TABLE t (x)').connection.commit()
+    assert recognize.main([str(BAGS[0]), '--database', str(other)]) == 2
+    assert 'not a primitive database' in capsys.readouterr().err
