@@ -9,7 +9,7 @@ VENV := .venv
 VENV_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.colcon-built
 SOURCES := $(shell find src config -type f -o -type l 2>/dev/null)
-DURATION ?= 40
+DATABASE := var/maze/observed.db
 ENV := source scripts/env.sh
 
 .PHONY: run test lint build benchmark clean
@@ -28,9 +28,9 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 
 build: $(BUILD_STAMP)
 
-## The main job: start the simulated maze cell for $(DURATION) s (0 runs until Ctrl-C).
+## The main job: learn from the shipped demonstrations, then the agent plays 10 games (a table per game).
 run: $(BUILD_STAMP)
-	$(ENV) && cell maze_sim $(if $(filter 0,$(DURATION)),,--duration $(DURATION))
+	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations bags/maze/demo_* --database $(DATABASE) --replace && cell maze_agent
 
 ## Every test, as CI runs it.
 test: $(BUILD_STAMP) lint

@@ -33,6 +33,11 @@ setup(
             'bag_record = lfo_primitives_ros.nodes.bag_record:main',
             'bag_play = lfo_primitives_ros.nodes.bag_play:main',
             'recognize_demonstrations = lfo_primitives_ros.bags.recognize:main',
+            'primitive_recognizer = lfo_primitives_ros.nodes.primitive_recognizer:main',
+            'primitive_selector = lfo_primitives_ros.nodes.primitive_selector:main',
+            'primitive_controller = lfo_primitives_ros.nodes.primitive_controller:main',
+            'primitive_controllers = lfo_primitives_ros.nodes.primitive_controller:main_all',
+            'game_report = lfo_primitives_ros.nodes.game_report:main',
         ],
     },
 )

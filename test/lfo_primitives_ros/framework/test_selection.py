@@ -9,14 +9,7 @@ import pytest
 
 from lfo_primitives_ros.framework.database import PointSet
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
-
-
-def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]]) -> PointSet:
-    names = tuple(sorted(set(kinds)))
-    return PointSet(ids=np.arange(100, 100 + len(states)), states=np.array(states, dtype=float),
-                    kinds=np.array([names.index(k) for k in kinds], dtype=np.int32), kind_names=names,
-                    sub_goals=tuple(goals), origins=('observed',) * len(states), revision=1)
-
+from support.primitives import points
 
 DATA = points(
     [(0.0, 0.0), (0.1, 0.0), (0.2, 0.0), (1.0, 0.0), (1.1, 0.0)],

@@ -2,49 +2,39 @@
 
 from __future__ import annotations
 
-import functools
 import sqlite3
 from pathlib import Path
 
-from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState, PrimitiveInstance
+from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.bags import recognize
-from lfo_primitives_ros.bags.recognize import BagRecognition, recognise_bag
 from lfo_primitives_ros.bags.store import BagRecorder
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_primitives_ros.framework.segments import Segment, agreement, labelled_segments
-from lfo_primitives_ros.maze.layout import load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_sim_bridge.maze.play import play_demonstration
-from support.ros_graph import REPO_ROOT
-
-LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
-BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
-
-
-@functools.cache
-def _recognised(bag: Path) -> BagRecognition:
-    return recognise_bag(bag, PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='')))
+from support.primitives import BAGS, LAYOUT, recognised
 
 
 def test_the_three_bags_hold_all_five_primitives_as_the_demonstrator_intended_them() -> None:
-    recognised = [i for bag in BAGS for i in _recognised(bag).instances]
-    assert {i.kind for i in recognised} == set(KINDS)
+    instances = [i for bag in BAGS for i in recognised(bag).instances]
+    assert {i.kind for i in instances} == set(KINDS)
     matched = total = 0
     for bag in BAGS:
-        result = _recognised(bag).agreement(tolerance_s=0.2)
+        result = recognised(bag).agreement(tolerance_s=0.2)
         matched += result.matched
         total += max(result.recognised, result.labelled)
     assert matched / total >= 0.9, f'{matched} of {total} instances agree with the intent labels'
 
 
 def test_an_instance_is_a_data_point_with_its_start_state_outcome_and_source() -> None:
-    for instance in _recognised(BAGS[0]).instances:
+    for instance in recognised(BAGS[0]).instances:
         assert len(instance.start_state) == 6
-        assert set(instance.sub_goal) == set(SUB_GOAL_KEYS[instance.kind])
+        via = ('via_x', 'via_y') if instance.kind == 'guide' else ()
+        assert set(instance.sub_goal) == {*SUB_GOAL_KEYS[instance.kind], *via}
         assert instance.source == str(BAGS[0]) and instance.game == 1
         assert instance.end_ns > instance.start_ns
-    corners = [i for i in _recognised(BAGS[0]).instances if i.kind == 'roll_to_corner']
+    corners = [i for i in recognised(BAGS[0]).instances if i.kind == 'roll_to_corner']
     for corner in corners:  # its outcome is a corner of the maze: touching two walls
         assert LAYOUT.clearance(corner.sub_goal['x'], corner.sub_goal['y']) < LAYOUT.marble_radius + 0.002
 
@@ -75,8 +65,7 @@ def _marble(t: float, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> O
     return ObjectState(stamp_ns=round(t * 1e9), frame_id='board', object_name='marble', x=x, y=y, vx=vx, vy=vy)
 
 
-def _tilt(t: float):
-    from lfo_msgs_py.values import BoardTilt
+def _tilt(t: float) -> BoardTilt:
     return BoardTilt(stamp_ns=round(t * 1e9), x=0.0, y=0.0)
 
 
@@ -109,10 +98,10 @@ def test_the_command_writes_every_instance_to_the_database(tmp_path: Path, capsy
     table = capsys.readouterr().out
     assert all(bag.name in table for bag in BAGS)
     with PrimitiveDatabase(database) as db:
-        assert db.count() == sum(len(_recognised(bag).instances) for bag in BAGS)
+        assert db.count() == sum(len(recognised(bag).instances) for bag in BAGS)
     assert recognize.main([str(BAGS[0]), '--database', str(database), '--replace']) == 0
     with PrimitiveDatabase(database) as db:
-        assert db.count() == len(_recognised(BAGS[0]).instances)
+        assert db.count() == len(recognised(BAGS[0]).instances)
 
 
 def test_a_bag_of_something_else_is_refused_by_name_and_nothing_is_stored(tmp_path: Path, capsys) -> None:

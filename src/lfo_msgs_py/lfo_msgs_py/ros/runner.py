@@ -30,8 +30,11 @@ EXIT_BAD_CONFIG = 2
 _POLL_S = 0.1
 
 
-def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | None = None) -> int:
-    """Create the node with ``factory`` and spin it until SIGINT or SIGTERM; return the exit code.
+def run_node(factory: Callable[[], Node | Sequence[Node]], *, name: str, args: Sequence[str] | None = None) -> int:
+    """Create the node (or nodes) with ``factory`` and spin until SIGINT or SIGTERM; return the exit code.
+
+    Several nodes in one process share one executor: on two cores every process of the graph
+    costs a few per cent of a core for its DDS participant alone.
 
     The single-threaded executor is used on purpose: on two cores the multi-threaded one starves
     60 Hz timers, and the events executor does not return on SIGINT in this rclpy.
@@ -41,22 +44,25 @@ def run_node(factory: Callable[[], Node], *, name: str, args: Sequence[str] | No
     rclpy.init(args=list(sys.argv if args is None else args), signal_handler_options=SignalHandlerOptions.NO)
     try:
         try:
-            node = factory()
+            made = factory()
         except ParameterError as error:
             rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
             return EXIT_BAD_CONFIG
+        nodes = [made] if isinstance(made, Node) else list(made)
         executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        for node in nodes:
+            executor.add_node(node)
         try:
             # A node with a job that ends (bag_play) sets ``finished`` (and ``exit_code``) to stop.
-            while not stop.is_set() and not getattr(node, 'finished', False):
+            while not stop.is_set() and not any(getattr(node, 'finished', False) for node in nodes):
                 executor.spin_once(timeout_sec=_POLL_S)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            executor.remove_node(node)
-            node.destroy_node()
-        return getattr(node, 'exit_code', 0)
+            for node in nodes:
+                executor.remove_node(node)
+                node.destroy_node()
+        return max(getattr(node, 'exit_code', 0) for node in nodes)
     finally:
         rclpy.try_shutdown()
         for signum, handler in previous.items():

@@ -15,6 +15,7 @@ instance's boundary is where the event happened, not where it was confirmed.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
@@ -47,6 +48,8 @@ class MazeRecognizer:
         self._kind: str | None = None
         self._began_on_wall = False
         self._fresh = False
+        self._path: list[tuple[int, float, float]] = []
+        """(stamp_ns, x, y) of the instance in progress."""
 
     def start(self, game: int) -> None:
         """A game starts (or play resumes elsewhere after a failure): the next observation begins an instance."""
@@ -65,11 +68,16 @@ class MazeRecognizer:
             raise ValueError(f'observation at {obs.stamp_ns} ns is not after the previous one '
                              f'({self._recent[-1].stamp_ns} ns)')
         self._recent.append(obs)
+        self._path.append((obs.stamp_ns, obs.x, obs.y))
         if self._fresh:
             self._fresh = False
             self._events.reset()
             self._events.update(obs)
-            self._begin(obs, 'leave_corner' if self._events.capture_now(obs) else None)
+            if self._events.capture_now(obs):
+                # Placed at rest: its first velocity estimates still remember where it was before.
+                self._begin(dataclasses.replace(obs, vx=0.0, vy=0.0), 'leave_corner')
+            else:
+                self._begin(obs, None)
             return []
         found = []
         for event in self._events.update(obs):
@@ -113,6 +121,7 @@ class MazeRecognizer:
         return self._recent[-1]
 
     def _begin(self, obs: Observation, kind: str | None) -> None:
+        self._path = [(o.stamp_ns, o.x, o.y) for o in self._recent if o.stamp_ns >= obs.stamp_ns]
         self._start = obs
         self._kind = kind
         self._began_on_wall = bool(self._events.on_wall)
@@ -121,7 +130,12 @@ class MazeRecognizer:
         start = self._start
         if start is None or at.stamp_ns <= start.stamp_ns:
             return []
-        return [PrimitiveInstance(kind=kind, start_state=start.state, sub_goal=at.sub_goal(kind), source=self.source,
+        sub_goal = at.sub_goal(kind)
+        if kind == 'guide':  # a free roll need not be straight: where it was halfway shapes the way
+            halfway = (start.stamp_ns + at.stamp_ns) // 2
+            via = min(self._path, key=lambda p: abs(p[0] - halfway))
+            sub_goal.update(via_x=via[1], via_y=via[2])
+        return [PrimitiveInstance(kind=kind, start_state=start.state, sub_goal=sub_goal, source=self.source,
                                   game=self.game, start_ns=start.stamp_ns, end_ns=at.stamp_ns)]
 
 

@@ -32,7 +32,27 @@ __all__ = [
     'MazeGeometry',
     'Observation',
     'ObservationAssembler',
+    'acceleration_of',
+    'tilt_for',
 ]
+
+ROLLING_G = 5.0 / 7.0 * 9.81
+"""A solid ball rolling on a board tilted by theta accelerates at (5/7) g sin(theta)."""
+
+
+def tilt_for(ax: float, ay: float, *, max_tilt: float) -> tuple[float, float]:
+    """The board tilt ``(tilt_x, tilt_y)`` that rolls the marble at (ax, ay) m/s^2, within ``max_tilt``.
+
+    a_x = (5/7) g sin(tilt_y), a_y = -(5/7) g sin(tilt_x): see :mod:`lfo_msgs_py.frames`.
+    """
+    limit = math.sin(max_tilt) * ROLLING_G
+    return (-math.asin(max(-limit, min(limit, ay)) / ROLLING_G), math.asin(max(-limit, min(limit, ax)) / ROLLING_G))
+
+
+def acceleration_of(tilt_x: float, tilt_y: float) -> tuple[float, float]:
+    """The marble's acceleration (m/s^2) on a board at this tilt (no rolling resistance)."""
+    return (ROLLING_G * math.sin(tilt_y), -ROLLING_G * math.sin(tilt_x))
+
 
 KINDS = ('leave_corner', 'roll_to_corner', 'roll_off_wall', 'roll_from_wall', 'guide')
 STATE_NAMES = ('Mx', 'My', 'dMx', 'dMy', 'Bx', 'By')
@@ -46,7 +66,7 @@ SUB_GOAL_KEYS: dict[str, tuple[str, ...]] = {
     'roll_off_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
     # Where and how fast the marble leaves the wall.
     'roll_from_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
-    # Where the free roll ends and the velocity there.
+    # Where the free roll ends and the velocity there; the recogniser adds where it was halfway (via_x, via_y).
     'guide': ('x', 'y', 'vx', 'vy'),
 }
 """Each kind's sub-goal: the outcome its instance reached, in the end-of-primitive state's terms."""

@@ -58,6 +58,8 @@ PARAMS = (
           description='Wall time without a STATUS frame after which the link is lost.'),
     Param(name='reconnect_period_s', type=float, default=0.5, low=0.05, high=60.0,
           description='How often to try reopening a lost link.'),
+    Param(name='resume_mode_after_link_loss', type=bool, default=False,
+          description='Re-enter the mode once the link is back (simulation); otherwise hold until asked.'),
 )
 
 
@@ -184,7 +186,11 @@ class MazeDriverNode(Node):
                     self._core.link_lost()
             if self._stop.is_set():
                 break  # shutting down: the link was closed on purpose
-            if self._link_up:
+            if self._link_up and self._config['resume_mode_after_link_loss']:
+                self.get_logger().error(f'motor board link lost: motors off; {self._wanted_mode.value} '
+                                        'again once it is back')
+                self._mode_pending = self._wanted_mode is not Mode.HOLD
+            elif self._link_up:
                 self.get_logger().error('motor board link lost: motors off, mode hold; reconnecting')
                 # The board resumes in hold; the parameter says so, and a new mode must be asked for.
                 self._wanted_mode = Mode.HOLD

@@ -21,11 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfo_primitives_ros.maze.layout import Layout, Manoeuvre
-from lfo_sim_bridge.maze.physics import GRAVITY, MarbleState
+from lfo_primitives_ros.maze.task import tilt_for
+from lfo_sim_bridge.maze.physics import MarbleState
 
 __all__ = ['Demonstrator', 'DemonstratorParams', 'Intent']
 
-_ROLLING_G = 5.0 / 7.0 * GRAVITY
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -166,8 +166,4 @@ class Demonstrator:
                 ay += (p.min_push - along) * (ty - y) / distance
         ax += manoeuvre.press[0]
         ay += manoeuvre.press[1]
-        # a_x = (5/7) g sin(tilt_y), a_y = -(5/7) g sin(tilt_x): see lfo_msgs_py.frames.
-        limit = math.sin(p.max_tilt) * _ROLLING_G
-        tilt_y = math.asin(max(-limit, min(limit, ax)) / _ROLLING_G)
-        tilt_x = -math.asin(max(-limit, min(limit, ay)) / _ROLLING_G)
-        return (tilt_x, tilt_y)
+        return tilt_for(ax, ay, max_tilt=p.max_tilt)

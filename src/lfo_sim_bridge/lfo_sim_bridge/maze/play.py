@@ -13,13 +13,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_msgs_py.values import GameEvent, GameEventKind
+from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
+from lfo_primitives_ros.framework.executive import Executive
+from lfo_primitives_ros.maze.controllers import PrimitiveController
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
+from lfo_primitives_ros.maze.task import Observation
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
 from lfo_sim_bridge.maze.in_process import InProcessMaze
 
-__all__ = ['CameraFrame', 'DemonstratedGame', 'play_demonstration']
+__all__ = ['AgentGame', 'CameraFrame', 'DemonstratedGame', 'play_agent', 'play_demonstration']
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,3 +71,59 @@ def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.
             frames.append(CameraFrame(round(maze.time_s * 1e9), maze.cell.board.tilt, s.x, s.y, s.vx, s.vy))
     return DemonstratedGame(events=events, intents=list(player.intents), frames=frames,
                             wall_s=time.perf_counter() - started)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AgentGame:
+    events: list[GameEvent]
+    primitives: list[tuple[int, str, str, tuple[float, float]]]
+    """(start stamp_ns, kind, how it ended, where it began) of every primitive the agent ran."""
+    max_command: float
+    """The largest tilt (rad) any controller commanded."""
+    wall_s: float
+
+    @property
+    def duration_s(self) -> float:
+        return (self.events[-1].stamp_ns - self.events[0].stamp_ns) / 1e9
+
+
+def play_agent(layout: Layout, executive: Executive, controllers: dict[str, PrimitiveController], *, seed: int,
+               camera_rate_hz: float = 60.0) -> AgentGame:
+    """One game of the agent, deciding at every camera frame from the true state (no vision)."""
+    maze = InProcessMaze(layout, seed=seed)
+    maze.level()
+    maze.set_mode(Mode.AGENT)
+    periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
+    events = [maze.cell.start_game()]
+    executive.stop()
+    primitives: list[tuple[int, str, str, tuple[float, float]]] = []
+    running: PrimitiveController | None = None
+    max_command = 0.0
+    started = time.perf_counter()
+    while events[-1].kind not in (GameEventKind.GOAL, GameEventKind.ABORTED):
+        for event in maze.step():
+            events.append(event)
+            if event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
+                executive.stop()
+                running = None
+        if maze.cell.periods % periods_per_frame:
+            continue
+        s = maze.cell.physics.state
+        obs = Observation(round(maze.time_s * 1e9), s.x, s.y, s.vx, s.vy, *maze.driver.tilt)
+        decision = executive.update(obs.stamp_ns, obs.state)
+        if decision is not None:
+            running = controllers[decision.kind]
+            running.begin(obs, decision.sub_goal)
+            primitives.append((obs.stamp_ns, decision.kind, 'running', (obs.x, obs.y)))
+        if running is None:
+            continue
+        command, result, detail = running.step(obs)
+        max_command = max(max_command, abs(command.x), abs(command.y))
+        maze.driver.command_tilt(command.x, command.y)
+        if result is not None and executive.active is not None:
+            executive.on_outcome(PrimitiveOutcome(stamp_ns=obs.stamp_ns, sequence=executive.active.sequence,
+                                                  kind=running.kind, result=result, detail=detail))
+            primitives[-1] = (*primitives[-1][:2], detail, primitives[-1][3])
+            running = None
+    return AgentGame(events=events, primitives=primitives, max_command=max_command,
+                     wall_s=time.perf_counter() - started)

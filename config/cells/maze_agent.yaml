@@ -1,0 +1,41 @@
+# The observation-only maze agent on the simulated cell: `make run` starts this after building the
+# primitive database from the shipped demonstrations (bags/maze/). Every part is its own process:
+# the simulated board, camera and motor board, the driver in agent mode, vision, the selector, the
+# controllers (one node per primitive, in one process), and the game report, which ends the run after 10 games.
+cell: maze_agent
+description: Simulated maze played by the observation-only agent (selector and five primitive controllers).
+use_sim_time: true
+nodes:
+  - name: maze_sim
+    package: lfo_sim_bridge
+    executable: maze_sim
+    params_files: [maze/cell.yaml, maze/sim.yaml]
+    parameters: {player: none, games: 10}
+    required: true
+  - name: maze_driver
+    package: lfo_primitives_ros
+    executable: maze_driver
+    params_files: [maze/cell.yaml, maze/driver.yaml]
+    parameters: {mode: agent, resume_mode_after_link_loss: true, link_timeout_s: 0.25}
+    required: true
+  - name: blob_tracker
+    package: lfo_vision
+    executable: blob_tracker
+    params_files: [maze/vision.yaml]
+    respawn: true
+    respawn_delay: 1.0
+  - name: primitive_selector
+    package: lfo_primitives_ros
+    executable: primitive_selector
+    params_files: [maze/agent.yaml]
+    required: true
+  - name: primitive_controllers       # one node per primitive (<kind>_controller), one process
+    package: lfo_primitives_ros
+    executable: primitive_controllers
+    params_files: [maze/agent.yaml]
+    required: true
+  - name: game_report
+    package: lfo_primitives_ros
+    executable: game_report
+    parameters: {games: 10}
+    required: true

@@ -1,0 +1,25 @@
+# The maze agent: primitive selection and sub-goals (paper, section 3) and the action controllers.
+# Distances weigh the state (Mx, My, dMx, dMy, Bx, By) in m, m, m/s, m/s, rad, rad: 1 cm of position
+# counts as much as 2 cm/s of velocity or 0.01 rad of tilt; chosen by trial, as in the paper.
+primitive_selector:
+  ros__parameters:
+    database: var/maze/observed.db
+    weights: [1.0, 1.0, 0.25, 0.25, 1.0, 1.0]
+    alpha: 10000.0
+    n: 2
+    vote: 1
+    preempt_on_new_kind: false
+    reload_period_s: 1.0
+    time_limit_s:
+      leave_corner: 3.0
+      roll_to_corner: 15.0
+      roll_off_wall: 12.0
+      roll_from_wall: 6.0
+      guide: 8.0
+# Every controller: `primitive_controllers` runs one node per kind, named <kind>_controller.
+/**:
+  ros__parameters:
+    layout: maze/layouts/serpentine.yaml
+    max_tilt: 0.03
+    velocity_gain: 3.0
+    press: 0.08

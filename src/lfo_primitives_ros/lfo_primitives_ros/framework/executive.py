@@ -1,0 +1,67 @@
+"""When the agent decides: the framework's primitive loop (paper, sections 2 and 5), task-generic.
+
+At each observation: if no primitive is running, select one for the current state (kind by nearest
+neighbour, sub-goal by LWL) and start it. A running primitive ends when its controller reports
+(completion or failure), when it has run for its kind's time limit, or, with
+``preempt_on_new_kind``, as soon as the state selects another kind. The paper allows all three;
+preemption is off by default because with a few observed games the nearest neighbour flips
+between kinds in the middle of a wall, and the agent then dithers between half-done primitives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
+from lfo_primitives_ros.framework.selection import Decision, Selector
+
+__all__ = ['Executive', 'ExecutiveParams']
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExecutiveParams:
+    time_limits_s: Mapping[str, float] = field(default_factory=dict)
+    """Per kind; kinds not listed get ``default_time_limit_s``."""
+    default_time_limit_s: float = 10.0
+    preempt_on_new_kind: bool = False
+
+
+class Executive:
+    def __init__(self, selector: Selector, params: ExecutiveParams) -> None:
+        self.selector = selector
+        self.params = params
+        self.sequence = 0
+        self.active: ActivePrimitive | None = None
+        self.decision: Decision | None = None
+        self.ended: list[tuple[ActivePrimitive, OutcomeResult]] = []
+        """Primitives this executive ended itself (time limit, preemption), for the caller to report."""
+
+    def update(self, now_ns: int, state: Sequence[float]) -> ActivePrimitive | None:
+        """The new decision, if one is due at this state; None while the active primitive runs on."""
+        active = self.active
+        if active is not None:
+            if (now_ns - active.stamp_ns) / 1e9 >= active.time_limit_s:
+                self.ended.append((active, OutcomeResult.TIMED_OUT))
+            elif self.params.preempt_on_new_kind and self.selector.decide(state).kind != active.kind:
+                self.ended.append((active, OutcomeResult.PREEMPTED))
+            else:
+                return None
+        decision = self.selector.decide(state)
+        self.sequence += 1
+        self.decision = decision
+        self.active = ActivePrimitive(
+            stamp_ns=now_ns, sequence=self.sequence, kind=decision.kind, sub_goal=decision.sub_goal,
+            time_limit_s=self.params.time_limits_s.get(decision.kind, self.params.default_time_limit_s))
+        return self.active
+
+    def on_outcome(self, outcome: PrimitiveOutcome) -> bool:
+        """A controller's report; True if it ended the active primitive (the next update decides anew)."""
+        if self.active is None or outcome.sequence != self.active.sequence:
+            return False
+        self.active = None
+        return True
+
+    def stop(self) -> None:
+        """Nothing runs (a game ended, the database went away): the next update decides afresh."""
+        self.active = None

@@ -1,0 +1,83 @@
+"""Games as the task criterion counts them: time to the goal, falls, stuck events, 10 s penalties.
+
+Task-generic: built from the game events a cell publishes (:class:`~lfo_msgs_py.values.GameEvent`).
+The paper charges every failure (a fall into a hole, no progress for a while) 10 s and lets play
+continue just past the failure point, so a game's cost is its time plus its penalties.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from lfo_msgs_py.values import GameEvent, GameEventKind
+
+__all__ = ['PENALTY_S', 'GameRecord', 'GameTally', 'format_table']
+
+PENALTY_S = 10.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class GameRecord:
+    game: int
+    time_s: float
+    falls: int
+    stuck: int
+    completed: bool
+
+    @property
+    def penalties_s(self) -> float:
+        return PENALTY_S * (self.falls + self.stuck)
+
+    @property
+    def cost_s(self) -> float:
+        return self.time_s + self.penalties_s
+
+
+class GameTally:
+    """Follows game events; each finished game (goal or abort) becomes a record."""
+
+    def __init__(self) -> None:
+        self.records: list[GameRecord] = []
+        self._started: GameEvent | None = None
+        self._falls = self._stuck = 0
+
+    def on_event(self, event: GameEvent) -> GameRecord | None:
+        """The record of the game this event finished, if it finished one."""
+        if event.kind is GameEventKind.STARTED:
+            self._started, self._falls, self._stuck = event, 0, 0
+        elif self._started is None or event.game != self._started.game:
+            return None  # a game that began before we were watching
+        elif event.kind is GameEventKind.FELL:
+            self._falls += 1
+        elif event.kind is GameEventKind.STUCK:
+            self._stuck += 1
+        elif event.kind in (GameEventKind.GOAL, GameEventKind.ABORTED):
+            record = GameRecord(game=event.game, time_s=(event.stamp_ns - self._started.stamp_ns) / 1e9,
+                                falls=self._falls, stuck=self._stuck, completed=event.kind is GameEventKind.GOAL)
+            self.records.append(record)
+            self._started = None
+            return record
+        return None
+
+
+_HEADER = f'{"game":>5} {"time (s)":>9} {"falls":>6} {"stuck":>6} {"penalties (s)":>14} {"cost (s)":>9} {"completed":>10}'
+
+
+def _row(label: str, time_s: float, falls: int, stuck: int, penalties_s: float, cost_s: float, completed: str) -> str:
+    return f'{label:>5} {time_s:9.2f} {falls:6d} {stuck:6d} {penalties_s:14.1f} {cost_s:9.2f} {completed:>10}'
+
+
+def format_table(records: Sequence[GameRecord], *, header: bool = True, total: bool = True) -> str:
+    """The per-game table and, with ``total``, the sums (and mean time) over the games."""
+    lines = [_HEADER] if header else []
+    lines += [_row(str(r.game), r.time_s, r.falls, r.stuck, r.penalties_s, r.cost_s, 'yes' if r.completed else 'NO')
+              for r in records]
+    if total and records:
+        n = len(records)
+        lines.append(_row('total', sum(r.time_s for r in records), sum(r.falls for r in records),
+                          sum(r.stuck for r in records), sum(r.penalties_s for r in records),
+                          sum(r.cost_s for r in records), f'{sum(r.completed for r in records)}/{n}'))
+        mean_time, mean_cost = sum(r.time_s for r in records) / n, sum(r.cost_s for r in records) / n
+        lines.append(f'{"mean":>5} {mean_time:9.2f} {"":6} {"":6} {"":14} {mean_cost:9.2f}')
+    return '\n'.join(lines)

@@ -1,0 +1,166 @@
+"""Action generation for the maze: one controller per primitive, from (observation, sub-goal) to a board tilt.
+
+Every controller steers the marble's velocity towards a goal the sub-goal gives, with the board's
+tilt as the actuator (a rolling ball accelerates at (5/7) g sin(tilt)); what differs is the goal
+and what the primitive presses against:
+
+- *leave_corner* holds the tilt the teacher held as the marble left the corner and adds velocity
+  feedback towards the teacher's exit velocity;
+- *roll_to_corner* rolls along the wall into the sub-goal's corner, slowing as it nears;
+- *roll_off_wall* rolls along the wall to its end at the sub-goal's exit velocity, then takes the
+  sub-goal's final tilt;
+- *roll_from_wall* rolls on the wall towards the point where the teacher left it;
+- *guide* rolls free through the sub-goal's halfway point towards its end point at its speed, and on
+  at the end velocity once there (the last free roll of a game goes into the goal).
+
+Wall kinds keep a gentle push towards the wall the marble is on, as people do. A controller
+decides completion with the same observable events recognition cuts primitives by
+(:class:`~lfo_primitives_ros.maze.task.ContactEvents`), so "done" means what it meant when the
+person was watched; an event that ends the primitive the wrong way (a roll off a wall that left
+the wall along its length) is a failure. Commands never exceed ``max_tilt``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from lfo_msgs_py.values import OutcomeResult, TiltCommand
+from lfo_primitives_ros.maze.layout import Layout
+from lfo_primitives_ros.maze.task import (
+    KINDS,
+    ContactEvents,
+    ContactParams,
+    EventKind,
+    MazeGeometry,
+    Observation,
+    acceleration_of,
+    tilt_for,
+)
+
+__all__ = ['ControllerParams', 'PrimitiveController']
+
+_COMPLETES = {
+    'leave_corner': {EventKind.CLEARED},
+    'roll_to_corner': {EventKind.CAPTURED},
+    'roll_off_wall': {EventKind.ROLLED_OFF},
+    'roll_from_wall': {EventKind.RELEASED, EventKind.ROLLED_OFF},
+    'guide': {EventKind.TOUCHED},
+}
+_FAILS = {
+    'leave_corner': set(),
+    'roll_to_corner': {EventKind.RELEASED, EventKind.ROLLED_OFF},
+    'roll_off_wall': {EventKind.RELEASED, EventKind.CAPTURED},
+    'roll_from_wall': {EventKind.CAPTURED},
+    'guide': {EventKind.CAPTURED},
+}
+_PRESSES = {'roll_to_corner', 'roll_off_wall', 'roll_from_wall'}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerParams:
+    max_tilt: float = 0.03
+    """The largest tilt (rad) a controller asks for; the driver's own limit is larger."""
+    velocity_gain: float = 3.0
+    """Acceleration asked per m/s of velocity error (1/s)."""
+    min_speed: float = 0.02
+    max_speed: float = 0.06
+    """The speed (m/s) taken from a sub-goal is kept within these."""
+    slow_radius: float = 0.03
+    corner_approach_speed: float = 0.015
+    min_push: float = 0.08
+    """A marble slower than wanted gets at least this acceleration (m/s^2) along the way (stiction)."""
+    press: float = 0.08
+    """Acceleration (m/s^2) pressing the marble onto the wall it rolls on."""
+    arrive_m: float = 0.006
+    """A guide within this of a point (its halfway point, its end) has reached it."""
+    release_lead_m: float = 0.015
+    """A roll from a wall stops pressing this far before the point where it is to leave the wall."""
+
+
+class PrimitiveController:
+    """The policy of one primitive kind; :meth:`begin` it with a sub-goal, then :meth:`step` every observation."""
+
+    def __init__(self, kind: str, layout: Layout, params: ControllerParams, contact: ContactParams) -> None:
+        if kind not in KINDS:
+            raise ValueError(f'{kind!r} is not a maze primitive; the maze has {", ".join(KINDS)}')
+        self.kind = kind
+        self.params = params
+        self._geometry = MazeGeometry(layout, contact)
+        self._events = ContactEvents(self._geometry)
+        self._goal: dict[str, float] = {}
+        self._wall_normal: tuple[float, float] | None = None
+        self._via = False
+
+    def begin(self, obs: Observation, sub_goal: dict[str, float]) -> None:
+        self._goal = dict(sub_goal)
+        self._events.reset()
+        self._events.update(obs)
+        if self.kind == 'leave_corner':
+            self._events.captured_at = (obs.x, obs.y)  # leaving is measured from where it is now
+        self._wall_normal = None
+        self._via = 'via_x' in self._goal
+
+    def step(self, obs: Observation) -> tuple[TiltCommand, OutcomeResult | None, str]:
+        """The tilt to hold now, and the primitive's result once it has ended (with why)."""
+        result, detail = None, ''
+        for event in self._events.update(obs):
+            if event.kind in _COMPLETES[self.kind]:
+                result, detail = OutcomeResult.COMPLETED, event.kind.value
+            elif event.kind in _FAILS[self.kind]:
+                result, detail = OutcomeResult.FAILED, f'{event.kind.value} instead'
+        return self._tilt(*self._acceleration(obs)), result, detail
+
+    def _acceleration(self, obs: Observation) -> tuple[float, float]:
+        p, goal = self.params, self._goal
+        if self.kind == 'leave_corner':
+            ax, ay = acceleration_of(goal['bx'], goal['by'])
+            return (ax + p.velocity_gain * (goal['vx'] - obs.vx), ay + p.velocity_gain * (goal['vy'] - obs.vy))
+        dx, dy = goal['x'] - obs.x, goal['y'] - obs.y
+        if self.kind == 'guide' and self._via:
+            vx, vy = goal['via_x'] - obs.x, goal['via_y'] - obs.y
+            # Through the halfway point first: until it is passed, or as near as the end.
+            if vx * (goal['x'] - goal['via_x']) + vy * (goal['y'] - goal['via_y']) > 0 and \
+                    math.hypot(vx, vy) > p.arrive_m:
+                dx, dy = vx, vy
+            else:
+                self._via = False
+        distance = math.hypot(dx, dy)
+        if self.kind == 'roll_off_wall' and self._past(dx, dy):
+            return acceleration_of(goal['bx'], goal['by'])  # at the end: the tilt that rolls it off
+        if self.kind == 'guide' and (distance < p.arrive_m or self._past(dx, dy)):
+            # Arrived: roll on as the teacher was rolling there (into the goal, or until a wall is met).
+            return (p.velocity_gain * (goal['vx'] - obs.vx), p.velocity_gain * (goal['vy'] - obs.vy))
+        speed = min(max(math.hypot(goal.get('vx', 0.0), goal.get('vy', 0.0)), p.min_speed), p.max_speed)
+        if self.kind == 'roll_to_corner':
+            speed = max(p.corner_approach_speed, p.max_speed * min(1.0, distance / p.slow_radius))
+        ux, uy = (dx / distance, dy / distance) if distance > 1e-6 else (0.0, 0.0)
+        ax = p.velocity_gain * (speed * ux - obs.vx)
+        ay = p.velocity_gain * (speed * uy - obs.vy)
+        along = ax * ux + ay * uy
+        if math.hypot(obs.vx, obs.vy) < speed and along < p.min_push:
+            ax += (p.min_push - along) * ux
+            ay += (p.min_push - along) * uy
+        if self.kind in _PRESSES and not (self.kind == 'roll_from_wall' and distance < p.release_lead_m):
+            nx, ny = self._pressing(obs, ux, uy)
+            ax -= p.press * nx
+            ay -= p.press * ny
+        return ax, ay
+
+    def _past(self, dx: float, dy: float) -> bool:
+        """Whether the marble is beyond the sub-goal's point, going the way the sub-goal's velocity goes."""
+        return dx * self._goal['vx'] + dy * self._goal['vy'] <= 0.0
+
+    def _pressing(self, obs: Observation, ux: float, uy: float) -> tuple[float, float]:
+        """The normal of the wall the marble rolls along (across the way it goes), or none."""
+        contacts = self._geometry.contacts(obs.x, obs.y, within=self._geometry.params.release_m)
+        along = [c for c in contacts if abs(c.nx * ux + c.ny * uy) < 0.5]
+        if along:
+            self._wall_normal = (along[0].nx, along[0].ny)
+        elif not contacts:
+            self._wall_normal = None
+        return self._wall_normal or (0.0, 0.0)
+
+    def _tilt(self, ax: float, ay: float) -> TiltCommand:
+        tilt_x, tilt_y = tilt_for(ax, ay, max_tilt=self.params.max_tilt)
+        return TiltCommand(x=tilt_x, y=tilt_y)

@@ -1,0 +1,193 @@
+"""``primitive_controller``: the action controller of one primitive kind (paper, section 3.2).
+
+One node per kind (``kind:=roll_off_wall``); ``primitive_controllers`` runs one node for every
+kind of the maze in a single process, named ``<kind>_controller``. A controller commands the board on
+``/maze/tilt_controller/commands`` only while ``/primitives/active`` names its kind, once per
+observation; at every other time it publishes nothing, so exactly one controller drives the board.
+When its primitive ends (the observable event that completes it, or one that means it failed) it
+reports on ``/primitives/status`` and falls quiet until the selector decides again; a primitive
+taken away by a newer decision is reported preempted.
+
+    ros2 run lfo_primitives_ros primitive_controller --ros-args -p kind:=guide --params-file config/maze/agent.yaml
+    ros2 run lfo_primitives_ros primitive_controllers --ros-args --params-file config/maze/agent.yaml
+
+Commands never exceed ``max_tilt`` (below the driver's own limit, which the driver enforces again).
+Commands are sent only in answer to an observation, so when vision loses the marble the controller
+falls silent and the driver's command timeout holds the board.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
+from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.ros.runner import run_node
+from lfo_msgs_py.values import ActivePrimitive, ObjectState, OutcomeResult, PrimitiveOutcome
+from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
+from lfo_primitives_ros.maze.layout import LayoutError, load_layout
+from lfo_primitives_ros.maze.task import KINDS, ContactParams, Observation
+from lfo_primitives_ros.nodes.observing import MazeObservations
+
+_DEFAULTS = ControllerParams()
+PARAMS = (
+    Param(name='layout', type=str, default='maze/layouts/serpentine.yaml',
+          description='Layout file; a relative path is looked up in the installed config directory.'),
+    Param(name='max_tilt', type=float, default=_DEFAULTS.max_tilt, low=0.001, high=0.1,
+          description='The largest tilt (rad) commanded; keep it below the driver\'s max_tilt.'),
+    Param(name='velocity_gain', type=float, default=_DEFAULTS.velocity_gain, low=0.0, high=100.0,
+          description='Acceleration asked per m/s of velocity error (1/s).'),
+    Param(name='press', type=float, default=_DEFAULTS.press, low=0.0, high=1.0,
+          description='Acceleration (m/s^2) pressing the marble onto the wall it rolls on.'),
+)
+
+
+class PrimitiveControllerNode(Node):
+    def __init__(self, *, kind: str | None = None, process: ProcessArguments | None = None) -> None:
+        if process is None:
+            super().__init__('primitive_controller')
+        else:
+            super().__init__(f'{kind}_controller', cli_args=process.ros_args, use_global_arguments=False,
+                             parameter_overrides=process.parameters)
+        config = declare_parameters(self, (
+            Param(name='kind', type=str, choices=KINDS, default=kind, description='The primitive this controller performs.'),
+            *PARAMS))
+        try:
+            layout = load_layout(resolve_config_path(config['layout']))
+        except LayoutError as error:
+            raise ParameterError(f"parameter 'layout': {error}") from None
+        self.kind = config['kind']
+        params = ControllerParams(max_tilt=config['max_tilt'], velocity_gain=config['velocity_gain'],
+                                  press=config['press'])
+        self._controller = PrimitiveController(self.kind, layout, params, ContactParams())
+        self._active: ActivePrimitive | None = None
+        self._running = False
+        self._commands = 0
+        self._outcomes: deque[str] = deque(maxlen=5)
+        self._command_pub = publisher(self, topics.MAZE_TILT_COMMANDS)
+        self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
+        envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
+        self._observations = MazeObservations(self, self._on_observation, with_tilt=False)
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id='maze', tasks={self.kind: self._health})
+        self.get_logger().info(f'{self.kind} controller ready (max tilt {params.max_tilt} rad)')
+
+    def _on_active(self, active: ActivePrimitive) -> None:
+        previous = self._active
+        if previous is not None and active.sequence == previous.sequence:
+            return
+        if self._running and previous is not None:
+            self._report(previous, OutcomeResult.PREEMPTED, f'decision {active.sequence} came first')
+        self._active = active
+        self._running = False
+        if active.kind == self.kind:
+            # Begin with the newest observation, or the next one if there is none yet.
+            latest = self._observations.latest
+            if latest is not None:
+                self._begin(latest)
+
+    def _begin(self, obs: Observation) -> None:
+        assert self._active is not None
+        try:
+            self._controller.begin(obs, self._active.sub_goal)
+        except KeyError as missing:
+            self._report(self._active, OutcomeResult.FAILED, f'sub-goal lacks {missing}')
+            self._active = None
+            return
+        self._running = True
+
+    def _on_observation(self, obs: Observation, marble: ObjectState) -> None:
+        active = self._active
+        if active is None or active.kind != self.kind:
+            return
+        if not self._running:
+            if self._outcome_sent(active):
+                return
+            self._begin(obs)
+            if not self._running:
+                return
+        command, result, detail = self._controller.step(obs)
+        self._command_pub.publish(codecs.tilt_command_to_msg(command))
+        self._commands += 1
+        if result is not None:
+            self._report(active, result, detail)
+            self._running = False
+
+    def _outcome_sent(self, active: ActivePrimitive) -> bool:
+        return bool(self._outcomes) and self._outcomes[-1].startswith(f'#{active.sequence} ')
+
+    def _report(self, active: ActivePrimitive, result: OutcomeResult, detail: str) -> None:
+        self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
+            stamp_ns=self.get_clock().now().nanoseconds, sequence=active.sequence, kind=active.kind,
+            result=result, detail=detail)))
+        self._outcomes.append(f'#{active.sequence} {result.value} ({detail})')
+
+    def _health(self) -> Health:
+        values = {'commands': self._commands, 'last_outcomes': '; '.join(self._outcomes) or '-',
+                  'active': f'{self._active.kind or "idle"} #{self._active.sequence}' if self._active else 'none',
+                  **{f'rejected {topic}': n for topic, n in self._observations.rejected.items()}}
+        state = 'commanding' if self._running else 'quiet'
+        return Health(level=Level.OK, message=state, values=values)
+
+
+def main() -> None:
+    sys.exit(run_node(PrimitiveControllerNode, name='primitive_controller'))
+
+
+@dataclass(frozen=True)
+class ProcessArguments:
+    """The process's ROS arguments shared out to the nodes it runs.
+
+    A ``__node`` remapping would give every node of the process the same name, so it is left out;
+    the parameters a parameter file gives that name (a cell's ``parameters:``, ``use_sim_time``)
+    go to every node instead.
+    """
+
+    ros_args: list[str]
+    parameters: list[Parameter]
+
+    @classmethod
+    def parse(cls, argv: Sequence[str]) -> ProcessArguments:
+        ros = list(argv[argv.index('--ros-args') + 1:]) if '--ros-args' in argv else []
+        kept, name, files, i = [], None, [], 0
+        while i < len(ros):
+            if ros[i] in ('-r', '--remap') and i + 1 < len(ros) and ros[i + 1].startswith('__node:='):
+                name = ros[i + 1].split(':=', 1)[1]
+                i += 2
+                continue
+            if ros[i] == '--params-file' and i + 1 < len(ros):
+                files.append(ros[i + 1])
+            kept.append(ros[i])
+            i += 1
+        values: dict[str, object] = {}
+        for path in files if name else []:
+            document = yaml.safe_load(Path(path).read_text()) or {}
+            for key in (name, f'/{name}'):
+                values.update(_flatten(document.get(key, {}).get('ros__parameters', {})))
+        return cls(ros_args=['--ros-args', *kept], parameters=[Parameter(k, value=v) for k, v in values.items()])
+
+
+def _flatten(tree: dict[str, object], prefix: str = '') -> dict[str, object]:
+    flat: dict[str, object] = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
+
+
+def main_all() -> None:
+    process = ProcessArguments.parse(sys.argv)
+    sys.exit(run_node(lambda: [PrimitiveControllerNode(kind=kind, process=process) for kind in KINDS],
+                      name='primitive_controllers'))

@@ -1,0 +1,190 @@
+"""``primitive_selector``: chooses the primitive to run and its sub-goal, from the primitive database.
+
+At each observation while a game runs, if no primitive is running, it selects one (paper, section
+3: the kind of the nearest data point under the weighted distance, the sub-goal by locally
+weighted learning over the nearest points of that kind) and publishes it on ``/primitives/active``.
+A primitive ends when its controller reports on ``/primitives/status``, at its kind's time limit
+(``time_limit_s.<kind>``), or, with ``preempt_on_new_kind``, when another kind is selected. Between
+games, after a fall and while nothing can be decided, it publishes an idle primitive (empty kind):
+every controller goes quiet and the driver holds the board where it is (level, before any play).
+
+    ros2 run lfo_primitives_ros primitive_selector --ros-args -p database:=var/maze/observed.db \
+        --params-file config/maze/agent.yaml
+
+The database is reread whenever its revision changes (the recogniser or the learner wrote to it),
+in the background, so the cell never pauses; an empty database is reported on ``/diagnostics`` and
+waited for. A file that is not a primitive database, or of another schema version, stops the node
+at start (exit code 2) with the file and the problem named.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from collections import deque
+
+from rclpy.node import Node
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
+from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
+from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.ros.runner import run_node
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, ObjectState, PrimitiveOutcome
+from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
+from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
+from lfo_primitives_ros.maze.task import KINDS, STATE_NAMES, Observation
+from lfo_primitives_ros.nodes.observing import MazeObservations
+
+PARAMS = (
+    Param(name='database', type=str, description='The primitive database file (SQLite).'),
+    Param(name='weights', type=list[float], length=len(STATE_NAMES), low=0.0, high=1e6,
+          description=f'Weight of each state dimension in the distance: {", ".join(STATE_NAMES)}.'),
+    Param(name='alpha', type=float, default=1e4, low=0.0, high=1e12,
+          description='LWL kernel width K(d) = exp(-alpha d^2).'),
+    Param(name='n', type=int, default=2, low=1, high=1000, description='Points of the chosen kind the sub-goal averages.'),
+    Param(name='vote', type=int, default=1, low=1, high=1000,
+          description='1: the nearest point chooses the kind; N: a vote among the N nearest.'),
+    Param(name='preempt_on_new_kind', type=bool, default=False,
+          description='End the running primitive as soon as the state selects another kind.'),
+    Param(name='reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
+          description='How often the database revision is checked (wall s).'),
+    *(Param(name=f'time_limit_s.{kind}', type=float, default=10.0, low=0.1, high=600.0,
+            description=f'The longest a {kind} primitive runs before a new decision.') for kind in KINDS),
+)
+
+IDLE = ''
+"""The kind of the idle primitive: nothing runs."""
+
+
+class PrimitiveSelectorNode(Node):
+    def __init__(self) -> None:
+        super().__init__('primitive_selector')
+        config = declare_parameters(self, PARAMS)
+        try:
+            self._database = PrimitiveDatabase(config['database'])
+            self._params = SelectionParams(weights=tuple(config['weights']), alpha=config['alpha'], n=config['n'],
+                                           vote=config['vote'])
+        except (DatabaseError, ValueError) as error:
+            raise ParameterError(f"parameter 'database': {error}") from None
+        self._executive_params = ExecutiveParams(
+            time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in KINDS},
+            preempt_on_new_kind=config['preempt_on_new_kind'])
+        self._executive: Executive | None = None
+        self._problem = 'database not read yet'
+        self._loading = False
+        self._revision = -1
+        self._playing = False
+        self._idle_published = False
+        self._decisions = 0
+        self._decision_s: deque[float] = deque(maxlen=600)
+        self._active_pub = publisher(self, topics.PRIMITIVE_ACTIVE)
+        self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
+        envelope_subscription(self, topics.PRIMITIVE_STATUS, PrimitiveOutcome, self._on_status)
+        envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._on_game_event)
+        self._observations = MazeObservations(self, self._on_observation)
+        self._reload()
+        self.create_timer(config['reload_period_s'], self._reload)
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'selection': self._health})
+        self._publish_idle()
+
+    # -- the database --------------------------------------------------------------------------
+    def _reload(self) -> None:
+        """Start rereading the database if its revision changed; the current selector keeps deciding."""
+        if self._loading:
+            return
+        try:
+            revision = self._database.revision
+        except DatabaseError as error:
+            self._problem = str(error)
+            return
+        if revision == self._revision:
+            return
+        self._loading = True
+        threading.Thread(target=self._load, args=(revision,), name='database-reload', daemon=True).start()
+
+    def _load(self, revision: int) -> None:
+        try:
+            with PrimitiveDatabase(self._database.path) as database:
+                selector = Selector(database.snapshot(), self._params)
+        except (DatabaseError, SelectionError) as error:
+            self._problem = str(error)
+            self.get_logger().error(f'cannot select from {self._database.path}: {error}; holding the board')
+        else:
+            if self._executive is None:
+                self._executive = Executive(selector, self._executive_params)
+            else:
+                self._executive.selector = selector  # one reference swap: decisions carry on
+            self._problem = ''
+            self.get_logger().info(f'{len(selector.points)} primitives from {self._database.path} '
+                                   f'(revision {selector.revision})')
+        finally:
+            self._revision = revision
+            self._loading = False
+
+    # -- deciding --------------------------------------------------------------------------------
+    def _on_game_event(self, event: GameEvent) -> None:
+        self._playing = event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED)
+        if self._executive is not None:
+            self._executive.stop()
+        self._publish_idle()
+
+    def _on_status(self, outcome: PrimitiveOutcome) -> None:
+        if self._executive is not None:
+            self._executive.on_outcome(outcome)
+
+    def _on_observation(self, obs: Observation, marble: ObjectState) -> None:
+        executive = self._executive
+        if not self._playing or executive is None:
+            return
+        started = time.perf_counter()
+        try:
+            decision = executive.update(obs.stamp_ns, obs.state)
+        except SelectionError as error:
+            self._problem = str(error)
+            executive.stop()
+            self._publish_idle()
+            return
+        for ended, result in executive.ended:
+            self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
+                stamp_ns=obs.stamp_ns, sequence=ended.sequence, kind=ended.kind, result=result,
+                detail='ended by the selector')))
+        executive.ended.clear()
+        if decision is None:
+            return
+        self._decision_s.append(time.perf_counter() - started)
+        self._decisions += 1
+        self._idle_published = False
+        self._active_pub.publish(codecs.envelope_to_msg(decision))
+
+    def _publish_idle(self) -> None:
+        if self._idle_published:
+            return
+        sequence = self._executive.sequence + 1 if self._executive is not None else 0
+        if self._executive is not None:
+            self._executive.sequence = sequence
+        self._active_pub.publish(codecs.envelope_to_msg(ActivePrimitive(
+            stamp_ns=self.get_clock().now().nanoseconds, sequence=sequence, kind=IDLE)))
+        self._idle_published = True
+
+    def _health(self) -> Health:
+        durations = sorted(self._decision_s)
+        values: dict[str, object] = {
+            'database': str(self._database.path), 'revision': self._revision, 'decisions': self._decisions,
+            'decision_ms_median': f'{durations[len(durations) // 2] * 1e3:.3f}' if durations else '-',
+            'decision_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
+            'playing': self._playing,
+        }
+        if self._executive is not None:
+            values['points'] = len(self._executive.selector.points)
+            active = self._executive.active
+            values['active'] = f'{active.kind} #{active.sequence}' if active else 'none'
+        if self._problem:
+            return Health(level=Level.ERROR, message=f'no decisions, board held: {self._problem}', values=values)
+        return Health(level=Level.OK, message='selecting', values=values)
+
+
+def main() -> None:
+    sys.exit(run_node(PrimitiveSelectorNode, name='primitive_selector'))

@@ -1,0 +1,50 @@
+"""When the agent decides: at the start, when a controller reports, at the time limit, on a new kind."""
+
+from __future__ import annotations
+
+from lfo_msgs_py.values import OutcomeResult, PrimitiveOutcome
+from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.selection import SelectionParams, Selector
+from support.primitives import points
+
+S = 1_000_000_000
+DATA = points([(0.0,), (1.0,)], ['guide', 'roll_off_wall'], [{'x': 1.0}, {'x': 2.0}])
+
+
+def _executive(**params) -> Executive:
+    return Executive(Selector(DATA, SelectionParams(weights=(1.0,), alpha=0.0, n=1)),
+                     ExecutiveParams(time_limits_s={'guide': 2.0}, **params))
+
+
+def _outcome(sequence: int) -> PrimitiveOutcome:
+    return PrimitiveOutcome(stamp_ns=0, sequence=sequence, kind='guide', result=OutcomeResult.COMPLETED)
+
+
+def test_a_primitive_runs_until_its_controller_reports_then_a_new_decision_is_made() -> None:
+    executive = _executive()
+    first = executive.update(0, (0.1,))
+    assert first is not None and first.kind == 'guide' and first.sub_goal == {'x': 1.0} and first.time_limit_s == 2.0
+    assert executive.update(S // 2, (0.9,)) is None  # still running, though the state now selects another kind
+    assert not executive.on_outcome(_outcome(first.sequence + 7))  # a stale report changes nothing
+    assert executive.on_outcome(_outcome(first.sequence))
+    second = executive.update(S, (0.9,))
+    assert second is not None and second.kind == 'roll_off_wall' and second.sequence > first.sequence
+    assert second.time_limit_s == ExecutiveParams().default_time_limit_s
+
+
+def test_the_time_limit_ends_a_primitive_and_says_so() -> None:
+    executive = _executive()
+    first = executive.update(0, (0.1,))
+    assert executive.update(2 * S - 1, (0.1,)) is None
+    again = executive.update(2 * S, (0.1,))
+    assert again is not None and again.sequence == first.sequence + 1
+    assert executive.ended == [(first, OutcomeResult.TIMED_OUT)]
+
+
+def test_preemption_on_a_new_kind_is_an_option() -> None:
+    executive = _executive(preempt_on_new_kind=True)
+    first = executive.update(0, (0.1,))
+    assert executive.update(S // 10, (0.2,)) is None  # same kind: runs on
+    second = executive.update(S // 5, (0.9,))
+    assert second is not None and second.kind == 'roll_off_wall'
+    assert executive.ended == [(first, OutcomeResult.PREEMPTED)]

@@ -1,0 +1,43 @@
+"""Game records as the task criterion counts them, and the results table."""
+
+from __future__ import annotations
+
+from lfo_msgs_py.values import GameEvent, GameEventKind
+from lfo_primitives_ros.framework.games import GameTally, format_table
+
+S = 1_000_000_000
+
+
+def _event(t: float, kind: GameEventKind, game: int = 1) -> GameEvent:
+    return GameEvent(stamp_ns=round(t * S), game=game, kind=kind)
+
+
+def test_falls_and_stuck_marbles_cost_ten_seconds_each() -> None:
+    tally = GameTally()
+    for event in [_event(1, GameEventKind.STARTED), _event(5, GameEventKind.FELL), _event(5, GameEventKind.RESUMED),
+                  _event(20, GameEventKind.STUCK), _event(20, GameEventKind.RESUMED)]:
+        assert tally.on_event(event) is None
+    record = tally.on_event(_event(31, GameEventKind.GOAL))
+    assert record is not None and record.completed
+    assert (record.time_s, record.falls, record.stuck, record.penalties_s, record.cost_s) == (30.0, 1, 1, 20.0, 50.0)
+
+
+def test_a_game_that_began_before_watching_is_not_counted() -> None:
+    tally = GameTally()
+    assert tally.on_event(_event(3, GameEventKind.FELL, game=4)) is None
+    assert tally.on_event(_event(9, GameEventKind.GOAL, game=4)) is None
+    tally.on_event(_event(10, GameEventKind.STARTED, game=5))
+    record = tally.on_event(_event(50, GameEventKind.ABORTED, game=5))
+    assert record is not None and not record.completed and tally.records == [record]
+
+
+def test_the_table_has_a_row_per_game_and_the_totals() -> None:
+    tally = GameTally()
+    for game, length in ((1, 20.0), (2, 30.0)):
+        tally.on_event(_event(100 * game, GameEventKind.STARTED, game))
+        tally.on_event(_event(100 * game + length, GameEventKind.GOAL, game))
+    lines = format_table(tally.records).splitlines()
+    assert lines[0].split()[:3] == ['game', 'time', '(s)']
+    assert lines[1].split()[:2] == ['1', '20.00'] and lines[2].split()[:2] == ['2', '30.00']
+    assert lines[3].split()[:2] == ['total', '50.00'] and lines[3].split()[-1] == '2/2'
+    assert lines[4].split()[:2] == ['mean', '25.00']

@@ -1,0 +1,74 @@
+"""The maze's action controllers: the observation-only agent plays, and no command exceeds the limit."""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lfo_msgs_py.values import GameEventKind, OutcomeResult
+from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.selection import SelectionParams, Selector
+from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
+from lfo_primitives_ros.maze.task import KINDS, ContactParams, Observation
+from lfo_sim_bridge.maze.play import play_agent
+from support.primitives import LAYOUT, observed_points
+from support.ros_graph import REPO_ROOT
+
+PARAMS = ControllerParams()
+
+
+def _agent() -> tuple[Executive, dict[str, PrimitiveController]]:
+    config = yaml.safe_load((REPO_ROOT / 'config' / 'maze' / 'agent.yaml').read_text())
+    selection = config['primitive_selector']['ros__parameters']
+    selector = Selector(observed_points(), SelectionParams(weights=tuple(selection['weights']), alpha=selection['alpha'],
+                                                     n=selection['n'], vote=selection['vote']))
+    executive = Executive(selector, ExecutiveParams(time_limits_s=selection['time_limit_s']))
+    return executive, {kind: PrimitiveController(kind, LAYOUT, PARAMS, ContactParams()) for kind in KINDS}
+
+
+def test_the_observation_only_agent_completes_games_without_falling() -> None:
+    executive, controllers = _agent()
+    for seed in range(3):
+        game = play_agent(LAYOUT, executive, controllers, seed=seed)
+        kinds = collections.Counter(e.kind for e in game.events)
+        assert game.events[-1].kind is GameEventKind.GOAL, game.events[-1]
+        assert kinds[GameEventKind.FELL] == 0 and kinds[GameEventKind.STUCK] == 0
+        assert game.duration_s < 40.0
+        assert {kind for _, kind, _, _ in game.primitives} == set(KINDS)
+        assert game.max_command <= PARAMS.max_tilt
+
+
+def _observation(values: tuple[float, float, float, float]) -> Observation:
+    return Observation(0, *values, 0.0, 0.0)
+
+
+finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
+sub_goals = st.fixed_dictionaries({k: finite for k in ('x', 'y', 'vx', 'vy', 'bx', 'by', 'via_x', 'via_y')})
+
+
+@settings(max_examples=300, deadline=None)
+@given(kind=st.sampled_from(KINDS), goal=sub_goals,
+       start=st.tuples(st.floats(-0.13, 0.13), st.floats(-0.11, 0.11), finite, finite),
+       later=st.tuples(st.floats(-0.13, 0.13), st.floats(-0.11, 0.11), finite, finite))
+def test_no_sub_goal_or_state_makes_a_controller_exceed_its_tilt_limit(kind, goal, start, later) -> None:
+    controller = PrimitiveController(kind, LAYOUT, PARAMS, ContactParams())
+    controller.begin(_observation(start), goal)
+    for values in (start, later):
+        command, _, _ = controller.step(_observation(values))
+        assert math.isfinite(command.x) and math.isfinite(command.y)
+        assert abs(command.x) <= PARAMS.max_tilt + 1e-12 and abs(command.y) <= PARAMS.max_tilt + 1e-12
+
+
+def test_a_roll_to_corner_that_leaves_its_wall_along_the_way_has_failed() -> None:
+    controller = PrimitiveController('roll_to_corner', LAYOUT, PARAMS, ContactParams())
+    y_on_wall = 0.1095 - LAYOUT.marble_radius  # touching the top wall
+    controller.begin(Observation(0, 0.0, y_on_wall, 0.04, 0.0, 0.0, 0.0), {'x': 0.1256, 'y': 0.1031, 'bx': 0.0, 'by': 0.0})
+    result = None
+    for i in range(1, 60):  # drifts down, away from the wall, for a second
+        result = result or controller.step(Observation(i * 16_666_667, 0.0, y_on_wall - 0.0005 * i, 0.04, -0.03,
+                                                        0.0, 0.0))[1]
+    assert result is OutcomeResult.FAILED

@@ -1,0 +1,48 @@
+"""Primitive data for tests: small hand-made point sets, and the shipped demonstrations recognised once."""
+
+from __future__ import annotations
+
+import functools
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from lfo_primitives_ros.bags.recognize import BagRecognition, recognise_bag
+from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
+from lfo_primitives_ros.maze.layout import load_layout
+from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
+from lfo_primitives_ros.maze.task import ContactParams
+from support.ros_graph import REPO_ROOT
+
+LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
+BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+
+
+def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]]) -> PointSet:
+    names = tuple(sorted(set(kinds)))
+    return PointSet(ids=np.arange(100, 100 + len(states)), states=np.array(states, dtype=float),
+                    kinds=np.array([names.index(k) for k in kinds], dtype=np.int32), kind_names=names,
+                    sub_goals=tuple(goals), origins=('observed',) * len(states), revision=1)
+
+
+@functools.cache
+def recognised(bag: Path) -> BagRecognition:
+    return recognise_bag(bag, PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='')))
+
+
+def write_observed(path: Path) -> int:
+    """The shipped demonstrations' instances into a new database at ``path``; how many."""
+    with PrimitiveDatabase(path, create=True) as database:
+        for bag in BAGS:
+            for instance in recognised(bag).instances:
+                database.add(instance)
+        return database.count()
+
+
+@functools.cache
+def observed_points() -> PointSet:
+    with tempfile.TemporaryDirectory() as folder:
+        write_observed(Path(folder) / 'observed.db')
+        with PrimitiveDatabase(Path(folder) / 'observed.db') as database:
+            return database.snapshot()
