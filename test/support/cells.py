@@ -10,16 +10,20 @@ import yaml
 from support.ros_graph import REPO_ROOT
 
 
-def maze_cell(tmp_path: Path, *, config_dir: Path = REPO_ROOT / 'config', sim: dict[str, Any] | None = None,
-              driver: dict[str, Any] | None = None, tracker: dict[str, Any] | None = None) -> Path:
-    """``config/cells/maze_sim.yaml`` with a link path of its own, so test runs never share a device."""
-    document = yaml.safe_load((config_dir / 'cells' / 'maze_sim.yaml').read_text())
+def maze_cell(tmp_path: Path, *, cell: str = 'maze_sim', config_dir: Path = REPO_ROOT / 'config',
+              sim: dict[str, Any] | None = None, driver: dict[str, Any] | None = None,
+              tracker: dict[str, Any] | None = None, nodes: dict[str, dict[str, Any]] | None = None) -> Path:
+    """``config/cells/<cell>.yaml`` with a link path of its own, so test runs never share a device.
+
+    ``nodes`` overrides parameters of any other node of the cell, by node name.
+    """
+    document = yaml.safe_load((config_dir / 'cells' / f'{cell}.yaml').read_text())
     link = str(tmp_path / 'maze_board')
     overrides = {'maze_sim': {'link_path': link, **(sim or {})}, 'maze_driver': {'port': link, **(driver or {})},
-                 'blob_tracker': tracker or {}}
+                 'blob_tracker': tracker or {}, **(nodes or {})}
     for node in document['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}
-    path = tmp_path / 'cells' / 'maze_sim.yaml'
+    path = tmp_path / 'cells' / f'{cell}.yaml'
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(document))
     return path

@@ -13,6 +13,7 @@ from typing import Any
 
 import yaml
 
+from lfo_msgs_py.paramfile import node_parameters
 from lfo_vision.blobs import ColourRange
 from lfo_vision.tracker import ObjectSpec, TrackerParams
 
@@ -46,17 +47,7 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
     )
 
 
-def _flatten(document: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in document.items():
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
-
-
 def load_tracker_params(path: str | Path, *, node: str = 'blob_tracker') -> TrackerParams:
     """TrackerParams from a ROS parameter file's ``<node>: ros__parameters:`` section."""
     document = yaml.safe_load(Path(path).read_text())
-    return tracker_params(_flatten(document[node]['ros__parameters']))
+    return tracker_params(node_parameters(document, node))

@@ -29,6 +29,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.paramfile import node_parameters
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
@@ -171,20 +172,8 @@ class ProcessArguments:
             i += 1
         values: dict[str, object] = {}
         for path in files if name else []:
-            document = yaml.safe_load(Path(path).read_text()) or {}
-            for key in (name, f'/{name}'):
-                values.update(_flatten(document.get(key, {}).get('ros__parameters', {})))
+            values.update(node_parameters(yaml.safe_load(Path(path).read_text()), name))
         return cls(ros_args=['--ros-args', *kept], parameters=[Parameter(k, value=v) for k, v in values.items()])
-
-
-def _flatten(tree: dict[str, object], prefix: str = '') -> dict[str, object]:
-    flat: dict[str, object] = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
 
 
 def main_all() -> None:
