@@ -29,17 +29,20 @@ __all__ = ['LiveCell']
 
 
 class LiveCell:
-    """The shipped maze cell (demonstrator playing, real time) on a domain of the benchmark's own."""
+    """A shipped maze cell (by default maze_sim, the demonstrator playing, real time) on a domain of its own."""
 
-    def __init__(self, *, node_name: str, domain_id: int, sim: dict[str, Any] | None = None) -> None:
+    def __init__(self, *, node_name: str, domain_id: int, sim: dict[str, Any] | None = None, cell: str = 'maze_sim',
+                 nodes: dict[str, dict[str, Any]] | None = None) -> None:
         self._node_name = node_name
+        self._cell_name = cell
+        self._nodes = nodes
         self._sim = sim or {'player': 'demonstrator'}
         os.environ.setdefault('ROS_DOMAIN_ID', str(domain_id))
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
     def __enter__(self) -> LiveCell:
         self._tmp = tempfile.TemporaryDirectory()
-        path = maze_cell(Path(self._tmp.name), sim=self._sim)
+        path = maze_cell(Path(self._tmp.name), cell=self._cell_name, sim=self._sim, nodes=self._nodes)
         self._cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       start_new_session=True)
         rclpy.init()

@@ -10,7 +10,7 @@ nodes:
     package: lfo_sim_bridge
     executable: maze_sim
     params_files: [maze/cell.yaml, maze/sim.yaml]
-    parameters: {player: none, games: 10}
+    parameters: {player: none, games: 10, clock_rate_hz: 60.0}   # /clock with each camera frame: 9 nodes take it
     required: true
   - name: maze_driver
     package: lfo_primitives_ros

@@ -87,9 +87,20 @@ PARAMS = (
           description="Board tilt per knob angle: the demonstrator's hands assume the driver's teleop ratio."),
     Param(name='progress_period_s', type=float, default=5.0, low=0.0, high=3600.0,
           description='Wall seconds between progress log lines; 0 logs none.'),
+    Param(name='clock_rate_hz', type=float, default=240.0, low=1.0, high=240.0,
+          description='How often /clock is published; must divide the board rate. Every node under '
+                      'use_sim_time takes each one, which costs a Python node several per cent of a core at 240 Hz.'),
 )
 
 _CAMERA_FRAME = 'camera_optical_frame'
+
+
+def _periods(config: dict, name: str, board_rate_hz: float) -> int:
+    """Board periods per event of a rate parameter, which must divide the board's rate."""
+    periods = round(board_rate_hz / config[name])
+    if abs(periods * config[name] - board_rate_hz) > 1e-6:
+        raise ParameterError(f"parameter '{name}': {config[name]} Hz does not divide the board's {board_rate_hz:g} Hz")
+    return periods
 
 
 class MazeSimNode(Node):
@@ -105,13 +116,8 @@ class MazeSimNode(Node):
             referee=RefereeParams(stuck_timeout_s=config['stuck_timeout_s']),
         )
         self._cell = SimulatedMazeCell(layout, cell_params, seed=config['seed'])
-        frame_periods = round(cell_params.board.status_rate_hz / config['camera_rate_hz'])
-        if abs(frame_periods * config['camera_rate_hz'] - cell_params.board.status_rate_hz) > 1e-6:
-            raise ParameterError(
-                f"parameter 'camera_rate_hz': {config['camera_rate_hz']} Hz does not divide the board's "
-                f'{cell_params.board.status_rate_hz:g} Hz'
-            )
-        self._frame_periods = frame_periods
+        self._frame_periods = _periods(config, 'camera_rate_hz', cell_params.board.status_rate_hz)
+        self._clock_periods = _periods(config, 'clock_rate_hz', cell_params.board.status_rate_hz)
         self._config = config
         rng = np.random.default_rng(config['seed'] + 1)
         try:
@@ -223,7 +229,8 @@ class MazeSimNode(Node):
             data, events = cell.step()
             self._link.write(data)
         now = cell.time_s
-        self._clock_pub.publish(ClockMsg(clock=codecs.stamp_to_msg(round(now * 1e9))))
+        if cell.periods % self._clock_periods == 0:
+            self._clock_pub.publish(ClockMsg(clock=codecs.stamp_to_msg(round(now * 1e9))))
         for event in events:
             self._on_event(event)
         if self._next_game_s is not None and now >= self._next_game_s:
