@@ -121,3 +121,15 @@ def test_a_database_that_is_not_a_primitive_database_is_refused(tmp_path: Path, 
     sqlite3.connect(other).execute('CREATE TABLE t (x)').connection.commit()
     assert recognize.main([str(BAGS[0]), '--database', str(other)]) == 2
     assert 'not a primitive database' in capsys.readouterr().err
+
+
+def test_without_a_referee_all_play_is_one_game() -> None:
+    observer = PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='live'), follow_games=False)
+    observer.on_tilt(_tilt(0.0))
+    x, y = LAYOUT.start
+    found = []
+    for i in range(120):
+        t = i / 60
+        observer.on_tilt(_tilt(t))
+        found += observer.on_marble(_marble(t, x + max(0.0, t - 0.5) * 0.04, y, 0.04 if t > 0.5 else 0.0))
+    assert [(i.kind, i.game) for i in found] == [('leave_corner', 1)]

@@ -144,13 +144,18 @@ class PlayObserver:
 
     Marble states are paired with the board tilt at their time; games are followed through the
     game events, so an instance cut short by a fall or a stuck marble is dropped, not stored with
-    an outcome it never reached. Observations outside a game are ignored.
+    an outcome it never reached, and observations outside a game are ignored. With
+    ``follow_games=False`` (a cell where nothing referees games) all play is one game from the
+    first observation.
     """
 
-    def __init__(self, recognizer: MazeRecognizer) -> None:
+    def __init__(self, recognizer: MazeRecognizer, *, follow_games: bool = True) -> None:
         self.recognizer = recognizer
         self._assembler = ObservationAssembler()
         self._playing = False
+        if not follow_games:
+            self.recognizer.start(1)
+            self._playing = True
         self._last_ns = -1
 
     def on_tilt(self, tilt: BoardTilt) -> None:

@@ -38,6 +38,8 @@ PARAMS = (
           description='Layout file; a relative path is looked up in the installed config directory.'),
     Param(name='source', type=str, default='live',
           description='What the instances are recorded as coming from (a bag name, live).'),
+    Param(name='follow_games', type=bool, default=True,
+          description='Recognise only within games (/maze/game_events); false: all play is one game.'),
 )
 
 
@@ -50,7 +52,8 @@ class PrimitiveRecognizerNode(Node):
             self._database = PrimitiveDatabase(config['database'], create=True)
         except (LayoutError, DatabaseError) as error:
             raise ParameterError(str(error)) from None
-        self._observer = PlayObserver(MazeRecognizer(layout, ContactParams(), source=config['source']))
+        self._observer = PlayObserver(MazeRecognizer(layout, ContactParams(), source=config['source']),
+                                      follow_games=config['follow_games'])
         self._stored: Counter[str] = Counter()
         self._problem = ''
         self._instances_pub = publisher(self, topics.PRIMITIVE_INSTANCES)
