@@ -32,7 +32,7 @@ setup(
             'maze_driver = lfo_primitives_ros.nodes.maze_driver:main',
             'bag_record = lfo_primitives_ros.nodes.bag_record:main',
             'bag_play = lfo_primitives_ros.nodes.bag_play:main',
-            'recognize_demonstrations = lfo_primitives_ros.bags.recognize:main',
+            'recognize_demonstrations = lfo_primitives_ros.nodes.recognize_demonstrations:main',
             'primitive_recognizer = lfo_primitives_ros.nodes.primitive_recognizer:main',
             'primitive_selector = lfo_primitives_ros.nodes.primitive_selector:main',
             'primitive_controller = lfo_primitives_ros.nodes.primitive_controller:main',

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo_primitives_ros.bags.recognize import BagRecognition, recognise_bag
 from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
 from lfo_primitives_ros.maze.layout import load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.task import ContactParams
+from lfo_primitives_ros.nodes.recognize_demonstrations import BagRecognition, recognise_bag
 from support.ros_graph import REPO_ROOT
 
 LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')

@@ -6,12 +6,12 @@ import sqlite3
 from pathlib import Path
 
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
-from lfo_primitives_ros.bags import recognize
 from lfo_primitives_ros.bags.store import BagRecorder
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_primitives_ros.framework.segments import Segment, agreement, labelled_segments
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
+from lfo_primitives_ros.nodes import recognize_demonstrations as recognize
 from lfo_sim_bridge.maze.play import play_demonstration
 from support.primitives import BAGS, LAYOUT, recognised
 

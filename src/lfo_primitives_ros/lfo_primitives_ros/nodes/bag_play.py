@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
@@ -77,7 +78,11 @@ class BagPlayNode(Node):
         self.finished = True
 
     def _replay(self) -> None:
-        time.sleep(0.5)  # let subscribers discover the publishers before the first message
+        # Let subscribers discover the publishers before the first message (up to 2 s if none listens).
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline and not all(p.get_subscription_count() for p in self._topic_pubs.values()):
+            self._stop.wait(0.05)
+        self._stop.wait(0.2)
         first_ns = wall_start = None
         for message in self._messages:
             if self._stop.is_set():
@@ -90,6 +95,8 @@ class BagPlayNode(Node):
                 self._clock.publish(Clock(clock=codecs.stamp_to_msg(message.timestamp_ns)))
             self._topic_pubs[message.topic].publish(message.data)
             self.played += 1
+        for pub in self._topic_pubs.values():  # the last messages reach reliable subscribers before we exit
+            pub.wait_for_all_acked(Duration(seconds=2.0))
         self.get_logger().info(f'played {self.played} messages')
 
     def destroy_node(self) -> None:

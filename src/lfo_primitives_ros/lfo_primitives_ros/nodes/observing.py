@@ -26,12 +26,14 @@ __all__ = ['MazeObservations']
 
 
 class MazeObservations:
-    def __init__(self, node: Node, on_observation: Callable[[Observation, ObjectState], None], *,
-                 on_tilt: Callable[[BoardTilt], None] | None = None, with_tilt: bool = True) -> None:
+    def __init__(self, node: Node, on_observation: Callable[[Observation], None], *,
+                 on_tilt: Callable[[BoardTilt], None] | None = None,
+                 on_marble: Callable[[ObjectState], None] | None = None, with_tilt: bool = True) -> None:
         self._node = node
         self._assembler = ObservationAssembler()
         self._on_observation = on_observation
         self._on_tilt = on_tilt
+        self._on_marble = on_marble
         self.rejected: Counter[str] = Counter()
         self.latest: Observation | None = None
         subscription(node, topics.vision_topic('marble'), self._marble)
@@ -61,7 +63,9 @@ class MazeObservations:
         except codecs.EncodingError as error:
             self._reject('/vision/marble', error)
             return
+        if self._on_marble is not None:
+            self._on_marble(marble)
         obs = self._assembler.observe(marble)
         if obs is not None:
             self.latest = obs
-            self._on_observation(obs, marble)
+            self._on_observation(obs)

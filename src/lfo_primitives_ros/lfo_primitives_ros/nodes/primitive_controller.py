@@ -1,9 +1,11 @@
 """``primitive_controller``: the action controller of one primitive kind (paper, section 3.2).
 
 One node per kind (``kind:=roll_off_wall``); ``primitive_controllers`` runs one node for every
-kind of the maze in a single process, named ``<kind>_controller``. A controller commands the board on
-``/maze/tilt_controller/commands`` only while ``/primitives/active`` names its kind, once per
-observation; at every other time it publishes nothing, so exactly one controller drives the board.
+kind of the maze in a single process, named ``<kind>_controller``. The gating is task-generic; the
+task (``task:=maze``, see :mod:`lfo_primitives_ros.nodes.tasks`) brings the controller itself and
+the command topic. A controller commands (the maze: ``/maze/tilt_controller/commands``) only while
+``/primitives/active`` names its kind, once per observation; at every other time it publishes
+nothing, so exactly one controller drives the robot.
 When its primitive ends (the observable event that completes it, or one that means it failed) it
 reports on ``/primitives/status`` and falls quiet until the selector decides again; a primitive
 taken away by a newer decision is reported preempted.
@@ -11,9 +13,9 @@ taken away by a newer decision is reported preempted.
     ros2 run lfo_primitives_ros primitive_controller --ros-args -p kind:=guide --params-file config/maze/agent.yaml
     ros2 run lfo_primitives_ros primitive_controllers --ros-args --params-file config/maze/agent.yaml
 
-Commands never exceed ``max_tilt`` (below the driver's own limit, which the driver enforces again).
-Commands are sent only in answer to an observation, so when vision loses the marble the controller
-falls silent and the driver's command timeout holds the board.
+The maze's controllers never exceed ``max_tilt`` (below the driver's own limit, which the driver
+enforces again). Commands are sent only in answer to an observation, so when vision loses the marble
+the controller falls silent and the driver's command timeout holds the board.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 from rclpy.node import Node
@@ -32,26 +35,10 @@ from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.paramfile import node_parameters
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
-from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.ros.params import Param, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_msgs_py.values import ActivePrimitive, ObjectState, OutcomeResult, PrimitiveOutcome
-from lfo_primitives_ros.bringup.description import resolve_config_path
-from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
-from lfo_primitives_ros.maze.layout import LayoutError, load_layout
-from lfo_primitives_ros.maze.task import KINDS, ContactParams, Observation
-from lfo_primitives_ros.nodes.observing import MazeObservations
-
-_DEFAULTS = ControllerParams()
-PARAMS = (
-    Param(name='layout', type=str, default='maze/layouts/serpentine.yaml',
-          description='Layout file; a relative path is looked up in the installed config directory.'),
-    Param(name='max_tilt', type=float, default=_DEFAULTS.max_tilt, low=0.001, high=0.1,
-          description='The largest tilt (rad) commanded; keep it below the driver\'s max_tilt.'),
-    Param(name='velocity_gain', type=float, default=_DEFAULTS.velocity_gain, low=0.0, high=100.0,
-          description='Acceleration asked per m/s of velocity error (1/s).'),
-    Param(name='press', type=float, default=_DEFAULTS.press, low=0.0, high=1.0,
-          description='Acceleration (m/s^2) pressing the marble onto the wall it rolls on.'),
-)
+from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
+from lfo_primitives_ros.nodes.tasks import TASKS, declare_task
 
 
 class PrimitiveControllerNode(Node):
@@ -61,27 +48,24 @@ class PrimitiveControllerNode(Node):
         else:
             super().__init__(f'{kind}_controller', cli_args=process.ros_args, use_global_arguments=False,
                              parameter_overrides=process.parameters)
-        config = declare_parameters(self, (
-            Param(name='kind', type=str, choices=KINDS, default=kind, description='The primitive this controller performs.'),
-            *PARAMS))
-        try:
-            layout = load_layout(resolve_config_path(config['layout']))
-        except LayoutError as error:
-            raise ParameterError(f"parameter 'layout': {error}") from None
+        task = declare_task(self)
+        config = {'task': self.get_parameter('task').value} | declare_parameters(self, (
+            Param(name='kind', type=str, choices=task.kinds, default=kind,
+                  description='The primitive this controller performs.'),
+            *task.controller_params))
         self.kind = config['kind']
-        params = ControllerParams(max_tilt=config['max_tilt'], velocity_gain=config['velocity_gain'],
-                                  press=config['press'])
-        self._controller = PrimitiveController(self.kind, layout, params, ContactParams())
+        self._controller = task.make_controller(self.kind, config)
+        self._to_msg = task.command_to_msg
         self._active: ActivePrimitive | None = None
         self._running = False
         self._commands = 0
         self._outcomes: deque[str] = deque(maxlen=5)
-        self._command_pub = publisher(self, topics.MAZE_TILT_COMMANDS)
+        self._command_pub = publisher(self, task.command_topic)
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
-        self._observations = MazeObservations(self, self._on_observation, with_tilt=False)
-        self._diagnostics = DiagnosticsPublisher(self, hardware_id='maze', tasks={self.kind: self._health})
-        self.get_logger().info(f'{self.kind} controller ready (max tilt {params.max_tilt} rad)')
+        self._observations = task.observe(self, self._on_observation, full_state=False)
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id=config['task'], tasks={self.kind: self._health})
+        self.get_logger().info(f"{self.kind} controller ready ({config['task']})")
 
     def _on_active(self, active: ActivePrimitive) -> None:
         previous = self._active
@@ -97,7 +81,7 @@ class PrimitiveControllerNode(Node):
             if latest is not None:
                 self._begin(latest)
 
-    def _begin(self, obs: Observation) -> None:
+    def _begin(self, obs: Any) -> None:
         assert self._active is not None
         try:
             self._controller.begin(obs, self._active.sub_goal)
@@ -107,7 +91,7 @@ class PrimitiveControllerNode(Node):
             return
         self._running = True
 
-    def _on_observation(self, obs: Observation, marble: ObjectState) -> None:
+    def _on_observation(self, obs: Any) -> None:
         active = self._active
         if active is None or active.kind != self.kind:
             return
@@ -118,7 +102,7 @@ class PrimitiveControllerNode(Node):
             if not self._running:
                 return
         command, result, detail = self._controller.step(obs)
-        self._command_pub.publish(codecs.tilt_command_to_msg(command))
+        self._command_pub.publish(self._to_msg(command))
         self._commands += 1
         if result is not None:
             self._report(active, result, detail)
@@ -178,5 +162,5 @@ class ProcessArguments:
 
 def main_all() -> None:
     process = ProcessArguments.parse(sys.argv)
-    sys.exit(run_node(lambda: [PrimitiveControllerNode(kind=kind, process=process) for kind in KINDS],
+    sys.exit(run_node(lambda: [PrimitiveControllerNode(kind=kind, process=process) for kind in TASKS['maze'].kinds],
                       name='primitive_controllers'))

@@ -1,5 +1,8 @@
 """``primitive_selector``: chooses the primitive to run and its sub-goal, from the primitive database.
 
+Task-generic: the task (``task:=maze``, see :mod:`lfo_primitives_ros.nodes.tasks`) brings its kinds,
+the names of its selection state (the length of ``weights``) and the topics it is observed on.
+
 At each observation while a game runs, if no primitive is running, it selects one (paper, section
 3: the kind of the nearest data point under the weighted distance, the sub-goal by locally
 weighted learning over the nearest points of that kind) and publishes it on ``/primitives/active``.
@@ -23,6 +26,7 @@ import sys
 import threading
 import time
 from collections import deque
+from typing import Any
 
 from rclpy.node import Node
 
@@ -31,29 +35,31 @@ from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, ObjectState, PrimitiveOutcome
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
-from lfo_primitives_ros.maze.task import KINDS, STATE_NAMES, Observation
-from lfo_primitives_ros.nodes.observing import MazeObservations
+from lfo_primitives_ros.nodes.tasks import TaskBinding, declare_task
 
-PARAMS = (
-    Param(name='database', type=str, description='The primitive database file (SQLite).'),
-    Param(name='weights', type=list[float], length=len(STATE_NAMES), low=0.0, high=1e6,
-          description=f'Weight of each state dimension in the distance: {", ".join(STATE_NAMES)}.'),
-    Param(name='alpha', type=float, default=1e4, low=0.0, high=1e12,
-          description='LWL kernel width K(d) = exp(-alpha d^2).'),
-    Param(name='n', type=int, default=2, low=1, high=1000, description='Points of the chosen kind the sub-goal averages.'),
-    Param(name='vote', type=int, default=1, low=1, high=1000,
-          description='1: the nearest point chooses the kind; N: a vote among the N nearest.'),
-    Param(name='preempt_on_new_kind', type=bool, default=False,
-          description='End the running primitive as soon as the state selects another kind.'),
-    Param(name='reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
-          description='How often the database revision is checked (wall s).'),
-    *(Param(name=f'time_limit_s.{kind}', type=float, default=10.0, low=0.1, high=600.0,
-            description=f'The longest a {kind} primitive runs before a new decision.') for kind in KINDS),
-)
+
+def _params(task: TaskBinding) -> tuple[Param, ...]:
+    return (
+        Param(name='database', type=str, description='The primitive database file (SQLite).'),
+        Param(name='weights', type=list[float], length=len(task.state_names), low=0.0, high=1e6,
+              description=f'Weight of each state dimension in the distance: {", ".join(task.state_names)}.'),
+        Param(name='alpha', type=float, default=1e4, low=0.0, high=1e12,
+              description='LWL kernel width K(d) = exp(-alpha d^2).'),
+        Param(name='n', type=int, default=2, low=1, high=1000, description='Points of the chosen kind the sub-goal averages.'),
+        Param(name='vote', type=int, default=1, low=1, high=1000,
+              description='1: the nearest point chooses the kind; N: a vote among the N nearest.'),
+        Param(name='preempt_on_new_kind', type=bool, default=False,
+              description='End the running primitive as soon as the state selects another kind.'),
+        Param(name='reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
+              description='How often the database revision is checked (wall s).'),
+        *(Param(name=f'time_limit_s.{kind}', type=float, default=10.0, low=0.1, high=600.0,
+                description=f'The longest a {kind} primitive runs before a new decision.') for kind in task.kinds),
+    )
+
 
 IDLE = ''
 """The kind of the idle primitive: nothing runs."""
@@ -62,7 +68,8 @@ IDLE = ''
 class PrimitiveSelectorNode(Node):
     def __init__(self) -> None:
         super().__init__('primitive_selector')
-        config = declare_parameters(self, PARAMS)
+        task = declare_task(self)
+        config = declare_parameters(self, _params(task))
         try:
             self._database = PrimitiveDatabase(config['database'])
             self._params = SelectionParams(weights=tuple(config['weights']), alpha=config['alpha'], n=config['n'],
@@ -70,7 +77,7 @@ class PrimitiveSelectorNode(Node):
         except (DatabaseError, ValueError) as error:
             raise ParameterError(f"parameter 'database': {error}") from None
         self._executive_params = ExecutiveParams(
-            time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in KINDS},
+            time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in task.kinds},
             preempt_on_new_kind=config['preempt_on_new_kind'])
         self._executive: Executive | None = None
         self._problem = 'database not read yet'
@@ -84,7 +91,7 @@ class PrimitiveSelectorNode(Node):
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_STATUS, PrimitiveOutcome, self._on_status)
         envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._on_game_event)
-        self._observations = MazeObservations(self, self._on_observation)
+        self._observations = task.observe(self, self._on_observation)
         self._reload()
         self.create_timer(config['reload_period_s'], self._reload)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'selection': self._health})
@@ -135,7 +142,7 @@ class PrimitiveSelectorNode(Node):
         if self._executive is not None:
             self._executive.on_outcome(outcome)
 
-    def _on_observation(self, obs: Observation, marble: ObjectState) -> None:
+    def _on_observation(self, obs: Any) -> None:
         executive = self._executive
         if not self._playing or executive is None:
             return
