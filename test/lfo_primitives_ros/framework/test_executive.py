@@ -48,3 +48,13 @@ def test_preemption_on_a_new_kind_is_an_option() -> None:
     second = executive.update(S // 5, (0.9,))
     assert second is not None and second.kind == 'roll_off_wall'
     assert executive.ended == [(first, OutcomeResult.PREEMPTED)]
+
+
+def test_without_a_selector_nothing_is_decided_and_idle_silences_with_a_new_sequence() -> None:
+    executive = Executive(None, ExecutiveParams())
+    assert executive.update(0, (0.1,)) is None
+    executive.selector = _executive().selector
+    first = executive.update(S, (0.1,))
+    idle = executive.idle(2 * S)
+    assert idle.kind == '' and idle.sequence > first.sequence and executive.active is None
+    assert executive.update(3 * S, (0.1,)).sequence > idle.sequence

@@ -28,8 +28,9 @@ class ExecutiveParams:
 
 
 class Executive:
-    def __init__(self, selector: Selector, params: ExecutiveParams) -> None:
+    def __init__(self, selector: Selector | None, params: ExecutiveParams) -> None:
         self.selector = selector
+        """What decisions are made from; None until there is a database to select from."""
         self.params = params
         self.sequence = 0
         self.active: ActivePrimitive | None = None
@@ -39,6 +40,8 @@ class Executive:
 
     def update(self, now_ns: int, state: Sequence[float]) -> ActivePrimitive | None:
         """The new decision, if one is due at this state; None while the active primitive runs on."""
+        if self.selector is None:
+            return None
         active = self.active
         if active is not None:
             if (now_ns - active.stamp_ns) / 1e9 >= active.time_limit_s:
@@ -65,3 +68,9 @@ class Executive:
     def stop(self) -> None:
         """Nothing runs (a game ended, the database went away): the next update decides afresh."""
         self.active = None
+
+    def idle(self, now_ns: int) -> ActivePrimitive:
+        """Stop, and the decision that says so: an empty kind, which every controller obeys by falling quiet."""
+        self.stop()
+        self.sequence += 1
+        return ActivePrimitive(stamp_ns=now_ns, sequence=self.sequence, kind='')

@@ -35,7 +35,7 @@ from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveOutcome
+from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
@@ -61,10 +61,6 @@ def _params(task: TaskBinding) -> tuple[Param, ...]:
     )
 
 
-IDLE = ''
-"""The kind of the idle primitive: nothing runs."""
-
-
 class PrimitiveSelectorNode(Node):
     def __init__(self) -> None:
         super().__init__('primitive_selector')
@@ -79,7 +75,7 @@ class PrimitiveSelectorNode(Node):
         self._executive_params = ExecutiveParams(
             time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in task.kinds},
             preempt_on_new_kind=config['preempt_on_new_kind'])
-        self._executive: Executive | None = None
+        self._executive = Executive(None, self._executive_params)
         self._problem = 'database not read yet'
         self._loading = False
         self._revision = -1
@@ -120,10 +116,7 @@ class PrimitiveSelectorNode(Node):
             self._problem = str(error)
             self.get_logger().error(f'cannot select from {self._database.path}: {error}; holding the board')
         else:
-            if self._executive is None:
-                self._executive = Executive(selector, self._executive_params)
-            else:
-                self._executive.selector = selector  # one reference swap: decisions carry on
+            self._executive.selector = selector  # one reference swap: decisions carry on
             self._problem = ''
             self.get_logger().info(f'{len(selector.points)} primitives from {self._database.path} '
                                    f'(revision {selector.revision})')
@@ -134,24 +127,20 @@ class PrimitiveSelectorNode(Node):
     # -- deciding --------------------------------------------------------------------------------
     def _on_game_event(self, event: GameEvent) -> None:
         self._playing = event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED)
-        if self._executive is not None:
-            self._executive.stop()
         self._publish_idle()
 
     def _on_status(self, outcome: PrimitiveOutcome) -> None:
-        if self._executive is not None:
-            self._executive.on_outcome(outcome)
+        self._executive.on_outcome(outcome)
 
     def _on_observation(self, obs: Any) -> None:
         executive = self._executive
-        if not self._playing or executive is None:
+        if not self._playing:
             return
         started = time.perf_counter()
         try:
             decision = executive.update(obs.stamp_ns, obs.state)
         except SelectionError as error:
             self._problem = str(error)
-            executive.stop()
             self._publish_idle()
             return
         for ended, result in executive.ended:
@@ -168,12 +157,9 @@ class PrimitiveSelectorNode(Node):
 
     def _publish_idle(self) -> None:
         if self._idle_published:
+            self._executive.stop()
             return
-        sequence = self._executive.sequence + 1 if self._executive is not None else 0
-        if self._executive is not None:
-            self._executive.sequence = sequence
-        self._active_pub.publish(codecs.envelope_to_msg(ActivePrimitive(
-            stamp_ns=self.get_clock().now().nanoseconds, sequence=sequence, kind=IDLE)))
+        self._active_pub.publish(codecs.envelope_to_msg(self._executive.idle(self.get_clock().now().nanoseconds)))
         self._idle_published = True
 
     def _health(self) -> Health:
@@ -184,10 +170,9 @@ class PrimitiveSelectorNode(Node):
             'decision_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
             'playing': self._playing,
         }
-        if self._executive is not None:
-            values['points'] = len(self._executive.selector.points)
-            active = self._executive.active
-            values['active'] = f'{active.kind} #{active.sequence}' if active else 'none'
+        selector, active = self._executive.selector, self._executive.active
+        values['points'] = len(selector.points) if selector is not None else 0
+        values['active'] = f'{active.kind} #{active.sequence}' if active else 'none'
         if self._problem:
             return Health(level=Level.ERROR, message=f'no decisions, board held: {self._problem}', values=values)
         return Health(level=Level.OK, message='selecting', values=values)
