@@ -93,18 +93,18 @@ def test_only_the_active_controller_commands_and_it_reports_how_its_primitive_en
     play(0.5, 11.5, lambda t: (0.015 + 0.03 * (t - 11.5), on_wall, 0.03, 0.0))
     assert len(commands) == before, 'the controller went on commanding after its primitive ended'
 
-    # A newer decision takes a running primitive away: it is reported preempted, and idle silences everyone.
+    # A primitive the selector does not end in time ends itself, and idle silences everyone.
     active.publish(codecs.envelope_to_msg(ActivePrimitive(stamp_ns=12 * 10**9, sequence=2, kind='roll_from_wall',
                                                           sub_goal={'x': 0.05, 'y': -0.02, 'vx': 0.03, 'vy': 0.02,
-                                                                    'bx': 0.0, 'by': 0.0})))
-    play(0.3, 12.0, lambda t: (0.03, on_wall, 0.03, 0.0))
+                                                                    'bx': 0.0, 'by': 0.0}, time_limit_s=0.3)))
+    play(1.2, 12.0, lambda t: (0.03, on_wall, 0.03, 0.0))
+    assert [(o.sequence, o.result) for o in outcomes[1:]] == [(2, OutcomeResult.TIMED_OUT)]
     active.publish(codecs.envelope_to_msg(ActivePrimitive(stamp_ns=13 * 10**9, sequence=3, kind='')))
-    probe.spin_until(lambda: len(outcomes) >= 2, 3)
-    assert (outcomes[1].sequence, outcomes[1].result) == (2, OutcomeResult.PREEMPTED)
     probe.spin_until(lambda: False, 0.3)
     before = len(commands)
-    play(0.5, 13.0, lambda t: (0.03, on_wall, 0.03, 0.0))
+    play(0.5, 13.5, lambda t: (0.03, on_wall, 0.03, 0.0))
     assert len(commands) == before
+    assert len(outcomes) == 2, 'a primitive taken away is reported by whoever took it, not by the controller'
 
 
 def test_an_empty_database_holds_the_board_level_until_points_arrive(

@@ -1,4 +1,7 @@
-"""Reading a node's section of a ROS 2 parameter file without ROS, as rcl would read it.
+"""Reading a node's own section of a ROS 2 parameter file without ROS.
+
+Only the sections named after the node (``node`` or ``/node``) are read; wildcard sections
+(``/**``) are not applied here.
 
 Tools and tests that compose cores in one process (no rclpy) take the same YAML files the nodes
 get with ``--params-file``; a process running several nodes shares its own section out to them.

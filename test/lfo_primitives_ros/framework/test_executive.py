@@ -50,6 +50,20 @@ def test_preemption_on_a_new_kind_is_an_option() -> None:
     assert executive.ended == [(first, OutcomeResult.PREEMPTED)]
 
 
+def test_a_report_of_another_kind_under_the_same_number_is_not_taken() -> None:
+    executive = _executive()
+    first = executive.update(0, (0.1,))
+    stale = PrimitiveOutcome(stamp_ns=0, sequence=first.sequence, kind='roll_off_wall', result=OutcomeResult.COMPLETED)
+    assert not executive.on_outcome(stale) and executive.active == first
+
+
+def test_stopping_ends_the_running_primitive_preempted() -> None:
+    executive = _executive()
+    first = executive.update(0, (0.1,))
+    executive.stop()
+    assert executive.ended == [(first, OutcomeResult.PREEMPTED)] and executive.active is None
+
+
 def test_without_a_selector_nothing_is_decided_and_idle_silences_with_a_new_sequence() -> None:
     executive = Executive(None, ExecutiveParams())
     assert executive.update(0, (0.1,)) is None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import collections
 import math
 
+import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,7 +14,7 @@ from lfo_msgs_py.values import GameEventKind, OutcomeResult
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
 from lfo_primitives_ros.framework.selection import SelectionParams, Selector
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
-from lfo_primitives_ros.maze.task import KINDS, ContactParams, Observation
+from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_sim_bridge.maze.play import play_agent
 from support.primitives import LAYOUT, observed_points
 from support.ros_graph import REPO_ROOT
@@ -61,6 +62,22 @@ def test_no_sub_goal_or_state_makes_a_controller_exceed_its_tilt_limit(kind, goa
         command, _, _ = controller.step(_observation(values))
         assert math.isfinite(command.x) and math.isfinite(command.y)
         assert abs(command.x) <= PARAMS.max_tilt + 1e-12 and abs(command.y) <= PARAMS.max_tilt + 1e-12
+
+
+@settings(max_examples=200, deadline=None)
+@given(kind=st.sampled_from(KINDS), data=st.data())
+def test_a_sub_goal_with_a_missing_or_non_finite_value_is_refused(kind, data) -> None:
+    needed = sorted(SUB_GOAL_KEYS[kind])
+    goal = {key: 0.01 for key in needed}
+    key = data.draw(st.sampled_from(needed))
+    broken = data.draw(st.sampled_from(['missing', math.nan, math.inf]))
+    if broken == 'missing':
+        del goal[key]
+    else:
+        goal[key] = broken
+    controller = PrimitiveController(kind, LAYOUT, PARAMS, ContactParams())
+    with pytest.raises(ValueError, match=kind):
+        controller.begin(Observation(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), goal)
 
 
 def test_a_roll_to_corner_that_leaves_its_wall_along_the_way_has_failed() -> None:

@@ -69,27 +69,40 @@ def _tilt(t: float) -> BoardTilt:
     return BoardTilt(stamp_ns=round(t * 1e9), x=0.0, y=0.0)
 
 
-def test_an_instance_cut_short_by_a_fall_is_not_stored() -> None:
-    observer = _observer()
-    observer.on_tilt(_tilt(0.0))
-    observer.on_game_event(GameEvent(stamp_ns=0, game=1, kind=GameEventKind.STARTED))
-    x, y = LAYOUT.start
+def _free_roll(observer: PlayObserver, *, start: float = 0.0) -> list[PrimitiveInstance]:
+    """A second of rolling along the middle lane, touching nothing."""
     found = []
-    for i in range(120):  # resting in the start corner, then rolling out along the top wall
-        t = i / 60
-        px = x + max(0.0, t - 0.5) * 0.04
+    for i in range(60):
+        t = start + i / 60
         observer.on_tilt(_tilt(t))
-        found += observer.on_marble(_marble(t, px, y, 0.04 if t > 0.5 else 0.0))
-    assert [i.kind for i in found] == ['leave_corner']
-    observer.on_game_event(GameEvent(stamp_ns=2 * 10**9, game=1, kind=GameEventKind.FELL))
-    assert observer.on_game_event(GameEvent(stamp_ns=2 * 10**9, game=1, kind=GameEventKind.ABORTED)) == []
+        found += observer.on_marble(_marble(t, -0.03 + 0.03 * (t - start), 0.0, 0.03, 0.0))
+    return found
+
+
+def _game_event(t: float, kind: GameEventKind) -> GameEvent:
+    return GameEvent(stamp_ns=round(t * 1e9), game=1, kind=kind)
+
+
+def test_an_instance_cut_short_by_a_fall_is_not_stored() -> None:
+    finished = _observer()
+    finished.on_game_event(_game_event(0.0, GameEventKind.STARTED))
+    assert _free_roll(finished) == []
+    assert [i.kind for i in finished.on_game_event(_game_event(1.0, GameEventKind.GOAL))] == ['guide']
+
+    fell = _observer()
+    fell.on_game_event(_game_event(0.0, GameEventKind.STARTED))
+    _free_roll(fell)
+    fell.on_game_event(_game_event(1.0, GameEventKind.FELL))
+    assert fell.on_game_event(_game_event(1.0, GameEventKind.GOAL)) == []
 
 
 def test_observations_outside_a_game_are_ignored() -> None:
     observer = _observer()
-    observer.on_tilt(_tilt(0.0))
-    assert observer.on_marble(_marble(0.1, *LAYOUT.start)) == []
-    assert observer.recognizer.game == 0
+    assert _free_roll(observer) == []
+    assert observer.on_game_event(_game_event(1.0, GameEventKind.GOAL)) == []
+    observer.on_game_event(_game_event(2.0, GameEventKind.STARTED))
+    _free_roll(observer, start=2.0)
+    assert [i.kind for i in observer.on_game_event(_game_event(3.0, GameEventKind.GOAL))] == ['guide']
 
 
 def test_the_command_writes_every_instance_to_the_database(tmp_path: Path, capsys) -> None:
@@ -125,6 +138,7 @@ def test_a_database_that_is_not_a_primitive_database_is_refused(tmp_path: Path, 
 
 def test_without_a_referee_all_play_is_one_game() -> None:
     observer = PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='live'), follow_games=False)
+    assert observer.on_game_event(_game_event(0.0, GameEventKind.GOAL)) == []  # events are not followed
     observer.on_tilt(_tilt(0.0))
     x, y = LAYOUT.start
     found = []

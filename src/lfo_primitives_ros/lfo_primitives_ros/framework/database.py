@@ -107,7 +107,10 @@ class PrimitiveDatabase:
 
     @property
     def revision(self) -> int:
-        return int(self._meta('revision') or 0)
+        try:
+            return int(self._meta('revision') or 0)
+        except sqlite3.Error as error:
+            raise DatabaseError(f'cannot read {self.path}: {error}') from None
 
     def add(self, instance: PrimitiveInstance, *, origin: str = 'observed') -> int:
         """Store one instance in its own transaction; returns its id once it is durable."""
@@ -128,9 +131,12 @@ class PrimitiveDatabase:
 
     def snapshot(self) -> PointSet:
         """Every instance, read in one transaction: a consistent view while others write."""
-        with self._transaction('DEFERRED'):
-            revision = self.revision
-            rows = self._db.execute('SELECT id, kind, state, sub_goal, origin FROM instances ORDER BY id').fetchall()
+        try:
+            with self._transaction('DEFERRED'):
+                revision = self.revision
+                rows = self._db.execute('SELECT id, kind, state, sub_goal, origin FROM instances ORDER BY id').fetchall()
+        except sqlite3.Error as error:
+            raise DatabaseError(f'cannot read {self.path}: {error}') from None
         names = tuple(sorted({row[1] for row in rows}))
         code = {name: i for i, name in enumerate(names)}
         dims = {len(row[2]) for row in rows}

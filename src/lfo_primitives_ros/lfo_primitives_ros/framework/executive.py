@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
-from lfo_primitives_ros.framework.selection import Decision, Selector
+from lfo_primitives_ros.framework.selection import Selector
 
 __all__ = ['Executive', 'ExecutiveParams']
 
@@ -28,13 +28,13 @@ class ExecutiveParams:
 
 
 class Executive:
-    def __init__(self, selector: Selector | None, params: ExecutiveParams) -> None:
+    def __init__(self, selector: Selector | None, params: ExecutiveParams, *, first_sequence: int = 0) -> None:
         self.selector = selector
         """What decisions are made from; None until there is a database to select from."""
         self.params = params
-        self.sequence = 0
+        self.sequence = first_sequence
+        """The last decision's number; a node starts it from the clock so a restart never reuses one."""
         self.active: ActivePrimitive | None = None
-        self.decision: Decision | None = None
         self.ended: list[tuple[ActivePrimitive, OutcomeResult]] = []
         """Primitives this executive ended itself (time limit, preemption), for the caller to report."""
 
@@ -52,7 +52,6 @@ class Executive:
                 return None
         decision = self.selector.decide(state)
         self.sequence += 1
-        self.decision = decision
         self.active = ActivePrimitive(
             stamp_ns=now_ns, sequence=self.sequence, kind=decision.kind, sub_goal=decision.sub_goal,
             time_limit_s=self.params.time_limits_s.get(decision.kind, self.params.default_time_limit_s))
@@ -60,13 +59,16 @@ class Executive:
 
     def on_outcome(self, outcome: PrimitiveOutcome) -> bool:
         """A controller's report; True if it ended the active primitive (the next update decides anew)."""
-        if self.active is None or outcome.sequence != self.active.sequence:
+        active = self.active
+        if active is None or outcome.sequence != active.sequence or outcome.kind != active.kind:
             return False
         self.active = None
         return True
 
     def stop(self) -> None:
-        """Nothing runs (a game ended, the database went away): the next update decides afresh."""
+        """Nothing runs (a game ended, the marble fell): a running primitive ends preempted, for the caller to report."""
+        if self.active is not None:
+            self.ended.append((self.active, OutcomeResult.PREEMPTED))
         self.active = None
 
     def idle(self, now_ns: int) -> ActivePrimitive:

@@ -113,4 +113,6 @@ class Selector:
         if not total > 0:  # every neighbour too far for the kernel: do what the nearest did
             return dict(self.points.sub_goals[int(chosen[0])])
         goals = [self.points.sub_goals[int(i)] for i in chosen]
-        return {key: float(sum(g[key] * w for g, w in zip(goals, kernel, strict=True)) / total) for key in goals[0]}
+        shared = set(goals[0]).intersection(*goals[1:])  # points recognised by another version may lack a key
+        return {key: float(sum(g[key] * w for g, w in zip(goals, kernel, strict=True)) / total)
+                for key in goals[0] if key in shared}

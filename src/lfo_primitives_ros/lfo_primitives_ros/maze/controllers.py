@@ -29,6 +29,7 @@ from lfo_msgs_py.values import OutcomeResult, TiltCommand
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_primitives_ros.maze.task import (
     KINDS,
+    SUB_GOAL_KEYS,
     ContactEvents,
     ContactParams,
     EventKind,
@@ -44,14 +45,14 @@ _COMPLETES = {
     'leave_corner': {EventKind.CLEARED},
     'roll_to_corner': {EventKind.CAPTURED},
     'roll_off_wall': {EventKind.ROLLED_OFF},
-    'roll_from_wall': {EventKind.RELEASED, EventKind.ROLLED_OFF},
+    'roll_from_wall': {EventKind.RELEASED},
     'guide': {EventKind.TOUCHED},
 }
 _FAILS = {
     'leave_corner': set(),
     'roll_to_corner': {EventKind.RELEASED, EventKind.ROLLED_OFF},
     'roll_off_wall': {EventKind.RELEASED, EventKind.CAPTURED},
-    'roll_from_wall': {EventKind.CAPTURED},
+    'roll_from_wall': {EventKind.ROLLED_OFF, EventKind.CAPTURED},
     'guide': {EventKind.CAPTURED},
 }
 _PRESSES = {'roll_to_corner', 'roll_off_wall', 'roll_from_wall'}
@@ -93,6 +94,13 @@ class PrimitiveController:
         self._via = False
 
     def begin(self, obs: Observation, sub_goal: dict[str, float]) -> None:
+        """Start towards ``sub_goal``; raises ValueError for one that lacks this kind's keys or is not finite."""
+        needed = set(SUB_GOAL_KEYS[self.kind]) | ({'via_x', 'via_y'} if {'via_x', 'via_y'} & set(sub_goal) else set())
+        missing = sorted(needed - set(sub_goal))
+        if missing:
+            raise ValueError(f'a {self.kind} sub-goal needs {", ".join(missing)}')
+        if not all(math.isfinite(sub_goal[key]) for key in needed):
+            raise ValueError(f'{self.kind} sub-goal {sub_goal} is not finite')
         self._goal = dict(sub_goal)
         self._events.reset()
         self._events.update(obs)
@@ -104,12 +112,16 @@ class PrimitiveController:
     def step(self, obs: Observation) -> tuple[TiltCommand, OutcomeResult | None, str]:
         """The tilt to hold now, and the primitive's result once it has ended (with why)."""
         result, detail = None, ''
-        for event in self._events.update(obs):
+        for event in self._events.update(obs):  # completion wins over a failure seen in the same frame
             if event.kind in _COMPLETES[self.kind]:
                 result, detail = OutcomeResult.COMPLETED, event.kind.value
-            elif event.kind in _FAILS[self.kind]:
+                break
+            if event.kind in _FAILS[self.kind]:
                 result, detail = OutcomeResult.FAILED, f'{event.kind.value} instead'
-        return self._tilt(*self._acceleration(obs)), result, detail
+        ax, ay = self._acceleration(obs)
+        if not (math.isfinite(ax) and math.isfinite(ay)):  # never turn a bad number into a tilt
+            return TiltCommand(x=0.0, y=0.0), OutcomeResult.FAILED, f'no finite command from {obs}'
+        return self._tilt(ax, ay), result, detail
 
     def _acceleration(self, obs: Observation) -> tuple[float, float]:
         p, goal = self.params, self._goal
@@ -128,7 +140,7 @@ class PrimitiveController:
         distance = math.hypot(dx, dy)
         if self.kind == 'roll_off_wall' and self._past(dx, dy):
             return acceleration_of(goal['bx'], goal['by'])  # at the end: the tilt that rolls it off
-        if self.kind == 'guide' and (distance < p.arrive_m or self._past(dx, dy)):
+        if self.kind == 'guide' and not self._via and (distance < p.arrive_m or self._past(dx, dy)):
             # Arrived: roll on as the teacher was rolling there (into the goal, or until a wall is met).
             return (p.velocity_gain * (goal['vx'] - obs.vx), p.velocity_gain * (goal['vy'] - obs.vy))
         speed = min(max(math.hypot(goal.get('vx', 0.0), goal.get('vy', 0.0)), p.min_speed), p.max_speed)

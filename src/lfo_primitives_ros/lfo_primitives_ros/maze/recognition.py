@@ -153,6 +153,7 @@ class PlayObserver:
         self.recognizer = recognizer
         self._assembler = ObservationAssembler()
         self._playing = False
+        self._follow_games = follow_games
         if not follow_games:
             self.recognizer.start(1)
             self._playing = True
@@ -163,12 +164,18 @@ class PlayObserver:
 
     def on_marble(self, marble: ObjectState) -> list[PrimitiveInstance]:
         obs = self._assembler.observe(marble)
-        if not self._playing or obs is None or obs.stamp_ns <= self._last_ns:
+        return [] if obs is None else self.on_observation(obs)
+
+    def on_observation(self, obs: Observation) -> list[PrimitiveInstance]:
+        """An observation already paired with its tilt (a node's own assembler did it)."""
+        if not self._playing or obs.stamp_ns <= self._last_ns:
             return []
         self._last_ns = obs.stamp_ns
         return self.recognizer.feed(obs)
 
     def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]:
+        if not self._follow_games:
+            return []
         if event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED):
             self.recognizer.start(event.game)
             self._playing = True

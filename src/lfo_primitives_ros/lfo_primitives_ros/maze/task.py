@@ -45,6 +45,8 @@ def tilt_for(ax: float, ay: float, *, max_tilt: float) -> tuple[float, float]:
 
     a_x = (5/7) g sin(tilt_y), a_y = -(5/7) g sin(tilt_x): see :mod:`lfo_msgs_py.frames`.
     """
+    if not (math.isfinite(ax) and math.isfinite(ay)):
+        raise ValueError(f'acceleration ({ax}, {ay}) is not finite')
     limit = math.sin(max_tilt) * ROLLING_G
     return (-math.asin(max(-limit, min(limit, ay)) / ROLLING_G), math.asin(max(-limit, min(limit, ax)) / ROLLING_G))
 
@@ -215,7 +217,10 @@ class ContactEvents:
         p = self.geometry.params
         contacts = self.geometry.contacts(obs.x, obs.y, within=p.release_m if self.touching else p.touch_m)
         events = []
-        if self.on_wall is None:  # the first sighting: whatever it touches now it has been touching
+        if self.on_wall is None:
+            # The first sighting: within the release distance it has been on the wall (a bounce off it
+            # is still rolling on it), so judge by the looser threshold.
+            contacts = self.geometry.contacts(obs.x, obs.y, within=p.release_m)
             self.touching = self.on_wall = bool(contacts)
             self._changed_ns = obs.stamp_ns
         elif bool(contacts) != self.touching:
@@ -267,7 +272,8 @@ class ObservationAssembler:
     """Pairs each marble state with the board tilt measured at its time.
 
     Vision reports at 60 Hz stamped with the image's time, the driver at 240 Hz; the tilt taken is
-    the last one measured at or before the image (the board was there when the picture was taken).
+    the last one measured at or before the image (the board was there when the picture was taken),
+    or the oldest one kept (``keep_s``) for an image older than every tilt.
     """
 
     def __init__(self, *, keep_s: float = 0.5) -> None:

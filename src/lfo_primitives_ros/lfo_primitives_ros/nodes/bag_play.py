@@ -75,7 +75,8 @@ class BagPlayNode(Node):
         except BagError as error:  # the storage changed under us after it was checked
             self.get_logger().error(f'playback stopped: {error}')
             self.exit_code = 1
-        self.finished = True
+        finally:
+            self.finished = True
 
     def _replay(self) -> None:
         # Let subscribers discover the publishers before the first message (up to 2 s if none listens).

@@ -4,7 +4,7 @@ The selector, the controllers and the recogniser all act on
 :class:`~lfo_primitives_ros.maze.task.Observation` values from ``/vision/marble`` and
 ``/maze/joint_states``; a message that does not decode is counted and logged once, never acted on.
 Controllers steer by the marble alone and pass ``with_tilt=False``: their observations carry NaN
-for the tilt, and they are spared decoding the joint states at 240 Hz, five processes over.
+for the tilt, and they are spared decoding the joint states at 240 Hz, once per controller node.
 """
 
 from __future__ import annotations
@@ -19,21 +19,17 @@ from sensor_msgs.msg import JointState
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.endpoints import subscription
-from lfo_msgs_py.values import BoardTilt, ObjectState
+from lfo_msgs_py.values import BoardTilt
 from lfo_primitives_ros.maze.task import Observation, ObservationAssembler
 
 __all__ = ['MazeObservations']
 
 
 class MazeObservations:
-    def __init__(self, node: Node, on_observation: Callable[[Observation], None], *,
-                 on_tilt: Callable[[BoardTilt], None] | None = None,
-                 on_marble: Callable[[ObjectState], None] | None = None, with_tilt: bool = True) -> None:
+    def __init__(self, node: Node, on_observation: Callable[[Observation], None], *, with_tilt: bool = True) -> None:
         self._node = node
         self._assembler = ObservationAssembler()
         self._on_observation = on_observation
-        self._on_tilt = on_tilt
-        self._on_marble = on_marble
         self.rejected: Counter[str] = Counter()
         self.latest: Observation | None = None
         subscription(node, topics.vision_topic('marble'), self._marble)
@@ -54,8 +50,6 @@ class MazeObservations:
             self._reject(topics.MAZE_JOINT_STATES.name, error)
             return
         self._assembler.on_tilt(tilt)
-        if self._on_tilt is not None:
-            self._on_tilt(tilt)
 
     def _marble(self, msg: Odometry) -> None:
         try:
@@ -63,8 +57,6 @@ class MazeObservations:
         except codecs.EncodingError as error:
             self._reject('/vision/marble', error)
             return
-        if self._on_marble is not None:
-            self._on_marble(marble)
         obs = self._assembler.observe(marble)
         if obs is not None:
             self.latest = obs

@@ -6,9 +6,12 @@ task (``task:=maze``, see :mod:`lfo_primitives_ros.nodes.tasks`) brings the cont
 the command topic. A controller commands (the maze: ``/maze/tilt_controller/commands``) only while
 ``/primitives/active`` names its kind, once per observation; at every other time it publishes
 nothing, so exactly one controller drives the robot.
-When its primitive ends (the observable event that completes it, or one that means it failed) it
-reports on ``/primitives/status`` and falls quiet until the selector decides again; a primitive
-taken away by a newer decision is reported preempted.
+When its primitive ends (the observable event that completes it, or one that means it failed, or a
+sub-goal it cannot use) it reports on ``/primitives/status`` and falls quiet until the selector
+decides again. A primitive taken away by a newer decision is reported by the selector, which took
+it; the controller just falls quiet. One that runs past its ``time_limit_s`` (by half a second:
+the selector normally ends it first) is ended here too, so a controller never drives on alone
+after the selector has gone.
 
     ros2 run lfo_primitives_ros primitive_controller --ros-args -p kind:=guide --params-file config/maze/agent.yaml
     ros2 run lfo_primitives_ros primitive_controllers --ros-args --params-file config/maze/agent.yaml
@@ -40,6 +43,8 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
 from lfo_primitives_ros.nodes.tasks import TASKS, declare_task
 
+_LIMIT_MARGIN_S = 0.5
+
 
 class PrimitiveControllerNode(Node):
     def __init__(self, *, kind: str | None = None, process: ProcessArguments | None = None) -> None:
@@ -58,6 +63,9 @@ class PrimitiveControllerNode(Node):
         self._to_msg = task.command_to_msg
         self._active: ActivePrimitive | None = None
         self._running = False
+        self._began_ns = 0
+        self._reported: int | None = None
+        """The last decision this controller reported on: it does not begin that one again."""
         self._commands = 0
         self._outcomes: deque[str] = deque(maxlen=5)
         self._command_pub = publisher(self, task.command_topic)
@@ -71,8 +79,6 @@ class PrimitiveControllerNode(Node):
         previous = self._active
         if previous is not None and active.sequence == previous.sequence:
             return
-        if self._running and previous is not None:
-            self._report(previous, OutcomeResult.PREEMPTED, f'decision {active.sequence} came first')
         self._active = active
         self._running = False
         if active.kind == self.kind:
@@ -85,10 +91,11 @@ class PrimitiveControllerNode(Node):
         assert self._active is not None
         try:
             self._controller.begin(obs, self._active.sub_goal)
-        except KeyError as missing:
-            self._report(self._active, OutcomeResult.FAILED, f'sub-goal lacks {missing}')
-            self._active = None
+        except ValueError as error:
+            self.get_logger().error(f'cannot perform decision {self._active.sequence}: {error}')
+            self._report(self._active, OutcomeResult.FAILED, str(error))
             return
+        self._began_ns = obs.stamp_ns
         self._running = True
 
     def _on_observation(self, obs: Any) -> None:
@@ -96,11 +103,16 @@ class PrimitiveControllerNode(Node):
         if active is None or active.kind != self.kind:
             return
         if not self._running:
-            if self._outcome_sent(active):
+            if self._reported == active.sequence:
                 return
             self._begin(obs)
             if not self._running:
                 return
+        limit_s = active.time_limit_s
+        if limit_s > 0 and (obs.stamp_ns - self._began_ns) / 1e9 > limit_s + _LIMIT_MARGIN_S:
+            self._report(active, OutcomeResult.TIMED_OUT, 'time limit passed with no new decision')
+            self._running = False
+            return
         command, result, detail = self._controller.step(obs)
         self._command_pub.publish(self._to_msg(command))
         self._commands += 1
@@ -108,14 +120,12 @@ class PrimitiveControllerNode(Node):
             self._report(active, result, detail)
             self._running = False
 
-    def _outcome_sent(self, active: ActivePrimitive) -> bool:
-        return bool(self._outcomes) and self._outcomes[-1].startswith(f'#{active.sequence} ')
-
     def _report(self, active: ActivePrimitive, result: OutcomeResult, detail: str) -> None:
         self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
             stamp_ns=self.get_clock().now().nanoseconds, sequence=active.sequence, kind=active.kind,
             result=result, detail=detail)))
         self._outcomes.append(f'#{active.sequence} {result.value} ({detail})')
+        self._reported = active.sequence
 
     def _health(self) -> Health:
         values = {'commands': self._commands, 'last_outcomes': '; '.join(self._outcomes) or '-',

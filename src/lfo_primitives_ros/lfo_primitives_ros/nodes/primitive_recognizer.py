@@ -24,12 +24,12 @@ from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_msgs_py.values import GameEvent, ObjectState, PrimitiveInstance
+from lfo_msgs_py.values import GameEvent, PrimitiveInstance
 from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
-from lfo_primitives_ros.maze.task import ContactParams
+from lfo_primitives_ros.maze.task import ContactParams, Observation
 from lfo_primitives_ros.nodes.observing import MazeObservations
 
 PARAMS = (
@@ -58,13 +58,12 @@ class PrimitiveRecognizerNode(Node):
         self._problem = ''
         self._instances_pub = publisher(self, topics.PRIMITIVE_INSTANCES)
         envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._on_game_event)
-        self._observations = MazeObservations(self, lambda obs: None, on_tilt=self._observer.on_tilt,
-                                              on_marble=self._on_marble)
+        self._observations = MazeObservations(self, self._on_observation)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'recognition': self._health})
         self.get_logger().info(f'recognising into {self._database.path} ({self._database.count()} instances so far)')
 
-    def _on_marble(self, marble: ObjectState) -> None:
-        self._store(self._observer.on_marble(marble))
+    def _on_observation(self, obs: Observation) -> None:
+        self._store(self._observer.on_observation(obs))
 
     def _on_game_event(self, event: GameEvent) -> None:
         self._store(self._observer.on_game_event(event))

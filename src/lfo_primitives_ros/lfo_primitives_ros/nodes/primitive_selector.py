@@ -75,8 +75,10 @@ class PrimitiveSelectorNode(Node):
         self._executive_params = ExecutiveParams(
             time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in task.kinds},
             preempt_on_new_kind=config['preempt_on_new_kind'])
-        self._executive = Executive(None, self._executive_params)
-        self._problem = 'database not read yet'
+        # Numbered from the clock, so a restarted selector never reuses a number still in /primitives/status.
+        self._executive = Executive(None, self._executive_params, first_sequence=time.time_ns() // 1_000_000)
+        self._database_problem = ''
+        self._selection_problem = 'database not read yet'
         self._loading = False
         self._revision = -1
         self._playing = False
@@ -95,14 +97,20 @@ class PrimitiveSelectorNode(Node):
 
     # -- the database --------------------------------------------------------------------------
     def _reload(self) -> None:
-        """Start rereading the database if its revision changed; the current selector keeps deciding."""
+        """Start rereading the database if its revision changed; the current selector keeps deciding.
+
+        A failed read is retried at the next period. The database is added to while the selector
+        runs (by the recogniser, the learner); a file deleted and rebuilt under the same name is not
+        followed (SQLite's WAL files belong to the old one), so rebuild with the selector stopped.
+        """
         if self._loading:
             return
         try:
             revision = self._database.revision
         except DatabaseError as error:
-            self._problem = str(error)
+            self._database_problem = str(error)
             return
+        self._database_problem = ''
         if revision == self._revision:
             return
         self._loading = True
@@ -113,21 +121,24 @@ class PrimitiveSelectorNode(Node):
             with PrimitiveDatabase(self._database.path) as database:
                 selector = Selector(database.snapshot(), self._params)
         except (DatabaseError, SelectionError) as error:
-            self._problem = str(error)
-            self.get_logger().error(f'cannot select from {self._database.path}: {error}; holding the board')
+            if str(error) != self._selection_problem:  # retried every period: say it once
+                kept = 'keeping the points read before' if self._executive.selector else 'holding the board'
+                self.get_logger().error(f'cannot select from {self._database.path}: {error}; {kept}')
+            self._selection_problem = str(error)
         else:
             self._executive.selector = selector  # one reference swap: decisions carry on
-            self._problem = ''
+            self._selection_problem = ''
+            self._revision = revision
             self.get_logger().info(f'{len(selector.points)} primitives from {self._database.path} '
                                    f'(revision {selector.revision})')
         finally:
-            self._revision = revision
             self._loading = False
 
     # -- deciding --------------------------------------------------------------------------------
     def _on_game_event(self, event: GameEvent) -> None:
         self._playing = event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED)
         self._publish_idle()
+        self._report_ended(event.stamp_ns)
 
     def _on_status(self, outcome: PrimitiveOutcome) -> None:
         self._executive.on_outcome(outcome)
@@ -140,20 +151,29 @@ class PrimitiveSelectorNode(Node):
         try:
             decision = executive.update(obs.stamp_ns, obs.state)
         except SelectionError as error:
-            self._problem = str(error)
+            self._selection_problem = str(error)
             self._publish_idle()
+            self._report_ended(obs.stamp_ns)
             return
-        for ended, result in executive.ended:
-            self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
-                stamp_ns=obs.stamp_ns, sequence=ended.sequence, kind=ended.kind, result=result,
-                detail='ended by the selector')))
-        executive.ended.clear()
+        self._report_ended(obs.stamp_ns)
         if decision is None:
             return
         self._decision_s.append(time.perf_counter() - started)
         self._decisions += 1
         self._idle_published = False
         self._active_pub.publish(codecs.envelope_to_msg(decision))
+
+    def _report_ended(self, stamp_ns: int) -> None:
+        """Outcomes of the primitives the selector ended itself (time limit, preemption, end of play).
+
+        The selector is their only reporter: a controller whose primitive is taken away falls
+        quiet without reporting, so every primitive gets exactly one outcome.
+        """
+        for ended, result in self._executive.ended:
+            self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
+                stamp_ns=stamp_ns, sequence=ended.sequence, kind=ended.kind, result=result,
+                detail='ended by the selector')))
+        self._executive.ended.clear()
 
     def _publish_idle(self) -> None:
         if self._idle_published:
@@ -173,8 +193,11 @@ class PrimitiveSelectorNode(Node):
         selector, active = self._executive.selector, self._executive.active
         values['points'] = len(selector.points) if selector is not None else 0
         values['active'] = f'{active.kind} #{active.sequence}' if active else 'none'
-        if self._problem:
-            return Health(level=Level.ERROR, message=f'no decisions, board held: {self._problem}', values=values)
+        problem = self._database_problem or self._selection_problem
+        if problem and self._executive.selector is None:
+            return Health(level=Level.ERROR, message=f'no decisions, board held: {problem}', values=values)
+        if problem:
+            return Health(level=Level.WARN, message=f'deciding from the points read before: {problem}', values=values)
         return Health(level=Level.OK, message='selecting', values=values)
 
 

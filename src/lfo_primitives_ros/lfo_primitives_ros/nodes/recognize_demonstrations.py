@@ -4,13 +4,15 @@
 
 Each bag is read in its recorded order through the same :class:`~lfo_primitives_ros.maze.recognition.PlayObserver`
 the ``primitive_recognizer`` node runs live, so a bag gives the same instances whether it is
-replayed into the graph or read here (without a graph, in a second). Every instance is committed
-as it is found. A bag holding intent labels (``/sim/demonstrator/intent``, recorded from the
+replayed into the graph or read here (without a graph, in a second). The database is written once
+every bag has been read whole (one transaction per instance), so a bad bag stores nothing. A
+recording with no game events (a cell with no referee) is read as one game with ``--one-game``.
+A bag holding intent labels (``/sim/demonstrator/intent``, recorded from the
 scripted demonstrator) is also checked: the table printed says how many recognised instances agree
 with what the demonstrator intended, in kind and within ``--tolerance`` seconds at both ends.
 
-A bag that cannot be read, or lacks the marble or tilt topic, stops the command (exit code 2)
-with the bag and the problem named, before anything of it is stored.
+A bag that cannot be read, or lacks the marble, tilt or (without ``--one-game``) game-event topic,
+stops the command (exit code 2) with the bag and the problem named, before anything is stored.
 """
 
 from __future__ import annotations
@@ -55,10 +57,11 @@ class BagRecognition:
         return agreement(recognised, self.labelled, tolerance_s=tolerance_s)
 
 
-def recognise_bag(path: Path, observer: PlayObserver) -> BagRecognition:
+def recognise_bag(path: Path, observer: PlayObserver, *, one_game: bool = False) -> BagRecognition:
     """Every instance in a bag (and its intent labels); raises BagError naming the bag if it cannot be used."""
     info = open_bag(path)
-    missing = [name for name in _NEEDED if name not in info.topics]
+    needed = _NEEDED[:2] if one_game else _NEEDED
+    missing = [name for name in needed if name not in info.topics]
     if missing:
         raise BagError(f'{path}: no {", ".join(missing)}: not a recording of a maze cell')
     observer.recognizer.source = str(path)
@@ -108,11 +111,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--layout', default='maze/layouts/serpentine.yaml',
                         help='layout file; a relative path is looked up in the installed config directory')
     parser.add_argument('--tolerance', type=float, default=0.2, help='boundary tolerance (s) against intent labels')
+    parser.add_argument('--one-game', action='store_true',
+                        help='read each bag as one game, without game events (a cell with no referee)')
     args = parser.parse_args(argv)
     try:
         layout = load_layout(resolve_config_path(args.layout))
-        observer = PlayObserver(MazeRecognizer(layout, ContactParams(), source=''))
-        results = [(bag.name, recognise_bag(bag, observer)) for bag in args.bags]
+        results = []
+        for bag in args.bags:
+            observer = PlayObserver(MazeRecognizer(layout, ContactParams(), source=''), follow_games=not args.one_game)
+            results.append((bag.name, recognise_bag(bag, observer, one_game=args.one_game)))
         if args.replace:
             for suffix in ('', '-wal', '-shm'):
                 Path(f'{args.database}{suffix}').unlink(missing_ok=True)

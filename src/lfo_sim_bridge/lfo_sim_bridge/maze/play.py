@@ -111,6 +111,7 @@ def play_agent(layout: Layout, executive: Executive, controllers: dict[str, Prim
         s = maze.cell.physics.state
         obs = Observation(round(maze.time_s * 1e9), s.x, s.y, s.vx, s.vy, *maze.driver.tilt)
         decision = executive.update(obs.stamp_ns, obs.state)
+        executive.ended.clear()  # nobody to report time-outs to here
         if decision is not None:
             running = controllers[decision.kind]
             running.begin(obs, decision.sub_goal)
