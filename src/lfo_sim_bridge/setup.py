@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'sim_clock = lfo_sim_bridge.nodes.sim_clock:main',
             'maze_sim = lfo_sim_bridge.nodes.maze_sim:main',
+            'maze_experiment = lfo_sim_bridge.maze.experiment:main',
         ],
     },
 )

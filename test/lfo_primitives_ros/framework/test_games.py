@@ -41,3 +41,4 @@ def test_the_table_has_a_row_per_game_and_the_totals() -> None:
     assert lines[1].split()[:2] == ['1', '20.00'] and lines[2].split()[:2] == ['2', '30.00']
     assert lines[3].split()[:2] == ['total', '50.00'] and lines[3].split()[-1] == '2/2'
     assert lines[4].split()[:2] == ['mean', '25.00']
+    assert format_table(tally.records, header=False, rows=False).splitlines()[0].split()[0] == 'total'

@@ -6,13 +6,11 @@ import collections
 import math
 
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfo_msgs_py.values import GameEventKind, OutcomeResult
-from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
-from lfo_primitives_ros.framework.selection import SelectionParams, Selector
+from lfo_primitives_ros.maze.agent import agent_from_parameters
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_sim_bridge.maze.play import play_agent
@@ -22,19 +20,11 @@ from support.ros_graph import REPO_ROOT
 PARAMS = ControllerParams()
 
 
-def _agent() -> tuple[Executive, dict[str, PrimitiveController]]:
-    config = yaml.safe_load((REPO_ROOT / 'config' / 'maze' / 'agent.yaml').read_text())
-    selection = config['primitive_selector']['ros__parameters']
-    selector = Selector(observed_points(), SelectionParams(weights=tuple(selection['weights']), alpha=selection['alpha'],
-                                                     n=selection['n'], vote=selection['vote']))
-    executive = Executive(selector, ExecutiveParams(time_limits_s=selection['time_limit_s']))
-    return executive, {kind: PrimitiveController(kind, LAYOUT, PARAMS, ContactParams()) for kind in KINDS}
-
-
 def test_the_observation_only_agent_completes_games_without_falling() -> None:
-    executive, controllers = _agent()
+    agent = agent_from_parameters(observed_points(), LAYOUT, REPO_ROOT / 'config' / 'maze' / 'agent.yaml')
+    assert agent.executive.params.time_limits_s['roll_to_corner'] == 15.0  # the file's values, not defaults
     for seed in range(3):
-        game = play_agent(LAYOUT, executive, controllers, seed=seed)
+        game = play_agent(LAYOUT, agent.executive, agent.controllers, seed=seed)
         kinds = collections.Counter(e.kind for e in game.events)
         assert game.events[-1].kind is GameEventKind.GOAL, game.events[-1]
         assert kinds[GameEventKind.FELL] == 0 and kinds[GameEventKind.STUCK] == 0

@@ -68,11 +68,15 @@ def _row(label: str, time_s: float, falls: int, stuck: int, penalties_s: float, 
     return f'{label:>5} {time_s:9.2f} {falls:6d} {stuck:6d} {penalties_s:14.1f} {cost_s:9.2f} {completed:>10}'
 
 
-def format_table(records: Sequence[GameRecord], *, header: bool = True, total: bool = True) -> str:
-    """The per-game table and, with ``total``, the sums (and mean time) over the games."""
+def format_table(records: Sequence[GameRecord], *, header: bool = True, rows: bool = True, total: bool = True) -> str:
+    """The per-game table (``rows``) and, with ``total``, the sums (and mean time) over the games.
+
+    Printed a game at a time as games end (``total=False``), then the totals alone (``rows=False``).
+    """
     lines = [_HEADER] if header else []
-    lines += [_row(str(r.game), r.time_s, r.falls, r.stuck, r.penalties_s, r.cost_s, 'yes' if r.completed else 'NO')
-              for r in records]
+    if rows:
+        lines += [_row(str(r.game), r.time_s, r.falls, r.stuck, r.penalties_s, r.cost_s, 'yes' if r.completed else 'NO')
+                  for r in records]
     if total and records:
         n = len(records)
         lines.append(_row('total', sum(r.time_s for r in records), sum(r.falls for r in records),

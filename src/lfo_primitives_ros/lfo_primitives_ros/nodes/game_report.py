@@ -41,7 +41,7 @@ class GameReportNode(Node):
             return
         print(format_table([record], header=len(self._tally.records) == 1, total=False), flush=True)
         if self._games and len(self._tally.records) >= self._games:
-            print(format_table(self._tally.records), flush=True)
+            print(format_table(self._tally.records, header=False, rows=False), flush=True)
             self.finished = True
 
     def destroy_node(self) -> None:
