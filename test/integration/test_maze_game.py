@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import pytest
@@ -38,6 +39,7 @@ def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunne
     [
         ('lfo_sim_bridge', 'maze_sim', ['-p', 'layout:=/nonexistent.yaml'], "parameter 'layout': cannot read layout"),
         ('lfo_sim_bridge', 'maze_sim', ['-p', 'camera_rate_hz:=50.0'], "parameter 'camera_rate_hz'"),
+        ('lfo_sim_bridge', 'maze_sim', ['-p', 'clock_rate_hz:=50.0'], "parameter 'clock_rate_hz': 50.0 Hz does not divide"),
         ('lfo_primitives_ros', 'maze_driver', [], "parameter 'port' is required"),
         ('lfo_primitives_ros', 'maze_driver', ['-p', 'port:=/tmp/x', '-p', 'max_tilt:=0.5'], "parameter 'max_tilt'"),
     ],
@@ -49,3 +51,13 @@ def test_bad_parameters_stop_the_maze_nodes_naming_them(
     assert code == 2
     assert reason in output
     assert 'Traceback' not in output
+
+
+def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessRunner, probe: GraphProbe,
+                                                             tmp_path: Path) -> None:
+    """``clock_rate_hz`` thins /clock (every use_sim_time node pays for each one) without slowing the sim."""
+    processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'clock_rate_hz:=60.0', '-p',
+                     'publish_images:=false', '-p', f'link_path:={tmp_path / "board"}'], name='maze_sim')
+    ticks = [codecs.stamp_from_msg(m.clock) for m in probe.collect(topics.CLOCK, count=30, timeout=20)]
+    steps = {round((b - a) / 1e6, 3) for a, b in itertools.pairwise(ticks)}
+    assert steps == {16.667}, steps
