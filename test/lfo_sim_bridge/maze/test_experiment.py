@@ -19,6 +19,10 @@ def test_games_are_played_reported_and_kept(tmp_path: Path, capsys) -> None:
     assert [(row['game'], row['seed'], row['completed']) for row in rows] == [('1', '5', 'True'), ('2', '6', 'True')]
     assert all(10.0 < float(row['time_s']) < 40.0 for row in rows)
     assert 'total' in printed and 'x real time' in printed
+    noisy = tmp_path / 'noisy.csv'
+    assert experiment.main(['--database', str(database), '--games', '1', '--seed', '5', '--dynamics-noise', '0.3',
+                            '--csv', str(noisy)]) == 0
+    assert next(csv.DictReader(noisy.open()))['time_s'] != rows[0]['time_s']  # the noise reaches the marble
 
 
 def test_a_missing_database_or_bad_agent_file_is_named(tmp_path: Path, capsys) -> None:

@@ -29,6 +29,8 @@ from lfo_primitives_ros.framework.games import GameRecord, GameTally, format_tab
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.maze.agent import MazeAgent, agent_from_parameters
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
+from lfo_sim_bridge.maze.cell import CellParams
+from lfo_sim_bridge.maze.physics import MarbleParams
 from lfo_sim_bridge.maze.play import play_agent
 
 __all__ = ['main', 'play_games']
@@ -36,14 +38,14 @@ __all__ = ['main', 'play_games']
 _CSV_FIELDS = ('game', 'seed', 'time_s', 'falls', 'stuck', 'penalties_s', 'cost_s', 'completed', 'wall_s')
 
 
-def play_games(layout: Layout, agent: MazeAgent, *, games: int, seed: int, out: TextIO | None = None,
-               ) -> list[dict[str, object]]:
+def play_games(layout: Layout, agent: MazeAgent, *, games: int, seed: int, cell: CellParams | None = None,
+               out: TextIO | None = None) -> list[dict[str, object]]:
     """Play ``games`` games; print each as it ends (to ``out``, standard output by default); the rows."""
     out = out or sys.stdout
     rows = []
     records: list[GameRecord] = []
     for i in range(games):
-        game = play_agent(layout, agent.executive, agent.controllers, seed=seed + i)
+        game = play_agent(layout, agent.executive, agent.controllers, seed=seed + i, cell=cell)
         tally = GameTally()
         for event in game.events:
             tally.on_event(event)
@@ -69,9 +71,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='layout file; a relative path is looked up in the installed config directory')
     parser.add_argument('--agent', default='maze/agent.yaml',
                         help='the agent parameter file (selector and controllers), as the nodes read it')
+    parser.add_argument('--dynamics-noise', type=float, default=0.0,
+                        help="standard deviation (m/s^2) of random accelerations of the marble, as maze_sim's dynamics_noise")
     args = parser.parse_args(argv)
     if args.games < 1:
         parser.error('--games must be at least 1')
+    if not 0.0 <= args.dynamics_noise <= 1.0:
+        parser.error('--dynamics-noise must be within [0, 1] m/s^2')
+    cell = CellParams(marble=MarbleParams(acceleration_noise=args.dynamics_noise))
     try:
         layout = load_layout(resolve_config_path(args.layout))
         with PrimitiveDatabase(args.database) as database:
@@ -81,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'maze_experiment: {error}', file=sys.stderr)
         return 2
     started = time.perf_counter()
-    rows = play_games(layout, agent, games=args.games, seed=args.seed)
+    rows = play_games(layout, agent, games=args.games, seed=args.seed, cell=cell)
     wall = time.perf_counter() - started
     simulated = sum(float(row['time_s']) for row in rows)
     print(f'{args.games} games, {simulated:.0f} s simulated in {wall:.1f} s ({simulated / wall:.0f}x real time)')

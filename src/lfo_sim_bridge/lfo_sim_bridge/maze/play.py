@@ -19,6 +19,7 @@ from lfo_primitives_ros.maze.controllers import PrimitiveController
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_primitives_ros.maze.task import Observation
+from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
 from lfo_sim_bridge.maze.in_process import InProcessMaze
 
@@ -88,9 +89,9 @@ class AgentGame:
 
 
 def play_agent(layout: Layout, executive: Executive, controllers: dict[str, PrimitiveController], *, seed: int,
-               camera_rate_hz: float = 60.0) -> AgentGame:
+               camera_rate_hz: float = 60.0, cell: CellParams | None = None) -> AgentGame:
     """One game of the agent, deciding at every camera frame from the true state (no vision)."""
-    maze = InProcessMaze(layout, seed=seed)
+    maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.AGENT)
     periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
