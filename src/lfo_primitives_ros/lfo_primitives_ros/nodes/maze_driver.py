@@ -59,7 +59,8 @@ PARAMS = (
     Param(name='reconnect_period_s', type=float, default=0.5, low=0.05, high=60.0,
           description='How often to try reopening a lost link.'),
     Param(name='resume_mode_after_link_loss', type=bool, default=False,
-          description='Re-enter the mode once the link is back (simulation); otherwise hold until asked.'),
+          description='Re-enter the mode (and level again if unlevelled) once the link is back (simulation); '
+                      'otherwise hold until asked.'),
 )
 
 
@@ -190,6 +191,8 @@ class MazeDriverNode(Node):
                 self.get_logger().error(f'motor board link lost: motors off; {self._wanted_mode.value} '
                                         'again once it is back')
                 self._mode_pending = self._wanted_mode is not Mode.HOLD
+                # Lost while levelling (or before): level again once it answers, if levelling was asked at start.
+                self._level_requested = self._config['level_on_start']
             elif self._link_up:
                 self.get_logger().error('motor board link lost: motors off, mode hold; reconnecting')
                 # The board resumes in hold; the parameter says so, and a new mode must be asked for.
