@@ -105,22 +105,3 @@ def test_a_dropped_link_is_reported_and_recovers_without_a_restart(agent_cell: G
     assert agent_cell.collect(topics.MAZE_JOINT_STATES, timeout=5)
     assert agent_cell.diagnostic('maze_driver: board')['mode'] == 'hold'  # nothing moves until asked again
 
-
-def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: ProcessRunner, probe: GraphProbe,
-                                                                   tmp_path) -> None:
-    """``resume_mode_after_link_loss`` (simulation only): after the link is back, levelled and in agent mode again,
-    even when the link dropped while the board was levelling."""
-    path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False},
-                     driver={'mode': 'agent', 'resume_mode_after_link_loss': True})
-    cell = processes.start([CELL, path], name='cell')
-    client = probe.node.create_client(SetBool, '/maze_sim/set_link_connected')
-    assert client.wait_for_service(timeout_sec=20)
-    cell.wait_for_output('levelling the board', timeout=30)
-    for connected in (False, True):
-        future = client.call_async(SetBool.Request(data=connected))
-        assert probe.spin_until(future.done, 5) and future.result().success
-        if not connected:
-            cell.wait_for_output('agent again once it is back', timeout=10)
-    deadline = time.monotonic() + 20
-    while (board := probe.diagnostic('maze_driver: board'))['mode'] != 'agent':
-        assert time.monotonic() < deadline, board

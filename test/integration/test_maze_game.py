@@ -1,11 +1,17 @@
-"""The maze cell's nodes on their own: a demonstrated game through the graph, and bad parameters."""
+"""The maze cell's nodes on their own: a demonstrated game through the graph, bad parameters, simulation options.
+
+Tests that start a cell of their own live here, not beside test_maze_cell's module-wide cell: two simulators
+on one domain would answer each other's services and diagnostics.
+"""
 
 from __future__ import annotations
 
 import itertools
+import time
 from pathlib import Path
 
 import pytest
+from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
@@ -61,3 +67,23 @@ def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessR
     ticks = [codecs.stamp_from_msg(m.clock) for m in probe.collect(topics.CLOCK, count=30, timeout=20)]
     steps = {round((b - a) / 1e6, 3) for a, b in itertools.pairwise(ticks)}
     assert steps == {16.667}, steps
+
+
+def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: ProcessRunner, probe: GraphProbe,
+                                                                   tmp_path) -> None:
+    """``resume_mode_after_link_loss`` (simulation only): after the link is back, levelled and in agent mode again,
+    even when the link dropped while the board was levelling."""
+    path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False},
+                     driver={'mode': 'agent', 'resume_mode_after_link_loss': True})
+    cell = processes.start([CELL, path], name='cell')
+    client = probe.node.create_client(SetBool, '/maze_sim/set_link_connected')
+    assert client.wait_for_service(timeout_sec=20)
+    cell.wait_for_output('levelling the board', timeout=30)
+    for connected in (False, True):
+        future = client.call_async(SetBool.Request(data=connected))
+        assert probe.spin_until(future.done, 5) and future.result().success
+        if not connected:
+            cell.wait_for_output('agent again once it is back', timeout=10)
+    deadline = time.monotonic() + 20
+    while (board := probe.diagnostic('maze_driver: board'))['mode'] != 'agent':
+        assert time.monotonic() < deadline, board
