@@ -65,8 +65,10 @@ def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessR
     processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'clock_rate_hz:=60.0', '-p',
                      'publish_images:=false', '-p', f'link_path:={tmp_path / "board"}'], name='maze_sim')
     ticks = [codecs.stamp_from_msg(m.clock) for m in probe.collect(topics.CLOCK, count=30, timeout=20)]
-    steps = {round((b - a) / 1e6, 3) for a, b in itertools.pairwise(ticks)}
-    assert steps == {16.667}, steps
+    # Every tick is a camera period after the last (a keep-last-1 topic may drop one under load), never a board period.
+    periods = [(b - a) / (1e9 / 60) for a, b in itertools.pairwise(ticks)]
+    assert all(abs(p - round(p)) < 1e-3 and p >= 1 - 1e-3 for p in periods), periods
+    assert sum(round(p) == 1 for p in periods) > len(periods) // 2, periods
 
 
 def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: ProcessRunner, probe: GraphProbe,
