@@ -33,6 +33,7 @@ import enum
 import math
 import struct
 from dataclasses import dataclass
+from typing import NamedTuple
 
 __all__ = [
     'EFFORT_SCALE',
@@ -48,6 +49,7 @@ __all__ = [
     'encode_command',
     'encode_status',
     'encode_zero',
+    'status_flags',
 ]
 
 PROTOCOL_VERSION = 1
@@ -67,9 +69,6 @@ class FrameType(enum.IntEnum):
     STATUS = 0x81
 
 
-_LENGTHS = {FrameType.COMMAND: _COMMAND.size, FrameType.ZERO: 0, FrameType.STATUS: _STATUS.size}
-
-
 class StatusFlags(enum.IntFlag):
     MOTORS_ENABLED = 1
     WATCHDOG = 2
@@ -77,8 +76,22 @@ class StatusFlags(enum.IntFlag):
     ZEROED = 8
 
 
-@dataclass(frozen=True, slots=True)
-class BoardCommand:
+_FLAGS = tuple(StatusFlags(value) for value in range(16))
+
+
+def status_flags(value: int) -> StatusFlags:
+    """The flags of a status byte's defined bits, looked up rather than built by the enum machinery.
+
+    Building an IntFlag costs about a microsecond, and every board period makes one on each side
+    of the link; the sixteen possible values are made once here.
+    """
+    return _FLAGS[value & 0x0F]
+
+
+# Frames are named tuples rather than frozen dataclasses: one of each is built and taken apart
+# every board period on each side of the link, and a frozen dataclass's __init__ costs several
+# times a tuple's. They are immutable, compare by value and hash all the same.
+class BoardCommand(NamedTuple):
     answers: int
     enable: bool
     effort_x: float
@@ -90,8 +103,7 @@ class BoardZero:
     pass
 
 
-@dataclass(frozen=True, slots=True)
-class BoardStatus:
+class BoardStatus(NamedTuple):
     seq: int
     time_us: int
     flags: StatusFlags
@@ -103,40 +115,71 @@ class BoardStatus:
     level_y: float
 
 
-def crc16(data: bytes) -> int:
+def crc16(data: bytes | bytearray) -> int:
     """CRC-16/CCITT-FALSE: the standard library's crc_hqx from 0xFFFF (C speed, 240 frames/s)."""
     return binascii.crc_hqx(data, 0xFFFF)
 
 
-def _frame(kind: FrameType, payload: bytes) -> bytes:
-    body = _HEADER.pack(PROTOCOL_VERSION, kind, len(payload)) + payload
+def _body(payload: struct.Struct) -> struct.Struct:
+    """One struct for version, type, length and payload, so a frame's body is packed in one call."""
+    return struct.Struct(_HEADER.format + payload.format.lstrip('<'))
+
+
+_COMMAND_BODY = _body(_COMMAND)
+_STATUS_BODY = _body(_STATUS)
+_COMMAND_HEADER = (PROTOCOL_VERSION, int(FrameType.COMMAND), _COMMAND.size)
+_STATUS_HEADER = (PROTOCOL_VERSION, int(FrameType.STATUS), _STATUS.size)
+
+
+def _frame(body: bytes) -> bytes:
     return SYNC + body + _CRC.pack(crc16(body))
+
+
+_ZERO_FRAME = _frame(_HEADER.pack(PROTOCOL_VERSION, FrameType.ZERO, 0))
 
 
 def _effort(value: float) -> int:
     """Effort on the wire, clamped to full scale; a non-finite effort is none at all."""
     if not math.isfinite(value):
         return 0
-    return max(-EFFORT_SCALE, min(EFFORT_SCALE, round(value * EFFORT_SCALE)))
+    counts = round(value * EFFORT_SCALE)
+    return -EFFORT_SCALE if counts < -EFFORT_SCALE else (EFFORT_SCALE if counts > EFFORT_SCALE else counts)
 
 
 def encode_command(command: BoardCommand) -> bytes:
-    return _frame(FrameType.COMMAND, _COMMAND.pack(command.answers & 0xFFFF, int(command.enable),
-                                                   _effort(command.effort_x), _effort(command.effort_y)))
+    answers, enable, effort_x, effort_y = command
+    return _frame(_COMMAND_BODY.pack(*_COMMAND_HEADER, answers & 0xFFFF, int(enable), _effort(effort_x),
+                                     _effort(effort_y)))
 
 
 def encode_zero() -> bytes:
-    return _frame(FrameType.ZERO, b'')
+    return _ZERO_FRAME
 
 
 def _level(value: float) -> int:
-    return max(-32768, min(32767, round(value / LEVEL_UNIT_RAD)))
+    units = round(value / LEVEL_UNIT_RAD)
+    return -32768 if units < -32768 else (32767 if units > 32767 else units)
 
 
 def encode_status(status: BoardStatus) -> bytes:
-    return _frame(FrameType.STATUS, _STATUS.pack(
-        status.seq & 0xFFFF, status.time_us & 0xFFFFFFFF, int(status.flags), status.motor_x, status.motor_y,
-        status.knob_x, status.knob_y, _level(status.level_x), _level(status.level_y)))
+    seq, time_us, flags, motor_x, motor_y, knob_x, knob_y, level_x, level_y = status
+    return _frame(_STATUS_BODY.pack(
+        *_STATUS_HEADER, seq & 0xFFFF, time_us & 0xFFFFFFFF, int(flags),
+        motor_x, motor_y, knob_x, knob_y, _level(level_x), _level(level_y)))
+
+
+def _parse_status(buffer: bytes | bytearray) -> BoardStatus:
+    seq, time_us, flags, mx, my, kx, ky, lx, ly = _STATUS.unpack_from(buffer, 5)
+    return BoardStatus(seq, time_us, _FLAGS[flags & 0x0F], mx, my, kx, ky, lx * LEVEL_UNIT_RAD, ly * LEVEL_UNIT_RAD)
+
+
+def _parse_command(buffer: bytes | bytearray) -> BoardCommand:
+    answers, flags, ex, ey = _COMMAND.unpack_from(buffer, 5)
+    return BoardCommand(answers, bool(flags & 1), ex / EFFORT_SCALE, ey / EFFORT_SCALE)
+
+
+def _parse_zero(buffer: bytes | bytearray) -> BoardZero:
+    return BoardZero()
 
 
 Frame = BoardCommand | BoardZero | BoardStatus
@@ -152,6 +195,12 @@ class FrameDecoder:
 
     def feed(self, data: bytes) -> list[Frame]:
         buffer = self._buffer
+        if not buffer and len(data) > 6 and data[:2] == SYNC and len(data) == data[4] + 7:
+            # Exactly one frame, as a link mostly delivers them: if it is sound, the scan below
+            # would return it and leave the buffer empty, so skip the buffer.
+            frame = _parse(data, data[2], data[3], data[4])
+            if frame is not None:
+                return [frame]
         buffer += data
         frames: list[Frame] = []
         while True:
@@ -174,9 +223,7 @@ class FrameDecoder:
                     del buffer[:2]
                     continue
                 break
-            body = bytes(buffer[2:5 + length])
-            (crc,) = _CRC.unpack_from(buffer, 5 + length)
-            frame = self._parse(version, kind, length, body, crc)
+            frame = _parse(buffer, version, kind, length)
             if frame is None:
                 self.dropped += 1
                 del buffer[:2]
@@ -188,21 +235,18 @@ class FrameDecoder:
             buffer.clear()
         return frames
 
-    @staticmethod
-    def _parse(version: int, kind: int, length: int, body: bytes, crc: int) -> Frame | None:
-        if crc16(body) != crc or version != PROTOCOL_VERSION:
-            return None
-        try:
-            frame_type = FrameType(kind)
-        except ValueError:
-            return None
-        if _LENGTHS[frame_type] != length:
-            return None
-        payload = body[3:]
-        if frame_type is FrameType.STATUS:
-            seq, time_us, flags, mx, my, kx, ky, lx, ly = _STATUS.unpack(payload)
-            return BoardStatus(seq, time_us, StatusFlags(flags & 0x0F), mx, my, kx, ky, lx * LEVEL_UNIT_RAD, ly * LEVEL_UNIT_RAD)
-        if frame_type is FrameType.COMMAND:
-            answers, flags, ex, ey = _COMMAND.unpack(payload)
-            return BoardCommand(answers, bool(flags & 1), ex / EFFORT_SCALE, ey / EFFORT_SCALE)
-        return BoardZero()
+
+_PARSERS = {FrameType.COMMAND: (_COMMAND.size, _parse_command), FrameType.ZERO: (0, _parse_zero),
+            FrameType.STATUS: (_STATUS.size, _parse_status)}
+"""Payload length and parser of every frame type, by type byte."""
+
+
+def _parse(buffer: bytes | bytearray, version: int, kind: int, length: int) -> Frame | None:
+    """The whole frame at the start of ``buffer``, or None if it is not one a receiver accepts."""
+    expected, parse = _PARSERS.get(kind, (-1, None))
+    if parse is None or expected != length or version != PROTOCOL_VERSION:
+        return None
+    (crc,) = _CRC.unpack_from(buffer, 5 + length)
+    if crc16(buffer[2:5 + length]) != crc:
+        return None
+    return parse(buffer)

@@ -34,6 +34,9 @@ from lfo_primitives_ros.maze.board_protocol import (
 
 __all__ = ['DriverParams', 'DriverState', 'MazeDriverCore', 'Mode']
 
+_ZEROED = int(StatusFlags.ZEROED)
+_FAULT = int(StatusFlags.FAULT)
+
 
 class Mode(enum.Enum):
     HOLD = 'hold'
@@ -86,13 +89,17 @@ class DriverParams:
 
 
 def _clamp(value: float, limit: float) -> float:
-    return max(-limit, min(limit, value))
+    """``max(-limit, min(limit, value))``, NaN included, without two builtin calls (12 clamps a period)."""
+    upper = value if value < limit else limit
+    return upper if upper > -limit else -limit
 
 
 class _Axis:
     """Reference and rate demand for one tilt axis."""
 
-    def __init__(self) -> None:
+    def __init__(self, params: DriverParams) -> None:
+        self._p = params
+        self._least_demand = params.motor_deadband * params.motor_max_rate
         self.angle = 0.0
         self.rate = 0.0
         self.raw_rate = 0.0
@@ -100,12 +107,13 @@ class _Axis:
 
     def measure(self, angle: float, dt: float) -> None:
         if dt > 0:
-            self.raw_rate = (angle - self.angle) / dt
+            raw_rate = self.raw_rate = (angle - self.angle) / dt
             # One encoder count per frame is 4 mrad/s: smooth over 20 ms for reporting.
-            self.rate += (self.raw_rate - self.rate) * min(1.0, dt / 0.02)
+            blend = dt / 0.02
+            self.rate += (raw_rate - self.rate) * (blend if blend < 1.0 else 1.0)
         self.angle = angle
 
-    def effort(self, setpoint: float, dt: float, p: DriverParams, reach: float, limit: float) -> float:
+    def effort(self, setpoint: float, dt: float, reach: float, limit: float) -> float:
         """Move the reference towards ``setpoint`` within ``reach``; the effort that tracks it.
 
         ``limit`` is the hard limit the board must never pass. The motor's rate follows its drive
@@ -113,20 +121,26 @@ class _Axis:
         cut. The rate demand is bounded so that after this step that coasting stop point stays
         inside the limit (less a margin): a barrier that holds for every set-point sequence.
         """
+        p = self._p
+        max_rate = p.max_rate
         target = _clamp(setpoint, reach)
         previous = self.reference
-        self.reference = _clamp(previous + _clamp(target - previous, p.max_rate * dt), reach)
-        reference_rate = (self.reference - previous) / dt if dt > 0 else 0.0
-        demand = _clamp(reference_rate + p.position_gain * (self.reference - self.angle), p.max_rate)
+        reference = self.reference = _clamp(previous + _clamp(target - previous, max_rate * dt), reach)
+        reference_rate = (reference - previous) / dt if dt > 0 else 0.0
+        angle = self.angle
+        demand = _clamp(reference_rate + p.position_gain * (reference - angle), max_rate)
         if abs(demand) < p.rate_deadzone:
             demand = 0.0
         else:
-            demand = math.copysign(max(abs(demand), p.motor_deadband * p.motor_max_rate), demand)
+            least = self._least_demand
+            demand = math.copysign(least if least > abs(demand) else abs(demand), demand)
         tau, w = p.motor_time_constant_s, self.raw_rate
         bound = limit - p.barrier_margin
-        highest = w + ((bound - self.angle) / (dt + tau) - w) * tau / dt
-        lowest = w + ((-bound - self.angle) / (dt + tau) - w) * tau / dt
-        demand = _clamp(min(max(demand, lowest), highest), p.max_rate)
+        highest = w + ((bound - angle) / (dt + tau) - w) * tau / dt
+        lowest = w + ((-bound - angle) / (dt + tau) - w) * tau / dt
+        # min(max(demand, lowest), highest) and the clamp below, spelled out as the builtins decide
+        demand = lowest if lowest > demand else demand
+        demand = _clamp(highest if highest < demand else demand, max_rate)
         return demand / p.motor_max_rate
 
 
@@ -137,7 +151,7 @@ class MazeDriverCore:
         self.params = params
         self.state = DriverState.UNLEVELLED
         self.mode = Mode.HOLD
-        self._axes = (_Axis(), _Axis())
+        self._axes = (_Axis(params), _Axis(params))
         self.knobs = (0.0, 0.0)
         self.level = (0.0, 0.0)
         self._offset = [0.0, 0.0]
@@ -204,8 +218,7 @@ class MazeDriverCore:
         self._level_started_s = self.time_s
         self._level_good_since_s = None
         self._offset = [level - axis.angle for level, axis in zip(self.level, self._axes, strict=True)]
-        for axis in self._axes:
-            axis.reference = axis.angle
+        self._reference_at_angle()
         self.fault = ''
         return None
 
@@ -220,59 +233,63 @@ class MazeDriverCore:
     def on_status(self, status: BoardStatus) -> bytes:
         """Process one STATUS frame; the bytes to send back (always one COMMAND, maybe a ZERO)."""
         p = self.params
+        axis_x, axis_y = self._axes
+        seq, time_us, flags, motor_x, motor_y, knob_x, knob_y, level_x, level_y = status
         dt = 0.0
         if self._last_time_us is not None:
-            dt = ((status.time_us - self._last_time_us) & 0xFFFFFFFF) / 1e6
-        self._last_time_us = status.time_us
+            dt = ((time_us - self._last_time_us) & 0xFFFFFFFF) / 1e6
+        self._last_time_us = time_us
         self.time_s += dt
         self.last_status = status
-        zeroed = bool(status.flags & StatusFlags.ZEROED)
-        for axis, counts in zip(self._axes, (status.motor_x, status.motor_y), strict=True):
-            axis.measure(counts / p.motor_counts_per_rad, dt)
-        self.knobs = (status.knob_x / p.knob_counts_per_rad, status.knob_y / p.knob_counts_per_rad)
-        self.level = (status.level_x, status.level_y)
+        flags = int(flags)  # IntFlag's own & runs in Python
+        zeroed = bool(flags & _ZEROED)
+        axis_x.measure(motor_x / p.motor_counts_per_rad, dt)
+        axis_y.measure(motor_y / p.motor_counts_per_rad, dt)
+        self.knobs = (knob_x / p.knob_counts_per_rad, knob_y / p.knob_counts_per_rad)
+        self.level = (level_x, level_y)
 
         if self.state is DriverState.LINK_LOST:
             self.state = DriverState.READY if zeroed else DriverState.UNLEVELLED
             self.mode = Mode.HOLD
             self._hold = self.tilt
-            for axis in self._axes:
-                axis.reference = axis.angle
+            self._reference_at_angle()
         if self.state is DriverState.READY and not zeroed:
             self.state = DriverState.UNLEVELLED
             self.mode = Mode.HOLD
             self.fault = 'the board lost its encoder zero (power cycle?); level it again'
-        if status.flags & StatusFlags.FAULT:
+        if flags & _FAULT:
             self.fault = 'the board reports a motor fault'
 
         extra = b''
-        if self.state is DriverState.LEVELLING:
+        if self.state is DriverState.READY:
+            setpoints = self._setpoints()
+        elif self.state is DriverState.LEVELLING:
             setpoints, extra = self._levelling(dt)
         elif self.state is DriverState.ZEROING:
             setpoints = None
             if zeroed:
                 self.state = DriverState.READY
-                for axis in self._axes:
-                    axis.reference = axis.angle
+                self._reference_at_angle()
                 self._hold = self.tilt
                 setpoints = self._hold
-        elif self.state is DriverState.READY:
-            setpoints = self._setpoints()
         else:
             setpoints = None
 
         if setpoints is None or dt <= 0:
             if setpoints is None:
-                for axis in self._axes:
-                    axis.reference = axis.angle
-            enable = setpoints is not None
-            command = BoardCommand(status.seq, enable, 0.0, 0.0)
+                self._reference_at_angle()
+            command = BoardCommand(seq, setpoints is not None, 0.0, 0.0)
         else:
             limit = p.max_tilt if self.state is DriverState.READY else p.max_tilt / 2
-            efforts = [axis.effort(sp, dt, p, limit - p.limit_margin, limit)
-                       for axis, sp in zip(self._axes, setpoints, strict=True)]
-            command = BoardCommand(status.seq, True, efforts[0], efforts[1])
+            reach = limit - p.limit_margin
+            command = BoardCommand(seq, True, axis_x.effort(setpoints[0], dt, reach, limit),
+                                   axis_y.effort(setpoints[1], dt, reach, limit))
         return encode_command(command) + extra
+
+    def _reference_at_angle(self) -> None:
+        """Put both references where the board is, so nothing jumps when control resumes."""
+        for axis in self._axes:
+            axis.reference = axis.angle
 
     def _setpoints(self) -> tuple[float, float]:
         p = self.params

@@ -26,6 +26,7 @@ the learner all read the same file, so they agree on the geometry.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -99,6 +100,12 @@ class ReferencePath:
         self._cumulative = [0.0]
         for (x0, y0), (x1, y1) in zip(self.points, self.points[1:], strict=False):
             self._cumulative.append(self._cumulative[-1] + math.hypot(x1 - x0, y1 - y0))
+        # What progress() needs of each segment, worked out once: the referee asks every board period.
+        self._segments = tuple(
+            (x0, y0, x1 - x0, y1 - y0, s0, s1, s1 - s0, (s1 - s0) ** 2)
+            for (x0, y0), (x1, y1), s0, s1 in zip(self.points, self.points[1:], self._cumulative,
+                                                  self._cumulative[1:], strict=False)
+        )
 
     @property
     def length(self) -> float:
@@ -111,17 +118,19 @@ class ReferencePath:
         next to a wall is not credited with the lane on the wall's other side.
         """
         lo, hi = (-math.inf, math.inf) if near is None else (near - window, near + window)
+        # Arc length only grows along the path, so the segments reaching into [lo, hi] are one run.
+        first = max(bisect.bisect_left(self._cumulative, lo) - 1, 0)
+        end = bisect.bisect_right(self._cumulative, hi)
         best_distance, best_s = math.inf, 0.0
-        for i, ((x0, y0), (x1, y1)) in enumerate(zip(self.points, self.points[1:], strict=False)):
-            s0, s1 = self._cumulative[i], self._cumulative[i + 1]
+        for x0, y0, dx, dy, s0, s1, ds, ds2 in self._segments[first:end]:
             if s1 < lo or s0 > hi or s1 == s0:
                 continue
-            t = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / (s1 - s0) ** 2
-            t = min(max(t, (lo - s0) / (s1 - s0), 0.0), (hi - s0) / (s1 - s0), 1.0)
-            px, py = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+            t = ((x - x0) * dx + (y - y0) * dy) / ds2
+            t = min(max(t, (lo - s0) / ds, 0.0), (hi - s0) / ds, 1.0)
+            px, py = x0 + t * dx, y0 + t * dy
             distance = math.hypot(x - px, y - py)
             if distance < best_distance:
-                best_distance, best_s = distance, s0 + t * (s1 - s0)
+                best_distance, best_s = distance, s0 + t * ds
         return best_s
 
     def point_at(self, s: float) -> tuple[float, float]:

@@ -145,13 +145,19 @@ class MazeGeometry:
     def __init__(self, layout: Layout, params: ContactParams) -> None:
         self.layout = layout
         self.params = params
+        # The walls' bounds unpacked once: contacts() runs a few times every camera frame.
+        self._walls = tuple((wall.x_min, wall.y_min, wall.x_max, wall.y_max, wall) for wall in layout.walls)
 
     def contacts(self, x: float, y: float, *, within: float) -> list[Contact]:
         """The walls the marble's surface is within ``within`` of, nearest first."""
         radius = self.layout.marble_radius
         found = []
-        for wall in self.layout.walls:
-            px, py = min(max(x, wall.x_min), wall.x_max), min(max(y, wall.y_min), wall.y_max)
+        for x_min, y_min, x_max, y_max, wall in self._walls:
+            # The nearest point of the wall: min(max(x, x_min), x_max), as the builtins would pick it.
+            px = x_min if x_min > x else x
+            px = x_max if x_max < px else px
+            py = y_min if y_min > y else y
+            py = y_max if y_max < py else py
             distance = math.hypot(x - px, y - py)
             if distance - radius < within and distance > 1e-9:
                 found.append(Contact(wall, distance - radius, (x - px) / distance, (y - py) / distance))

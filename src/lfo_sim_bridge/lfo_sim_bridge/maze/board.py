@@ -17,9 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_primitives_ros.maze.board_protocol import BoardCommand, BoardStatus, BoardZero, StatusFlags
+from lfo_primitives_ros.maze.board_protocol import BoardCommand, BoardStatus, BoardZero, StatusFlags, status_flags
 
 __all__ = ['BoardParams', 'SimulatedMotorBoard', 'TiltMotor']
+
+_MOTORS_ENABLED = int(StatusFlags.MOTORS_ENABLED)
+_WATCHDOG = int(StatusFlags.WATCHDOG)
+_ZEROED = int(StatusFlags.ZEROED)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -51,8 +55,13 @@ class TiltMotor:
 
     def step(self, effort: float, dt: float) -> None:
         p = self._p
-        drive = 0.0 if abs(effort) < p.deadband else max(-1.0, min(1.0, effort)) * p.max_rate
-        self.rate += (drive - self.rate) * min(1.0, dt / p.time_constant_s)
+        if abs(effort) < p.deadband:
+            drive = 0.0
+        else:  # max(-1, min(1, effort)) without the builtin calls: this runs 480 times a simulated second
+            full = effort if effort < 1.0 else 1.0
+            drive = (full if full > -1.0 else -1.0) * p.max_rate
+        blend = dt / p.time_constant_s
+        self.rate += (drive - self.rate) * (blend if blend < 1.0 else 1.0)
         self.angle += self.rate * dt
         if abs(self.angle) > p.stop_rad:
             self.angle = math.copysign(p.stop_rad, self.angle)
@@ -104,31 +113,31 @@ class SimulatedMotorBoard:
         if now_s - self._last_command_s > self.params.watchdog_s:
             self.watchdog_tripped = self.enabled or self.watchdog_tripped
             self._efforts = (0.0, 0.0)
-        efforts = self._efforts if self.enabled else (0.0, 0.0)
-        for motor, effort in zip(self.motors, efforts, strict=True):
-            motor.step(effort, dt)
+        effort_x, effort_y = self._efforts if self.enabled else (0.0, 0.0)
+        motor_x, motor_y = self.motors
+        motor_x.step(effort_x, dt)
+        motor_y.step(effort_y, dt)
 
     def status(self, now_s: float) -> BoardStatus:
         """The status frame the board sends now; each call is the next sequence number."""
         p = self.params
-        flags = StatusFlags(0)
+        flags = 0
         if self.enabled and not self.watchdog_tripped:
-            flags |= StatusFlags.MOTORS_ENABLED
+            flags |= _MOTORS_ENABLED
         if self.watchdog_tripped:
-            flags |= StatusFlags.WATCHDOG
+            flags |= _WATCHDOG
         if self.zeroed:
-            flags |= StatusFlags.ZEROED
-        level = self._rng.normal(0.0, p.level_noise_rad, 2)
+            flags |= _ZEROED
+        noise_x, noise_y = self._rng.normal(0.0, p.level_noise_rad, 2).tolist()
         seq = self.last_sent_seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
-        return BoardStatus(
-            seq=seq,
-            time_us=int(now_s * 1e6),
-            flags=flags,
-            motor_x=round((self.motors[0].angle - self._encoder_zero[0]) * p.motor_counts_per_rad),
-            motor_y=round((self.motors[1].angle - self._encoder_zero[1]) * p.motor_counts_per_rad),
-            knob_x=round(self.knobs[0] * p.knob_counts_per_rad),
-            knob_y=round(self.knobs[1] * p.knob_counts_per_rad),
-            level_x=self.motors[0].angle + float(level[0]),
-            level_y=self.motors[1].angle + float(level[1]),
+        motor_x, motor_y = self.motors
+        zero_x, zero_y = self._encoder_zero
+        knob_x, knob_y = self.knobs
+        return BoardStatus(  # positional: keywords would double what building the frame costs
+            seq, int(now_s * 1e6), status_flags(flags),
+            round((motor_x.angle - zero_x) * p.motor_counts_per_rad),
+            round((motor_y.angle - zero_y) * p.motor_counts_per_rad),
+            round(knob_x * p.knob_counts_per_rad), round(knob_y * p.knob_counts_per_rad),
+            motor_x.angle + noise_x, motor_y.angle + noise_y,
         )

@@ -58,8 +58,11 @@ class SimulatedMazeCell:
 
     def receive(self, data: bytes) -> None:
         """Bytes from the host (the driver) to the board."""
-        for frame in self._decoder.feed(data):
-            self.board.receive(frame, self.time_s)
+        frames = self._decoder.feed(data)
+        if frames:
+            now_s = self.time_s
+            for frame in frames:
+                self.board.receive(frame, now_s)
 
     def start_game(self) -> GameEvent:
         self.physics.place(*self.layout.start)
@@ -68,10 +71,12 @@ class SimulatedMazeCell:
     def step(self) -> tuple[bytes, list[GameEvent]]:
         """Advance one board period; the STATUS frame to send and the period's game events."""
         self.periods += 1
-        before = self.board.tilt
-        self.board.advance(self.period_s, self.time_s)
-        fell = self.physics.advance(before, self.board.tilt, self.substeps)
-        events, resume = self.referee.update(self.time_s, self.physics.x, self.physics.y, fell)
+        now_s = self.time_s
+        board, physics = self.board, self.physics
+        before = board.tilt
+        board.advance(self.period_s, now_s)
+        fell = physics.advance(before, board.tilt, self.substeps)
+        events, resume = self.referee.update(now_s, physics.x, physics.y, fell)
         if resume is not None:
-            self.physics.place(*resume)
-        return encode_status(self.board.status(self.time_s)), events
+            physics.place(*resume)
+        return encode_status(board.status(now_s)), events

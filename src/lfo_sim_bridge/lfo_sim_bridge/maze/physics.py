@@ -77,13 +77,15 @@ class MarblePhysics:
         self._ny = math.ceil(layout.height / _CELL) + 1
         reach = self.radius + _CELL * 1.5
         self._walls: list[tuple[tuple[float, float, float, float], ...]] = []
-        self._holes: list[tuple[Hole, ...]] = []
+        self._holes: list[tuple[tuple[float, float, float, Hole], ...]] = []
+        """Per cell: each nearby hole as (x, y, radius squared, hole), unpacked in the step loop."""
         for j in range(self._ny):
             for i in range(self._nx):
                 cx, cy = self._x0 + (i + 0.5) * _CELL, self._y0 + (j + 0.5) * _CELL
                 self._walls.append(tuple((w.x_min, w.y_min, w.x_max, w.y_max)
                                          for w in layout.walls if w.distance(cx, cy) < reach))
-                self._holes.append(tuple(h for h in layout.holes if math.hypot(h.x - cx, h.y - cy) < h.radius + _CELL))
+                self._holes.append(tuple((h.x, h.y, h.radius * h.radius, h) for h in layout.holes
+                                         if math.hypot(h.x - cx, h.y - cy) < h.radius + _CELL))
         self._noise: list[float] = []
         self.x, self.y = layout.start
         self.vx = self.vy = 0.0
@@ -109,32 +111,38 @@ class MarblePhysics:
         p = self.params
         dt = p.step_s
         resistance = p.rolling_resistance * GRAVITY
+        moving = resistance * dt
         static = p.static_resistance * GRAVITY
+        static2 = static * static
         restitution_of_wall = p.restitution
         friction = p.wall_friction
         noisy = p.acceleration_noise > 0.0
+        pull_x, pull_y = _ROLLING * GRAVITY, -_ROLLING * GRAVITY
+        cos, sin, hypot, sqrt = math.cos, math.sin, math.hypot, math.sqrt
         r = self.radius
         r2 = r * r
+        cell_size = _CELL
         x0, y0, nx_cells, ny_cells = self._x0, self._y0, self._nx, self._ny
         walls, holes = self._walls, self._holes
         x, y, vx, vy = self.x, self.y, self.vx, self.vy
         (tx0, ty0), (tx1, ty1) = tilt_from, tilt_to
+        dtx, dty = tx1 - tx0, ty1 - ty0
         fallen = None
         for k in range(1, steps + 1):
             f = k / steps
-            tilt_x = tx0 + (tx1 - tx0) * f
-            tilt_y = ty0 + (ty1 - ty0) * f
-            ax = _ROLLING * GRAVITY * math.cos(tilt_x) * math.sin(tilt_y)
-            ay = -_ROLLING * GRAVITY * math.sin(tilt_x)
+            tilt_x = tx0 + dtx * f
+            tilt_y = ty0 + dty * f
+            ax = pull_x * cos(tilt_x) * sin(tilt_y)
+            ay = pull_y * sin(tilt_x)
             if noisy:
                 nx, ny = self._noise_pair()
                 ax += nx
                 ay += ny
-            speed = math.hypot(vx, vy)
-            if speed > resistance * dt:
+            speed = hypot(vx, vy)
+            if speed > moving:
                 vx += (ax - resistance * vx / speed) * dt
                 vy += (ay - resistance * vy / speed) * dt
-            elif ax * ax + ay * ay > static * static:
+            elif ax * ax + ay * ay > static2:
                 vx += ax * dt
                 vy += ay * dt
             else:
@@ -142,8 +150,8 @@ class MarblePhysics:
             x += vx * dt
             y += vy * dt
 
-            i = int((x - x0) / _CELL)
-            j = int((y - y0) / _CELL)
+            i = int((x - x0) / cell_size)
+            j = int((y - y0) / cell_size)
             if not (0 <= i < nx_cells and 0 <= j < ny_cells):
                 raise RuntimeError(f'marble left the board at ({x:.4f}, {y:.4f}): the layout has no outer wall there')
             cell = j * nx_cells + i
@@ -155,7 +163,7 @@ class MarblePhysics:
                 if d2 >= r2:
                     continue
                 if d2 > 1e-18:
-                    d = math.sqrt(d2)
+                    d = sqrt(d2)
                     nx, ny = dx / d, dy / d
                     depth = r - d
                 else:  # centre inside the block: leave by the nearest face
@@ -168,7 +176,7 @@ class MarblePhysics:
                 if vn < 0.0:
                     restitution = restitution_of_wall if -vn > _BOUNCE_SPEED else 0.0
                     tx, ty = vx - vn * nx, vy - vn * ny
-                    vt = math.hypot(tx, ty)
+                    vt = hypot(tx, ty)
                     impulse = -(1.0 + restitution) * vn
                     vx += impulse * nx
                     vy += impulse * ny
@@ -176,8 +184,8 @@ class MarblePhysics:
                         slow = min(vt, friction * impulse) / vt
                         vx -= tx * slow
                         vy -= ty * slow
-            for hole in holes[cell]:
-                if (x - hole.x) ** 2 + (y - hole.y) ** 2 < hole.radius * hole.radius:
+            for hx, hy, hr2, hole in holes[cell]:
+                if (x - hx) ** 2 + (y - hy) ** 2 < hr2:
                     fallen = hole
                     break
             if fallen is not None:
