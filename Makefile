@@ -12,7 +12,7 @@ SOURCES := $(shell find src config -type f -o -type l 2>/dev/null)
 DATABASE := var/maze/observed.db
 ENV := source scripts/env.sh
 
-.PHONY: run test lint build benchmark clean
+.PHONY: run experiment practice test lint build benchmark clean
 
 $(VENV_STAMP): requirements.txt
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "Python 3.11 is needed (ROS 2 Jazzy wheels); set PYTHON=/path/to/python3.11")'
@@ -31,6 +31,19 @@ build: $(BUILD_STAMP)
 ## The main job: learn from the shipped demonstrations, then the agent plays 10 games (a table per game).
 run: $(BUILD_STAMP)
 	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations bags/maze/demo_* --database $(DATABASE) --replace && cell maze_agent
+
+$(DATABASE): $(BUILD_STAMP) $(wildcard bags/maze/demo_*/*)
+	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations bags/maze/demo_* --database $@ --replace || { rm -f $@; exit 1; }
+
+## Learning from practice, the paper's Fig. 6 and hardware protocol, in one process: CSV, plot and a summary table.
+experiment: $(DATABASE)
+	$(ENV) && ros2-run lfo_sim_bridge maze_practice --database $(DATABASE) --out results/practice
+
+## The agent learning from practice in the live graph (5 games), into a copy of the observed database.
+practice: $(DATABASE)
+	rm -f var/maze/practice.db var/maze/practice.db-wal var/maze/practice.db-shm
+	cp $(DATABASE) var/maze/practice.db
+	$(ENV) && cell maze_practice
 
 ## Every test, as CI runs it.
 test: $(BUILD_STAMP) lint

@@ -16,6 +16,22 @@ primitive_selector:
       roll_off_wall: 12.0
       roll_from_wall: 6.0
       guide: 8.0
+    # Learning from practice (framework/practice.py): off, the observation-only agent (nearest
+    # neighbour). On: the lowest Q_i + distance_cost_s * d_i among the `candidates` nearest points
+    # chooses; sub-goals weigh candidates by exp(-(Q_i - Q_min) / value_temperature_s).
+    practice:
+      enabled: false
+      candidates: 8
+      distance_cost_s: 300.0
+      value_temperature_s: 1.0
+# How the learner updates the values (Q += learning_rate * share * (target - Q)) and marks its points;
+# an execution within merge_distance of a point it was made from updates that point, adding none.
+practice_learner:
+  ros__parameters:
+    database: var/maze/observed.db
+    learning_rate: 0.5
+    merge_distance: 0.01
+    source: practice
 # Every controller: `primitive_controllers` runs one node per kind, named <kind>_controller.
 /**:
   ros__parameters:

@@ -35,6 +35,7 @@ setup(
             'recognize_demonstrations = lfo_primitives_ros.nodes.recognize_demonstrations:main',
             'primitive_recognizer = lfo_primitives_ros.nodes.primitive_recognizer:main',
             'primitive_selector = lfo_primitives_ros.nodes.primitive_selector:main',
+            'practice_learner = lfo_primitives_ros.nodes.practice_learner:main',
             'primitive_controller = lfo_primitives_ros.nodes.primitive_controller:main',
             'primitive_controllers = lfo_primitives_ros.nodes.primitive_controller:main_all',
             'game_report = lfo_primitives_ros.nodes.game_report:main',

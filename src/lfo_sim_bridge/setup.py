@@ -21,6 +21,7 @@ setup(
             'sim_clock = lfo_sim_bridge.nodes.sim_clock:main',
             'maze_sim = lfo_sim_bridge.nodes.maze_sim:main',
             'maze_experiment = lfo_sim_bridge.maze.experiment:main',
+            'maze_practice = lfo_sim_bridge.maze.practice_experiment:main',
         ],
     },
 )

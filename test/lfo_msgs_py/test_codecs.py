@@ -114,5 +114,5 @@ def test_negative_stamps_are_refused() -> None:
 def test_envelopes_travel_in_std_msgs_string() -> None:
     value = ActivePrimitive(stamp_ns=5, sequence=1, kind='guide', sub_goal={'vx': 0.1}, time_limit_s=2.0)
     msg = codecs.envelope_to_msg(value)
-    assert msg.data.startswith('{"schema":"lfo/ActivePrimitive","version":1')
+    assert msg.data.startswith('{"schema":"lfo/ActivePrimitive","version":2')
     assert codecs.envelope_from_msg(msg, ActivePrimitive) == value

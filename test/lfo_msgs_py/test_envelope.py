@@ -52,19 +52,18 @@ def test_every_envelope_value_round_trips(value: object) -> None:
 
 
 def test_the_documented_example_decodes() -> None:
-    text = (
-        '{"schema": "lfo/ActivePrimitive", "version": 1, "data": {"stamp_ns": 12000000, "sequence": 7, '
-        '"kind": "roll_off_wall", "sub_goal": {"exit_vx": 0.05, "tilt_x": 0.01}, "time_limit_s": 2.0}}'
-    )
+    docstring = envelope.__doc__ or ''
+    text = docstring[docstring.index('{"schema"'):docstring.index('}}') + 2]
     value = envelope.decode(text, ActivePrimitive)
-    assert value.sub_goal == {'exit_vx': 0.05, 'tilt_x': 0.01}
-    assert value.sequence == 7
+    assert value.sub_goal == {'vx': 0.05, 'bx': 0.01}
+    assert value.sequence == 7 and value.basis == (12, 40)
 
 
 def _active(**data_changes: object) -> str:
-    data = {'stamp_ns': 1, 'sequence': 2, 'kind': 'guide', 'sub_goal': {'vx': 0.1}, 'time_limit_s': 1.0}
+    data = {'stamp_ns': 1, 'sequence': 2, 'kind': 'guide', 'sub_goal': {'vx': 0.1}, 'time_limit_s': 1.0, 'state': [],
+            'basis': [], 'basis_weights': [], 'basis_distances': [], 'expected_cost_s': -1.0}
     data.update(data_changes)
-    return json.dumps({'schema': ActivePrimitive.SCHEMA, 'version': 1, 'data': data})
+    return json.dumps({'schema': ActivePrimitive.SCHEMA, 'version': 2, 'data': data})
 
 
 @pytest.mark.parametrize(
@@ -73,8 +72,8 @@ def _active(**data_changes: object) -> str:
         ('not json', 'not valid JSON'),
         ('[1, 2]', 'expected a JSON object'),
         ('{"schema": "lfo/GameEvent", "version": 1, "data": {}}', "expected schema 'lfo/ActivePrimitive'"),
-        ('{"schema": "lfo/ActivePrimitive", "version": 2, "data": {}}', 'version 2 is not supported'),
-        ('{"schema": "lfo/ActivePrimitive", "version": 1}', '"data" must be a JSON object'),
+        ('{"schema": "lfo/ActivePrimitive", "version": 1, "data": {}}', 'version 1 is not supported'),
+        ('{"schema": "lfo/ActivePrimitive", "version": 2}', '"data" must be a JSON object'),
         (_active(extra=1), 'unknown field(s) extra'),
         (_active().replace('"kind": "guide", ', ''), 'missing field(s) kind'),
         (_active(sequence=2.5), 'ActivePrimitive.sequence: expected an integer'),

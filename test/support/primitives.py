@@ -19,11 +19,14 @@ LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yam
 BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
 
 
-def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]]) -> PointSet:
+def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]],
+           values: list[float] | None = None) -> PointSet:
+    """Points with ids 100, 101, ...; each point's value (cost-to-go, s) 10 unless given."""
     names = tuple(sorted(set(kinds)))
     return PointSet(ids=np.arange(100, 100 + len(states)), states=np.array(states, dtype=float),
                     kinds=np.array([names.index(k) for k in kinds], dtype=np.int32), kind_names=names,
-                    sub_goals=tuple(goals), origins=('observed',) * len(states), revision=1)
+                    sub_goals=tuple(goals), origins=('observed',) * len(states),
+                    values=np.array(values if values is not None else [10.0] * len(states), dtype=float), revision=1)
 
 
 @functools.cache

@@ -2,9 +2,11 @@
 
 Such values travel in ``std_msgs/msg/String``. The text is one JSON object::
 
-    {"schema": "lfo/ActivePrimitive", "version": 1,
+    {"schema": "lfo/ActivePrimitive", "version": 2,
      "data": {"stamp_ns": 12000000, "sequence": 7, "kind": "roll_off_wall",
-              "sub_goal": {"exit_vx": 0.05, "tilt_x": 0.01}, "time_limit_s": 2.0}}
+              "sub_goal": {"vx": 0.05, "bx": 0.01}, "time_limit_s": 2.0,
+              "state": [0.1, 0.0, 0.0, 0.0, 0.0, 0.0], "basis": [12, 40], "basis_weights": [1.0, 0.3],
+              "basis_distances": [0.004, 0.011], "expected_cost_s": 14.2}}
 
 ``schema`` names the value type, ``version`` its layout; ``data`` holds every field of the value's
 dataclass in :mod:`lfo_msgs_py.values`, under the field's name: integers as JSON integers, floats

@@ -106,16 +106,27 @@ class ActivePrimitive:
     decision from a repeat of the same one. ``kind`` names a primitive of the task
     (``roll_off_wall``); the sub-goal's keys are that kind's own outputs and are never mixed
     across kinds. ``time_limit_s`` is the longest the primitive may run before it is ended.
+
+    The rest is what learning from practice needs to credit the outcome without redoing the
+    selection: the state decided at, the database points the sub-goal was made from with their
+    shares (largest 1) and their distances from that state (the selector's weighted distance),
+    and the selector's estimate of the state's cost-to-go (s; negative when the selector does not
+    estimate values, as an observation-only one does not).
     """
 
     SCHEMA: ClassVar[str] = 'lfo/ActivePrimitive'
-    VERSION: ClassVar[int] = 1
+    VERSION: ClassVar[int] = 2
 
     stamp_ns: int
     sequence: int
     kind: str
     sub_goal: dict[str, float] = field(default_factory=dict)
     time_limit_s: float = 0.0
+    state: tuple[float, ...] = ()
+    basis: tuple[int, ...] = ()
+    basis_weights: tuple[float, ...] = ()
+    basis_distances: tuple[float, ...] = ()
+    expected_cost_s: float = -1.0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -35,6 +35,51 @@ def test_instances_come_back_as_a_snapshot(tmp_path: Path) -> None:
     assert points.revision == 6
 
 
+def test_an_observed_point_is_worth_the_time_its_game_still_took(tmp_path: Path) -> None:
+    with PrimitiveDatabase(tmp_path / 'p.db', create=True) as db:
+        for start_s, end_s, game in ((0.5, 3.0, 1), (3.0, 10.0, 1), (1.0, 4.0, 2)):
+            db.add(PrimitiveInstance(kind='guide', start_state=(0.0,) * 6, sub_goal={}, source='bags/maze/demo_1',
+                                     game=game, start_ns=round(start_s * 1e9), end_ns=round(end_s * 1e9)))
+        db.add(instance(1), origin='practice', value=4.5)
+        values = db.snapshot().values
+    assert values == pytest.approx([9.5, 7.0, 3.0, 4.5])
+
+
+def test_a_version_1_file_is_brought_to_version_2_losing_nothing(tmp_path: Path) -> None:
+    path = tmp_path / 'v1.db'
+    with PrimitiveDatabase(path, create=True) as db:
+        for i in range(3):
+            db.add(instance(i))
+        before = db.snapshot()
+        # Make it what version 1 wrote: no value column.
+        db._db.executescript("BEGIN; DROP INDEX instances_by_game; ALTER TABLE instances DROP COLUMN value; "
+                             "UPDATE meta SET value = '1' WHERE key = 'schema_version'; COMMIT;")
+    with PrimitiveDatabase(path) as db:
+        after = db.snapshot()
+        assert db._meta('schema_version') == '2'
+    assert list(after.ids) == list(before.ids) and after.sub_goals == before.sub_goals
+    assert after.values == pytest.approx(before.values)
+
+
+def test_a_lesson_moves_values_and_adds_its_point_in_one_transaction(tmp_path: Path) -> None:
+    with PrimitiveDatabase(tmp_path / 'p.db', create=True) as db:
+        first, second = db.add(instance(1), value=10.0), db.add(instance(2), value=20.0)
+        revision = db.revision
+        new = db.learn(rates={first: 0.5, second: 0.25}, target=4.0, instance=instance(3))
+        points = db.snapshot()
+        assert points.values == pytest.approx([7.0, 16.0, 4.0])
+        assert points.origins[-1] == 'practice' and int(points.ids[-1]) == new
+        assert db.revision == revision + 1
+        for bad, reason in (({'rates': {first: 0.5}, 'target': float('nan')}, 'not finite'),
+                            ({'rates': {first: 1.5}, 'target': 1.0}, 'within'),
+                            ({'rates': {first: 0.5}, 'target': 1.0, 'instance': PrimitiveInstance(
+                                kind='guide', start_state=(float('inf'),) * 6, sub_goal={}, source='x', game=0,
+                                start_ns=0, end_ns=0)}, 'not finite')):
+            with pytest.raises(ValueError, match=reason):
+                db.learn(**{'instance': instance(4), **bad})
+        assert db.snapshot().values == pytest.approx(points.values) and db.revision == revision + 1
+
+
 def test_a_reader_sees_new_instances_by_the_revision(tmp_path: Path) -> None:
     writer = PrimitiveDatabase(tmp_path / 'p.db', create=True)
     reader = PrimitiveDatabase(tmp_path / 'p.db')
@@ -65,7 +110,7 @@ def test_files_that_are_not_this_database_are_named(tmp_path: Path) -> None:
         PrimitiveDatabase(other)
     with PrimitiveDatabase(tmp_path / 'old.db', create=True) as db:
         db._db.execute("UPDATE meta SET value = '0' WHERE key = 'schema_version'")
-    with pytest.raises(DatabaseError, match='has schema version 0; this software reads version 1'):
+    with pytest.raises(DatabaseError, match='has schema version 0; this software reads version 2'):
         PrimitiveDatabase(tmp_path / 'old.db')
 
 

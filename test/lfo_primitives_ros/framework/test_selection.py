@@ -74,7 +74,7 @@ def test_bad_queries_are_refused(query: tuple[float, ...], reason: str) -> None:
 
 def test_an_empty_or_mismatched_database_is_refused() -> None:
     empty = PointSet(ids=np.empty(0, np.int64), states=np.empty((0, 0)), kinds=np.empty(0, np.int32), kind_names=(),
-                     sub_goals=(), origins=(), revision=0)
+                     sub_goals=(), origins=(), values=np.empty(0), revision=0)
     with pytest.raises(SelectionError, match='empty'):
         Selector(empty, SelectionParams(weights=(1.0, 1.0), alpha=0.0))
     with pytest.raises(SelectionError, match='2-dimensional states but 6 weights'):

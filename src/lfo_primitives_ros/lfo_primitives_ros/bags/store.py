@@ -19,7 +19,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
-__all__ = ['BagError', 'BagInfo', 'BagRecorder', 'RecordedMessage', 'open_bag', 'read_messages']
+__all__ = ['BagError', 'BagInfo', 'BagRecorder', 'RecordedMessage', 'open_bag', 'read_messages', 'string_data']
 
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -97,6 +97,16 @@ def open_bag(path: str | Path) -> BagInfo:
         raise BagError(f'{path}: metadata.yaml is malformed ({error})') from None
     return BagInfo(path=path, topics=topics, message_count=count, start_ns=start, end_ns=end,
                    custom_data={str(k): str(v) for k, v in custom.items()})
+
+
+def string_data(message: RecordedMessage) -> str:
+    """The text of a recorded ``std_msgs/msg/String`` (an envelope), read without rclpy."""
+    if message.msg_type != 'std_msgs/msg/String':
+        raise BagError(f'{message.topic} carries {message.msg_type}, not std_msgs/msg/String')
+    try:
+        return _TYPESTORE.deserialize_cdr(message.data, message.msg_type).data
+    except Exception as error:  # rosbags raises assorted errors for bytes that are not this type
+        raise BagError(f'a {message.topic} message is not a valid std_msgs/msg/String: {error}') from None
 
 
 def read_messages(info: BagInfo, *, topics: Sequence[str] = (), start_offset_ns: int = 0) -> Iterator[RecordedMessage]:

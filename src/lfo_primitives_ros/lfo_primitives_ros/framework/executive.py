@@ -54,7 +54,9 @@ class Executive:
         self.sequence += 1
         self.active = ActivePrimitive(
             stamp_ns=now_ns, sequence=self.sequence, kind=decision.kind, sub_goal=decision.sub_goal,
-            time_limit_s=self.params.time_limits_s.get(decision.kind, self.params.default_time_limit_s))
+            time_limit_s=self.params.time_limits_s.get(decision.kind, self.params.default_time_limit_s),
+            state=tuple(float(x) for x in state), basis=decision.neighbours, basis_weights=decision.weights,
+            basis_distances=decision.distances, expected_cost_s=decision.expected_cost_s)
         return self.active
 
     def on_outcome(self, outcome: PrimitiveOutcome) -> bool:

@@ -55,6 +55,10 @@ class Decision:
     neighbours: tuple[int, ...]
     """Database ids of the points the sub-goal was made from, nearest first."""
     distances: tuple[float, ...]
+    weights: tuple[float, ...] = ()
+    """Each neighbour's share in the sub-goal, the largest 1: what learning credits the outcome to."""
+    expected_cost_s: float = -1.0
+    """The value of the decision's state (s to go, penalties included); negative when not estimated."""
 
 
 class Selector:
@@ -103,16 +107,24 @@ class Selector:
             chosen_d, local = tree.query(q, k=m)
             chosen_d, local = np.atleast_1d(chosen_d), np.atleast_1d(local)
             chosen = members[local]
-        return Decision(kind=self.points.kind_names[code], sub_goal=self._sub_goal(chosen, chosen_d),
+        weights = self.kernel_weights(chosen_d)
+        return Decision(kind=self.points.kind_names[code], sub_goal=self.blend(chosen, weights),
                         neighbours=tuple(int(self.points.ids[i]) for i in chosen),
-                        distances=tuple(float(d) for d in chosen_d))
+                        distances=tuple(float(d) for d in chosen_d), weights=tuple(float(w) for w in weights))
 
-    def _sub_goal(self, chosen: np.ndarray, distances: np.ndarray) -> dict[str, float]:
-        kernel = np.exp(-self.params.alpha * distances**2)
-        total = float(kernel.sum())
-        if not total > 0:  # every neighbour too far for the kernel: do what the nearest did
-            return dict(self.points.sub_goals[int(chosen[0])])
+    def kernel_weights(self, distances: np.ndarray, log_bias: np.ndarray | float = 0.0) -> np.ndarray:
+        """``K(d) * exp(log_bias)`` scaled so the largest is 1, computed in logs.
+
+        Scaling cancels in the weighted average, and in logs a query far from every point (where
+        each K(d) underflows to zero) still gets the weights' true proportions.
+        """
+        log_w = -self.params.alpha * distances**2 + log_bias
+        return np.exp(log_w - log_w.max())
+
+    def blend(self, chosen: np.ndarray, weights: np.ndarray) -> dict[str, float]:
+        """The weighted average of the chosen points' sub-goals (paper, eq. 2), key by key."""
         goals = [self.points.sub_goals[int(i)] for i in chosen]
         shared = set(goals[0]).intersection(*goals[1:])  # points recognised by another version may lack a key
-        return {key: float(sum(g[key] * w for g, w in zip(goals, kernel, strict=True)) / total)
+        total = float(weights.sum())
+        return {key: float(sum(g[key] * w for g, w in zip(goals, weights, strict=True)) / total)
                 for key in goals[0] if key in shared}

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 
 from lfo_msgs_py.paramfile import node_parameters
 from lfo_primitives_ros.framework.database import PointSet
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.practice import LearningParams, ValueSelector, learning_params, practice_params
 from lfo_primitives_ros.framework.selection import SelectionParams, Selector
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
 from lfo_primitives_ros.maze.layout import Layout
@@ -28,29 +30,42 @@ __all__ = ['MazeAgent', 'agent_from_parameters']
 class MazeAgent:
     executive: Executive
     controllers: dict[str, PrimitiveController]
+    learning: LearningParams
+    """How ``practice_learner`` learns from this agent's play (its section of the file)."""
 
 
-def agent_from_parameters(points: PointSet, layout: Layout, path: Path) -> MazeAgent:
-    """The agent a parameter file describes (the selector's section, and the controllers' ``/**``).
-
-    Raises ValueError naming the file for one that lacks the selector's weights or is not YAML.
-    """
+def _document(path: Path) -> Any:
+    """The parsed parameter file; ValueError naming it if it is not YAML."""
     try:
-        document = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
         raise ValueError(f'{path}: not valid YAML ({error})') from None
+
+
+def agent_from_parameters(points: PointSet, layout: Layout, path: Path, *, practising: bool = False) -> MazeAgent:
+    """The agent a parameter file describes (the selector's section, and the controllers' ``/**``).
+
+    ``practising`` selects by value (:class:`ValueSelector`, with its ``practice.*`` parameters) as
+    ``primitive_selector`` does with ``practice.enabled``; otherwise by
+    nearest neighbour, the observation-only agent. Raises ValueError naming the file for one that
+    lacks the selector's weights or is not YAML.
+    """
+    document = _document(path)
     selection = node_parameters(document, 'primitive_selector')
     control = node_parameters(document, '**')
     if 'weights' not in selection:
         raise ValueError(f'{path}: no primitive_selector weights')
     defaults = ControllerParams()
-    selector = Selector(points, SelectionParams(weights=tuple(selection['weights']), alpha=selection.get('alpha', 1e4),
-                                                n=selection.get('n', 2), vote=selection.get('vote', 1)))
+    params = SelectionParams(weights=tuple(selection['weights']), alpha=selection.get('alpha', 1e4),
+                             n=selection.get('n', 2), vote=selection.get('vote', 1))
+    selector = ValueSelector(points, params, practice_params(selection)) if practising \
+        else Selector(points, params)
     limits = {kind: selection[f'time_limit_s.{kind}'] for kind in KINDS if f'time_limit_s.{kind}' in selection}
     executive = Executive(selector, ExecutiveParams(time_limits_s=limits,
                                                     preempt_on_new_kind=selection.get('preempt_on_new_kind', False)))
-    params = ControllerParams(max_tilt=control.get('max_tilt', defaults.max_tilt),
-                              velocity_gain=control.get('velocity_gain', defaults.velocity_gain),
-                              press=control.get('press', defaults.press))
+    gains = ControllerParams(max_tilt=control.get('max_tilt', defaults.max_tilt),
+                             velocity_gain=control.get('velocity_gain', defaults.velocity_gain),
+                             press=control.get('press', defaults.press))
     return MazeAgent(executive=executive,
-                     controllers={kind: PrimitiveController(kind, layout, params, ContactParams()) for kind in KINDS})
+                     controllers={kind: PrimitiveController(kind, layout, gains, ContactParams()) for kind in KINDS},
+                     learning=learning_params(node_parameters(document, 'practice_learner')))

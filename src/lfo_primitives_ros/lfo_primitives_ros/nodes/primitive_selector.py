@@ -14,6 +14,11 @@ every controller goes quiet and the driver holds the board where it is (level, b
     ros2 run lfo_primitives_ros primitive_selector --ros-args -p database:=var/maze/observed.db \
         --params-file config/maze/agent.yaml
 
+With ``practice.enabled`` it selects by value instead (learning from practice,
+:mod:`lfo_primitives_ros.framework.practice`): the lowest ``Q + lambda d`` among the nearest points,
+sub-goals weighted by value, and every decision carries what
+``practice_learner`` needs to learn from it.
+
 The database is reread whenever its revision changes (the recogniser or the learner wrote to it),
 in the background, so the cell never pauses; an empty database is reported on ``/diagnostics`` and
 waited for. A file that is not a primitive database, or of another schema version, stops the node
@@ -38,8 +43,11 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.practice import PracticeParams, ValueSelector, practice_params
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
 from lfo_primitives_ros.nodes.tasks import TaskBinding, declare_task
+
+_PRACTICE = PracticeParams()
 
 
 def _params(task: TaskBinding) -> tuple[Param, ...]:
@@ -58,6 +66,14 @@ def _params(task: TaskBinding) -> tuple[Param, ...]:
               description='How often the database revision is checked (wall s).'),
         *(Param(name=f'time_limit_s.{kind}', type=float, default=10.0, low=0.1, high=600.0,
                 description=f'The longest a {kind} primitive runs before a new decision.') for kind in task.kinds),
+        Param(name='practice.enabled', type=bool, default=False,
+              description='Select by value (learning from practice) instead of by the nearest point alone.'),
+        Param(name='practice.candidates', type=int, default=_PRACTICE.candidates, low=1, high=1000,
+              description='The nearest points a decision by value chooses among.'),
+        Param(name='practice.distance_cost_s', type=float, default=_PRACTICE.distance_cost_s, low=0.0, high=1e6,
+              description='Seconds of expected cost per unit of weighted distance from where an action was done.'),
+        Param(name='practice.value_temperature_s', type=float, default=_PRACTICE.value_temperature_s, low=1e-3,
+              high=1e3, description='How much lower-cost candidates count for more in the sub-goal (s).'),
     )
 
 
@@ -72,6 +88,7 @@ class PrimitiveSelectorNode(Node):
                                            vote=config['vote'])
         except (DatabaseError, ValueError) as error:
             raise ParameterError(f"parameter 'database': {error}") from None
+        self._practice = practice_params(config) if config['practice.enabled'] else None
         self._executive_params = ExecutiveParams(
             time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in task.kinds},
             preempt_on_new_kind=config['preempt_on_new_kind'])
@@ -119,7 +136,9 @@ class PrimitiveSelectorNode(Node):
     def _load(self, revision: int) -> None:
         try:
             with PrimitiveDatabase(self._database.path) as database:
-                selector = Selector(database.snapshot(), self._params)
+                points = database.snapshot()
+            selector = Selector(points, self._params) if self._practice is None \
+                else ValueSelector(points, self._params, self._practice)
         except (DatabaseError, SelectionError) as error:
             if str(error) != self._selection_problem:  # retried every period: say it once
                 kept = 'keeping the points read before' if self._executive.selector else 'holding the board'

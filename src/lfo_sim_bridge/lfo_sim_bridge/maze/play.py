@@ -9,11 +9,12 @@ of vision, and the benchmarks, all play their games through here.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.executive import Executive
 from lfo_primitives_ros.maze.controllers import PrimitiveController
 from lfo_primitives_ros.maze.driver import Mode
@@ -89,14 +90,21 @@ class AgentGame:
 
 
 def play_agent(layout: Layout, executive: Executive, controllers: dict[str, PrimitiveController], *, seed: int,
-               camera_rate_hz: float = 60.0, cell: CellParams | None = None) -> AgentGame:
-    """One game of the agent, deciding at every camera frame from the true state (no vision)."""
+               camera_rate_hz: float = 60.0, cell: CellParams | None = None,
+               watch: Callable[[ActivePrimitive | GameEvent], None] | None = None) -> AgentGame:
+    """One game of the agent, deciding at every camera frame from the true state (no vision).
+
+    ``watch`` sees every decision and game event as they happen, as a learner watching the cell's
+    topics would (it may give the executive a new selector).
+    """
     maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.AGENT)
     periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
     events = [maze.cell.start_game()]
     executive.stop()
+    if watch is not None:
+        watch(events[0])
     primitives: list[tuple[int, str, str, tuple[float, float]]] = []
     running: PrimitiveController | None = None
     max_command = 0.0
@@ -107,6 +115,8 @@ def play_agent(layout: Layout, executive: Executive, controllers: dict[str, Prim
             if event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
                 executive.stop()
                 running = None
+            if watch is not None:
+                watch(event)
         if maze.cell.periods % periods_per_frame:
             continue
         s = maze.cell.physics.state
@@ -114,6 +124,8 @@ def play_agent(layout: Layout, executive: Executive, controllers: dict[str, Prim
         decision = executive.update(obs.stamp_ns, obs.state)
         executive.ended.clear()  # nobody to report time-outs to here
         if decision is not None:
+            if watch is not None:
+                watch(decision)
             running = controllers[decision.kind]
             running.begin(obs, decision.sub_goal)
             primitives.append((obs.stamp_ns, decision.kind, 'running', (obs.x, obs.y)))

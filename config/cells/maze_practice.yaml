@@ -1,0 +1,51 @@
+# The maze agent learning from practice on the simulated cell: the agent cell (maze_agent.yaml) with
+# the selector choosing by value and practice_learner writing what each primitive taught into the
+# database the selector rereads. It learns into var/maze/practice.db, a copy of the observed
+# database (`make practice` makes it), so the observation-only database stays as it was observed.
+# The board has the harness's imperfection (dynamics_noise 1 m/s^2), so its games compare with
+# `maze_practice --protocol 0 5 0` of the same seed.
+cell: maze_practice
+description: Simulated maze played by the agent learning from practice (selector by value, practice_learner).
+use_sim_time: true
+nodes:
+  - name: maze_sim
+    package: lfo_sim_bridge
+    executable: maze_sim
+    params_files: [maze/cell.yaml, maze/sim.yaml]
+    parameters: {player: none, games: 5, clock_rate_hz: 60.0, dynamics_noise: 1.0}
+    required: true
+  - name: maze_driver
+    package: lfo_primitives_ros
+    executable: maze_driver
+    params_files: [maze/cell.yaml, maze/driver.yaml]
+    parameters: {mode: agent, resume_mode_after_link_loss: true, link_timeout_s: 0.25}
+    required: true
+  - name: blob_tracker
+    package: lfo_vision
+    executable: blob_tracker
+    params_files: [maze/vision.yaml]
+    respawn: true
+    respawn_delay: 1.0
+  - name: primitive_selector
+    package: lfo_primitives_ros
+    executable: primitive_selector
+    params_files: [maze/agent.yaml]
+    parameters: {database: var/maze/practice.db, practice.enabled: true, reload_period_s: 0.25}
+    required: true
+  - name: primitive_controllers
+    package: lfo_primitives_ros
+    executable: primitive_controllers
+    params_files: [maze/agent.yaml]
+    required: true
+  - name: practice_learner          # killed, it is restarted and goes on from every committed lesson
+    package: lfo_primitives_ros
+    executable: practice_learner
+    params_files: [maze/agent.yaml]
+    parameters: {database: var/maze/practice.db}
+    respawn: true
+    respawn_delay: 1.0
+  - name: game_report
+    package: lfo_primitives_ros
+    executable: game_report
+    parameters: {games: 5}
+    required: true

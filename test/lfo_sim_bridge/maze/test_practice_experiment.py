@@ -1,0 +1,67 @@
+"""Learning from practice in one process: a bad action is found out and given up; the experiment's outputs."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+from pathlib import Path
+
+from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
+from lfo_sim_bridge.maze import practice_experiment
+from lfo_sim_bridge.maze.cell import CellParams
+from lfo_sim_bridge.maze.practice_experiment import Job, Phase, play_job
+from support.primitives import BAGS, recognised, write_observed
+
+
+def test_an_action_observed_to_be_fast_that_is_not_is_tried_found_out_and_given_up(tmp_path: Path) -> None:
+    database = tmp_path / 'observed.db'
+    write_observed(database)
+    first = recognised(BAGS[0]).instances[0]
+    assert first.kind == 'leave_corner'
+    with PrimitiveDatabase(database) as db:
+        # At the start corner, a "demonstration" that leaves it in 1 s by tilting the marble back into it.
+        bad = db.add(dataclasses.replace(first, sub_goal={**first.sub_goal, 'bx': -first.sub_goal['bx'],
+                                                          'vx': -first.sub_goal['vx']}, source='misleading'),
+                     value=1.0)
+        good = int(db.snapshot().ids[0])  # ``first`` itself, the first point stored
+    job = Job(experiment='test', phases=(Phase(agent='practice', games=4, first_seed=3, trial=1),), database=database,
+              learn_into=tmp_path / 'practice.db', layout=resolve_config_path('maze/layouts/serpentine.yaml'),
+              agent_file=resolve_config_path('maze/agent.yaml'), cell=CellParams())
+    rows = play_job(job, lambda label, simulated_s: None)
+    costs = [row.record.cost_s for row in rows]
+    assert costs[0] > 40.0  # stuck in the corner, paying for it
+    assert costs[-1] < 30.0 and rows[-1].record.stuck == rows[-1].record.falls == 0  # as fast as observed play
+    with PrimitiveDatabase(tmp_path / 'practice.db') as db:
+        values = dict(zip(db.snapshot().ids.tolist(), db.snapshot().values.tolist(), strict=True))
+    assert values[bad] > values[good]  # what practice taught: that "fast" action is worse than the observed one
+
+
+def test_the_experiment_writes_every_game_a_plot_and_a_summary(tmp_path: Path, capsys) -> None:
+    database = tmp_path / 'observed.db'
+    write_observed(database)
+    out = tmp_path / 'results'
+    assert practice_experiment.main(['--database', str(database), '--out', str(out), '--trials', '1',
+                                     '--protocol', '1', '2', '1', '--workers', '2']) == 0
+    printed = capsys.readouterr()
+    rows = list(csv.DictReader((out / 'games.csv').open()))
+    assert [(row['experiment'], row['agent']) for row in rows] == \
+        [('demonstration', 'person')] * 3 + [('fig6', 'observation')] * 3 + [('fig6', 'practice')] * 3 + \
+        [('protocol', 'observation')] + [('protocol', 'practice')] * 2 + [('protocol', 'practised')]
+    assert [row['seed'] for row in rows[3:9]] == ['0', '1', '2'] * 2  # both agents meet the same boards
+    assert all(row['completed'] == 'True' for row in rows)
+    assert int(rows[8]['points']) > int(rows[6]['points'])  # the practising agent's database grew as it played
+    assert (out / 'fig6.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert 'learning from practice' in printed.out and 'practised' in printed.out
+    assert '10/10 games' in printed.err  # the progress line
+    with PrimitiveDatabase(out / 'protocol.db') as db:
+        assert db.snapshot().origins.count('practice') > 0
+
+
+def test_inputs_that_cannot_be_used_are_named(tmp_path: Path, capsys) -> None:
+    assert practice_experiment.main(['--database', str(tmp_path / 'none.db')]) == 2
+    assert 'no primitive database at' in capsys.readouterr().err
+    database = tmp_path / 'observed.db'
+    write_observed(database)
+    assert practice_experiment.main(['--database', str(database), '--bags', str(tmp_path)]) == 2
+    assert 'not a rosbag2 bag' in capsys.readouterr().err
