@@ -54,6 +54,10 @@ class Teacher:
             expected_cost_s=20.0)))
         self.probe.spin_until(lambda: False, 0.25)
 
+    def learner_game(self) -> str:
+        """The game the learner's diagnostics say it is in (it tells the events have reached it)."""
+        return self.probe.diagnostic('practice_learner: practice', timeout=5)['game']
+
     def game(self, game: int, decisions: int, *, finish: bool = True) -> None:
         self.event(game, GameEventKind.STARTED)
         for i in range(decisions):
@@ -83,12 +87,18 @@ def test_a_learner_killed_mid_game_and_restarted_goes_on_from_every_committed_le
     assert _practice_points(database) == committed  # every committed lesson is there, nothing half-written
     assert sqlite3.connect(database).execute('PRAGMA integrity_check').fetchone()[0] == 'ok'
 
-    restarted = processes.start(args, name='learner-restarted')
-    # The killed learner may still count as a subscriber: wait until the new one is heard, then a little more.
-    assert probe.diagnostic('practice_learner: practice', timeout=20)['lessons'] == '0'
-    probe.spin_until(lambda: False, 1.0)
-    teacher.game(3, 2)
-    assert probe.spin_until(lambda: len(_practice_points(database)) == 5, 10), restarted.output()[-2000:]
+    restarted = processes.start([*args, '-p', 'settle_s:=1.0'], name='learner-restarted')
+    # A new subscriber may miss what is published before discovery has matched it (the killed one still counts
+    # as a subscriber for a while): go on once it has seen game 3 start.
+    for _ in range(20):  # each try a new start, stamped now: one that reached it late would be dropped as stale
+        teacher.event(3, GameEventKind.STARTED)
+        if probe.spin_until(lambda: teacher.learner_game() == '3', 2.0):
+            break
+    assert teacher.learner_game() == '3', restarted.output()[-2000:]
+    for i in range(2):
+        teacher.decide(0.3 + 0.01 * i)
+    teacher.event(3, GameEventKind.GOAL)
+    assert probe.spin_until(lambda: len(_practice_points(database)) == 5, 15), restarted.output()[-2000:]
     after = _practice_points(database)
     assert {i: after[i] for i in committed} == committed and min(set(after) - set(committed)) > max(committed)
     with PrimitiveDatabase(database) as db:
@@ -97,6 +107,11 @@ def test_a_learner_killed_mid_game_and_restarted_goes_on_from_every_committed_le
     for new in sorted(set(after) - set(committed)):
         expected += 0.5 * (after[new] - expected)
     assert value == pytest.approx(expected)
+
+    # Stopped (SIGTERM, as a cell stops it) right after a goal, before the lesson settled: it is still learned.
+    teacher.game(4, 1)  # its goal is 0.1 s old when the signal comes, 1 s before it would have settled
+    restarted.signal(signal.SIGTERM)
+    assert restarted.wait(10) == 0 and len(_practice_points(database)) == 6, restarted.output()[-2000:]
 
 
 def test_the_cell_learns_while_it_plays_and_the_selector_picks_it_up(processes: ProcessRunner, tmp_path: Path) -> None:

@@ -121,13 +121,13 @@ def test_the_learner_commits_each_lesson_into_the_database(tmp_path: Path, one_s
     # GAME's decisions name points 100 and 101, which this database lacks: only the new points have values.
     assert snapshot.values[-2:] == pytest.approx(targets)
     assert [snapshot.origins[i] for i in range(len(snapshot))] == ['observed', 'observed', 'practice', 'practice']
-    decided = [ActivePrimitive(stamp_ns=round(1e9), sequence=1, kind='guide', sub_goal={'x': 0.2}, state=(0.0, 0.0),
+    decided = [ActivePrimitive(stamp_ns=round(12e9), sequence=5, kind='guide', sub_goal={'x': 0.2}, state=(0.0, 0.0),
                                basis=tuple(ids), basis_weights=(1.0, 0.5), basis_distances=(0.0, 0.0),
                                expected_cost_s=12.0),
-               event(5.0, GameEventKind.GOAL)]
-    for item in [event(0.0, GameEventKind.STARTED, game=2), *decided]:
+               event(16.0, GameEventKind.GOAL, game=2)]
+    for item in [event(11.0, GameEventKind.STARTED, game=2), *decided]:
         learner.add(item)
-    assert learner.commit(round(6e9)) == [None]  # started on a point: that point learns, no copy is added
+    assert learner.commit(round(17e9)) == [None]  # started on a point: that point learns, no copy is added
     values = database.snapshot().values
     # 4 s to the goal: 30 -> 30 + 0.5 (4 - 30) = 17; 12 -> 12 + 0.25 (4 - 12) = 10.
     assert values[:2] == pytest.approx([17.0, 10.0]) and len(values) == 4
@@ -141,3 +141,23 @@ def test_with_game_returns_a_game_that_never_reaches_its_goal_teaches_nothing(tm
                  event(8.0, GameEventKind.GOAL, game=2)):
         learner.add(item)
     assert len(learner.commit(round(10e9))) == 1 and database.snapshot().values[-1] == pytest.approx(2.0)
+
+
+def test_an_item_older_than_what_was_replayed_is_dropped_not_misplaced() -> None:
+    tracker = ExperienceTracker()
+    for item in GAME[:3]:
+        tracker.add(item)
+    tracker.ready(round(2e9))
+    tracker.add(decision(0.5, 9))  # a latched decision of an earlier game, delivered late
+    assert tracker.late == 1
+    for item in GAME[3:]:
+        tracker.add(item)
+    assert [e.decision.sequence for e in tracker.ready(round(7e9))] == [1, 3]
+
+
+def test_a_stopping_learner_learns_what_has_not_settled_yet(tmp_path: Path) -> None:
+    learner = Learner(observed(tmp_path / 'p.db'), LearningParams(), settle_ns=10**12)
+    for item in GAME:
+        learner.add(item)
+    assert learner.commit(round(7e9)) == []  # not settled
+    assert len(learner.flush()) == 2

@@ -6,8 +6,10 @@ the expected cost-to-go (s, penalties included) after doing it near its start st
 points start with the time their demonstration still took; practised points with what their own
 execution measured.
 
-- **Selection** (:class:`ValueSelector`): the ``candidates`` nearest points are the only actions
-  considered, so the observed data (and practice near it) bounds what is tried. The one with the
+- **Selection** (:class:`ValueSelector`): the ``candidates`` nearest points, and as many nearest
+  observed ones, are the only actions considered, so the observed data bounds what is tried and
+  practice points piling up at the states the agent visits never crowd the observed alternatives
+  out of the choice (without that, a bad habit copied into practice points stayed). The one with the
   lowest ``Q_i + lambda d_i`` chooses the kind; ``lambda`` (``distance_cost_s``, seconds per unit
   of weighted distance) prices using an action far from where it was done. That minimum is also
   the state's value, ``V(s)``.
@@ -159,7 +161,9 @@ class ExperienceTracker:
     before a decision of the same stamp). A primitive runs from its decision to the next decision
     of the same game, through idle spells (after a fall, play resumes and the selector decides
     again), and the last one to the goal. One decided by a selector that does not estimate values,
-    or cut off by an aborted game or the start of another, teaches nothing.
+    or cut off by an aborted game or the start of another, teaches nothing. An item older than what
+    was already replayed (a latched decision delivered late to a restarted learner) cannot be put
+    in order any more and is dropped (counted in ``late``); stamps must not go back in time.
     """
 
     def __init__(self, *, settle_ns: int = 0) -> None:
@@ -169,14 +173,25 @@ class ExperienceTracker:
         self._game = 0
         self._pending: ActivePrimitive | None = None
         self._failures = 0
+        self._replayed_ns = -(2**63)
+        self.late = 0
+
+    @property
+    def game(self) -> int:
+        """The game the items replayed so far are in."""
+        return self._game
 
     def add(self, item: ActivePrimitive | GameEvent) -> None:
+        if item.stamp_ns <= self._replayed_ns:
+            self.late += 1
+            return
         self._arrivals += 1
         self._held.append((item.stamp_ns, isinstance(item, ActivePrimitive), self._arrivals, item))
 
     def ready(self, now_ns: int) -> list[Experience]:
         """The experiences that the items held up to ``now_ns - settle_ns`` complete."""
         horizon = now_ns - self.settle_ns
+        self._replayed_ns = max(self._replayed_ns, horizon)
         due = sorted((h for h in self._held if h[0] <= horizon), key=lambda h: h[:3])
         self._held = [h for h in self._held if h[0] > horizon]
         experiences = []
@@ -270,6 +285,10 @@ class Learner:
             added.append(self.database.learn(rates=rates, target=experience.target_s, instance=instance))
             self.lessons += 1
         return added
+
+    def flush(self) -> list[int | None]:
+        """Learn everything held, settled or not: the node is stopping (the last game's lessons are in)."""
+        return self.commit(2**63 - 1)
 
     def _returns(self, experiences: list[Experience]) -> list[Experience]:
         """The experiences to learn from now: as they come (one step), or each game's once at its goal."""

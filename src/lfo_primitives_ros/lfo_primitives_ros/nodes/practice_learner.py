@@ -42,7 +42,7 @@ PARAMS = (
     Param(name='settle_s', type=float, default=0.5, low=0.0, high=10.0,
           description='How long (s, node clock) decisions and game events wait for each other before learning.'),
     Param(name='period_s', type=float, default=0.1, low=0.01, high=10.0,
-          description='How often (wall s) complete experiences are learned.'),
+          description='How often (s, node clock) complete experiences are learned.'),
 )
 
 
@@ -70,9 +70,9 @@ class PracticeLearnerNode(Node):
             self._valueless += decision.expected_cost_s < 0
         self._learner.add(decision)
 
-    def _commit(self) -> None:
+    def _commit(self, *, everything: bool = False) -> None:
         try:
-            added = self._learner.commit(self.get_clock().now().nanoseconds)
+            added = self._learner.flush() if everything else self._learner.commit(self.get_clock().now().nanoseconds)
         except (DatabaseError, ValueError, OSError) as error:  # the lesson is lost, the node goes on
             self._problem = f'cannot store a lesson: {error}'
             self.get_logger().error(self._problem)
@@ -82,12 +82,14 @@ class PracticeLearnerNode(Node):
             self.get_logger().info(f'learned from {len(added)} primitive(s); {self._learner.lessons} lessons so far')
 
     def destroy_node(self) -> None:
+        self._commit(everything=True)  # stopped (SIGINT, SIGTERM) right after a goal: that game still teaches
         self._learner.database.close()
         super().destroy_node()
 
     def _health(self) -> Health:
         values = {'database': str(self._learner.database.path), 'lessons': self._learner.lessons,
-                  'decisions seen': self._decisions, 'decisions without values': self._valueless}
+                  'game': self._learner.tracker.game, 'decisions seen': self._decisions,
+                  'decisions without values': self._valueless, 'late items dropped': self._learner.tracker.late}
         if self._problem:
             return Health(level=Level.ERROR, message=self._problem, values=values)
         if self._valueless:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import multiprocessing
 import os
 import shutil
@@ -120,9 +121,12 @@ class Session:
     def __init__(self, agent: MazeAgent, layout: Layout, cell: CellParams, database: PrimitiveDatabase | None) -> None:
         self.agent, self.layout, self.cell = agent, layout, cell
         self.learner = Learner(database, agent.learning) if database is not None else None
+        self._offset_ns = 0
+        """Each game's simulated clock starts at 0; the learner sees one clock running on, as a cell's."""
 
     def _watch(self, item: ActivePrimitive | GameEvent) -> None:
         assert self.learner is not None
+        item = dataclasses.replace(item, stamp_ns=item.stamp_ns + self._offset_ns)
         self.learner.add(item)
         if self.learner.commit(item.stamp_ns):
             selector = self.agent.executive.selector
@@ -132,6 +136,7 @@ class Session:
     def play(self, seed: int) -> GameRecord:
         game = play_agent(self.layout, self.agent.executive, self.agent.controllers, seed=seed, cell=self.cell,
                           watch=self._watch if self.learner is not None else None)
+        self._offset_ns += game.events[-1].stamp_ns + 1_000_000_000
         tally = GameTally()
         for event in game.events:
             tally.on_event(event)
