@@ -235,14 +235,14 @@ def _plot(path: Path, demos: Sequence[GameRecord], observation: Sequence[float],
     trials = np.arange(1, len(practice) + 1)
     average = float(np.mean([d.cost_s for d in demos]))
     axes.plot(np.zeros(len(demos)), [d.cost_s for d in demos], 'ks', label='demonstrations')
-    axes.axhline(average, color='k', linestyle='--', linewidth=1, label=f'demonstrators average ({average:.2f} s)')
+    axes.axhline(average, color='k', linestyle='--', linewidth=1, label=f'the demonstrations\' average ({average:.2f} s)')
     axes.axhline(min(d.cost_s for d in demos), color='k', linestyle=':', linewidth=1,
                  label=f'fastest demonstration ({min(d.cost_s for d in demos):.2f} s)')
     axes.plot(trials, observation, 'o-', color='tab:gray', label='observation only')
     axes.plot(trials, practice, 'o-', color='tab:blue', label='learning from practice')
     axes.set_xlabel(f'trial ({GAMES_PER_TRIAL} consecutive games each)')
     axes.set_ylabel('average cost per game (s): time + 10 s per fall or stuck')
-    axes.set_title('Marble maze: learning from observation and practice (cf. Bentivegna et al. 2004, Fig. 6)')
+    axes.set_title('Marble maze: observation only and learning from practice (cf. the paper, Fig. 6)')
     axes.set_xlim(-0.5, len(practice) + 0.5)
     axes.grid(alpha=0.3)
     axes.legend(fontsize=8)
@@ -251,19 +251,19 @@ def _plot(path: Path, demos: Sequence[GameRecord], observation: Sequence[float],
     plt.close(figure)
 
 
-def _summary(demos: Sequence[GameRecord], fig6: dict[str, list[float]], protocol: Sequence[GameRow]) -> str:
+def _summary(demos: Sequence[GameRecord], fig6: dict[str, Sequence[GameRow]], protocol: Sequence[GameRow]) -> str:
     average = float(np.mean([d.cost_s for d in demos]))
     fastest = min(d.cost_s for d in demos)
     lines = [f'demonstrations: {", ".join(f"{d.cost_s:.2f}" for d in demos)} s; average {average:.2f} s, '
              f'fastest {fastest:.2f} s',
              '',
-             f'{"Fig. 6 (3-game average cost, s)":<34} {"trial 1":>8} {"best":>8} {"last":>8} {"last 10":>8}'
-             f' {"reaches average at":>19} {"reaches fastest at":>19}']
-    for agent, means in fig6.items():
-        at = [next((str(i + 1) for i, m in enumerate(means) if m <= level), 'never') for level in (average, fastest)]
-        lines.append(f'{agent:<34} {means[0]:8.2f} {min(means):8.2f} {means[-1]:8.2f} {np.mean(means[-10:]):8.2f}'
-                     f' {"trial " + at[0] if at[0] != "never" else "never":>19}'
-                     f' {"trial " + at[1] if at[1] != "never" else "never":>19}')
+             f'{"Fig. 6 (3-game average cost, s)":<26} {"trial 1":>8} {"best":>6} {"last":>6} {"last 10":>8}'
+             f' {"reaches average":>16} {"reaches fastest":>16} {"falls, last 10 games":>21}']
+    for agent, rows in fig6.items():
+        means = _trial_means(rows)
+        at = [next((f'trial {i + 1}' for i, m in enumerate(means) if m <= level), 'never') for level in (average, fastest)]
+        lines.append(f'{agent:<26} {means[0]:8.2f} {min(means):6.2f} {means[-1]:6.2f} {np.mean(means[-10:]):8.2f}'
+                     f' {at[0]:>16} {at[1]:>16} {sum(row.record.falls for row in rows[-10:]):21d}')
     lines += ['', f'{"protocol":<34} {"games":>6} {"completed":>10} {"falls":>6} {"stuck":>6} {"mean time (s)":>14}'
               f' {"mean cost (s)":>14}']
     for agent in ('observation', 'practice', 'practised'):
@@ -320,8 +320,8 @@ def run(*, database: Path, out_dir: Path, layout: Path, agent_file: Path, demos:
         writer = csv.DictWriter(file, fieldnames=_FIELDS)
         writer.writeheader()
         writer.writerows(row.csv_row() for row in rows)
-    fig6 = {'observation only': _trial_means(observation), 'learning from practice': _trial_means(practice)}
-    _plot(out_dir / 'fig6.png', demos, fig6['observation only'], fig6['learning from practice'])
+    fig6 = {'observation only': observation, 'learning from practice': practice}
+    _plot(out_dir / 'fig6.png', demos, _trial_means(observation), _trial_means(practice))
     print(_summary(demos, fig6, protocol), file=out)
     print(f'\n{out_dir / "games.csv"}: {len(rows)} games; {out_dir / "fig6.png"}; what was learned: '
           f'{out_dir / "practice.db"}, {out_dir / "protocol.db"}', file=out, flush=True)
