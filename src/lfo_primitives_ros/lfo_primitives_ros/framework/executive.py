@@ -12,11 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
 from lfo_primitives_ros.framework.selection import Selector
 
-__all__ = ['Executive', 'ExecutiveParams']
+__all__ = ['Executive', 'ExecutiveParams', 'executive_params']
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -25,6 +26,13 @@ class ExecutiveParams:
     """Per kind; kinds not listed get ``default_time_limit_s``."""
     default_time_limit_s: float = 10.0
     preempt_on_new_kind: bool = False
+
+
+def executive_params(values: Mapping[str, Any], kinds: Sequence[str]) -> ExecutiveParams:
+    """The selector's termination parameters (``time_limit_s.<kind>``, ``preempt_on_new_kind``) as ExecutiveParams."""
+    return ExecutiveParams(
+        time_limits_s={kind: values[f'time_limit_s.{kind}'] for kind in kinds if f'time_limit_s.{kind}' in values},
+        preempt_on_new_kind=values.get('preempt_on_new_kind', ExecutiveParams.preempt_on_new_kind))
 
 
 class Executive:

@@ -15,15 +15,16 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from lfo_primitives_ros.framework.database import PointSet
 
-__all__ = ['Decision', 'SelectionError', 'SelectionParams', 'Selector']
+__all__ = ['Decision', 'SelectionError', 'SelectionParams', 'Selector', 'selection_params']
 
 
 class SelectionError(RuntimeError):
@@ -33,8 +34,8 @@ class SelectionError(RuntimeError):
 @dataclass(frozen=True, kw_only=True)
 class SelectionParams:
     weights: tuple[float, ...]
-    alpha: float
-    n: int = 4
+    alpha: float = 1e4
+    n: int = 2
     """Points of the chosen kind the sub-goal is averaged over (1: do what the nearest did)."""
     vote: int = 1
     """1: the nearest point chooses the kind (the paper's choice); N: a vote among the N nearest."""
@@ -46,6 +47,18 @@ class SelectionParams:
             raise ValueError(f'alpha {self.alpha} must be finite and non-negative')
         if self.n < 1 or self.vote < 1:
             raise ValueError(f'n ({self.n}) and vote ({self.vote}) must be at least 1')
+
+
+def selection_params(values: Mapping[str, Any]) -> SelectionParams:
+    """The selector's parameters (a node's declared values, or a file's) as :class:`SelectionParams`.
+
+    The one place both the node and in-process experiments turn names into parameters, so a missing
+    one takes the same default in both. Raises ValueError without ``weights``.
+    """
+    if 'weights' not in values:
+        raise ValueError('no weights')
+    return SelectionParams(weights=tuple(values['weights']), alpha=values.get('alpha', SelectionParams.alpha),
+                           n=values.get('n', SelectionParams.n), vote=values.get('vote', SelectionParams.vote))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -16,10 +16,10 @@ import yaml
 
 from lfo_msgs_py.paramfile import node_parameters
 from lfo_primitives_ros.framework.database import PointSet
-from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.executive import Executive, executive_params
 from lfo_primitives_ros.framework.practice import LearningParams, ValueSelector, learning_params, practice_params
-from lfo_primitives_ros.framework.selection import SelectionParams, Selector
-from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
+from lfo_primitives_ros.framework.selection import Selector, selection_params
+from lfo_primitives_ros.maze.controllers import PrimitiveController, controller_params
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_primitives_ros.maze.task import KINDS, ContactParams
 
@@ -46,26 +46,18 @@ def agent_from_parameters(points: PointSet, layout: Layout, path: Path, *, pract
     """The agent a parameter file describes (the selector's section, and the controllers' ``/**``).
 
     ``practising`` selects by value (:class:`ValueSelector`, with its ``practice.*`` parameters) as
-    ``primitive_selector`` does with ``practice.enabled``; otherwise by
-    nearest neighbour, the observation-only agent. Raises ValueError naming the file for one that
-    lacks the selector's weights or is not YAML.
+    ``primitive_selector`` does with ``practice.enabled``; otherwise by nearest neighbour, the
+    observation-only agent. The same functions as the nodes' turn the values into parameters, so a
+    value the file leaves out takes the same default here. Raises ValueError naming the file for
+    one that lacks the selector's weights or is not YAML.
     """
     document = _document(path)
     selection = node_parameters(document, 'primitive_selector')
-    control = node_parameters(document, '**')
     if 'weights' not in selection:
         raise ValueError(f'{path}: no primitive_selector weights')
-    defaults = ControllerParams()
-    params = SelectionParams(weights=tuple(selection['weights']), alpha=selection.get('alpha', 1e4),
-                             n=selection.get('n', 2), vote=selection.get('vote', 1))
-    selector = ValueSelector(points, params, practice_params(selection)) if practising \
-        else Selector(points, params)
-    limits = {kind: selection[f'time_limit_s.{kind}'] for kind in KINDS if f'time_limit_s.{kind}' in selection}
-    executive = Executive(selector, ExecutiveParams(time_limits_s=limits,
-                                                    preempt_on_new_kind=selection.get('preempt_on_new_kind', False)))
-    gains = ControllerParams(max_tilt=control.get('max_tilt', defaults.max_tilt),
-                             velocity_gain=control.get('velocity_gain', defaults.velocity_gain),
-                             press=control.get('press', defaults.press))
-    return MazeAgent(executive=executive,
+    params = selection_params(selection)
+    selector = ValueSelector(points, params, practice_params(selection)) if practising else Selector(points, params)
+    gains = controller_params(node_parameters(document, '**'))
+    return MazeAgent(executive=Executive(selector, executive_params(selection, KINDS)),
                      controllers={kind: PrimitiveController(kind, layout, gains, ContactParams()) for kind in KINDS},
                      learning=learning_params(node_parameters(document, 'practice_learner')))

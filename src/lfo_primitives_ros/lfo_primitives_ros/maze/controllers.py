@@ -23,7 +23,9 @@ the wall along its length) is a failure. Commands never exceed ``max_tilt``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from lfo_msgs_py.values import OutcomeResult, TiltCommand
 from lfo_primitives_ros.maze.layout import Layout
@@ -39,7 +41,7 @@ from lfo_primitives_ros.maze.task import (
     tilt_for,
 )
 
-__all__ = ['ControllerParams', 'PrimitiveController']
+__all__ = ['ControllerParams', 'PrimitiveController', 'controller_params']
 
 _COMPLETES = {
     'leave_corner': {EventKind.CLEARED},
@@ -77,6 +79,11 @@ class ControllerParams:
     """A guide within this of a point (its halfway point, its end) has reached it."""
     release_lead_m: float = 0.015
     """A roll from a wall stops pressing this far before the point where it is to leave the wall."""
+
+
+def controller_params(values: Mapping[str, Any]) -> ControllerParams:
+    """The controllers' parameters (``max_tilt``, ``velocity_gain``, ``press``; a node's or a file's) as ControllerParams."""
+    return ControllerParams(**{name: values[name] for name in ('max_tilt', 'velocity_gain', 'press') if name in values})
 
 
 class PrimitiveController:

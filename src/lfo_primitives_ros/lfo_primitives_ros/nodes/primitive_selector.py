@@ -42,9 +42,9 @@ from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
-from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams, executive_params
 from lfo_primitives_ros.framework.practice import PracticeParams, ValueSelector, practice_params
-from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
+from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector, selection_params
 from lfo_primitives_ros.nodes.tasks import TaskBinding, declare_task
 
 _PRACTICE = PracticeParams()
@@ -55,16 +55,17 @@ def _params(task: TaskBinding) -> tuple[Param, ...]:
         Param(name='database', type=str, description='The primitive database file (SQLite).'),
         Param(name='weights', type=list[float], length=len(task.state_names), low=0.0, high=1e6,
               description=f'Weight of each state dimension in the distance: {", ".join(task.state_names)}.'),
-        Param(name='alpha', type=float, default=1e4, low=0.0, high=1e12,
+        Param(name='alpha', type=float, default=SelectionParams.alpha, low=0.0, high=1e12,
               description='LWL kernel width K(d) = exp(-alpha d^2).'),
-        Param(name='n', type=int, default=2, low=1, high=1000, description='Points of the chosen kind the sub-goal averages.'),
-        Param(name='vote', type=int, default=1, low=1, high=1000,
+        Param(name='n', type=int, default=SelectionParams.n, low=1, high=1000,
+              description='Points of the chosen kind the sub-goal averages.'),
+        Param(name='vote', type=int, default=SelectionParams.vote, low=1, high=1000,
               description='1: the nearest point chooses the kind; N: a vote among the N nearest.'),
-        Param(name='preempt_on_new_kind', type=bool, default=False,
+        Param(name='preempt_on_new_kind', type=bool, default=ExecutiveParams.preempt_on_new_kind,
               description='End the running primitive as soon as the state selects another kind.'),
         Param(name='reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
               description='How often the database revision is checked (wall s).'),
-        *(Param(name=f'time_limit_s.{kind}', type=float, default=10.0, low=0.1, high=600.0,
+        *(Param(name=f'time_limit_s.{kind}', type=float, default=ExecutiveParams.default_time_limit_s, low=0.1, high=600.0,
                 description=f'The longest a {kind} primitive runs before a new decision.') for kind in task.kinds),
         Param(name='practice.enabled', type=bool, default=False,
               description='Select by value (learning from practice) instead of by the nearest point alone.'),
@@ -84,14 +85,11 @@ class PrimitiveSelectorNode(Node):
         config = declare_parameters(self, _params(task))
         try:
             self._database = PrimitiveDatabase(config['database'])
-            self._params = SelectionParams(weights=tuple(config['weights']), alpha=config['alpha'], n=config['n'],
-                                           vote=config['vote'])
+            self._params = selection_params(config)
         except (DatabaseError, ValueError) as error:
             raise ParameterError(f"parameter 'database': {error}") from None
         self._practice = practice_params(config) if config['practice.enabled'] else None
-        self._executive_params = ExecutiveParams(
-            time_limits_s={kind: config[f'time_limit_s.{kind}'] for kind in task.kinds},
-            preempt_on_new_kind=config['preempt_on_new_kind'])
+        self._executive_params = executive_params(config, task.kinds)
         # Numbered from the clock, so a restarted selector never reuses a number still in /primitives/status.
         self._executive = Executive(None, self._executive_params, first_sequence=time.time_ns() // 1_000_000)
         self._database_problem = ''

@@ -22,7 +22,7 @@ from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import OutcomeResult
 from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.maze import task as maze
-from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
+from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController, controller_params
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
 from lfo_primitives_ros.nodes.observing import MazeObservations
 
@@ -65,8 +65,7 @@ def _maze_controller(kind: str, config: Mapping[str, Any]) -> Controller:
         layout = load_layout(resolve_config_path(config['layout']))
     except LayoutError as error:
         raise ParameterError(f"parameter 'layout': {error}") from None
-    params = ControllerParams(max_tilt=config['max_tilt'], velocity_gain=config['velocity_gain'], press=config['press'])
-    return PrimitiveController(kind, layout, params, maze.ContactParams())
+    return PrimitiveController(kind, layout, controller_params(config), maze.ContactParams())
 
 
 _MAZE_DEFAULTS = ControllerParams()
