@@ -32,7 +32,7 @@ def test_the_cheapest_nearby_action_is_chosen_and_distance_is_priced() -> None:
                       [{'x': 1.0}, {'x': 2.0}, {'x': 3.0}], [10.0, 5.0, 0.0], distance_cost_s=100.0)
     decision = choice.decide((0.0, 0.0))
     assert decision.kind == 'roll_off_wall'  # 5 s + 1 s of distance beats 10 s; 0 s + 100 s does not
-    assert decision.expected_cost_s == pytest.approx(6.0) == choice.expected_cost((0.0, 0.0))
+    assert decision.expected_cost_s == pytest.approx(6.0)  # V(s): the lowest Q + lambda d
     assert decision.neighbours == (101,) and decision.weights == (1.0,)
     assert choice.decide((0.9, 0.0)).kind == 'leave_corner'  # near it, the cheap far point wins
 

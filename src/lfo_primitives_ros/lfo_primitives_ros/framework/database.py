@@ -142,11 +142,10 @@ class PrimitiveDatabase:
         """
         if value is not None and not math.isfinite(value):
             raise ValueError(f'instance value {value} is not finite')
-        state = np.asarray(instance.start_state, dtype='<f8')
-        if not np.all(np.isfinite(state)):
-            raise ValueError(f'instance start state {instance.start_state} is not finite')
+        state = _state(instance)
         with self._transaction():
             new_id = self._insert(instance, state, origin, value)
+            self._bump_revision()
         return new_id
 
     def _insert(self, instance: PrimitiveInstance, state: np.ndarray, origin: str, value: float | None) -> int:
@@ -155,8 +154,10 @@ class PrimitiveDatabase:
             'VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)',
             (instance.kind, state.tobytes(), json.dumps(instance.sub_goal, allow_nan=False), instance.source,
              instance.game, instance.start_ns, instance.end_ns, origin, value))
-        self._db.execute("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
         return int(cursor.lastrowid)  # type: ignore[arg-type]
+
+    def _bump_revision(self) -> None:
+        self._db.execute("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
 
     def learn(self, *, rates: Mapping[int, float], target: float, instance: PrimitiveInstance | None) -> int | None:
         """One lesson of practice in one transaction: values moved towards ``target``, and a new point.
@@ -172,16 +173,12 @@ class PrimitiveDatabase:
             raise ValueError(f'target {target} is not finite')
         if not all(0.0 <= r <= 1.0 for r in rates.values()):
             raise ValueError(f'learning rates {dict(rates)} must be within [0, 1]')
-        state = np.asarray(instance.start_state if instance else (), dtype='<f8')
-        if not np.all(np.isfinite(state)):
-            raise ValueError(f'instance start state {state.tolist()} is not finite')
-        with self._transaction():
+        with self._transaction():  # a bad state raises in it: rolled back, nothing written
             self._db.executemany(f'UPDATE instances SET value = {_VALUE} + ? * (? - {_VALUE}) WHERE id = ?',
                                  [(float(r), float(target), int(i)) for i, r in rates.items()])
-            if instance is None:
-                self._db.execute("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
-                return None
-            return self._insert(instance, state, 'practice', target)
+            new_id = None if instance is None else self._insert(instance, _state(instance), 'practice', target)
+            self._bump_revision()
+        return new_id
 
     def sources(self, *, origin: str) -> list[str]:
         """Where the points of ``origin`` came from (bag paths, ``live``), in the order first stored."""
@@ -211,6 +208,14 @@ class PrimitiveDatabase:
                         kinds=np.array([code[row[1]] for row in rows], dtype=np.int32), kind_names=names,
                         sub_goals=tuple(json.loads(row[3]) for row in rows), origins=tuple(row[4] for row in rows),
                         values=np.array([row[5] for row in rows], dtype=float), revision=revision)
+
+
+def _state(instance: PrimitiveInstance) -> np.ndarray:
+    """The instance's start state as stored; ValueError for one that is not finite."""
+    state = np.asarray(instance.start_state, dtype='<f8')
+    if not np.all(np.isfinite(state)):
+        raise ValueError(f'instance start state {instance.start_state} is not finite')
+    return state
 
 
 class _Transaction:

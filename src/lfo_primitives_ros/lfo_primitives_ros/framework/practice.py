@@ -94,10 +94,7 @@ class ValueSelector(Selector):
         return ValueSelector(points, self.params, self.practice)
 
     def _candidates(self, query: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        q = np.asarray(query, dtype=float)
-        if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
-            raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
-        q = q * self._scale
+        q = self._scaled(query)
         k = min(self.practice.candidates, len(self.points))
         distances, index = self._tree.query(q, k=k)
         distances, index = np.atleast_1d(distances), np.atleast_1d(index)
@@ -108,10 +105,6 @@ class ValueSelector(Selector):
             extra = ~np.isin(observed_i, index)
             index, distances = np.concatenate((index, observed_i[extra])), np.concatenate((distances, observed_d[extra]))
         return index, distances, self.points.values[index] + self.practice.distance_cost_s * distances
-
-    def expected_cost(self, query: Sequence[float]) -> float:
-        """V(s): the lowest ``Q_i + lambda d_i`` among the candidates at ``query``."""
-        return float(self._candidates(query)[2].min())
 
     def decide(self, query: Sequence[float]) -> Decision:
         index, distances, scores = self._candidates(query)

@@ -97,10 +97,7 @@ class Selector:
         return self.points.revision
 
     def decide(self, query: Sequence[float]) -> Decision:
-        q = np.asarray(query, dtype=float)
-        if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
-            raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
-        q = q * self._scale
+        q = self._scaled(query)
         k = min(self._k, len(self.points))
         distances, index = self._tree.query(q, k=k)
         distances, index = np.atleast_1d(distances), np.atleast_1d(index)
@@ -124,6 +121,13 @@ class Selector:
         return Decision(kind=self.points.kind_names[code], sub_goal=self.blend(chosen, weights),
                         neighbours=tuple(int(self.points.ids[i]) for i in chosen),
                         distances=tuple(float(d) for d in chosen_d), weights=tuple(float(w) for w in weights))
+
+    def _scaled(self, query: Sequence[float]) -> np.ndarray:
+        """``query`` in the trees' coordinates; SelectionError for one of the wrong size or not finite."""
+        q = np.asarray(query, dtype=float)
+        if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
+            raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
+        return q * self._scale
 
     def kernel_weights(self, distances: np.ndarray, log_bias: np.ndarray | float = 0.0) -> np.ndarray:
         """``K(d) * exp(log_bias)`` scaled so the largest is 1, computed in logs.

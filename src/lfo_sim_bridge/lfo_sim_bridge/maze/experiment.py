@@ -25,7 +25,7 @@ from typing import TextIO
 
 from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
-from lfo_primitives_ros.framework.games import GameRecord, GameTally, format_table
+from lfo_primitives_ros.framework.games import GameRecord, format_table
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.maze.agent import MazeAgent, agent_from_parameters
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
@@ -46,10 +46,7 @@ def play_games(layout: Layout, agent: MazeAgent, *, games: int, seed: int, cell:
     records: list[GameRecord] = []
     for i in range(games):
         game = play_agent(layout, agent.executive, agent.controllers, seed=seed + i, cell=cell)
-        tally = GameTally()
-        for event in game.events:
-            tally.on_event(event)
-        record = dataclasses.replace(tally.records[-1], game=i + 1)  # each game is the first of a fresh cell
+        record = dataclasses.replace(game.record, game=i + 1)  # each game is the first of a fresh cell
         records.append(record)
         print(format_table([record], header=i == 0, total=False) + f'   ({game.wall_s:.1f} s wall)', file=out,
               flush=True)

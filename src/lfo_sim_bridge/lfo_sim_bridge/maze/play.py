@@ -16,6 +16,7 @@ import numpy as np
 
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveOutcome
 from lfo_primitives_ros.framework.executive import Executive
+from lfo_primitives_ros.framework.games import GameRecord, GameTally
 from lfo_primitives_ros.maze.controllers import PrimitiveController
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
@@ -87,6 +88,14 @@ class AgentGame:
     @property
     def duration_s(self) -> float:
         return (self.events[-1].stamp_ns - self.events[0].stamp_ns) / 1e9
+
+    @property
+    def record(self) -> GameRecord:
+        """The game as the task criterion counts it (time, falls, stuck, penalties)."""
+        tally = GameTally()
+        for event in self.events:
+            tally.on_event(event)
+        return tally.records[-1]
 
 
 def play_agent(layout: Layout, executive: Executive, controllers: dict[str, PrimitiveController], *, seed: int,

@@ -137,10 +137,7 @@ class Session:
         game = play_agent(self.layout, self.agent.executive, self.agent.controllers, seed=seed, cell=self.cell,
                           watch=self._watch if self.learner is not None else None)
         self._offset_ns += game.events[-1].stamp_ns + 1_000_000_000
-        tally = GameTally()
-        for event in game.events:
-            tally.on_event(event)
-        return tally.records[-1]
+        return game.record
 
     @property
     def points(self) -> int:
