@@ -11,12 +11,12 @@ SRC = REPO_ROOT / 'src'
 
 
 def _core_modules() -> list[str]:
-    """Every module outside the ROS adapter folders (``nodes/``, ``ros/``)."""
+    """Every module outside the ROS adapter folders (``nodes/``, ``ros/``, the task ``bindings/``)."""
     modules = []
     paths = sorted(path for package in SRC.iterdir() for path in (package / package.name).glob('**/*.py'))
     for path in paths:
         parts = path.relative_to(SRC).with_suffix('').parts[1:]
-        if {'nodes', 'ros'} & set(parts):
+        if {'nodes', 'ros', 'bindings'} & set(parts):
             continue
         modules.append('.'.join(p for p in parts if p != '__init__'))
     return modules

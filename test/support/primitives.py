@@ -8,10 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from lfo_primitives_ros.bindings import load_task
 from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
 from lfo_primitives_ros.maze.layout import load_layout
-from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
-from lfo_primitives_ros.maze.task import ContactParams
 from lfo_primitives_ros.nodes.recognize_demonstrations import BagRecognition, recognise_bag
 from support.ros_graph import REPO_ROOT
 
@@ -31,7 +30,9 @@ def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[s
 
 @functools.cache
 def recognised(bag: Path) -> BagRecognition:
-    return recognise_bag(bag, PlayObserver(MazeRecognizer(LAYOUT, ContactParams(), source='')))
+    maze = load_task('maze')
+    return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(REPO_ROOT / 'config' / 'maze' / 'layouts' /
+                                                                      'serpentine.yaml')}, True))
 
 
 def write_observed(path: Path) -> int:

@@ -10,10 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfo_msgs_py.values import GameEventKind, OutcomeResult
-from lfo_primitives_ros.maze.agent import agent_from_parameters
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
-from lfo_sim_bridge.maze.play import play_agent
+from lfo_sim_bridge.maze.play import maze_agent, play_agent
 from support.primitives import LAYOUT, observed_points
 from support.ros_graph import REPO_ROOT
 
@@ -21,15 +20,15 @@ PARAMS = ControllerParams()
 
 
 def test_the_observation_only_agent_completes_games_without_falling() -> None:
-    agent = agent_from_parameters(observed_points(), LAYOUT, REPO_ROOT / 'config' / 'maze' / 'agent.yaml')
+    agent = maze_agent(observed_points(), LAYOUT, REPO_ROOT / 'config' / 'maze' / 'agent.yaml')
     assert agent.executive.params.time_limits_s['roll_to_corner'] == 15.0  # the file's values, not defaults
     for seed in range(3):
-        game = play_agent(LAYOUT, agent.executive, agent.controllers, seed=seed)
+        game = play_agent(LAYOUT, agent.loop, seed=seed)
         kinds = collections.Counter(e.kind for e in game.events)
         assert game.events[-1].kind is GameEventKind.GOAL, game.events[-1]
         assert kinds[GameEventKind.FELL] == 0 and kinds[GameEventKind.STUCK] == 0
         assert game.duration_s < 40.0
-        assert {kind for _, kind, _, _ in game.primitives} == set(KINDS)
+        assert {p.decision.kind for p in game.primitives} == set(KINDS)
         assert game.max_command <= PARAMS.max_tilt
 
 

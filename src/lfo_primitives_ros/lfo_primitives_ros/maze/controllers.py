@@ -23,7 +23,7 @@ the wall along its length) is a failure. Commands never exceed ``max_tilt``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,7 +41,7 @@ from lfo_primitives_ros.maze.task import (
     tilt_for,
 )
 
-__all__ = ['ControllerParams', 'PrimitiveController', 'controller_params']
+__all__ = ['ControllerParams', 'PrimitiveController', 'controller_maker', 'controller_params']
 
 _COMPLETES = {
     'leave_corner': {EventKind.CLEARED},
@@ -84,6 +84,15 @@ class ControllerParams:
 def controller_params(values: Mapping[str, Any]) -> ControllerParams:
     """The controllers' parameters (``max_tilt``, ``velocity_gain``, ``press``; a node's or a file's) as ControllerParams."""
     return ControllerParams(**{name: values[name] for name in ('max_tilt', 'velocity_gain', 'press') if name in values})
+
+
+def controller_maker(layout: Layout) -> Callable[[str, Mapping[str, Any]], PrimitiveController]:
+    """The maze's controllers on ``layout``, one kind at a time from the controllers' parameter values.
+
+    The task binding (nodes) and the in-process agent (:func:`~lfo_primitives_ros.framework.agent.agent_from_parameters`)
+    both make their controllers with it, from the same values.
+    """
+    return lambda kind, values: PrimitiveController(kind, layout, controller_params(values), ContactParams())
 
 
 class PrimitiveController:

@@ -159,8 +159,22 @@ class PlayObserver:
             self._playing = True
         self._last_ns = -1
 
-    def on_tilt(self, tilt: BoardTilt) -> None:
+    @property
+    def game(self) -> int:
+        return self.recognizer.game
+
+    @property
+    def source(self) -> str:
+        return self.recognizer.source
+
+    @source.setter
+    def source(self, source: str) -> None:
+        self.recognizer.source = source
+
+    def on_tilt(self, tilt: BoardTilt) -> list[PrimitiveInstance]:
+        """The board tilt at a stamp, paired with the marble states that follow (it ends no instance)."""
         self._assembler.on_tilt(tilt)
+        return []
 
     def on_marble(self, marble: ObjectState) -> list[PrimitiveInstance]:
         obs = self._assembler.observe(marble)

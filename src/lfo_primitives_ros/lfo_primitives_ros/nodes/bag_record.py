@@ -1,7 +1,11 @@
 """``bag_record``: record named topics to a rosbag2 mcap bag, as ``ros2 bag record`` would.
 
-    ros2 run lfo_primitives_ros bag_record --ros-args -p output:=bags/maze/demo_4 \\
-        -p topics:="['/vision/marble', '/maze/joint_states', '/maze/knobs']" -p origin:=person
+    ros2 run lfo_primitives_ros bag_record --ros-args -p output:=bags/maze/demo_4 -p origin:=person
+    ros2 run lfo_primitives_ros bag_record --ros-args -p output:=/tmp/b -p topics:="['/vision/marble']"
+
+By default it records what a demonstration of the ``task`` (default maze, see
+:mod:`lfo_primitives_ros.bindings`) needs: what the recogniser is fed, the game events, and what
+the person did (the maze: the marble, the board's joint states, the knobs, the game events).
 
 Messages are stored as they arrive (raw CDR, no conversion) with the node's clock as their time,
 which is simulated time under ``use_sim_time``. Topics of the graph are subscribed with their own
@@ -21,21 +25,27 @@ from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.ros.runner import run_node
 from lfo_primitives_ros.bags.store import BagError, BagRecorder
+from lfo_primitives_ros.bindings import TaskBinding, declare_task
 
-PARAMS = (
-    Param(name='output', type=str, description='Folder of the new bag (must not exist).'),
-    Param(name='topics', type=list[str], description='Topics to record.'),
-    Param(name='origin', type=str, default='unknown',
-          description="Who produced what the bag holds ('person', 'scripted demonstrator (simulation)', ...)."),
-    Param(name='description', type=str, default='', description='Free text stored in the metadata.'),
-)
+
+def _params(task: TaskBinding) -> tuple[Param, ...]:
+    return (
+        Param(name='output', type=str, description='Folder of the new bag (must not exist).'),
+        Param(name='topics', type=list[str], default=list(task.demonstration_topics),
+              description=f'Topics to record; by default what a demonstration of the {task.name} task needs.'),
+        Param(name='origin', type=str, default='unknown',
+              description="Who produced what the bag holds ('person', 'scripted demonstrator (simulation)', ...)."),
+        Param(name='description', type=str, default='', description='Free text stored in the metadata.'),
+    )
+
+
 _DEPTH = 1000
 
 
 class BagRecordNode(Node):
     def __init__(self) -> None:
         super().__init__('bag_record')
-        config = declare_parameters(self, PARAMS)
+        config = declare_parameters(self, _params(declare_task(self)))
         if not config['topics']:
             raise ParameterError("parameter 'topics': name at least one topic to record")
         try:

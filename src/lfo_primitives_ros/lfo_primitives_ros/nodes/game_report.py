@@ -1,6 +1,7 @@
 """``game_report``: prints a results table of the games a cell plays, and can end the run after N.
 
-It watches ``/maze/game_events`` and prints one row per finished game (time, falls, stuck events,
+Task-generic (``task:=maze``, see :mod:`lfo_primitives_ros.bindings`): it watches the task's game
+events (the maze: ``/maze/game_events``) and prints one row per finished game (time, falls, stuck events,
 10 s penalties, cost, completed) as it ends; with ``games`` > 0 it prints the totals after that
 many games and exits 0, which ends a cell where it is required. What it prints is from the events
 alone, so it reports a person's games, the agent's, or a replayed bag's the same way.
@@ -14,11 +15,11 @@ import sys
 
 from rclpy.node import Node
 
-from lfo_msgs_py import topics
 from lfo_msgs_py.ros.endpoints import envelope_subscription
 from lfo_msgs_py.ros.params import Param, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent
+from lfo_primitives_ros.bindings import declare_task
 from lfo_primitives_ros.framework.games import GameTally, format_table
 
 PARAMS = (
@@ -30,10 +31,11 @@ PARAMS = (
 class GameReportNode(Node):
     def __init__(self) -> None:
         super().__init__('game_report')
+        task = declare_task(self)
         self._games = declare_parameters(self, PARAMS)['games']
         self._tally = GameTally()
         self.finished = False
-        envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._on_event)
+        envelope_subscription(self, task.game_events, GameEvent, self._on_event)
 
     def _on_event(self, event: GameEvent) -> None:
         record = self._tally.on_event(event)

@@ -1,8 +1,9 @@
 """``practice_learner``: learns from the agent's own play, into the primitive database the selector reads.
 
-Task-generic. Watches the selector's decisions (``/primitives/active``, which carry the state, the
-points the sub-goal was made from and the selector's value of the state) and the games
-(``/maze/game_events``: falls, stuck marbles, goals). When a primitive is over (the next decision,
+Task-generic (``task:=maze``, see :mod:`lfo_primitives_ros.bindings`, which names the topic its
+games are judged on). Watches the selector's decisions (``/primitives/active``, which carry the
+state, the points the sub-goal was made from and the selector's value of the state) and the games
+(the maze: ``/maze/game_events``: falls, stuck marbles, goals). When a primitive is over (the next decision,
 or the goal) its cost (time + 10 s per failure) and the next state's value update the points it
 was made from, and the execution becomes a new point marked practice
 (:mod:`lfo_primitives_ros.framework.practice`). Each lesson is one committed transaction, so
@@ -27,6 +28,7 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import ActivePrimitive, GameEvent
+from lfo_primitives_ros.bindings import declare_task
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.practice import Learner, LearningParams, learning_params
 
@@ -49,6 +51,7 @@ PARAMS = (
 class PracticeLearnerNode(Node):
     def __init__(self) -> None:
         super().__init__('practice_learner')
+        task = declare_task(self)
         config = declare_parameters(self, PARAMS)
         try:
             database = PrimitiveDatabase(config['database'])
@@ -59,7 +62,7 @@ class PracticeLearnerNode(Node):
         self._problem = ''
         self._decisions = self._valueless = 0
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_decision)
-        envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._learner.add)
+        envelope_subscription(self, task.game_events, GameEvent, self._learner.add)
         self.create_timer(config['period_s'], self._commit)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'practice': self._health})
         self.get_logger().info(f'learning into {database.path} ({database.count()} points so far)')

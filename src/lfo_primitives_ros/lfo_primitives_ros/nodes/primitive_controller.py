@@ -1,9 +1,10 @@
 """``primitive_controller``: the action controller of one primitive kind (paper, section 3.2).
 
 One node per kind (``kind:=roll_off_wall``); ``primitive_controllers`` runs one node for every
-kind of the maze in a single process, named ``<kind>_controller``. The gating is task-generic; the
-task (``task:=maze``, see :mod:`lfo_primitives_ros.nodes.tasks`) brings the controller itself and
-the command topic. A controller commands (the maze: ``/maze/tilt_controller/commands``) only while
+kind of its ``task`` in a single process, named ``<kind>_controller``. The gating is task-generic; the
+task (``task:=maze``, see :mod:`lfo_primitives_ros.bindings`) brings the controller itself and
+the command topic; the gating is :class:`~lfo_primitives_ros.framework.stepping.ControllerGate`, the same
+the in-process games run. A controller commands (the maze: ``/maze/tilt_controller/commands``) only while
 ``/primitives/active`` names its kind, once per observation; at every other time it publishes
 nothing, so exactly one controller drives the robot.
 When its primitive ends (the observable event that completes it, or one that means it failed, or a
@@ -40,10 +41,9 @@ from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_msgs_py.values import ActivePrimitive, OutcomeResult, PrimitiveOutcome
-from lfo_primitives_ros.nodes.tasks import TASKS, declare_task
-
-_LIMIT_MARGIN_S = 0.5
+from lfo_msgs_py.values import ActivePrimitive, PrimitiveOutcome
+from lfo_primitives_ros.bindings import declare_task
+from lfo_primitives_ros.framework.stepping import CANNOT_BEGIN, ControllerGate
 
 
 class PrimitiveControllerNode(Node):
@@ -54,84 +54,47 @@ class PrimitiveControllerNode(Node):
             super().__init__(f'{kind}_controller', cli_args=process.ros_args, use_global_arguments=False,
                              parameter_overrides=process.parameters)
         task = declare_task(self)
-        config = {'task': self.get_parameter('task').value} | declare_parameters(self, (
+        config = {'task': task.name} | declare_parameters(self, (
             Param(name='kind', type=str, choices=task.kinds, default=kind,
                   description='The primitive this controller performs.'),
             *task.controller_params))
         self.kind = config['kind']
-        self._controller = task.make_controller(self.kind, config)
+        self._gate = ControllerGate(task.make_controller(self.kind, config))
         self._to_msg = task.command_to_msg
-        self._active: ActivePrimitive | None = None
-        self._running = False
-        self._began_ns = 0
-        self._reported: int | None = None
-        """The last decision this controller reported on: it does not begin that one again."""
         self._commands = 0
         self._outcomes: deque[str] = deque(maxlen=5)
         self._command_pub = publisher(self, task.command_topic)
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
-        self._observations = task.observe(self, self._on_observation, full_state=False)
-        self._diagnostics = DiagnosticsPublisher(self, hardware_id=config['task'], tasks={self.kind: self._health})
-        self.get_logger().info(f"{self.kind} controller ready ({config['task']})")
+        self._observations = task.observe(self, self._on_observation, False)
+        self._diagnostics = DiagnosticsPublisher(self, hardware_id=task.name, tasks={self.kind: self._health})
+        self.get_logger().info(f'{self.kind} controller ready ({task.name})')
 
     def _on_active(self, active: ActivePrimitive) -> None:
-        previous = self._active
-        if previous is not None and active.sequence == previous.sequence:
-            return
-        self._active = active
-        self._running = False
-        if active.kind == self.kind:
-            # Begin with the newest observation, or the next one if there is none yet.
-            latest = self._observations.latest
-            if latest is not None:
-                self._begin(latest)
-
-    def _begin(self, obs: Any) -> None:
-        assert self._active is not None
-        try:
-            self._controller.begin(obs, self._active.sub_goal)
-        except ValueError as error:
-            self.get_logger().error(f'cannot perform decision {self._active.sequence}: {error}')
-            self._report(self._active, OutcomeResult.FAILED, str(error))
-            return
-        self._began_ns = obs.stamp_ns
-        self._running = True
+        failed = self._gate.on_decision(active, self._observations.latest)
+        if failed is not None:
+            self._report(failed)
 
     def _on_observation(self, obs: Any) -> None:
-        active = self._active
-        if active is None or active.kind != self.kind:
-            return
-        if not self._running:
-            if self._reported == active.sequence:
-                return
-            self._begin(obs)
-            if not self._running:
-                return
-        limit_s = active.time_limit_s
-        if limit_s > 0 and (obs.stamp_ns - self._began_ns) / 1e9 > limit_s + _LIMIT_MARGIN_S:
-            self._report(active, OutcomeResult.TIMED_OUT, 'time limit passed with no new decision')
-            self._running = False
-            return
-        command, result, detail = self._controller.step(obs)
-        self._command_pub.publish(self._to_msg(command))
-        self._commands += 1
-        if result is not None:
-            self._report(active, result, detail)
-            self._running = False
+        command, outcome = self._gate.on_observation(obs)
+        if command is not None:
+            self._command_pub.publish(self._to_msg(command))
+            self._commands += 1
+        if outcome is not None:
+            self._report(outcome)
 
-    def _report(self, active: ActivePrimitive, result: OutcomeResult, detail: str) -> None:
-        self._status_pub.publish(codecs.envelope_to_msg(PrimitiveOutcome(
-            stamp_ns=self.get_clock().now().nanoseconds, sequence=active.sequence, kind=active.kind,
-            result=result, detail=detail)))
-        self._outcomes.append(f'#{active.sequence} {result.value} ({detail})')
-        self._reported = active.sequence
+    def _report(self, outcome: PrimitiveOutcome) -> None:
+        if outcome.detail.startswith(CANNOT_BEGIN):
+            self.get_logger().error(f'decision {outcome.sequence}: {outcome.detail}')
+        self._status_pub.publish(codecs.envelope_to_msg(outcome))
+        self._outcomes.append(f'#{outcome.sequence} {outcome.result.value} ({outcome.detail})')
 
     def _health(self) -> Health:
+        active = self._gate.active
         values = {'commands': self._commands, 'last_outcomes': '; '.join(self._outcomes) or '-',
-                  'active': f'{self._active.kind or "idle"} #{self._active.sequence}' if self._active else 'none',
+                  'active': f'{active.kind or "idle"} #{active.sequence}' if active else 'none',
                   **{f'rejected {topic}': n for topic, n in self._observations.rejected.items()}}
-        state = 'commanding' if self._running else 'quiet'
+        state = 'commanding' if self._gate.running else 'quiet'
         return Health(level=Level.OK, message=state, values=values)
 
 
@@ -170,7 +133,17 @@ class ProcessArguments:
         return cls(ros_args=['--ros-args', *kept], parameters=[Parameter(k, value=v) for k, v in values.items()])
 
 
+def _every_kind(process: ProcessArguments) -> list[PrimitiveControllerNode]:
+    """One controller node per kind of the process's ``task``, read the way every node reads it."""
+    reader = Node('primitive_controllers', cli_args=process.ros_args, use_global_arguments=False,
+                  parameter_overrides=process.parameters)
+    try:
+        task = declare_task(reader)
+    finally:
+        reader.destroy_node()
+    return [PrimitiveControllerNode(kind=kind, process=process) for kind in task.kinds]
+
+
 def main_all() -> None:
     process = ProcessArguments.parse(sys.argv)
-    sys.exit(run_node(lambda: [PrimitiveControllerNode(kind=kind, process=process) for kind in TASKS['maze'].kinds],
-                      name='primitive_controllers'))
+    sys.exit(run_node(lambda: _every_kind(process), name='primitive_controllers'))

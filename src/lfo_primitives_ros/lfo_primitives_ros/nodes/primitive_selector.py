@@ -1,7 +1,8 @@
 """``primitive_selector``: chooses the primitive to run and its sub-goal, from the primitive database.
 
-Task-generic: the task (``task:=maze``, see :mod:`lfo_primitives_ros.nodes.tasks`) brings its kinds,
-the names of its selection state (the length of ``weights``) and the topics it is observed on.
+Task-generic: the task (``task:=maze``, see :mod:`lfo_primitives_ros.bindings`) brings its kinds,
+the names of its selection state (the length of ``weights``), the topics it is observed on and
+the topic its games are judged on.
 
 At each observation while a game runs, if no primitive is running, it selects one (paper, section
 3: the kind of the nearest data point under the weighted distance, the sub-goal by locally
@@ -41,11 +42,11 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
+from lfo_primitives_ros.bindings import TaskBinding, declare_task
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams, executive_params
 from lfo_primitives_ros.framework.practice import PracticeParams, ValueSelector, practice_params
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector, selection_params
-from lfo_primitives_ros.nodes.tasks import TaskBinding, declare_task
 
 _PRACTICE = PracticeParams()
 
@@ -103,8 +104,8 @@ class PrimitiveSelectorNode(Node):
         self._active_pub = publisher(self, topics.PRIMITIVE_ACTIVE)
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_STATUS, PrimitiveOutcome, self._on_status)
-        envelope_subscription(self, topics.MAZE_GAME_EVENTS, GameEvent, self._on_game_event)
-        self._observations = task.observe(self, self._on_observation)
+        envelope_subscription(self, task.game_events, GameEvent, self._on_game_event)
+        self._observations = task.observe(self, self._on_observation, True)
         self._reload()
         self.create_timer(config['reload_period_s'], self._reload)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'selection': self._health})

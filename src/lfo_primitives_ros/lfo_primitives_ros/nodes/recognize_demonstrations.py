@@ -2,17 +2,20 @@
 
     recognize_demonstrations bags/maze/demo_1 bags/maze/demo_2 bags/maze/demo_3 --database var/maze/observed.db
 
-Each bag is read in its recorded order through the same :class:`~lfo_primitives_ros.maze.recognition.PlayObserver`
-the ``primitive_recognizer`` node runs live, so a bag gives the same instances whether it is
-replayed into the graph or read here (without a graph, in a second). The database is written once
-every bag has been read whole (one transaction per instance), so a bad bag stores nothing. A
-recording with no game events (a cell with no referee) is read as one game with ``--one-game``.
+Task-generic (``--task``, default maze; see :mod:`lfo_primitives_ros.bindings`): each bag is read in
+its recorded order through the same recogniser and the same inputs the ``primitive_recognizer`` node
+runs live, so a bag gives the same instances whether it is replayed into the graph or read here
+(without a graph, in a second). The task's recogniser parameters are options (the maze:
+``--layout``). The database is written once every bag has been read whole (one transaction per
+instance), so a bad bag stores nothing. A recording with no game events (a cell with no referee)
+is read as one game with ``--one-game``.
 A bag holding intent labels (``/sim/demonstrator/intent``, recorded from the
 scripted demonstrator) is also checked: the table printed says how many recognised instances agree
 with what the demonstrator intended, in kind and within ``--tolerance`` seconds at both ends.
 
-A bag that cannot be read, or lacks the marble, tilt or (without ``--one-game``) game-event topic,
-stops the command (exit code 2) with the bag and the problem named, before anything is stored.
+A bag that cannot be read, or lacks a topic the recogniser needs or (without ``--one-game``) the
+task's game-event topic, stops the command (exit code 2) with the bag and the problem named,
+before anything is stored.
 """
 
 from __future__ import annotations
@@ -24,26 +27,19 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.envelope import EncodingError
+from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel, PrimitiveInstance
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages
-from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.bindings import TASK_NAMES, Recognition, TaskBinding, load_task
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.segments import Agreement, Segment, agreement, labelled_segments
-from lfo_primitives_ros.maze.layout import LayoutError, load_layout
-from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
-from lfo_primitives_ros.maze.task import ContactParams
 
 __all__ = ['BagRecognition', 'main', 'recognise_bag']
-
-MARBLE = topics.vision_topic('marble')
-_NEEDED = (MARBLE.name, topics.MAZE_JOINT_STATES.name, topics.MAZE_GAME_EVENTS.name)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -57,26 +53,27 @@ class BagRecognition:
         return agreement(recognised, self.labelled, tolerance_s=tolerance_s)
 
 
-def recognise_bag(path: Path, observer: PlayObserver, *, one_game: bool = False) -> BagRecognition:
+def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, one_game: bool = False) -> BagRecognition:
     """Every instance in a bag (and its intent labels); raises BagError naming the bag if it cannot be used."""
     info = open_bag(path)
-    needed = _NEEDED[:2] if one_game else _NEEDED
+    inputs = {feed.topic.name: feed for feed in task.recognizer_inputs}
+    needed = [*inputs, *([] if one_game else [task.game_events.name])]
     missing = [name for name in needed if name not in info.topics]
     if missing:
-        raise BagError(f'{path}: no {", ".join(missing)}: not a recording of a maze cell')
-    observer.recognizer.source = str(path)
+        raise BagError(f'{path}: no {", ".join(missing)}: not a recording of a {task.name} cell')
+    recognition.source = str(path)
+    classes = {name: feed.topic.msg_class() for name, feed in inputs.items()}
     instances: list[PrimitiveInstance] = []
     labels: dict[int, list[tuple[int, str]]] = {}
     goals: dict[int, int] = {}
-    for message in read_messages(info, topics=[*_NEEDED, topics.SIM_INTENT.name]):
+    for message in read_messages(info, topics=[*needed, topics.SIM_INTENT.name]):
         try:
-            if message.topic == MARBLE.name:
-                instances += observer.on_marble(codecs.object_state_from_msg(deserialize_message(message.data, Odometry)))
-            elif message.topic == topics.MAZE_JOINT_STATES.name:
-                observer.on_tilt(codecs.board_tilt_from_msg(deserialize_message(message.data, JointState)))
-            elif message.topic == topics.MAZE_GAME_EVENTS.name:
+            if message.topic in inputs:
+                msg = deserialize_message(message.data, classes[message.topic])
+                instances += inputs[message.topic].feed(recognition, msg)
+            elif message.topic == task.game_events.name:
                 event = codecs.envelope_from_msg(deserialize_message(message.data, String), GameEvent)
-                instances += observer.on_game_event(event)
+                instances += recognition.on_game_event(event)
                 if event.kind is GameEventKind.GOAL:
                     goals[event.game] = event.stamp_ns
             else:
@@ -103,23 +100,34 @@ def _table(rows: Sequence[tuple[str, BagRecognition]], tolerance_s: float) -> st
     return '\n'.join(lines)
 
 
+def _add_options(parser: argparse.ArgumentParser, params: Sequence[Param]) -> None:
+    """The task's recogniser parameters as options, with the node's defaults and descriptions."""
+    for param in params:
+        parser.add_argument(f'--{param.name.replace("_", "-")}', dest=param.name, type=param.type, default=param.default,
+                            help=param.description)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    chooser = argparse.ArgumentParser(add_help=False)
+    chooser.add_argument('--task', default='maze', choices=TASK_NAMES)
+    task = load_task(chooser.parse_known_args(arguments)[0].task)
     parser = argparse.ArgumentParser(prog='recognize_demonstrations', description=__doc__.split('\n\n')[0])
     parser.add_argument('bags', nargs='+', type=Path)
+    parser.add_argument('--task', default='maze', choices=TASK_NAMES, help='the task the bags are recordings of')
     parser.add_argument('--database', type=Path, required=True, help='the primitive database to write')
     parser.add_argument('--replace', action='store_true', help='start the database afresh if it exists')
-    parser.add_argument('--layout', default='maze/layouts/serpentine.yaml',
-                        help='layout file; a relative path is looked up in the installed config directory')
     parser.add_argument('--tolerance', type=float, default=0.2, help='boundary tolerance (s) against intent labels')
     parser.add_argument('--one-game', action='store_true',
                         help='read each bag as one game, without game events (a cell with no referee)')
-    args = parser.parse_args(argv)
+    _add_options(parser, task.recognizer_params)
+    args = parser.parse_args(arguments)
+    config = {param.name: getattr(args, param.name) for param in task.recognizer_params}
     try:
-        layout = load_layout(resolve_config_path(args.layout))
         results = []
         for bag in args.bags:
-            observer = PlayObserver(MazeRecognizer(layout, ContactParams(), source=''), follow_games=not args.one_game)
-            results.append((bag.name, recognise_bag(bag, observer, one_game=args.one_game)))
+            recognition = task.make_recognizer(config, not args.one_game)
+            results.append((bag.name, recognise_bag(bag, task, recognition, one_game=args.one_game)))
         if args.replace:
             for suffix in ('', '-wal', '-shm'):
                 Path(f'{args.database}{suffix}').unlink(missing_ok=True)
@@ -129,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 for instance in result.instances:
                     database.add(instance)
             total = database.count()
-    except (BagError, LayoutError, DatabaseError, OSError) as error:
+    except (BagError, ParameterError, DatabaseError, OSError) as error:
         print(f'recognize_demonstrations: {error}', file=sys.stderr)
         return 2
     print(_table(results, args.tolerance))

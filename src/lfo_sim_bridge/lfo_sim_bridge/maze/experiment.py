@@ -24,28 +24,28 @@ from pathlib import Path
 from typing import TextIO
 
 from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.framework.agent import Agent
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, format_table
 from lfo_primitives_ros.framework.selection import SelectionError
-from lfo_primitives_ros.maze.agent import MazeAgent, agent_from_parameters
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.physics import MarbleParams
-from lfo_sim_bridge.maze.play import play_agent
+from lfo_sim_bridge.maze.play import maze_agent, play_agent
 
 __all__ = ['main', 'play_games']
 
 _CSV_FIELDS = ('game', 'seed', 'time_s', 'falls', 'stuck', 'penalties_s', 'cost_s', 'completed', 'wall_s')
 
 
-def play_games(layout: Layout, agent: MazeAgent, *, games: int, seed: int, cell: CellParams | None = None,
+def play_games(layout: Layout, agent: Agent, *, games: int, seed: int, cell: CellParams | None = None,
                out: TextIO | None = None) -> list[dict[str, object]]:
     """Play ``games`` games; print each as it ends (to ``out``, standard output by default); the rows."""
     out = out or sys.stdout
     rows = []
     records: list[GameRecord] = []
     for i in range(games):
-        game = play_agent(layout, agent.executive, agent.controllers, seed=seed + i, cell=cell)
+        game = play_agent(layout, agent.loop, seed=seed + i, cell=cell)
         record = dataclasses.replace(game.record, game=i + 1)  # each game is the first of a fresh cell
         records.append(record)
         print(format_table([record], header=i == 0, total=False) + f'   ({game.wall_s:.1f} s wall)', file=out,
@@ -80,7 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         layout = load_layout(resolve_config_path(args.layout))
         with PrimitiveDatabase(args.database) as database:
             points = database.snapshot()
-        agent = agent_from_parameters(points, layout, resolve_config_path(args.agent))
+        agent = maze_agent(points, layout, resolve_config_path(args.agent))
     except (LayoutError, DatabaseError, SelectionError, OSError, ValueError) as error:
         print(f'maze_experiment: {error}', file=sys.stderr)
         return 2

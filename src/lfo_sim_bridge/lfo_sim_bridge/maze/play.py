@@ -11,21 +11,24 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveOutcome
-from lfo_primitives_ros.framework.executive import Executive
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, TiltCommand
+from lfo_primitives_ros.framework.agent import Agent, agent_from_parameters
+from lfo_primitives_ros.framework.database import PointSet
 from lfo_primitives_ros.framework.games import GameRecord, GameTally
-from lfo_primitives_ros.maze.controllers import PrimitiveController
+from lfo_primitives_ros.framework.stepping import AgentLoop, RunningPrimitive
+from lfo_primitives_ros.maze.controllers import controller_maker
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
-from lfo_primitives_ros.maze.task import Observation
+from lfo_primitives_ros.maze.task import KINDS, Observation
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
 from lfo_sim_bridge.maze.in_process import InProcessMaze
 
-__all__ = ['AgentGame', 'CameraFrame', 'DemonstratedGame', 'play_agent', 'play_demonstration']
+__all__ = ['AgentGame', 'CameraFrame', 'DemonstratedGame', 'maze_agent', 'play_agent', 'play_demonstration']
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,8 +82,8 @@ def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.
 @dataclass(frozen=True, kw_only=True)
 class AgentGame:
     events: list[GameEvent]
-    primitives: list[tuple[int, str, str, tuple[float, float]]]
-    """(start stamp_ns, kind, how it ended, where it began) of every primitive the agent ran."""
+    primitives: list[RunningPrimitive]
+    """Every primitive the agent ran: its decision, the state it began in, how it ended."""
     max_command: float
     """The largest tilt (rad) any controller commanded."""
     wall_s: float
@@ -98,55 +101,47 @@ class AgentGame:
         return tally.records[-1]
 
 
-def play_agent(layout: Layout, executive: Executive, controllers: dict[str, PrimitiveController], *, seed: int,
-               camera_rate_hz: float = 60.0, cell: CellParams | None = None,
+def maze_agent(points: PointSet, layout: Layout, path: Path, *, practising: bool = False) -> Agent:
+    """The maze agent its parameter file describes, on ``layout``, as the graph's nodes build it."""
+    return agent_from_parameters(points, path, kinds=KINDS, make_controller=controller_maker(layout), practising=practising)
+
+
+def play_agent(layout: Layout, loop: AgentLoop, *, seed: int, camera_rate_hz: float = 60.0,
+               cell: CellParams | None = None,
                watch: Callable[[ActivePrimitive | GameEvent], None] | None = None) -> AgentGame:
     """One game of the agent, deciding at every camera frame from the true state (no vision).
 
-    ``watch`` sees every decision and game event as they happen, as a learner watching the cell's
-    topics would (it may give the executive a new selector).
+    ``loop`` is the agent's selector and controllers stepped as the graph steps them
+    (:class:`~lfo_primitives_ros.framework.stepping.AgentLoop`). ``watch`` sees every decision and
+    game event as they happen, as a learner watching the cell's topics would (it may give the
+    executive a new selector).
     """
     maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.AGENT)
     periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
     events = [maze.cell.start_game()]
-    executive.stop()
+    loop.reset(events[0].stamp_ns)
     if watch is not None:
         watch(events[0])
-    primitives: list[tuple[int, str, str, tuple[float, float]]] = []
-    running: PrimitiveController | None = None
     max_command = 0.0
     started = time.perf_counter()
     while events[-1].kind not in (GameEventKind.GOAL, GameEventKind.ABORTED):
         for event in maze.step():
             events.append(event)
             if event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
-                executive.stop()
-                running = None
+                loop.stop(event.stamp_ns)
             if watch is not None:
                 watch(event)
         if maze.cell.periods % periods_per_frame:
             continue
         s = maze.cell.physics.state
         obs = Observation(round(maze.time_s * 1e9), s.x, s.y, s.vx, s.vy, *maze.driver.tilt)
-        decision = executive.update(obs.stamp_ns, obs.state)
-        executive.ended.clear()  # nobody to report time-outs to here
-        if decision is not None:
-            if watch is not None:
-                watch(decision)
-            running = controllers[decision.kind]
-            running.begin(obs, decision.sub_goal)
-            primitives.append((obs.stamp_ns, decision.kind, 'running', (obs.x, obs.y)))
-        if running is None:
-            continue
-        command, result, detail = running.step(obs)
-        max_command = max(max_command, abs(command.x), abs(command.y))
-        maze.driver.command_tilt(command.x, command.y)
-        if result is not None and executive.active is not None:
-            executive.on_outcome(PrimitiveOutcome(stamp_ns=obs.stamp_ns, sequence=executive.active.sequence,
-                                                  kind=running.kind, result=result, detail=detail))
-            primitives[-1] = (*primitives[-1][:2], detail, primitives[-1][3])
-            running = None
-    return AgentGame(events=events, primitives=primitives, max_command=max_command,
+        step = loop.step(obs)
+        if step.decision is not None and watch is not None:
+            watch(step.decision)
+        if isinstance(step.command, TiltCommand):
+            max_command = max(max_command, abs(step.command.x), abs(step.command.y))
+            maze.driver.command_tilt(step.command.x, step.command.y)
+    return AgentGame(events=events, primitives=list(loop.primitives), max_command=max_command,
                      wall_s=time.perf_counter() - started)

@@ -41,15 +41,15 @@ from lfo_msgs_py import envelope
 from lfo_msgs_py.values import ActivePrimitive, GameEvent
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages, string_data
 from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_primitives_ros.framework.agent import Agent
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, GameTally
 from lfo_primitives_ros.framework.practice import Learner, ValueSelector
 from lfo_primitives_ros.framework.selection import SelectionError
-from lfo_primitives_ros.maze.agent import MazeAgent, agent_from_parameters
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.physics import MarbleParams
-from lfo_sim_bridge.maze.play import play_agent
+from lfo_sim_bridge.maze.play import maze_agent, play_agent
 
 __all__ = ['GameRow', 'Job', 'Phase', 'demonstration_records', 'main', 'play_job', 'play_jobs']
 
@@ -118,7 +118,7 @@ class Progress:
 class Session:
     """An agent playing seeded games, learning into its database when it practises."""
 
-    def __init__(self, agent: MazeAgent, layout: Layout, cell: CellParams, database: PrimitiveDatabase | None) -> None:
+    def __init__(self, agent: Agent, layout: Layout, cell: CellParams, database: PrimitiveDatabase | None) -> None:
         self.agent, self.layout, self.cell = agent, layout, cell
         self.learner = Learner(database, agent.learning) if database is not None else None
         self._offset_ns = 0
@@ -134,7 +134,7 @@ class Session:
             self.agent.executive.selector = selector.with_points(self.learner.database.snapshot())
 
     def play(self, seed: int) -> GameRecord:
-        game = play_agent(self.layout, self.agent.executive, self.agent.controllers, seed=seed, cell=self.cell,
+        game = play_agent(self.layout, self.agent.loop, seed=seed, cell=self.cell,
                           watch=self._watch if self.learner is not None else None)
         self._offset_ns += game.events[-1].stamp_ns + 1_000_000_000
         return game.record
@@ -178,7 +178,7 @@ def play_job(job: Job, report: Callable[[str, float], None]) -> list[GameRow]:
     layout = load_layout(job.layout)
     with PrimitiveDatabase(job.database) as observed:
         points = observed.snapshot()
-    agent = agent_from_parameters(points, layout, job.agent_file, practising=job.learn_into is not None)
+    agent = maze_agent(points, layout, job.agent_file, practising=job.learn_into is not None)
     database = _fresh_copy(job.database, job.learn_into) if job.learn_into is not None else None
     session = Session(agent, layout, job.cell, database)
     rows = []

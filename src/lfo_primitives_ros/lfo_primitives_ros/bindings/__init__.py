@@ -1,0 +1,115 @@
+"""Task bindings: everything task-specific that the framework's shared nodes need, one module per task.
+
+``primitive_selector``, the controller nodes, ``primitive_recognizer``, ``recognize_demonstrations``,
+``practice_learner``, ``game_report`` and ``bag_record`` know no task. Each takes the ``task``
+parameter and finds here what differs: the primitive kinds and the selection state, the topic the
+task's games are judged on, how the task is observed (topics decoded into observations with a
+``state`` and a ``stamp_ns``), its recogniser and what it is fed from, its controllers and the
+topic they command, and what a demonstration records.
+
+A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
+``BINDING``; nodes load it by name through :func:`load_task`, so no node imports a task's modules
+and adding a task touches no node.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from rclpy.node import Node
+
+from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.topics import TopicSpec
+from lfo_msgs_py.values import GameEvent, PrimitiveInstance
+from lfo_primitives_ros.framework.stepping import Controller, Observation
+
+__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'TaskBinding', 'declare_task', 'load_task',
+           'task_param']
+
+
+class Observations(Protocol):
+    """A node's subscription to the task's observation topics."""
+
+    @property
+    def latest(self) -> Observation | None: ...
+
+    @property
+    def rejected(self) -> Mapping[str, int]:
+        """Malformed messages per topic, never acted on."""
+        ...
+
+
+class Recognition(Protocol):
+    """A task's recogniser following games: observed play in, primitive instances out as they end."""
+
+    source: str
+    """What the instances are recorded as coming from (a bag's path, ``live``)."""
+
+    @property
+    def game(self) -> int: ...
+
+    def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]: ...
+
+
+@dataclass(frozen=True, kw_only=True)
+class RecognizerInput:
+    """One topic the recogniser watches, and how a message of it is fed in (live and from bags alike)."""
+
+    topic: TopicSpec
+    feed: Callable[[Any, Any], list[PrimitiveInstance]]
+    """``feed(recognition, msg)``; raises lfo_msgs_py.codecs.EncodingError for a malformed message."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class TaskBinding:
+    name: str
+    kinds: tuple[str, ...]
+    state_names: tuple[str, ...]
+    game_events: TopicSpec
+    """Where the task's games are judged (started, goals, failures), by its referee."""
+    demonstration_topics: tuple[str, ...]
+    """What a recording of a person playing keeps: enough to recognise and to draw the play."""
+    observe: Callable[[Node, Callable[[Any], None], bool], Observations]
+    """``observe(node, callback, full_state)`` subscribes the node; ``callback(obs)`` per observation.
+    Controllers pass ``full_state=False`` when they steer by less than the whole selection state."""
+    command_topic: TopicSpec
+    command_to_msg: Callable[[Any], Any]
+    controller_params: tuple[Param, ...]
+    make_controller: Callable[[str, Mapping[str, Any]], Controller]
+    """A controller of a kind from the node's values of ``controller_params``; raises ParameterError."""
+    recognizer_params: tuple[Param, ...]
+    make_recognizer: Callable[[Mapping[str, Any], bool], Recognition]
+    """``make_recognizer(values, follow_games)`` from the values of ``recognizer_params``; raises ParameterError.
+    With ``follow_games=False`` (a cell where nothing referees games) all play is one game."""
+    recognizer_inputs: tuple[RecognizerInput, ...]
+
+
+def _task_names() -> tuple[str, ...]:
+    return tuple(sorted(module.name for module in pkgutil.iter_modules(__path__) if not module.name.startswith('_')))
+
+
+TASK_NAMES = _task_names()
+"""Every task with a binding module here."""
+
+
+def task_param() -> Param:
+    return Param(name='task', type=str, default='maze', choices=TASK_NAMES,
+                 description='The task this node serves; its binding brings the kinds, the state and the topics.')
+
+
+def load_task(name: str) -> TaskBinding:
+    """The binding of the task called ``name``; ParameterError naming the known tasks for any other."""
+    if name not in TASK_NAMES:
+        raise ParameterError(f"parameter 'task': {name!r} is not one of {', '.join(TASK_NAMES)}")
+    binding = importlib.import_module(f'{__name__}.{name}').BINDING
+    assert isinstance(binding, TaskBinding)
+    return binding
+
+
+def declare_task(node: Node) -> TaskBinding:
+    """Declare ``task`` on the node and return its binding (the node's other parameters depend on it)."""
+    return load_task(declare_parameters(node, (task_param(),))['task'])
