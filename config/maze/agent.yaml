@@ -32,9 +32,11 @@ practice_learner:
     learning_rate: 0.5
     merge_distance: 0.01
     source: practice
-# Every controller: `primitive_controllers` runs one node per kind, named <kind>_controller.
+# Every node given this file: the task they serve (lfo_primitives_ros/bindings/maze.py), and the
+# controllers' settings (`primitive_controllers` runs one node per kind, named <kind>_controller).
 /**:
   ros__parameters:
+    task: maze
     layout: maze/layouts/serpentine.yaml
     max_tilt: 0.03
     velocity_gain: 3.0
