@@ -57,7 +57,7 @@ def stamp_from_msg(stamp: Time) -> int:
     """Nanoseconds of a builtin_interfaces/Time."""
     if not 0 <= stamp.nanosec < _NS_PER_S:
         raise EncodingError(f'stamp nanosec {stamp.nanosec} is outside [0, 1e9)')
-    return stamp.sec * _NS_PER_S + stamp.nanosec
+    return int(stamp.sec * _NS_PER_S + stamp.nanosec)
 
 
 def _finite(values: Sequence[float], what: str) -> None:

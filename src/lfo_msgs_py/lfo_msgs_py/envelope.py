@@ -47,12 +47,12 @@ E = TypeVar('E', bound=Envelope)
 
 
 @cache
-def _field_types(cls: type) -> dict[str, Any]:
+def _field_types(cls: type) -> dict[str, object]:
     hints = typing.get_type_hints(cls)
     return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
 
 
-def _number(value: Any, where: str) -> float:
+def _number(value: object, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise EncodingError(f'{where}: expected a number, got {value!r}')
     number = float(value)
@@ -61,7 +61,7 @@ def _number(value: Any, where: str) -> float:
     return number
 
 
-def _to_json(value: Any, kind: Any, where: str) -> Any:
+def _to_json(value: Any, kind: object, where: str) -> Any:
     """The JSON form of one field, checked against its declared type."""
     origin = typing.get_origin(kind)
     if kind is float:
@@ -85,7 +85,7 @@ def _to_json(value: Any, kind: Any, where: str) -> Any:
     raise TypeError(f'{where}: no envelope encoding for type {kind!r}')
 
 
-def _from_json(value: Any, kind: Any, where: str) -> Any:
+def _from_json(value: Any, kind: object, where: str) -> Any:
     """One field from its JSON form; the inverse of :func:`_to_json`."""
     origin = typing.get_origin(kind)
     if isinstance(kind, type) and issubclass(kind, enum.Enum):

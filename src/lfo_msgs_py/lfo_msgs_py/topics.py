@@ -15,7 +15,6 @@ import enum
 import importlib
 import re
 from dataclasses import dataclass
-from typing import Any
 
 __all__ = [
     'ALL_TOPICS',
@@ -82,10 +81,11 @@ class TopicSpec:
     description: str
     simulation_only: bool = False
 
-    def msg_class(self) -> Any:
+    def msg_class(self) -> type:
         """Import the message class, so modules that only need names never load type support."""
         package, _, message = self.msg_type.split('/')
-        return getattr(importlib.import_module(f'{package}.msg'), message)
+        cls: type = getattr(importlib.import_module(f'{package}.msg'), message)
+        return cls
 
 
 def find_topic(name: str) -> TopicSpec | None:

@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
+from std_msgs.msg import String
 
 from lfo_msgs_py.codecs import EncodingError, envelope_from_msg
 from lfo_msgs_py.envelope import Envelope
@@ -30,13 +31,14 @@ def publisher(node: Node, topic: TopicSpec) -> Publisher:
 
 
 def subscription(node: Node, topic: TopicSpec, callback: Callable[[Any], None]) -> Subscription:
+    """``callback`` takes ``Any``: the message class is the topic's, known only at run time."""
     return node.create_subscription(topic.msg_class(), topic.name, callback, qos_profile(topic))
 
 
 def envelope_subscription(node: Node, topic: TopicSpec, cls: type[E], callback: Callable[[E], None]) -> Subscription:
     warned = False
 
-    def receive(msg: Any) -> None:
+    def receive(msg: String) -> None:
         nonlocal warned
         try:
             value = envelope_from_msg(msg, cls)

@@ -10,6 +10,7 @@ out-of-range changes made while the node runs.
 
 from __future__ import annotations
 
+import types
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -19,9 +20,12 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-__all__ = ['Param', 'ParameterError', 'declare_parameters']
+__all__ = ['Param', 'ParamValue', 'ParameterError', 'declare_parameters']
 
-_TYPES: dict[Any, Parameter.Type] = {
+ParamValue = bool | int | float | str | Sequence[int] | Sequence[float] | Sequence[str]
+"""What a parameter may be given as (rclpy takes an array as a list or a tuple)."""
+
+_TYPES: dict[type | types.GenericAlias, Parameter.Type] = {
     bool: Parameter.Type.BOOL,
     int: Parameter.Type.INTEGER,
     float: Parameter.Type.DOUBLE,
@@ -46,10 +50,10 @@ class Param:
     """
 
     name: str
-    type: Any
+    type: type | types.GenericAlias
     """bool, int, float, str, or list[int], list[float], list[str] for arrays."""
     description: str
-    default: Any = None
+    default: ParamValue | None = None
     low: float | None = None
     high: float | None = None
     choices: tuple[str, ...] = ()
@@ -97,7 +101,10 @@ class Param:
 
 
 def declare_parameters(node: Node, params: Sequence[Param]) -> dict[str, Any]:
-    """Declare ``params`` on ``node`` and return their values by name, or raise ParameterError."""
+    """Declare ``params`` on ``node`` and return their values by name, or raise ParameterError.
+
+    The values are ``Any`` because each is of its own Param's ``type``, which only the run time knows.
+    """
     values: dict[str, Any] = {}
     for param in params:
         default = _TYPES[param.type] if param.default is None else param.default
