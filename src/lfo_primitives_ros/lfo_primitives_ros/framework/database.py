@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from lfo_msgs_py.values import PrimitiveInstance
 
@@ -63,15 +64,15 @@ class DatabaseError(RuntimeError):
 class PointSet:
     """A snapshot of the database as arrays, for nearest-neighbour queries."""
 
-    ids: np.ndarray
-    states: np.ndarray
+    ids: NDArray[np.int64]
+    states: NDArray[np.float64]
     """N x D float64."""
-    kinds: np.ndarray
+    kinds: NDArray[np.int32]
     """N int codes into ``kind_names``."""
     kind_names: tuple[str, ...]
     sub_goals: tuple[dict[str, float], ...]
     origins: tuple[str, ...]
-    values: np.ndarray
+    values: NDArray[np.float64]
     """N float64: each point's cost-to-go (s)."""
     revision: int
 
@@ -148,13 +149,13 @@ class PrimitiveDatabase:
             self._bump_revision()
         return new_id
 
-    def _insert(self, instance: PrimitiveInstance, state: np.ndarray, origin: str, value: float | None) -> int:
+    def _insert(self, instance: PrimitiveInstance, state: NDArray[np.float64], origin: str, value: float | None) -> int:
         cursor = self._db.execute(
             'INSERT INTO instances (kind, state, sub_goal, source, game, start_ns, end_ns, origin, value) '
             'VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)',
             (instance.kind, state.tobytes(), json.dumps(instance.sub_goal, allow_nan=False), instance.source,
              instance.game, instance.start_ns, instance.end_ns, origin, value))
-        return int(cursor.lastrowid)  # type: ignore[arg-type]
+        return int(cursor.lastrowid)  # type: ignore[arg-type]  # typeshed: int | None; an INSERT always sets it
 
     def _bump_revision(self) -> None:
         self._db.execute("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
@@ -210,7 +211,7 @@ class PrimitiveDatabase:
                         values=np.array([row[5] for row in rows], dtype=float), revision=revision)
 
 
-def _state(instance: PrimitiveInstance) -> np.ndarray:
+def _state(instance: PrimitiveInstance) -> NDArray[np.float64]:
     """The instance's start state as stored; ValueError for one that is not finite."""
     state = np.asarray(instance.start_state, dtype='<f8')
     if not np.all(np.isfinite(state)):

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveInstance
@@ -93,7 +94,7 @@ class ValueSelector(Selector):
         """The same selection over a newer snapshot (after learning)."""
         return ValueSelector(points, self.params, self.practice)
 
-    def _candidates(self, query: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _candidates(self, query: Sequence[float]) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
         q = self._scaled(query)
         k = min(self.practice.candidates, len(self.points))
         distances, index = self._tree.query(q, k=k)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from lfo_primitives_ros.framework.database import PointSet
@@ -83,10 +84,10 @@ class Selector:
                                  f'{len(params.weights)} weights are configured')
         self.points = points
         self.params = params
-        self._scale = np.sqrt(np.asarray(params.weights, dtype=float))
+        self._scale: NDArray[np.float64] = np.sqrt(np.asarray(params.weights, dtype=float))
         scaled = points.states * self._scale
         self._tree = cKDTree(scaled)
-        self._by_kind = {}
+        self._by_kind: dict[int, tuple[NDArray[np.intp], cKDTree]] = {}
         for code in range(len(points.kind_names)):
             members = np.flatnonzero(points.kinds == code)
             self._by_kind[code] = (members, cKDTree(scaled[members]))
@@ -122,23 +123,24 @@ class Selector:
                         neighbours=tuple(int(self.points.ids[i]) for i in chosen),
                         distances=tuple(float(d) for d in chosen_d), weights=tuple(float(w) for w in weights))
 
-    def _scaled(self, query: Sequence[float]) -> np.ndarray:
+    def _scaled(self, query: Sequence[float]) -> NDArray[np.float64]:
         """``query`` in the trees' coordinates; SelectionError for one of the wrong size or not finite."""
-        q = np.asarray(query, dtype=float)
+        q: NDArray[np.float64] = np.asarray(query, dtype=float)
         if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
             raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
         return q * self._scale
 
-    def kernel_weights(self, distances: np.ndarray, log_bias: np.ndarray | float = 0.0) -> np.ndarray:
+    def kernel_weights(self, distances: NDArray[np.float64], log_bias: NDArray[np.float64] | float = 0.0) -> NDArray[np.float64]:
         """``K(d) * exp(log_bias)`` scaled so the largest is 1, computed in logs.
 
         Scaling cancels in the weighted average, and in logs a query far from every point (where
         each K(d) underflows to zero) still gets the weights' true proportions.
         """
         log_w = -self.params.alpha * distances**2 + log_bias
-        return np.exp(log_w - log_w.max())
+        weights: NDArray[np.float64] = np.exp(log_w - log_w.max())
+        return weights
 
-    def blend(self, chosen: np.ndarray, weights: np.ndarray) -> dict[str, float]:
+    def blend(self, chosen: NDArray[np.intp], weights: NDArray[np.float64]) -> dict[str, float]:
         """The weighted average of the chosen points' sub-goals (paper, eq. 2), key by key."""
         goals = [self.points.sub_goals[int(i)] for i in chosen]
         shared = set(goals[0]).intersection(*goals[1:])  # points recognised by another version may lack a key
