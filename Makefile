@@ -51,6 +51,7 @@ test: $(BUILD_STAMP) lint
 
 lint: $(VENV_STAMP)
 	$(VENV)/bin/ruff check src test benchmarks
+	$(VENV)/bin/mypy
 
 benchmark: $(BUILD_STAMP)
 	$(ENV) && for b in benchmarks/[!_]*.py; do echo "== $$b"; python $$b; done
