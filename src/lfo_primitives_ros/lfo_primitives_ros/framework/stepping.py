@@ -181,9 +181,9 @@ class AgentLoop:
                 if failed is not None:
                     outcomes.append(self._report(failed))
         active = self.executive.active
-        gate = self.gates.get(active.kind) if active is not None else None
-        if gate is not None:
-            command, outcome = gate.on_observation(obs)
+        running = self.gates.get(active.kind) if active is not None else None
+        if running is not None:
+            command, outcome = running.on_observation(obs)
             if outcome is not None:
                 outcomes.append(self._report(outcome))
         return Step(decision=decision, command=command, outcomes=tuple(outcomes))
