@@ -10,9 +10,11 @@ from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from visualization_msgs.msg import Marker
 
 from lfo_msgs_py import codecs
 from lfo_msgs_py.codecs import EncodingError
+from lfo_msgs_py.shapes import Shape, ShapeKind, arrow, box, cylinder, line_strip, sphere, text
 from lfo_msgs_py.values import ActivePrimitive, BoardTilt, KnobAngles, ObjectState, TiltCommand
 
 finite = st.floats(allow_nan=False, allow_infinity=False)
@@ -116,3 +118,76 @@ def test_envelopes_travel_in_std_msgs_string() -> None:
     msg = codecs.envelope_to_msg(value)
     assert msg.data.startswith('{"schema":"lfo/ActivePrimitive","version":2')
     assert codecs.envelope_from_msg(msg, ActivePrimitive) == value
+
+
+coordinates = st.floats(min_value=-10.0, max_value=10.0)
+points3 = st.tuples(coordinates, coordinates, coordinates)
+lengths = st.floats(min_value=1e-4, max_value=1.0)
+colours = st.tuples(*[st.floats(min_value=0.0, max_value=1.0)] * 4)
+groups = st.sampled_from(['walls', 'holes', 'marble', 'primitive'])
+any_shape = st.one_of(
+    st.builds(box, groups, points3, st.tuples(lengths, lengths, lengths), colours,
+              yaw=st.floats(min_value=-math.pi, max_value=math.pi)),
+    st.builds(cylinder, groups, points3, lengths, lengths, colours),
+    st.builds(sphere, groups, points3, lengths, colours),
+    st.builds(line_strip, groups, st.lists(points3, min_size=2, max_size=5).map(tuple), lengths, colours),
+    st.builds(lambda group, ends, shaft, rgba: arrow(group, *ends, shaft, rgba), groups,
+              st.tuples(points3, points3).filter(lambda ends: ends[0] != ends[1]), lengths, colours),
+    st.builds(text, groups, points3, st.text(st.characters(min_codepoint=32, max_codepoint=126), min_size=1), lengths,
+              colours),
+)
+_SHAPE_KINDS = {Marker.CUBE: ShapeKind.BOX, Marker.CYLINDER: ShapeKind.CYLINDER, Marker.SPHERE: ShapeKind.SPHERE,
+                Marker.LINE_STRIP: ShapeKind.LINE_STRIP, Marker.ARROW: ShapeKind.ARROW,
+                Marker.TEXT_VIEW_FACING: ShapeKind.TEXT}
+
+
+def _drawn(marker: Marker) -> Shape:
+    """The shape a viewer draws from a marker, read back the way RViz reads its fields."""
+    p, q, s, c = marker.pose.position, marker.pose.orientation, marker.scale, marker.color
+    assert (q.x, q.y) == (0.0, 0.0)
+    return Shape(group=marker.ns, kind=_SHAPE_KINDS[marker.type], position=(p.x, p.y, p.z),
+                 yaw=2 * math.atan2(q.z, q.w), size=(s.x, s.y, s.z), rgba=(c.r, c.g, c.b, c.a),
+                 points=tuple((pt.x, pt.y, pt.z) for pt in marker.points), text=marker.text)
+
+
+@given(st.lists(any_shape, max_size=12), stamps)
+def test_shapes_survive_the_trip_through_a_marker_array(shapes: list[Shape], stamp_ns: int) -> None:
+    array = codecs.shapes_to_marker_array(shapes, frame_id='board', stamp_ns=stamp_ns)
+    clear, *markers = array.markers
+    assert clear.action == Marker.DELETEALL and clear.header.frame_id == 'board'
+    assert all(m.action == Marker.ADD and m.frame_locked and m.header.frame_id == 'board' for m in markers)
+    assert {codecs.stamp_from_msg(m.header.stamp) for m in array.markers} == {stamp_ns}
+    drawn = [_drawn(m) for m in markers]
+    assert [(d.group, d.kind, d.size, d.rgba, d.points, d.text) for d in drawn] == \
+        [(s.group, s.kind, s.size, s.rgba, s.points, s.text) for s in shapes]
+    for d, s in zip(drawn, shapes, strict=True):
+        assert d.position == s.position and d.yaw == pytest.approx(s.yaw, abs=1e-12)
+    assert len({(m.ns, m.id) for m in markers}) == len(markers), 'two markers of one namespace share an id'
+
+
+def test_markers_are_numbered_within_their_namespace_and_fill_the_fields_viewers_read() -> None:
+    brown, black = (0.55, 0.35, 0.17, 1.0), (0.0, 0.0, 0.0, 1.0)
+    shapes = [box('walls', (0.0, 0.1125, 0.005), (0.276, 0.006, 0.01), brown),
+              cylinder('holes', (-0.085, 0.068, 0.0003), 0.015, 0.0006, black),
+              box('walls', (0.0, -0.1125, 0.005), (0.276, 0.006, 0.01), brown, yaw=math.pi / 2),
+              arrow('primitive', (0.0, 0.0, 0.0), (0.03, 0.0, 0.0), 0.0015, black),
+              text('primitive', (0.0, 0.0, 0.02), 'guide #3', 0.008, black)]
+    markers = codecs.shapes_to_marker_array(shapes, frame_id='board', stamp_ns=1_500_000_000).markers[1:]
+    assert [(m.ns, m.id, m.type) for m in markers] == [
+        ('walls', 0, Marker.CUBE), ('holes', 0, Marker.CYLINDER), ('walls', 1, Marker.CUBE),
+        ('primitive', 0, Marker.ARROW), ('primitive', 1, Marker.TEXT_VIEW_FACING)]
+    wall = markers[0]
+    assert (wall.scale.x, wall.scale.y, wall.scale.z) == (0.276, 0.006, 0.01)
+    assert (wall.pose.position.y, wall.pose.orientation.w) == (0.1125, 1.0)
+    assert markers[2].pose.orientation.z == pytest.approx(math.sqrt(0.5))
+    assert [(p.x, p.y) for p in markers[3].points] == [(0.0, 0.0), (0.03, 0.0)]
+    assert (markers[3].scale.x, markers[3].scale.y, markers[3].scale.z) == pytest.approx((0.0015, 0.003, 0.0045))
+    assert markers[4].text == 'guide #3' and markers[4].scale.z == 0.008
+    assert (markers[0].lifetime.sec, markers[0].lifetime.nanosec) == (0, 0)  # kept until the next array replaces it
+
+
+def test_an_empty_picture_still_clears_what_was_drawn_and_markers_need_a_frame() -> None:
+    [clear] = codecs.shapes_to_marker_array([], frame_id='board', stamp_ns=0).markers
+    assert clear.action == Marker.DELETEALL
+    with pytest.raises(EncodingError, match='frame_id'):
+        codecs.shapes_to_marker_array([], frame_id='', stamp_ns=0)

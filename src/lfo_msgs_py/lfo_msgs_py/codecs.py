@@ -1,4 +1,4 @@
-"""Conversions between the typed values of :mod:`lfo_msgs_py.values` and standard ROS messages.
+"""Conversions between the typed values of :mod:`lfo_msgs_py.values` (and :mod:`lfo_msgs_py.shapes`) and standard ROS messages.
 
 Encoders are cheap and trust their input (they run in 60-200 Hz loops on values our own cores
 made). Decoders are the graph's input boundary: a message from another process, a bag or another
@@ -15,12 +15,15 @@ from collections.abc import Sequence
 from typing import TypeVar
 
 from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
+from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension, String
+from visualization_msgs.msg import Marker, MarkerArray
 
 from lfo_msgs_py import envelope, frames
 from lfo_msgs_py.envelope import EncodingError, Envelope
+from lfo_msgs_py.shapes import Shape, ShapeKind
 from lfo_msgs_py.values import BoardTilt, KnobAngles, ObjectState, TiltCommand
 
 __all__ = [
@@ -33,6 +36,7 @@ __all__ = [
     'knobs_to_msg',
     'object_state_from_msg',
     'object_state_to_msg',
+    'shapes_to_marker_array',
     'stamp_from_msg',
     'stamp_to_msg',
     'tilt_command_from_msg',
@@ -193,3 +197,44 @@ def envelope_to_msg(value: Envelope) -> String:
 def envelope_from_msg(msg: String, cls: type[E]) -> E:
     """The value of type ``cls`` in a std_msgs/String envelope."""
     return envelope.decode(msg.data, cls)
+
+
+_MARKER_TYPES = {
+    ShapeKind.BOX: Marker.CUBE,
+    ShapeKind.CYLINDER: Marker.CYLINDER,
+    ShapeKind.SPHERE: Marker.SPHERE,
+    ShapeKind.LINE_STRIP: Marker.LINE_STRIP,
+    ShapeKind.ARROW: Marker.ARROW,
+    ShapeKind.TEXT: Marker.TEXT_VIEW_FACING,
+}
+
+
+def shapes_to_marker_array(shapes: Sequence[Shape], *, frame_id: str, stamp_ns: int) -> MarkerArray:
+    """visualization_msgs/MarkerArray drawing exactly ``shapes`` in ``frame_id``, replacing what was drawn before.
+
+    The first marker is a DELETEALL, so every array is the whole picture: a viewer that joins late,
+    or a subscriber that missed an array (the topics keep only the last), shows no stale marker.
+    A shape's group is its namespace and its index within the group its id. Markers are
+    ``frame_locked``: they move with the surface frame when a viewer's fixed frame is another one.
+    """
+    if not frame_id:
+        raise EncodingError('markers need a frame_id (the surface frame they are drawn in)')
+    header_stamp = stamp_to_msg(stamp_ns)
+    clear = Marker(action=Marker.DELETEALL)
+    clear.header.frame_id, clear.header.stamp = frame_id, header_stamp
+    markers = [clear]
+    ids: dict[str, int] = {}
+    for shape in shapes:
+        index = ids.get(shape.group, 0)
+        ids[shape.group] = index + 1
+        marker = Marker(ns=shape.group, id=index, type=_MARKER_TYPES[shape.kind], action=Marker.ADD,
+                        frame_locked=True, text=shape.text)
+        marker.header.frame_id, marker.header.stamp = frame_id, header_stamp
+        (x, y, z), (sx, sy, sz), (r, g, b, a) = shape.position, shape.size, shape.rgba
+        marker.pose.position = Point(x=float(x), y=float(y), z=float(z))
+        marker.pose.orientation.z, marker.pose.orientation.w = math.sin(shape.yaw / 2), math.cos(shape.yaw / 2)
+        marker.scale.x, marker.scale.y, marker.scale.z = float(sx), float(sy), float(sz)
+        marker.color = ColorRGBA(r=float(r), g=float(g), b=float(b), a=float(a))
+        marker.points = [Point(x=float(px), y=float(py), z=float(pz)) for px, py, pz in shape.points]
+        markers.append(marker)
+    return MarkerArray(markers=markers)
