@@ -3,10 +3,11 @@
     source scripts/env.sh && python scripts/record_demonstrations.py [--out bags/maze] [--seeds 1 2 3]
 
 For each seed, the maze cell runs as separate processes (maze_sim with the scripted demonstrator on
-the knobs, maze_driver in teleop, blob_tracker) in synchronous time with bag_record beside it,
-for one game. Each bag holds what a real cell records while a person plays (/vision/marble,
-/maze/joint_states, /maze/knobs, /maze/game_events) plus the demonstrator's intent labels on
-/sim/demonstrator/intent (simulation only); its metadata names the scripted demonstrator as origin.
+the knobs, maze_driver in teleop, blob_tracker, scene_markers) in synchronous time with bag_record
+beside it, for one game. Each bag holds what a real cell records while a person plays (/vision/marble,
+/maze/joint_states, /maze/knobs, /maze/game_events, and /scene/markers, the layout Foxglove draws the
+bag on) plus the demonstrator's intent labels on /sim/demonstrator/intent (simulation only); its
+metadata names the scripted demonstrator as origin.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-TOPICS = ['/vision/marble', '/maze/joint_states', '/maze/knobs', '/maze/game_events', '/sim/demonstrator/intent']
+TOPICS = ['/vision/marble', '/maze/joint_states', '/maze/knobs', '/maze/game_events', '/scene/markers',
+          '/sim/demonstrator/intent']
 
 
 def record(out: Path, seed: int) -> Path:

@@ -49,3 +49,9 @@ nodes:
     executable: game_report
     parameters: {games: 5}
     required: true
+  - name: scene_markers               # the layout, the marble and the agent's intent for RViz / Foxglove
+    package: lfo_primitives_ros
+    executable: scene_markers
+    params_files: [maze/agent.yaml]   # the controllers' layout
+    respawn: true
+    respawn_delay: 1.0

@@ -20,3 +20,8 @@ nodes:
     params_files: [maze/vision.yaml]
     respawn: true
     respawn_delay: 1.0
+  - name: scene_markers               # the layout, the marble and the agent's intent for RViz / Foxglove
+    package: lfo_primitives_ros
+    executable: scene_markers
+    respawn: true
+    respawn_delay: 1.0

@@ -30,7 +30,7 @@ def _arguments(name: str, tmp_path: Path) -> list[str]:
 
 
 SHARED = ('primitive_selector', 'primitive_controller', 'primitive_controllers', 'primitive_recognizer',
-          'practice_learner', 'game_report', 'bag_record')
+          'practice_learner', 'game_report', 'bag_record', 'scene_markers')
 NODE_NAMES = {'primitive_controllers': 'guide_controller'}
 
 

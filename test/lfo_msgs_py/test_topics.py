@@ -21,6 +21,8 @@ def test_the_fixed_names_and_types() -> None:
         '/primitives/active': 'std_msgs/msg/String',
         '/primitives/status': 'std_msgs/msg/String',
         '/primitives/instances': 'std_msgs/msg/String',
+        '/scene/markers': 'visualization_msgs/msg/MarkerArray',
+        '/scene/agent_markers': 'visualization_msgs/msg/MarkerArray',
         '/clock': 'rosgraph_msgs/msg/Clock',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
         '/sim/board': 'sensor_msgs/msg/JointState',

@@ -29,6 +29,8 @@ __all__ = [
     'PRIMITIVE_ACTIVE',
     'PRIMITIVE_INSTANCES',
     'PRIMITIVE_STATUS',
+    'SCENE_AGENT_MARKERS',
+    'SCENE_MARKERS',
     'SIM_BOARD',
     'SIM_INTENT',
     'VISION_DEBUG_IMAGE',
@@ -198,6 +200,24 @@ PRIMITIVE_INSTANCES = TopicSpec(
     qos=QosKind.EVENTS,
     description='Primitive instances recognised in observed play (PrimitiveInstance envelope).',
 )
+SCENE_MARKERS = TopicSpec(
+    name='/scene/markers',
+    msg_type='visualization_msgs/msg/MarkerArray',
+    qos=QosKind.LATCHED,
+    description=(
+        "The task's surface for RViz and Foxglove: board, walls, holes, goal, reference path (scene_markers), "
+        'one array replacing all before it, kept for late joiners and bags.'
+    ),
+)
+SCENE_AGENT_MARKERS = TopicSpec(
+    name='/scene/agent_markers',
+    msg_type='visualization_msgs/msg/MarkerArray',
+    qos=QosKind.LATCHED,
+    description=(
+        'The tracked objects and the active primitive with its sub-goal (scene_markers), on change at a '
+        'modest rate, each array replacing all before it.'
+    ),
+)
 CLOCK = TopicSpec(
     name='/clock',
     msg_type='rosgraph_msgs/msg/Clock',
@@ -237,6 +257,8 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     PRIMITIVE_ACTIVE,
     PRIMITIVE_STATUS,
     PRIMITIVE_INSTANCES,
+    SCENE_MARKERS,
+    SCENE_AGENT_MARKERS,
     CLOCK,
     DIAGNOSTICS,
     SIM_BOARD,

@@ -5,7 +5,8 @@
 parameter and finds here what differs: the primitive kinds and the selection state, the topic the
 task's games are judged on, how the task is observed (topics decoded into observations with a
 ``state`` and a ``stamp_ns``), its recogniser and what it is fed from, its controllers and the
-topic they command, and what a demonstration records.
+topic they command, what a demonstration records, and how ``scene_markers`` draws it for a person
+(its surface, its tracked objects, a decision).
 
 A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
 ``BINDING``; nodes load it by name through :func:`load_task`, so no node imports a task's modules
@@ -23,12 +24,13 @@ from typing import Any, Protocol
 from rclpy.node import Node
 
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
+from lfo_msgs_py.shapes import Shape
 from lfo_msgs_py.topics import TopicSpec
-from lfo_msgs_py.values import GameEvent, PrimitiveInstance
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
-__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'TaskBinding', 'declare_task', 'load_task',
-           'task_param']
+__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'SceneDrawing', 'TaskBinding', 'declare_task',
+           'load_task', 'task_param']
 
 
 class Observations(Protocol):
@@ -53,6 +55,23 @@ class Recognition(Protocol):
     def game(self) -> int: ...
 
     def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]: ...
+
+
+class SceneDrawing(Protocol):
+    """What a person is shown of the task, as shapes in the task's surface frame (``board``, ``table``)."""
+
+    @property
+    def frame_id(self) -> str: ...
+
+    def static_shapes(self) -> tuple[Shape, ...]:
+        """The surface and what never moves on it (walls, holes, goals, reference paths)."""
+        ...
+
+    def object_shapes(self, state: ObjectState) -> tuple[Shape, ...]: ...
+
+    def decision_shapes(self, decision: ActivePrimitive) -> tuple[Shape, ...]:
+        """The primitive a decision runs and its sub-goal, by kind; a kind it does not know is named, not drawn."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +105,11 @@ class TaskBinding:
     """``make_recognizer(values, follow_games)`` from the values of ``recognizer_params``; raises ParameterError.
     With ``follow_games=False`` (a cell where nothing referees games) all play is one game."""
     recognizer_inputs: tuple[RecognizerInput, ...]
+    tracked_objects: tuple[str, ...]
+    """The objects vision tracks for the task (``/vision/<name>``)."""
+    scene_params: tuple[Param, ...]
+    make_scene: Callable[[Mapping[str, Any]], SceneDrawing]
+    """The task's drawing from the node's values of ``scene_params``; raises ParameterError."""
 
 
 def _task_names() -> tuple[str, ...]:

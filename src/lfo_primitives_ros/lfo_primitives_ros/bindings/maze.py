@@ -28,6 +28,7 @@ from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
+from lfo_primitives_ros.maze.scene import MazeScene
 from lfo_primitives_ros.maze.task import ContactParams, Observation, ObservationAssembler
 
 __all__ = ['BINDING', 'MazeObservations']
@@ -96,7 +97,7 @@ BINDING = TaskBinding(
     state_names=task.STATE_NAMES,
     game_events=topics.MAZE_GAME_EVENTS,
     demonstration_topics=(MARBLE.name, topics.MAZE_JOINT_STATES.name, topics.MAZE_KNOBS.name,
-                          topics.MAZE_GAME_EVENTS.name),
+                          topics.MAZE_GAME_EVENTS.name, topics.SCENE_MARKERS.name),
     observe=lambda node, callback, full_state: MazeObservations(node, callback, with_tilt=full_state),
     command_topic=topics.MAZE_TILT_COMMANDS,
     command_to_msg=codecs.tilt_command_to_msg,
@@ -117,4 +118,7 @@ BINDING = TaskBinding(
         RecognizerInput(topic=topics.MAZE_JOINT_STATES,
                         feed=lambda observer, msg: observer.on_tilt(codecs.board_tilt_from_msg(msg))),
     ),
+    tracked_objects=('marble',),
+    scene_params=(_LAYOUT_PARAM,),
+    make_scene=lambda config: MazeScene(_layout(config)),
 )

@@ -4,8 +4,9 @@
     ros2 run lfo_primitives_ros bag_record --ros-args -p output:=/tmp/b -p topics:="['/vision/marble']"
 
 By default it records what a demonstration of the ``task`` (default maze, see
-:mod:`lfo_primitives_ros.bindings`) needs: what the recogniser is fed, the game events, and what
-the person did (the maze: the marble, the board's joint states, the knobs, the game events).
+:mod:`lfo_primitives_ros.bindings`) needs: what the recogniser is fed, the game events, what
+the person did and the scene to draw it on (the maze: the marble, the board's joint states, the knobs,
+the game events and ``/scene/markers``, the layout ``scene_markers`` publishes).
 
 Messages are stored as they arrive (raw CDR, no conversion) with the node's clock as their time,
 which is simulated time under ``use_sim_time``. Topics of the graph are subscribed with their own
