@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
 
 from lfo_msgs_py import codecs, topics
@@ -52,40 +55,64 @@ def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: Proce
     assert after['level'] == b'\x00' and after['marble'] == 'tracked', window
 
 
+class _Images:
+    """Rendered camera images (with their camera info) sent from the probe to a blob_tracker under test."""
+
+    def __init__(self, probe: GraphProbe) -> None:
+        self.probe = probe
+        self._image_pub = publisher(probe.node, topics.CAMERA_IMAGE)
+        self._info_pub = publisher(probe.node, topics.CAMERA_INFO)
+        probe.spin_until(lambda: self._image_pub.get_subscription_count() > 0 and
+                         self._info_pub.get_subscription_count() > 0, 10)
+        self._info = calibration_to_msg(load_calibration(CONFIG / 'maze' / 'camera.yaml'), frame_id='camera_optical_frame')
+        renderer = MazeRenderer(LAYOUT, CameraModel(), RenderParams(), np.random.default_rng(0))
+        self.frame = renderer.render((0.0, 0.0), LAYOUT.start)
+        self.tracked = 0
+        """Images processed by the tracker, as its last status said."""
+
+    def image(self, stamp_s: float, *, encoding: str = 'bgr8', width: int = 640, data: bytes | None = None) -> Image:
+        msg = Image(height=480, width=width, encoding=encoding, step=width * 3)
+        msg.header.stamp = codecs.stamp_to_msg(round(stamp_s * 1e9))
+        msg.data.frombytes(self.frame.tobytes() if data is None else data)
+        return msg
+
+    def send(self, msg: Image, wait: float = 0.1) -> None:
+        self._info.header.stamp = msg.header.stamp
+        self._info_pub.publish(self._info)
+        self.probe.spin_until(lambda: False, 0.02)
+        self._image_pub.publish(msg)
+        self.probe.spin_until(lambda: False, wait)
+
+    def status(self) -> dict[str, Any]:
+        status = self.probe.diagnostic('blob_tracker: tracking')
+        self.tracked = int(status.get('images_processed', 0))
+        return status
+
+    def processed(self) -> int:
+        self.status()
+        return self.tracked
+
+    def until_tracked(self, stamp: float) -> tuple[float, dict[str, Any]]:
+        """Good images from ``stamp`` on until one more is tracked (best-effort images may be lost while the
+        link is young); the next free stamp and the tracker's status then."""
+        before = self.tracked
+        for _ in range(40):
+            self.send(self.image(stamp), wait=0.3)
+            stamp += 0.1
+            status = self.status()
+            if self.tracked > before:
+                return stamp, status
+        raise AssertionError(f'no image was tracked: {self.status()}')
+
+
 def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: ProcessRunner, probe: GraphProbe) -> None:
     tracker = processes.start([executable('lfo_vision', 'blob_tracker'), '--ros-args', '--params-file',
                                CONFIG / 'maze' / 'vision.yaml', '-p', 'publish_debug_image:=true'], name='tracker')
     debug: list[Image] = []
     subscription(probe.node, topics.VISION_DEBUG_IMAGE, debug.append)
-    image_pub = publisher(probe.node, topics.CAMERA_IMAGE)
-    info_pub = publisher(probe.node, topics.CAMERA_INFO)
-    probe.spin_until(lambda: image_pub.get_subscription_count() > 0 and info_pub.get_subscription_count() > 0, 10)
-    info = calibration_to_msg(load_calibration(CONFIG / 'maze' / 'camera.yaml'), frame_id='camera_optical_frame')
-    renderer = MazeRenderer(LAYOUT, CameraModel(), RenderParams(), np.random.default_rng(0))
-    frame = renderer.render((0.0, 0.0), LAYOUT.start)
-
-    def image(stamp_s: float, *, encoding: str = 'bgr8', width: int = 640, data: bytes | None = None) -> Image:
-        msg = Image(height=480, width=width, encoding=encoding, step=width * 3)
-        msg.header.stamp = codecs.stamp_to_msg(round(stamp_s * 1e9))
-        msg.data.frombytes(frame.tobytes() if data is None else data)
-        return msg
-
-    def send(msg: Image, wait: float = 0.1) -> None:
-        info.header.stamp = msg.header.stamp
-        info_pub.publish(info)
-        probe.spin_until(lambda: False, 0.02)
-        image_pub.publish(msg)
-        probe.spin_until(lambda: False, wait)
-
-    def processed() -> int:
-        return int(probe.diagnostic('blob_tracker: tracking').get('images_processed', 0))
-
-    # Best-effort images may be lost while the link is young: repeat a good one until it is tracked.
-    stamp = 0.5
-    while processed() == 0:
-        assert stamp < 5.0, 'no image was tracked'
-        send(image(stamp), wait=0.3)
-        stamp += 0.1
+    feed = _Images(probe)
+    image, send, processed, frame = feed.image, feed.send, feed.processed, feed.frame
+    feed.until_tracked(0.5)
     before = processed()
     for msg in [image(10.0, encoding='mono8'), image(10.1, width=320), image(10.2, data=b''),
                 image(10.3, data=frame.tobytes()[:1000])] * 3:
@@ -93,7 +120,7 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
     for good in (12.0, 12.1, 12.2):
         send(image(good))
     send(image(11.5))  # older than the last: out of order
-    status = probe.diagnostic('blob_tracker: tracking')
+    status = feed.status()
     assert tracker.popen.poll() is None
     assert before + 1 <= int(status['images_processed']) <= before + 3  # only the good ones
     assert 1 <= len(debug) <= int(status['images_processed'])  # annotated images of tracked ones
@@ -102,6 +129,51 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
     output = tracker.output()
     assert output.count("image encoding 'mono8' is not bgr8 or rgb8") == 1
     assert 'Traceback' not in output
+
+
+def test_the_debug_image_is_drawn_on_request_and_only_while_someone_looks(processes: ProcessRunner,
+                                                                            probe: GraphProbe) -> None:
+    processes.start([executable('lfo_vision', 'blob_tracker'), '--ros-args', '--params-file',
+                     CONFIG / 'maze' / 'vision.yaml'], name='tracker')
+    debug: list[Image] = []
+    watching = subscription(probe.node, topics.VISION_DEBUG_IMAGE, debug.append)
+    feed = _Images(probe)
+    set_parameters = probe.node.create_client(SetParameters, '/blob_tracker/set_parameters')
+    assert set_parameters.wait_for_service(timeout_sec=10)
+
+    def switch(on: bool) -> None:
+        future = set_parameters.call_async(SetParameters.Request(
+            parameters=[Parameter('publish_debug_image', value=on).to_parameter_msg()]))
+        assert probe.spin_until(future.done, 10) and future.result().results[0].successful
+
+    stamp, _ = feed.until_tracked(0.5)
+    stamp, status = feed.until_tracked(stamp)
+    assert debug == [] and status['debug_images_published'] == '0', 'off by default'
+
+    switch(True)  # while the node runs, as `ros2 param set /blob_tracker publish_debug_image true` does
+    while not debug:
+        assert stamp < 60.0, 'switched on, no debug image came'
+        stamp, _ = feed.until_tracked(stamp)
+    assert debug[-1].encoding == 'bgr8' and (debug[-1].width, debug[-1].height) == (640, 480)
+
+    def stops_drawing(stamp: float) -> float:
+        """Track images until three in a row were drawn for nobody's eyes (drawn counts the tracker's work)."""
+        quiet, drawn = 0, -1
+        while quiet < 3:
+            assert stamp < 120.0, f'the tracker kept drawing: {feed.status()}'
+            stamp, status = feed.until_tracked(stamp)
+            quiet = quiet + 1 if int(status['debug_images_published']) == drawn else 0
+            drawn = int(status['debug_images_published'])
+        return stamp
+
+    probe.node.destroy_subscription(watching)  # nobody looks: nothing is drawn
+    stamp = stops_drawing(stamp)
+    switch(False)
+    debug.clear()
+    subscription(probe.node, topics.VISION_DEBUG_IMAGE, debug.append)
+    assert probe.spin_until(lambda: probe.node.count_publishers(topics.VISION_DEBUG_IMAGE.name) == 1, 10)
+    stops_drawing(stamp)
+    assert debug == [], 'switched off, it stays off while someone looks'
 
 
 def test_the_camera_node_publishes_a_video_file_with_its_calibration(processes: ProcessRunner, probe: GraphProbe,

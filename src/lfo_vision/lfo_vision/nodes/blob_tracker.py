@@ -11,7 +11,10 @@ puck and paddles.
 Images it cannot use (another encoding, a size that disagrees with its data or the camera info,
 an empty image, a stamp not after the last) are skipped and each cause is logged once and
 counted on ``/diagnostics``, with the input rate, processing time and each object's state.
-``publish_debug_image:=true`` adds an annotated image on ``/vision/debug_image``.
+The annotated image on ``/vision/debug_image`` (estimates and markers drawn on the camera image) is
+made on request: while ``publish_debug_image`` is true, which can be changed while the node runs
+(``ros2 param set /blob_tracker publish_debug_image true``), and only while someone subscribes, so
+drawing costs nothing when nobody looks.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from collections import Counter, deque
 import cv2
 import numpy as np
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo, Image
 
 from lfo_msgs_py import codecs, topics
@@ -52,7 +56,8 @@ PARAMS = (
           description='Kalman filter process noise: the objects\' acceleration (m/s^2, standard deviation).'),
     Param(name='measurement_noise', type=float, default=3e-4, low=1e-6, high=1.0,
           description='Kalman filter measurement noise (m, standard deviation).'),
-    Param(name='publish_debug_image', type=bool, default=False, description='Publish /vision/debug_image.'),
+    Param(name='publish_debug_image', type=bool, default=False, read_only=False,
+          description='Publish /vision/debug_image while someone subscribes; can be switched while running.'),
 )
 
 
@@ -87,7 +92,10 @@ class BlobTrackerNode(Node):
         self._tracker: BlobTracker | None = None
         self._info: CameraInfo | None = None
         self._object_pubs = {spec.name: publisher(self, topics.vision_topic(spec.name)) for spec in self._params.objects}
-        self._debug = publisher(self, topics.VISION_DEBUG_IMAGE) if config['publish_debug_image'] else None
+        self._debug = publisher(self, topics.VISION_DEBUG_IMAGE)
+        self._debug_on = config['publish_debug_image']
+        self.add_post_set_parameters_callback(self._on_parameters_set)
+        self.debug_images = 0
         subscription(self, topics.CAMERA_INFO, self._on_info)
         subscription(self, topics.CAMERA_IMAGE, self._on_image)
         self._skipped: Counter[str] = Counter()
@@ -139,8 +147,14 @@ class BlobTrackerNode(Node):
             self.get_logger().warn(f'{name} lost')
         for name in result.found:
             self.get_logger().info(f'{name} found')
-        if self._debug is not None:
+        if self._debug_on and self._debug.get_subscription_count() > 0:
             self._publish_debug(msg)
+
+    def _on_parameters_set(self, parameters: list[Parameter]) -> None:
+        for parameter in parameters:
+            if parameter.name == 'publish_debug_image':
+                self._debug_on = parameter.value
+                self.get_logger().info(f"{topics.VISION_DEBUG_IMAGE.name} {'on' if self._debug_on else 'off'}")
 
     def _publish_debug(self, msg: Image) -> None:
         tracker = self._tracker
@@ -157,7 +171,8 @@ class BlobTrackerNode(Node):
         out = Image(height=image.shape[0], width=image.shape[1], encoding='bgr8', step=image.shape[1] * 3)
         out.header = msg.header
         out.data.frombytes(image.data)
-        self._debug.publish(out)  # type: ignore[union-attr]
+        self._debug.publish(out)
+        self.debug_images += 1
 
     def _health(self) -> Health:
         now = time.monotonic()
@@ -168,6 +183,7 @@ class BlobTrackerNode(Node):
             'input_rate_hz': f'{rate:.1f}', 'images_received': self.received, 'images_processed': self.processed,
             'processing_ms_median': f'{durations[len(durations) // 2] * 1e3:.3f}' if durations else '-',
             'processing_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
+            'debug_images_published': self.debug_images,
             **{f'skipped_{cause}': count for cause, count in self._skipped.items()},
         }
         tracker, result = self._tracker, self._last_result
