@@ -20,9 +20,11 @@ from pathlib import Path
 
 import yaml
 
+from lfo_msgs_py import topics
+from lfo_primitives_ros.bindings import load_task
+
 ROOT = Path(__file__).resolve().parents[1]
-TOPICS = ['/vision/marble', '/maze/joint_states', '/maze/knobs', '/maze/game_events', '/scene/markers',
-          '/sim/demonstrator/intent']
+TOPICS = [*load_task('maze').demonstration_topics, topics.SIM_INTENT.name]
 
 
 def record(out: Path, seed: int) -> Path:
