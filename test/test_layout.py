@@ -24,7 +24,7 @@ def _core_modules() -> list[str]:
 
 def test_core_modules_never_import_rclpy() -> None:
     modules = _core_modules()
-    assert 'lfo_msgs_py.codecs' in modules and 'lfo_primitives_ros.bringup.supervisor' in modules
+    assert 'lfo_msgs_py.codecs' in modules and 'lfo_bringup.supervisor' in modules
     check = (
         'import importlib, sys\n'
         f'for name in {modules!r}:\n'

@@ -1,5 +1,5 @@
 # The simulated marble maze cell: the nodes `cell maze_sim` and
-# `ros2 launch lfo_primitives_ros maze_sim.launch.py` start. Schema: lfo_primitives_ros/bringup/description.py.
+# `ros2 launch lfo_bringup maze_sim.launch.py` start. Schema: lfo_bringup/description.py.
 cell: maze_sim
 description: Simulated marble maze cell (the simulation bridge stands in for the board, camera and motor board).
 use_sim_time: true

@@ -3,7 +3,7 @@
 <package format="3">
   <name>lfo_primitives_ros</name>
   <version>0.1.0</version>
-  <description>Primitive recognition, selection and sub-goal generation, action controllers, learning from practice, the cell drivers, bag tools and cell bring-up.</description>
+  <description>Primitive recognition, selection and sub-goal generation, action controllers, learning from practice, the cell drivers and bag tools.</description>
   <maintainer email="engineering@lfo-robotics.dev">LfO Robotics engineering</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,15 +13,12 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -1,12 +1,7 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'lfo_primitives_ros'
 
-# config/ is a link to the workspace's top-level config/, so that cell descriptions, parameter
-# files, layouts and the DDS profile have one home and are installed where `cell`, launch files
-# and `ros2 run ... --params-file` find them.
 setup(
     name=package_name,
     version='0.1.0',
@@ -14,21 +9,15 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
-        *[
-            ('share/' + package_name + '/' + folder, glob(folder + '/*.*'))
-            for folder in sorted({p.rsplit('/', 1)[0] for p in glob('config/**/*.*', recursive=True)})
-        ],
     ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='LfO Robotics engineering',
     maintainer_email='engineering@lfo-robotics.dev',
-    description='Recognition, selection, controllers, learning, drivers, bags and cell bring-up.',
+    description='Recognition, selection, controllers, learning, drivers and bags.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'cell = lfo_primitives_ros.bringup.cli:main',
             'maze_driver = lfo_primitives_ros.nodes.maze_driver:main',
             'bag_record = lfo_primitives_ros.nodes.bag_record:main',
             'bag_play = lfo_primitives_ros.nodes.bag_play:main',

@@ -8,7 +8,6 @@
   <license>Apache-2.0</license>
 
   <exec_depend>lfo_msgs_py</exec_depend>
-  <exec_depend>lfo_primitives_ros</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -18,10 +18,10 @@ from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner
 
 pytestmark = pytest.mark.integration
 
-EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment'],
-               'lfo_primitives_ros': ['cell', 'maze_driver', 'recognize_demonstrations', 'primitive_recognizer',
+EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment'], 'lfo_bringup': ['cell'],
+               'lfo_primitives_ros': ['maze_driver', 'recognize_demonstrations', 'primitive_recognizer',
                                       'primitive_selector', 'primitive_controller', 'primitive_controllers', 'game_report']}
-PACKAGES = ['lfo_msgs_py', 'lfo_vision', 'lfo_primitives_ros', 'lfo_sim_bridge']
+PACKAGES = ['lfo_msgs_py', 'lfo_vision', 'lfo_primitives_ros', 'lfo_sim_bridge', 'lfo_bringup']
 
 
 def _environment_without_this_workspace() -> dict[str, str]:
@@ -46,7 +46,7 @@ def test_a_clean_clone_builds_and_its_cell_publishes(processes: ProcessRunner, p
     for package, names in EXECUTABLES.items():
         for name in names:
             assert os.access(clone / 'install' / package / 'lib' / package / name, os.X_OK), f'{package}/{name}'
-    share = clone / 'install' / 'lfo_primitives_ros' / 'share' / 'lfo_primitives_ros'
+    share = clone / 'install' / 'lfo_bringup' / 'share' / 'lfo_bringup'
     assert (share / 'launch' / 'maze_sim.launch.py').is_file()
     assert (share / 'config' / 'dds' / 'fastdds_profile.xml').is_file()
 
@@ -54,7 +54,7 @@ def test_a_clean_clone_builds_and_its_cell_publishes(processes: ProcessRunner, p
     start = (
         f'export AMENT_PREFIX_PATH="$VIRTUAL_ENV" && source {clone}/install/setup.bash && '
         f'export AMENT_PREFIX_PATH="$AMENT_PREFIX_PATH:$VIRTUAL_ENV" && '
-        f'exec {clone}/install/lfo_primitives_ros/lib/lfo_primitives_ros/cell '
+        f'exec {clone}/install/lfo_bringup/lib/lfo_bringup/cell '
         f'{maze_cell(tmp_path, config_dir=installed_config)} --config-dir {installed_config}'
     )
     cell = processes.start(['bash', '-c', start], name='cell', base_env=env)

@@ -19,7 +19,7 @@ from support.primitives import BAGS, LAYOUT, recognised, write_observed
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
-CELL = executable('lfo_primitives_ros', 'cell')
+CELL = executable('lfo_bringup', 'cell')
 SELECTOR = executable('lfo_primitives_ros', 'primitive_selector')
 CONTROLLERS = executable('lfo_primitives_ros', 'primitive_controllers')
 RECOGNIZER = executable('lfo_primitives_ros', 'primitive_recognizer')

@@ -17,7 +17,7 @@ from support.cells import maze_cell
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
-CELL = executable('lfo_primitives_ros', 'cell')
+CELL = executable('lfo_bringup', 'cell')
 MAX_TILT = 0.06
 
 

@@ -20,7 +20,7 @@ from support.cells import maze_cell
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
-CELL = executable('lfo_primitives_ros', 'cell')
+CELL = executable('lfo_bringup', 'cell')
 
 
 def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:

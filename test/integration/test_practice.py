@@ -18,7 +18,7 @@ from support.primitives import write_observed
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
-CELL = executable('lfo_primitives_ros', 'cell')
+CELL = executable('lfo_bringup', 'cell')
 LEARNER = executable('lfo_primitives_ros', 'practice_learner')
 
 

@@ -28,7 +28,7 @@ LAYOUT = load_layout(CONFIG / 'maze' / 'layouts' / 'serpentine.yaml')
 
 def test_the_live_cell_tracks_every_frame_close_to_ground_truth(processes: ProcessRunner, probe: GraphProbe,
                                                                 tmp_path: Path) -> None:
-    processes.start([executable('lfo_primitives_ros', 'cell'), maze_cell(tmp_path)], name='cell')
+    processes.start([executable('lfo_bringup', 'cell'), maze_cell(tmp_path)], name='cell')
     probe.collect(topics.vision_topic('marble'), timeout=30)
     truth: dict[int, tuple[float, float]] = {}
     seen: dict[int, tuple[float, float]] = {}

@@ -6,7 +6,7 @@ import csv
 import dataclasses
 from pathlib import Path
 
-from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_msgs_py.config import resolve_config_path
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_sim_bridge.maze import practice_experiment
 from lfo_sim_bridge.maze.cell import CellParams

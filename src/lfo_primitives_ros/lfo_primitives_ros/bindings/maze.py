@@ -19,11 +19,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import BoardTilt
 from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
-from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
@@ -81,7 +81,7 @@ _LAYOUT_PARAM = Param(name='layout', type=str, default='maze/layouts/serpentine.
 def _layout(config: Mapping[str, Any]) -> Layout:
     try:
         return load_layout(resolve_config_path(config['layout']))
-    except LayoutError as error:
+    except (LayoutError, ConfigNotFound) as error:
         raise ParameterError(f"parameter 'layout': {error}") from None
 
 

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
-from lfo_primitives_ros.bringup.description import resolve_config_path
+from lfo_msgs_py.config import resolve_config_path
 from lfo_primitives_ros.framework.agent import Agent
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, format_table

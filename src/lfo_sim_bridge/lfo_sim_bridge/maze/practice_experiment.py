@@ -38,9 +38,9 @@ from typing import TextIO
 import numpy as np
 
 from lfo_msgs_py import envelope
+from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.values import ActivePrimitive, GameEvent
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages, string_data
-from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.framework.agent import Agent
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, GameTally

@@ -30,12 +30,12 @@ from sensor_msgs.msg import Image
 from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, frames, topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
-from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
 from lfo_sim_bridge.camera import CameraModel
 from lfo_sim_bridge.device_link import PtyLink
@@ -109,7 +109,7 @@ class MazeSimNode(Node):
         config = declare_parameters(self, PARAMS)
         try:
             layout = load_layout(resolve_config_path(config['layout']))
-        except LayoutError as error:
+        except (LayoutError, ConfigNotFound) as error:
             raise ParameterError(f"parameter 'layout': {error}") from None
         cell_params = CellParams(
             marble=MarbleParams(acceleration_noise=config['dynamics_noise']),
@@ -122,7 +122,7 @@ class MazeSimNode(Node):
         rng = np.random.default_rng(config['seed'] + 1)
         try:
             calibration = load_calibration(resolve_config_path(config['camera_calibration']))
-        except CalibrationError as error:
+        except (CalibrationError, ConfigNotFound) as error:
             raise ParameterError(f"parameter 'camera_calibration': {error}") from None
         k = calibration.k
         self._camera = CameraModel(width=calibration.width, height_px=calibration.height, fx=k[0], fy=k[4], cx=k[2], cy=k[5])

@@ -24,11 +24,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from lfo_msgs_py import topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
-from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_vision.camera_info import CalibrationError, calibration_to_msg, load_calibration
 
 PARAMS = (
@@ -50,7 +50,7 @@ class CameraNode(Node):
         config = declare_parameters(self, PARAMS)
         try:
             self._calibration = load_calibration(resolve_config_path(config['calibration_file']))
-        except CalibrationError as error:
+        except (CalibrationError, ConfigNotFound) as error:
             raise ParameterError(f"parameter 'calibration_file': {error}") from None
         self._device = config['device']
         self._is_file = Path(self._device).is_file()

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lfo_primitives_ros.bringup.description import CellDescriptionError, load_cell
+from lfo_bringup.description import CellDescriptionError, load_cell
 from support.ros_graph import REPO_ROOT
 
 CONFIG = REPO_ROOT / 'config'

@@ -34,6 +34,9 @@ from typing import Any
 
 import yaml
 
+from lfo_msgs_py.config import ConfigNotFound
+from lfo_msgs_py.config import config_dir as installed_config_dir
+
 __all__ = [
     'CellDescription',
     'CellDescriptionError',
@@ -42,7 +45,6 @@ __all__ = [
     'dds_profile_path',
     'default_config_dir',
     'load_cell',
-    'resolve_config_path',
     'write_overrides',
 ]
 
@@ -55,7 +57,6 @@ _NODE_KEYS = {
     'required', 'respawn', 'respawn_delay',
 }
 _CELL_KEYS = {'cell', 'description', 'use_sim_time', 'nodes'}
-_CONFIG_PACKAGE = 'lfo_primitives_ros'
 
 
 class CellDescriptionError(ValueError):
@@ -87,26 +88,11 @@ class CellDescription:
 
 
 def default_config_dir() -> Path:
-    """The installed ``config/`` of the workspace (``share/lfo_primitives_ros/config``)."""
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
+    """The installed ``config/`` (``share/lfo_bringup/config``), as every node resolves it."""
     try:
-        return Path(get_package_share_directory(_CONFIG_PACKAGE)) / 'config'
-    except PackageNotFoundError:
-        raise CellDescriptionError(
-            f'package {_CONFIG_PACKAGE} is not on AMENT_PREFIX_PATH; source install/setup.bash '
-            'or pass --config-dir'
-        ) from None
-
-
-def resolve_config_path(path: str | Path) -> Path:
-    """An absolute path as given; a relative one inside the installed ``config/``.
-
-    Nodes take file parameters (layouts, calibrations) this way, so a parameter file can name
-    ``maze/layouts/serpentine.yaml`` on any machine the workspace is installed on.
-    """
-    path = Path(path)
-    return path if path.is_absolute() else default_config_dir() / path
+        return installed_config_dir()
+    except ConfigNotFound as error:
+        raise CellDescriptionError(f'{error}; or pass --config-dir') from None
 
 
 def dds_profile_path(config_dir: Path) -> Path:

@@ -18,7 +18,7 @@ import yaml
 
 from support.ros_graph import INSTALL, REPO_ROOT, ProcessRunner, executable
 
-LAUNCH_DIR = INSTALL / 'lfo_primitives_ros' / 'share' / 'lfo_primitives_ros' / 'launch'
+LAUNCH_DIR = INSTALL / 'lfo_bringup' / 'share' / 'lfo_bringup' / 'launch'
 STUBS = REPO_ROOT / 'test' / 'stubs'
 CELLS = sorted(p.stem for p in (REPO_ROOT / 'config' / 'cells').glob('*.yaml'))
 
@@ -45,7 +45,7 @@ def test_launch_file_and_cell_start_the_same_nodes(
     # Neither side has a profile chosen by the user, so both must pick the project's.
     monkeypatch.delenv('FASTRTPS_DEFAULT_PROFILES_FILE')
     processes.env.pop('FASTRTPS_DEFAULT_PROFILES_FILE')
-    code, output = processes.run([executable('lfo_primitives_ros', 'cell'), cell, '--dry-run', '--json'], name='cell')
+    code, output = processes.run([executable('lfo_bringup', 'cell'), cell, '--dry-run', '--json'], name='cell')
     assert code == 0, output
     plan = json.loads(output)
 

@@ -15,7 +15,7 @@ from lfo_msgs_py.topics import CLOCK
 from support.ros_graph import GraphProbe, ProcessRunner, RunningProcess, executable
 
 pytestmark = pytest.mark.integration
-CELL = executable('lfo_primitives_ros', 'cell')
+CELL = executable('lfo_bringup', 'cell')
 
 
 def _cell_file(tmp_path: Path, *nodes: dict) -> str:

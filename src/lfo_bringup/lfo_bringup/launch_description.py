@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from lfo_primitives_ros.bringup.description import dds_profile_path, load_cell, write_overrides
+from lfo_bringup.description import dds_profile_path, load_cell, write_overrides
 
 __all__ = ['cell_launch_description']
 

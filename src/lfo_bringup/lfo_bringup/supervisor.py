@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
-from lfo_primitives_ros.bringup.description import CellDescription, NodeDescription, write_overrides
+from lfo_bringup.description import CellDescription, NodeDescription, write_overrides
 
 __all__ = ['CellSupervisor', 'ExecutableNotFound', 'NodeProcess', 'find_executable', 'plan']
 

@@ -19,8 +19,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from lfo_primitives_ros.bringup.description import CellDescription, CellDescriptionError, dds_profile_path, load_cell
-from lfo_primitives_ros.bringup.supervisor import CellSupervisor, ExecutableNotFound, NodeProcess, plan
+from lfo_bringup.description import CellDescription, CellDescriptionError, dds_profile_path, load_cell
+from lfo_bringup.supervisor import CellSupervisor, ExecutableNotFound, NodeProcess, plan
 
 EXIT_BAD_DESCRIPTION = 2
 
