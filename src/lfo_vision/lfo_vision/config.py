@@ -19,7 +19,10 @@ from lfo_vision.tracker import ObjectSpec, TrackerParams
 
 __all__ = ['load_tracker_params', 'tracker_params']
 
-_OPTIONAL = ('calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise')
+# Left to the dataclasses' defaults when absent, so the node (which declares them with those
+# defaults) and everything reading a file without them track alike.
+_OPTIONAL = ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise')
+_OBJECT_OPTIONAL = ('min_area_px', 'max_area_px')
 
 
 def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:
@@ -36,12 +39,11 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
         raise ValueError(f"parameter 'markers': expected 8 values (4 corners), got {len(markers)}")
     objects = tuple(
         ObjectSpec(name=name, colour=_colour(values, f'{name}.'), radius_m=float(values[f'{name}.radius_m']),
-                   min_area_px=float(values.get(f'{name}.min_area_px', 20.0)),
-                   max_area_px=float(values.get(f'{name}.max_area_px', 5000.0)))
+                   **{key: float(values[f'{name}.{key}']) for key in _OBJECT_OPTIONAL if f'{name}.{key}' in values})
         for name in values['objects']
     )
     return TrackerParams(
-        frame_id=values.get('frame_id', 'board'), markers=tuple((markers[i], markers[i + 1]) for i in range(0, 8, 2)),
+        markers=tuple((markers[i], markers[i + 1]) for i in range(0, 8, 2)),
         marker_colour=_colour(values, 'marker_'), objects=objects,
         **{key: values[key] for key in _OPTIONAL if key in values},
     )

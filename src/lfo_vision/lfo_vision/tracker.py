@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lfo_msgs_py.frames import BOARD
 from lfo_msgs_py.values import ObjectState
 from lfo_vision.blobs import Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
@@ -43,13 +44,13 @@ class ObjectSpec:
     colour: ColourRange
     radius_m: float
     """The object's centre height above the surface (a ball's radius, a puck's half height)."""
-    min_area_px: float
-    max_area_px: float
+    min_area_px: float = 20.0
+    max_area_px: float = 5000.0
 
 
 @dataclass(frozen=True, kw_only=True)
 class TrackerParams:
-    frame_id: str
+    frame_id: str = BOARD
     markers: tuple[tuple[float, float], ...]
     marker_colour: ColourRange
     marker_min_area_px: float = 20.0

@@ -37,24 +37,24 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_vision.config import tracker_params
 from lfo_vision.images import image_to_bgr
 from lfo_vision.lens import SUPPORTED_MODELS, Lens
-from lfo_vision.tracker import BlobTracker, FrameError
+from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParams
 
 PARAMS = (
-    Param(name='frame_id', type=str, default='board', description='The surface frame estimates are given in.'),
+    Param(name='frame_id', type=str, default=TrackerParams.frame_id, description='The surface frame estimates are given in.'),
     Param(name='markers', type=list[float], length=8,
           description='Surface positions (m) of the four corner markers: x0, y0, ..., x3, y3.'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
     Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
     Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
-    Param(name='calibration_period_s', type=float, default=0.05, low=0.0, high=60.0,
+    Param(name='calibration_period_s', type=float, default=TrackerParams.calibration_period_s, low=0.0, high=60.0,
           description='How often the surface calibration is refreshed from the markers; 0 is every image.'),
-    Param(name='lost_after_s', type=float, default=0.1, low=0.0, high=10.0,
+    Param(name='lost_after_s', type=float, default=TrackerParams.lost_after_s, low=0.0, high=10.0,
           description='An object not seen for this long is reported lost.'),
-    Param(name='search_px', type=int, default=24, low=4, high=200,
+    Param(name='search_px', type=int, default=TrackerParams.search_px, low=4, high=200,
           description='Half size of the window searched around a prediction before the whole image.'),
-    Param(name='acceleration_noise', type=float, default=3.0, low=0.001, high=1000.0,
+    Param(name='acceleration_noise', type=float, default=TrackerParams.acceleration_noise, low=0.001, high=1000.0,
           description='Kalman filter process noise: the objects\' acceleration (m/s^2, standard deviation).'),
-    Param(name='measurement_noise', type=float, default=3e-4, low=1e-6, high=1.0,
+    Param(name='measurement_noise', type=float, default=TrackerParams.measurement_noise, low=1e-6, high=1.0,
           description='Kalman filter measurement noise (m, standard deviation).'),
     Param(name='publish_debug_image', type=bool, default=False, read_only=False,
           description='Publish /vision/debug_image while someone subscribes; can be switched while running.'),
@@ -67,8 +67,10 @@ def _object_params(name: str) -> tuple[Param, ...]:
         Param(name=f'{name}.hsv_high', type=list[int], length=3, low=0, high=255, description=f'{name} colour, HSV high.'),
         Param(name=f'{name}.radius_m', type=float, low=0.0, high=1.0,
               description=f"Height of {name}'s centre above the surface (m)."),
-        Param(name=f'{name}.min_area_px', type=float, default=20.0, low=1.0, high=1e6, description='Smallest blob area.'),
-        Param(name=f'{name}.max_area_px', type=float, default=5000.0, low=1.0, high=1e6, description='Largest blob area.'),
+        Param(name=f'{name}.min_area_px', type=float, default=ObjectSpec.min_area_px, low=1.0, high=1e6,
+              description='Smallest blob area.'),
+        Param(name=f'{name}.max_area_px', type=float, default=ObjectSpec.max_area_px, low=1.0, high=1e6,
+              description='Largest blob area.'),
     )
 
 

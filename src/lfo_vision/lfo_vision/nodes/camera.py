@@ -23,7 +23,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 
-from lfo_msgs_py import topics
+from lfo_msgs_py import frames, topics
 from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher
@@ -35,7 +35,7 @@ PARAMS = (
     Param(name='device', type=str, description='V4L2 index (0), device path (/dev/video0) or video file.'),
     Param(name='calibration_file', type=str, default='maze/camera.yaml',
           description='Camera calibration YAML; a relative path is looked up in the installed config directory.'),
-    Param(name='frame_id', type=str, default='camera_optical_frame', description='Frame of the images.'),
+    Param(name='frame_id', type=str, default=frames.CAMERA_OPTICAL, description='Frame of the images.'),
     Param(name='rate_hz', type=float, default=0.0, low=0.0, high=1000.0,
           description="Frames per second to publish at; 0 is the device's or file's own rate."),
     Param(name='loop', type=bool, default=False, description='Restart a video file at its end.'),
