@@ -148,7 +148,7 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
         processes: ProcessRunner, tmp_path: Path) -> None:
     database = tmp_path / 'live.db'
     recognizer = processes.start([RECOGNIZER, '--ros-args', '-p', f'database:={database}'], name='recognizer')
-    recognizer.wait_for_output('recognising into', timeout=20)
+    recognizer.wait_for_output('recognising maze play into', timeout=20)
     time.sleep(1.0)  # discovery
     code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={BAGS[0]}', '-p', 'rate:=2.0', '-p',
                                   "topics:=['/vision/marble', '/maze/joint_states', '/maze/game_events']"],
