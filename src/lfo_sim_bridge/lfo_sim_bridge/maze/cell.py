@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lfo_msgs_py.values import GameEvent
-from lfo_primitives_ros.maze.board_protocol import FrameDecoder, encode_status
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT, encode_status
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_sim_bridge.maze.board import BoardParams, SimulatedMotorBoard
 from lfo_sim_bridge.maze.game import GameReferee, RefereeParams
@@ -44,7 +45,7 @@ class SimulatedMazeCell:
         self.board = SimulatedMotorBoard(params.board, rng)
         self.physics = MarblePhysics(layout, params.marble, rng)
         self.referee = GameReferee(layout, params.referee)
-        self._decoder = FrameDecoder()
+        self._decoder = FrameDecoder(BOARD_FORMAT)
         self.periods = 0
 
     @property

@@ -11,7 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from lfo_msgs_py.values import GameEvent
-from lfo_primitives_ros.maze.board_protocol import FrameDecoder
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT
 from lfo_primitives_ros.maze.driver import DriverParams, MazeDriverCore, Mode
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
@@ -24,7 +25,7 @@ class InProcessMaze:
                  driver: DriverParams | None = None) -> None:
         self.cell = SimulatedMazeCell(layout, cell or CellParams(), seed=seed)
         self.driver = MazeDriverCore(driver or DriverParams())
-        self._decoder = FrameDecoder()
+        self._decoder = FrameDecoder(BOARD_FORMAT)
 
     @property
     def time_s(self) -> float:
