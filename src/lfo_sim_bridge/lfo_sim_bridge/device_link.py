@@ -1,22 +1,67 @@
-"""An emulated serial device: a pseudo-terminal whose other end a driver opens like a real port.
+"""Emulated devices: the simulator's end of a driver's device link, a serial line or a UDP peer.
 
-The simulator holds the master side; the slave side is published at a fixed path (a symbolic
-link, as udev gives real devices stable names), so the driver's ``port`` parameter is the same
-kind of path on the real cell and here. ``unplug`` and ``plug`` emulate a cable pulled and put
-back: the link disappears, the driver's reads fail, and a new device appears at the same path.
-Writes never block: bytes sent while nobody reads are dropped, as on a serial line.
+Both are an :class:`EmulatedPeer`, made from the address the driver's ``port`` parameter names
+(:func:`peer_from_address`): a path is a :class:`PtyLink`, ``udp://127.0.0.1:port`` a
+:class:`UdpPeer`. ``unplug`` and ``plug`` take the link away and give it back, for fault injection;
+the simulator reads and writes the same way whichever it has.
+
+:class:`PtyLink` is a pseudo-terminal whose other end a driver opens like a real port. The
+simulator holds the master side; the slave side is published at a fixed path (a symbolic link, as
+udev gives real devices stable names), so the driver's ``port`` parameter is the same kind of path
+on the real cell and here. ``unplug`` and ``plug`` emulate a cable pulled and put back: the link
+disappears, the driver's reads fail, and a new device appears at the same path. Writes never
+block: bytes sent while nobody reads are dropped, as on a serial line.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import ipaddress
 import os
+import socket
 import termios
 import tty
 from pathlib import Path
+from typing import Protocol
 
-__all__ = ['PtyLink']
+from lfo_primitives_ros.devices.link import udp_endpoint
+
+__all__ = ['EmulatedPeer', 'PtyLink', 'UdpPeer', 'peer_from_address']
+
+
+class EmulatedPeer(Protocol):
+    """The device's end of a link, as the simulator drives it: non-blocking, and pluggable for fault injection."""
+
+    @property
+    def address(self) -> str:
+        """What the driver's ``port`` parameter names to reach this device."""
+        ...
+
+    @property
+    def connected(self) -> bool:
+        ...
+
+    def plug(self) -> None:
+        ...
+
+    def unplug(self) -> None:
+        ...
+
+    def fileno(self) -> int | None:
+        """Readable when the driver has sent something; None while unplugged."""
+        ...
+
+    def read(self) -> bytes:
+        """Whatever the driver has sent since the last read (possibly nothing), as one byte stream."""
+        ...
+
+    def write(self, data: bytes) -> None:
+        """Send whole frames to the driver (one datagram on a network link); dropped if nobody can take them."""
+        ...
+
+    def close(self) -> None:
+        ...
 
 
 class PtyLink:
@@ -25,6 +70,10 @@ class PtyLink:
         self._master: int | None = None
         self._slave: int | None = None
         self.plug()
+
+    @property
+    def address(self) -> str:
+        return str(self.path)
 
     @property
     def connected(self) -> bool:
@@ -83,3 +132,76 @@ class PtyLink:
 
     def close(self) -> None:
         self.unplug()
+
+
+class UdpPeer:
+    """An emulated network device: a UDP socket bound on this machine, answering whoever spoke to it last.
+
+    The driver's link speaks first (an empty datagram when it opens, then its answers), and the
+    peer sends its frames to the address it last heard from. ``unplug`` emulates the network
+    dropping: everything sent to the peer is thrown away unread and it sends nothing, while its
+    port stays its own (a dropped network sends no "port unreachable" back either). ``plug``
+    resumes both, towards the last address heard. Only loopback addresses: the emulated device
+    lives on the simulator's machine.
+    """
+
+    def __init__(self, host: str, port: int) -> None:
+        try:
+            loopback = ipaddress.ip_address(host).is_loopback
+        except ValueError:
+            loopback = False
+        if not loopback:
+            raise ValueError(f'an emulated device binds a loopback address (127.0.0.1 or ::1), not {host}')
+        self._socket = socket.socket(socket.AF_INET6 if ':' in host else socket.AF_INET, socket.SOCK_DGRAM)
+        self._socket.setblocking(False)
+        self._socket.bind((host, port))
+        self._driver: tuple[str, int] | None = None
+        self._plugged = True
+        bound_host, bound_port = self._socket.getsockname()[:2]
+        self._address = f'udp://[{bound_host}]:{bound_port}' if ':' in bound_host else f'udp://{bound_host}:{bound_port}'
+
+    @property
+    def address(self) -> str:
+        """``udp://host:port`` with the port actually bound (a free one if 0 was asked for)."""
+        return self._address
+
+    @property
+    def connected(self) -> bool:
+        return self._plugged
+
+    def plug(self) -> None:
+        self._plugged = True
+
+    def unplug(self) -> None:
+        self._plugged = False
+
+    def fileno(self) -> int | None:
+        return self._socket.fileno() if self._plugged else None
+
+    def read(self) -> bytes:
+        chunks = []
+        while True:
+            try:
+                data, sender = self._socket.recvfrom(65536)
+            except (BlockingIOError, ConnectionRefusedError):
+                break
+            if self._plugged:
+                self._driver = sender
+                chunks.append(data)
+        return b''.join(chunks)
+
+    def write(self, data: bytes) -> None:
+        if not self._plugged or self._driver is None:
+            return
+        with contextlib.suppress(BlockingIOError, ConnectionRefusedError):
+            self._socket.sendto(data, self._driver)
+
+    def close(self) -> None:
+        self._socket.close()
+
+
+def peer_from_address(address: str) -> EmulatedPeer:
+    """The emulated device a driver reaches at ``address``: ``udp://host:port`` a UdpPeer, a path a PtyLink."""
+    if address.startswith('udp:'):
+        return UdpPeer(*udp_endpoint(address))
+    return PtyLink(address)
