@@ -1,4 +1,8 @@
-"""The simulated maze cell as separate processes: maze_sim, maze_driver and the graph around them."""
+"""The simulated maze cell as separate processes: maze_sim, maze_driver and the graph around them.
+
+Every test runs twice: with the motor board on its serial line (a pseudo terminal) and on the
+network (UDP on 127.0.0.1), the driver's two device links.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,7 @@ from std_srvs.srv import SetBool
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
 from support.cells import maze_cell
+from support.devices import free_udp_port
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
@@ -21,12 +26,16 @@ CELL = executable('lfo_bringup', 'cell')
 MAX_TILT = 0.06
 
 
-@pytest.fixture(scope='module')
-def agent_cell(tmp_path_factory: pytest.TempPathFactory) -> Iterator[GraphProbe]:
+@pytest.fixture(scope='module', params=['serial', 'udp'])
+def agent_cell(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Iterator[GraphProbe]:
     """A levelled cell whose driver is in agent mode, nobody on the knobs, no images."""
     tmp_path = tmp_path_factory.mktemp('agent_cell')
     runner = ProcessRunner(env=dict(os.environ), log_dir=tmp_path)
-    path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False}, driver={'mode': 'agent'})
+    sim: dict[str, object] = {'player': 'none', 'publish_images': False}
+    driver: dict[str, object] = {'mode': 'agent'}
+    if request.param == 'udp':
+        sim['link_path'] = driver['port'] = f'udp://127.0.0.1:{free_udp_port()}'
+    path = maze_cell(tmp_path, sim=sim, driver=driver)
     cell = runner.start([CELL, path], name='cell')
     probe = GraphProbe()
     try:

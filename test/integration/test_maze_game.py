@@ -46,8 +46,10 @@ def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunne
         ('lfo_sim_bridge', 'maze_sim', ['-p', 'layout:=/nonexistent.yaml'], "parameter 'layout': cannot read layout"),
         ('lfo_sim_bridge', 'maze_sim', ['-p', 'camera_rate_hz:=50.0'], "parameter 'camera_rate_hz'"),
         ('lfo_sim_bridge', 'maze_sim', ['-p', 'clock_rate_hz:=50.0'], "parameter 'clock_rate_hz': 50.0 Hz does not divide"),
+        ('lfo_sim_bridge', 'maze_sim', ['-p', 'link_path:=udp://192.0.2.1:9000'], "parameter 'link_path': an emulated"),
         ('lfo_primitives_ros', 'maze_driver', [], "parameter 'port' is required"),
         ('lfo_primitives_ros', 'maze_driver', ['-p', 'port:=/tmp/x', '-p', 'max_tilt:=0.5'], "parameter 'max_tilt'"),
+        ('lfo_primitives_ros', 'maze_driver', ['-p', 'port:=udp://127.0.0.1'], "parameter 'port': 'udp://127.0.0.1' is not"),
     ],
 )
 def test_bad_parameters_stop_the_maze_nodes_naming_them(

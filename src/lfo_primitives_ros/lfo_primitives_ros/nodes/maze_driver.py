@@ -1,4 +1,4 @@
-"""``maze_driver``: owns the serial link to the maze's motor board and closes the tilt position loop.
+"""``maze_driver``: owns the link to the maze's motor board and closes the tilt position loop.
 
 Publishes the board tilt from the encoders on ``/maze/joint_states`` and the person's knobs on
 ``/maze/knobs`` at the board's rate (240 Hz); takes tilt set-points on
@@ -14,8 +14,11 @@ commands. Nothing but hold is allowed before the board is levelled with the ``~/
     ros2 service call /maze_driver/level std_srvs/srv/Trigger
     ros2 param set /maze_driver mode teleop
 
-The link is read on a thread of its own so each STATUS frame is answered within a fraction of a
-millisecond; a lost link is reported on ``/diagnostics`` and reopened without a restart.
+``port`` is the board's serial device, or ``udp://host:port`` for a board on the network (the
+simulator offers both; :mod:`lfo_primitives_ros.devices.link`). The link is read on a thread of its
+own (:class:`~lfo_primitives_ros.devices.supervisor.LinkSupervisor`) so each STATUS frame is answered
+within a fraction of a millisecond; a lost link (an error, or no STATUS for ``link_timeout_s``) turns
+the motors off, is reported on ``/diagnostics`` and is reopened without a restart.
 """
 
 from __future__ import annotations
@@ -24,7 +27,6 @@ import sys
 import threading
 import time
 
-import serial
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -37,26 +39,32 @@ from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, KnobAngles
-from lfo_primitives_ros.maze.board_protocol import BoardStatus, FrameDecoder
+from lfo_primitives_ros.devices.link import link_from_address
+from lfo_primitives_ros.devices.supervisor import LinkParams, LinkSupervisor
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT, BoardStatus, Frame
 from lfo_primitives_ros.maze.driver import DriverParams, DriverState, MazeDriverCore, Mode
 
+_DRIVER = DriverParams()
+_LINK = LinkParams()
+
 PARAMS = (
-    Param(name='port', type=str, description='Serial device of the motor board (e.g. /dev/ttyACM0).'),
+    Param(name='port', type=str,
+          description='The motor board: its serial device (e.g. /dev/ttyACM0), or udp://host:port on the network.'),
     Param(name='baud_rate', type=int, default=921600, low=9600, high=12_000_000, description='Serial line rate.'),
     Param(name='mode', type=str, default='hold', choices=tuple(m.value for m in Mode), read_only=False,
           description='hold, teleop (the knobs drive the board) or agent (commands drive it).'),
     Param(name='level_on_start', type=bool, default=False,
           description='Level the board as soon as the link is up (the board moves while levelling).'),
-    Param(name='max_tilt', type=float, default=0.06, low=0.001, high=0.2,
+    Param(name='max_tilt', type=float, default=_DRIVER.max_tilt, low=0.001, high=0.2,
           description='Hard tilt limit (rad); commands beyond it are rejected.'),
-    Param(name='max_rate', type=float, default=0.5, low=0.01, high=2.0, description='Tilt rate limit (rad/s).'),
-    Param(name='knob_ratio', type=float, default=0.1, low=0.001, high=1.0,
+    Param(name='max_rate', type=float, default=_DRIVER.max_rate, low=0.01, high=2.0, description='Tilt rate limit (rad/s).'),
+    Param(name='knob_ratio', type=float, default=_DRIVER.knob_ratio, low=0.001, high=1.0,
           description='Board tilt per knob angle in teleop mode.'),
-    Param(name='command_timeout_s', type=float, default=0.1, low=0.01, high=5.0,
+    Param(name='command_timeout_s', type=float, default=_DRIVER.command_timeout_s, low=0.01, high=5.0,
           description='In agent mode, hold the board when no valid command arrived for this long.'),
-    Param(name='link_timeout_s', type=float, default=0.1, low=0.01, high=10.0,
+    Param(name='link_timeout_s', type=float, default=_LINK.timeout_s, low=0.01, high=10.0,
           description='Wall time without a STATUS frame after which the link is lost.'),
-    Param(name='reconnect_period_s', type=float, default=0.5, low=0.05, high=60.0,
+    Param(name='reconnect_period_s', type=float, default=_LINK.reconnect_period_s, low=0.05, high=60.0,
           description='How often to try reopening a lost link.'),
     Param(name='resume_mode_after_link_loss', type=bool, default=False,
           description='Re-enter the mode (and level again if unlevelled) once the link is back (simulation); '
@@ -74,15 +82,18 @@ class MazeDriverNode(Node):
                 command_timeout_s=config['command_timeout_s']))
         except ValueError as error:
             raise ParameterError(str(error)) from None
+        try:
+            link = link_from_address(config['port'], baud_rate=config['baud_rate'])
+        except ValueError as error:
+            raise ParameterError(f"parameter 'port': {error}") from None
         self._config = config
         self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._link_up = False
         self._level_requested = config['level_on_start']
-        self._statuses = 0
         self._was_ready = False
-        self._decoder = FrameDecoder()
         self._last_rejection = ''
+        self._link = LinkSupervisor(
+            link, BOARD_FORMAT, handle=self._on_frame, on_up=self._on_link_up, on_down=self._on_link_down,
+            params=LinkParams(timeout_s=config['link_timeout_s'], reconnect_period_s=config['reconnect_period_s']))
         self._joint_pub = publisher(self, topics.MAZE_JOINT_STATES)
         self._knob_pub = publisher(self, topics.MAZE_KNOBS)
         subscription(self, topics.MAZE_TILT_COMMANDS, self._on_command)
@@ -93,12 +104,10 @@ class MazeDriverNode(Node):
         self._wanted_mode = Mode(config['mode'])
         # The mode asked for at start-up takes effect once the board is levelled.
         self._mode_pending = self._wanted_mode is not Mode.HOLD
-        self._thread = threading.Thread(target=self._run_link, name='board_link', daemon=True)
-        self._thread.start()
+        self._link.start(name='board_link')
 
     def destroy_node(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
+        self._link.stop()
         super().destroy_node()
 
     # -- ROS side ----------------------------------------------------------------------------------
@@ -163,75 +172,41 @@ class MazeDriverNode(Node):
             self.get_logger().info(f'mode {self._wanted_mode.value}')
 
     # -- the link thread -----------------------------------------------------------------------------
-    def _run_link(self) -> None:
-        port = self._config['port']
-        lost_logged = False
-        while not self._stop.is_set():
-            try:
-                link = serial.Serial(port, self._config['baud_rate'], timeout=0.01)
-            except (serial.SerialException, OSError) as error:
-                if not lost_logged:
-                    self.get_logger().warn(f'cannot open motor board at {port}: {error}; retrying')
-                    lost_logged = True
-                self._stop.wait(self._config['reconnect_period_s'])
-                continue
-            self.get_logger().info(f'motor board link open at {port}')
-            lost_logged = False
-            try:
-                self._serve(link)
-            except (serial.SerialException, OSError) as error:
-                self.get_logger().error(f'motor board link failed: {error}')
-            finally:
-                link.close()
-                with self._lock:
-                    self._core.link_lost()
-            if self._stop.is_set():
-                break  # shutting down: the link was closed on purpose
-            if self._link_up and self._config['resume_mode_after_link_loss']:
-                self.get_logger().error(f'motor board link lost: motors off; {self._wanted_mode.value} '
-                                        'again once it is back')
-                self._mode_pending = self._wanted_mode is not Mode.HOLD
-                # Lost while levelling (or before): level again once it answers, if levelling was asked at start.
-                self._level_requested = self._config['level_on_start']
-            elif self._link_up:
-                self.get_logger().error('motor board link lost: motors off, mode hold; reconnecting')
-                # The board resumes in hold; the parameter says so, and a new mode must be asked for.
-                self._wanted_mode = Mode.HOLD
-                self.set_parameters([Parameter('mode', value=Mode.HOLD.value)])
-            self._link_up = False
-            self._stop.wait(self._config['reconnect_period_s'])
+    def _on_link_up(self) -> None:
+        self.get_logger().info(f'motor board answering on {self._link.link.name}')
 
-    def _serve(self, link: serial.Serial) -> None:
-        timeout = self._config['link_timeout_s']
-        last_status = time.monotonic()
-        while not self._stop.is_set():
-            data = link.read(max(1, link.in_waiting))
-            now = time.monotonic()
-            for frame in self._decoder.feed(data):
-                if isinstance(frame, BoardStatus):
-                    last_status = now
-                    self._on_status(link, frame)
-            if now - last_status > timeout:
-                if self._link_up:
-                    raise serial.SerialException(f'no status frame for {timeout:g} s')
-                last_status = now  # never up yet: keep waiting quietly
-
-    def _on_status(self, link: serial.Serial, status: BoardStatus) -> None:
+    def _on_link_down(self, reason: str, was_up: bool) -> None:
+        if not was_up:
+            self.get_logger().warn(f'no motor board on {self._link.link.name}: {reason}; retrying')
+            return
         with self._lock:
-            reply = self._core.on_status(status)
+            self._core.link_lost()
+        if self._config['resume_mode_after_link_loss']:
+            self.get_logger().error(f'motor board link lost ({reason}): motors off; {self._wanted_mode.value} '
+                                    'again once it is back')
+            self._mode_pending = self._wanted_mode is not Mode.HOLD
+            # Lost while levelling (or before): level again once it answers, if levelling was asked at start.
+            self._level_requested = self._config['level_on_start']
+        else:
+            self.get_logger().error(f'motor board link lost ({reason}): motors off, mode hold; reconnecting')
+            # The board resumes in hold; the parameter says so, and a new mode must be asked for.
+            self._wanted_mode = Mode.HOLD
+            self.set_parameters([Parameter('mode', value=Mode.HOLD.value)])
+
+    def _on_frame(self, frame: Frame) -> bytes:
+        """Answer a STATUS frame (the board sends no other kind) and publish what it measured."""
+        if not isinstance(frame, BoardStatus):
+            return b''
+        with self._lock:
+            reply = self._core.on_status(frame)
             start_level = self._level_requested and self._core.state is DriverState.UNLEVELLED
             if start_level:
                 self._level_requested = False
                 self._core.start_levelling()
             tilt, rate, knobs = self._core.tilt, self._core.tilt_rate, self._core.knobs
             ready = self._core.levelled
-        link.write(reply)
-        if not self._link_up:
-            self._link_up = True
-            self.get_logger().info('motor board answering')
         if start_level:
             self.get_logger().info('levelling the board')
-        self._statuses += 1
         stamp = self.get_clock().now().nanoseconds
         if ready:
             self._joint_pub.publish(codecs.board_tilt_to_msg(
@@ -243,11 +218,16 @@ class MazeDriverNode(Node):
         if ready and self._mode_pending:
             self._mode_pending = False
             self._apply_wanted_mode()
+        return reply
 
     # -- health ----------------------------------------------------------------------------------------
     def _link_health(self) -> Health:
-        values = {'port': self._config['port'], 'status_frames': self._statuses, 'dropped_frames': self._decoder.dropped}
-        if not self._link_up:
+        link = self._link
+        decoder = link.decoder
+        values = {'port': link.link.name, 'status_frames': link.frames, 'dropped_frames': decoder.dropped,
+                  'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost, 'late_frames': decoder.sequence.late}
+        if not link.up:
+            values['reason'] = link.reason
             return Health(level=Level.ERROR, message='link to the motor board is down: motors off', values=values)
         return Health(level=Level.OK, message='motor board answering', values=values)
 

@@ -1,8 +1,9 @@
 """``maze_sim``: the simulated marble maze cell, standing in for the board, its camera and motor board.
 
 It publishes what the real cell would: 60 Hz camera images and camera info, and the motor board's
-frames on an emulated serial line (a pseudo terminal at ``link_path``) that ``maze_driver`` opens
-like the real port. It owns simulated time (``/clock``), runs games as the paper plays them
+frames on an emulated device link at ``link_path`` that ``maze_driver`` opens like the real port: a
+serial line (a pseudo terminal at that path), or with ``udp://127.0.0.1:PORT`` a board on the
+network answering there. It owns simulated time (``/clock``), runs games as the paper plays them
 (``/maze/game_events``) and, with ``player:=demonstrator``, a scripted person turning the knobs
 (``/sim/demonstrator/intent``). Ground truth goes to ``/sim/marble`` and ``/sim/board`` only.
 
@@ -13,7 +14,7 @@ frame, or after ``sync_timeout_s``, so a run is deterministic and as fast as the
     ros2 run lfo_sim_bridge maze_sim --ros-args -p player:=demonstrator -p time_mode:=synchronous
 
 Fault injection for tests: the service ``~/set_link_connected`` (std_srvs/SetBool) pulls the
-board's cable out (false) and puts it back (true).
+board's cable out, or drops its network (false), and puts it back (true).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
 from lfo_sim_bridge.camera import CameraModel
-from lfo_sim_bridge.device_link import PtyLink
+from lfo_sim_bridge.device_link import peer_from_address
 from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams
 from lfo_sim_bridge.maze.game import RefereeParams
@@ -58,7 +59,8 @@ PARAMS = (
     Param(name='sync_timeout_s', type=float, default=0.05, low=0.001, high=10.0,
           description='In synchronous mode, the longest wait (wall s) for the driver to answer a frame.'),
     Param(name='link_path', type=str, default='/tmp/lfo_maze_board',
-          description="Where the emulated motor board's serial device appears (a symbolic link)."),
+          description="Where the emulated motor board appears: its serial device's path (a symbolic link), "
+                      'or udp://127.0.0.1:PORT to answer on that UDP port.'),
     Param(name='camera_calibration', type=str, default='maze/camera.yaml',
           description="Intrinsics of the simulated camera: the real camera's calibration file."),
     Param(name='camera_rate_hz', type=float, default=60.0, low=1.0, high=240.0,
@@ -132,7 +134,10 @@ class MazeSimNode(Node):
         self._player = None
         if config['player'] == 'demonstrator':
             self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng)
-        self._link = PtyLink(config['link_path'])
+        try:
+            self._link = peer_from_address(config['link_path'])
+        except (ValueError, OSError) as error:
+            raise ParameterError(f"parameter 'link_path': {error}") from None
         self._sync = config['time_mode'] == 'synchronous'
 
         self._clock_pub = publisher(self, topics.CLOCK)
@@ -156,7 +161,7 @@ class MazeSimNode(Node):
         self._wall_start = time.monotonic()
         self._thread = threading.Thread(target=self._run, name='maze_sim', daemon=True)
         self.get_logger().info(
-            f"layout '{layout.name}', motor board on {self._link.path}, {config['time_mode']} time, "
+            f"layout '{layout.name}', motor board on {self._link.address}, {config['time_mode']} time, "
             f"player {config['player']}"
         )
         self._thread.start()
@@ -176,7 +181,7 @@ class MazeSimNode(Node):
             else:
                 self._link.unplug()
         response.success = True
-        response.message = f"motor board link {'connected' if request.data else 'disconnected'} at {self._link.path}"
+        response.message = f"motor board link {'connected' if request.data else 'disconnected'} at {self._link.address}"
         self.get_logger().warn(response.message)
         return response
 
