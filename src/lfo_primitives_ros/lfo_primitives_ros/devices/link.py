@@ -106,17 +106,15 @@ class SerialLink:
     def fileno(self) -> int:
         if self._port is None:
             raise _closed()
-        fd: int = self._port.fileno()
-        return fd
+        return self._port.fileno()
 
     def read(self) -> bytes:
         if self._port is None:
             raise _closed()
         try:
-            data: bytes = self._port.read(_READ_SIZE)  # timeout=0: what is there, at once
+            return self._port.read(_READ_SIZE)  # timeout=0: what is there, at once
         except (serial.SerialException, OSError) as error:  # readable but no data: the device is gone
             raise LinkLost(str(error)) from error
-        return data
 
     def write(self, data: bytes) -> None:
         if self._port is None:
