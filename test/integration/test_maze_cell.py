@@ -32,7 +32,8 @@ def agent_cell(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPath
     tmp_path = tmp_path_factory.mktemp('agent_cell')
     runner = ProcessRunner(env=dict(os.environ), log_dir=tmp_path)
     sim: dict[str, object] = {'player': 'none', 'publish_images': False}
-    driver: dict[str, object] = {'mode': 'agent'}
+    # As in the agent cell: a simulator starved of CPU for 0.1 s on a busy machine is not a pulled cable.
+    driver: dict[str, object] = {'mode': 'agent', 'link_timeout_s': 0.25}
     if request.param == 'udp':
         sim['link_path'] = driver['port'] = f'udp://127.0.0.1:{free_udp_port()}'
     path = maze_cell(tmp_path, sim=sim, driver=driver)
