@@ -19,7 +19,7 @@ from pathlib import Path
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
 from lfo_primitives_ros.devices.link import link_from_address
-from lfo_primitives_ros.devices.supervisor import LinkSupervisor
+from lfo_primitives_ros.devices.supervisor import LinkSupervisor, Send
 from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT, BoardStatus, Frame, StatusFlags, encode_status
 from lfo_primitives_ros.maze.driver import DriverParams, MazeDriverCore
 from lfo_sim_bridge.device_link import EmulatedPeer, PtyLink, UdpPeer
@@ -32,8 +32,9 @@ def _answer_times(peer: EmulatedPeer) -> list[float]:
     core = MazeDriverCore(DriverParams())
     core.start_levelling()  # the busiest state: a level estimate and a position loop every frame
 
-    def handle(frame: Frame) -> bytes:
-        return core.on_status(frame) if isinstance(frame, BoardStatus) else b''
+    def handle(frame: Frame, send: Send) -> None:
+        if isinstance(frame, BoardStatus):
+            send(core.on_status(frame))
 
     supervisor = LinkSupervisor(link_from_address(peer.address, baud_rate=921600), BOARD_FORMAT, handle=handle)
     supervisor.start()

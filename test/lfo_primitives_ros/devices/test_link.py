@@ -18,7 +18,7 @@ import pytest
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
 from lfo_primitives_ros.devices.link import LinkLost, SerialLink, UdpLink, link_from_address
-from lfo_primitives_ros.devices.supervisor import LinkParams, LinkSupervisor
+from lfo_primitives_ros.devices.supervisor import LinkParams, LinkSupervisor, Send
 from lfo_sim_bridge.device_link import EmulatedPeer, PtyLink, UdpPeer, peer_from_address
 from support.devices import ACK, DATA, PROTOCOL, Message, free_udp_port
 
@@ -87,9 +87,9 @@ def rig(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[Rig]:
     clock = Clock()
     holder: list[Rig] = []
 
-    def handle(message: Message) -> bytes:
+    def handle(message: Message, send: Send) -> None:
+        send(PROTOCOL.encode(ACK, message[1][::-1]))
         holder[0].received.append(message[1])
-        return PROTOCOL.encode(ACK, message[1][::-1])
 
     supervisor = LinkSupervisor(
         link_from_address(peer.address, baud_rate=921600), PROTOCOL, handle=handle, params=PARAMS, clock=clock,

@@ -21,9 +21,11 @@ from typing import Generic, TypeVar
 from lfo_primitives_ros.devices.framing import FrameDecoder, FrameFormat
 from lfo_primitives_ros.devices.link import DeviceLink, LinkLost
 
-__all__ = ['LinkParams', 'LinkSupervisor']
+__all__ = ['LinkParams', 'LinkSupervisor', 'Send']
 
 T = TypeVar('T')
+Send = Callable[[bytes], None]
+"""Writes to the link now (a handler's way to answer a frame)."""
 
 _MAX_READS = 256
 """Reads per turn at most, so that a flood of datagrams cannot keep the loop from its other checks."""
@@ -47,13 +49,14 @@ class LinkParams:
 class LinkSupervisor(Generic[T]):
     """Runs one device link on a thread of its own (:meth:`start`), or a turn at a time (:meth:`poll`).
 
-    ``handle(message)`` is called for every decoded frame and returns the bytes to answer it with
-    (b'' for none). ``on_up()`` is called when the first frame arrives after the link was down;
-    ``on_down(reason, was_up)`` once per outage, with why, including one that began before the link
-    ever came up (it cannot be opened, or nobody answers on it). Both run on the supervisor's thread.
+    ``handle(message, send)`` is called for every decoded frame; ``send(data)`` writes to the link at
+    once, so a handler answers first and does its slower work (publishing what it learnt) after.
+    ``on_up()`` is called when the first frame arrives after the link was down; ``on_down(reason,
+    was_up)`` once per outage, with why, including one that began before the link ever came up (it
+    cannot be opened, or nobody answers on it). All three run on the supervisor's thread.
     """
 
-    def __init__(self, link: DeviceLink, frame_format: FrameFormat[T], *, handle: Callable[[T], bytes],
+    def __init__(self, link: DeviceLink, frame_format: FrameFormat[T], *, handle: Callable[[T, Send], None],
                  on_up: Callable[[], None] = lambda: None, on_down: Callable[[str, bool], None] = lambda reason, was_up: None,
                  params: LinkParams | None = None, clock: Callable[[], float] = time.monotonic) -> None:
         self.link = link
@@ -119,9 +122,7 @@ class LinkSupervisor(Generic[T]):
                 break
             for message in decoder.feed(data):
                 self.frames += 1
-                reply = handle(message)
-                if reply:
-                    link.write(reply)
+                handle(message, link.write)
         now = self._clock()
         if self.frames != received:
             self._last_frame = now

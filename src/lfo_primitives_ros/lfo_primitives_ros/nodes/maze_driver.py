@@ -40,7 +40,7 @@ from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, KnobAngles
 from lfo_primitives_ros.devices.link import link_from_address
-from lfo_primitives_ros.devices.supervisor import LinkParams, LinkSupervisor
+from lfo_primitives_ros.devices.supervisor import LinkParams, LinkSupervisor, Send
 from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT, BoardStatus, Frame
 from lfo_primitives_ros.maze.driver import DriverParams, DriverState, MazeDriverCore, Mode
 
@@ -193,10 +193,10 @@ class MazeDriverNode(Node):
             self._wanted_mode = Mode.HOLD
             self.set_parameters([Parameter('mode', value=Mode.HOLD.value)])
 
-    def _on_frame(self, frame: Frame) -> bytes:
-        """Answer a STATUS frame (the board sends no other kind) and publish what it measured."""
+    def _on_frame(self, frame: Frame, send: Send) -> None:
+        """Answer a STATUS frame (the board sends no other kind), then publish what it measured."""
         if not isinstance(frame, BoardStatus):
-            return b''
+            return
         with self._lock:
             reply = self._core.on_status(frame)
             start_level = self._level_requested and self._core.state is DriverState.UNLEVELLED
@@ -205,6 +205,7 @@ class MazeDriverNode(Node):
                 self._core.start_levelling()
             tilt, rate, knobs = self._core.tilt, self._core.tilt_rate, self._core.knobs
             ready = self._core.levelled
+        send(reply)
         if start_level:
             self.get_logger().info('levelling the board')
         stamp = self.get_clock().now().nanoseconds
@@ -218,7 +219,6 @@ class MazeDriverNode(Node):
         if ready and self._mode_pending:
             self._mode_pending = False
             self._apply_wanted_mode()
-        return reply
 
     # -- health ----------------------------------------------------------------------------------------
     def _link_health(self) -> Health:
