@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT
 from lfo_primitives_ros.maze.driver import DriverParams, DriverState, Mode
 from lfo_primitives_ros.maze.layout import load_layout
 from lfo_sim_bridge.maze.in_process import InProcessMaze
@@ -130,3 +132,24 @@ def test_a_board_that_lost_its_zero_must_be_levelled_again() -> None:
     assert maze.driver.state is DriverState.UNLEVELLED
     assert maze.driver.mode is Mode.HOLD
     assert 'level it again' in maze.driver.fault
+
+
+@pytest.mark.parametrize('late_periods', [3, 11])
+def test_answers_late_by_up_to_the_boards_watchdog_never_take_the_board_past_its_limit(late_periods: int) -> None:
+    """A slow link or a busy host: every answer reaches the board late (11 periods: 46 ms, inside its
+    watchdog), so it acts on efforts computed for where it was, full-range steps driving it at full speed."""
+    maze = _levelled()
+    maze.set_mode(Mode.AGENT)
+    decoder = FrameDecoder(BOARD_FORMAT)
+    in_flight: list[tuple[int, bytes]] = []
+    worst = 0.0
+    for period in range(240 * 8):
+        target = LIMITS.max_tilt - 0.001 if (period // 120) % 2 else -(LIMITS.max_tilt - 0.001)
+        assert maze.driver.command_tilt(target, -target) is None
+        data, _ = maze.cell.step()
+        in_flight += [(period + late_periods, maze.driver.on_status(status)) for status in decoder.feed(data)]
+        while in_flight and in_flight[0][0] <= period:
+            maze.cell.receive(in_flight.pop(0)[1])
+        worst = max(worst, *(abs(t) for t in maze.cell.board.tilt))
+    assert worst <= LIMITS.max_tilt
+    assert worst > LIMITS.max_tilt - 0.005  # it did drive up to the limits

@@ -73,6 +73,10 @@ class DriverParams:
     barrier_margin: float = 0.0015
     """The coasting stop point is kept this far (rad) inside the hard limit: it covers the lag and
     quantisation of the measured rate and the levelling residual between encoders and true tilt."""
+    command_hold_s: float = 0.05
+    """The longest the board may act on one command: until the next one, or until its own watchdog
+    stops the motors (50 ms). A late answer (a busy host, a slow link) leaves the last effort on
+    that long, so the barrier must hold for it too, not only for one board period."""
     knob_ratio: float = 0.1
     """Board tilt per knob angle in teleop mode."""
     command_timeout_s: float = 0.1
@@ -138,6 +142,14 @@ class _Axis:
         bound = limit - p.barrier_margin
         highest = w + ((bound - angle) / (dt + tau) - w) * tau / dt
         lowest = w + ((-bound - angle) / (dt + tau) - w) * tau / dt
+        # Held for h (the answer is late) the drive u stops the board at angle + u h + w (tau - dt) at
+        # most (the motor's first-order lag, summed over the held periods and the coast after them).
+        hold = p.command_hold_s if p.command_hold_s > dt else dt
+        coast = w * (tau - dt)
+        held_highest = (bound - angle - coast) / hold
+        held_lowest = (-bound - angle - coast) / hold
+        highest = held_highest if held_highest < highest else highest
+        lowest = held_lowest if held_lowest > lowest else lowest
         # min(max(demand, lowest), highest) and the clamp below, spelled out as the builtins decide
         demand = lowest if lowest > demand else demand
         demand = _clamp(highest if highest < demand else demand, max_rate)
