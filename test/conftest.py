@@ -1,4 +1,4 @@
-"""Fixtures for every test: one isolated ROS domain per run, real processes, a graph probe."""
+"""Fixtures for every test: real processes on a ROS domain of their own per test, a graph probe on it."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ _domain = contextlib.ExitStack()
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    # Before any rclpy.init in this process, so the probe and every started node share the domain.
+    # Nodes a test creates in this process (not through a runner) get a domain no other run uses.
     domain = _domain.enter_context(claim_domain_id())
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -28,19 +28,20 @@ def pytest_unconfigure(config: pytest.Config) -> None:
 
 
 def pytest_report_header(config: pytest.Config) -> str:
-    return f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')} (localhost discovery)"
+    return (f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')} in this process; each test's processes on a domain of "
+            'their own (localhost discovery)')
 
 
 @pytest.fixture
 def processes(tmp_path: Path) -> Iterator[ProcessRunner]:
-    """Start executables as separate processes; all of them, and their children, stop after the test."""
-    runner = ProcessRunner(env=dict(os.environ), log_dir=tmp_path)
-    yield runner
-    runner.stop_all()
+    """Start executables as separate processes on the test's own ROS domain; after the test every one of them,
+    and everything they started, is gone (or the test fails naming it)."""
+    with ProcessRunner(log_dir=tmp_path) as runner:
+        yield runner
 
 
 @pytest.fixture
-def probe() -> Iterator[GraphProbe]:
-    graph_probe = GraphProbe()
-    yield graph_probe
-    graph_probe.close()
+def probe(processes: ProcessRunner) -> Iterator[GraphProbe]:
+    """A node in this process on the domain of the test's processes."""
+    with GraphProbe(processes.domain_id) as graph_probe:
+        yield graph_probe

@@ -1,9 +1,13 @@
 """Running real executables of the graph in tests, isolated and always cleaned up.
 
-Every test run claims a ROS domain of its own (a lock file per domain id, so parallel runs on one
-machine never see each other's nodes) and limits discovery to localhost. Processes are started
-with a marker in their environment; after each test every process still carrying the marker (a
-node, or a grandchild orphaned by a killed supervisor) is killed, so no process survives a test.
+Every :class:`ProcessRunner` (one per test, or per module for a module-wide cell) claims a ROS
+domain of its own (a lock file per domain id, so no other runner on this machine, of this run or
+of a parallel one, shares it) and limits discovery to localhost; a :class:`GraphProbe` joins the
+runner's domain. Nothing a test starts can therefore reach another test's graph, whatever it
+publishes and however long it lingers. Processes are started with a marker in their environment;
+when the runner closes, it stops every process still carrying the marker (a node, or a grandchild
+orphaned by a killed supervisor) and waits until each one is gone, not merely signalled, before
+the domain is given back; a process that needed SIGKILL fails the test, naming it.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from types import TracebackType
 from typing import IO, Any
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -24,26 +29,43 @@ INSTALL = REPO_ROOT / 'install'
 DDS_PROFILE = REPO_ROOT / 'config' / 'dds' / 'fastdds_profile.xml'
 _MARKER = 'LFO_TEST_PROCESS'
 _DOMAIN_RANGE = range(30, 100)
+STOP_GRACE_S = 20.0
+"""How long the processes of a test may take to exit after SIGINT (a cell stops its nodes one by one)."""
+
+
+def _domain_lock(domain: int) -> Path:
+    return Path(f'/tmp/lfo-ros-domain-{domain}.lock')
+
+
+def _last_held(domain: int) -> float:
+    try:
+        return _domain_lock(domain).stat().st_mtime
+    except FileNotFoundError:
+        return 0.0
 
 
 @contextlib.contextmanager
 def claim_domain_id() -> Iterator[int]:
-    """Hold an unused ROS_DOMAIN_ID (30-99) for as long as the context lasts."""
-    start = os.getpid() % len(_DOMAIN_RANGE)
-    for offset in range(len(_DOMAIN_RANGE)):
-        domain = _DOMAIN_RANGE[(start + offset) % len(_DOMAIN_RANGE)]
-        lock = open(f'/tmp/lfo-ros-domain-{domain}.lock', 'w')
+    """Hold a ROS_DOMAIN_ID (30-99) that no other holder on this machine has, for as long as the context lasts.
+
+    Of the free ids the one given back longest ago is taken, so a test never inherits the domain
+    that the previous one has just left.
+    """
+    for domain in sorted(_DOMAIN_RANGE, key=_last_held):
+        lock = open(_domain_lock(domain), 'a')  # 'a': trying a held lock must not touch its time
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             lock.close()
             continue
         try:
+            os.utime(lock.fileno())
             yield domain
         finally:
+            os.utime(lock.fileno())  # given back now: the least recently held again only after the others
             lock.close()
         return
-    raise RuntimeError('every ROS domain id from 30 to 99 is held by another test run')
+    raise RuntimeError(f'every ROS domain id from {_DOMAIN_RANGE.start} to {_DOMAIN_RANGE.stop - 1} is held')
 
 
 def executable(package: str, name: str) -> Path:
@@ -105,14 +127,32 @@ class RunningProcess:
         self._log_file.close()
 
 
-class ProcessRunner:
-    """Starts executables for one test and stops every one of them (and their children) after it."""
+class LeftoverProcessError(AssertionError):
+    """A process of a test outlived the time it had to stop: it was killed, and the test fails for it."""
 
-    def __init__(self, *, env: dict[str, str], log_dir: Path) -> None:
+
+class ProcessRunner:
+    """Starts executables for one test on a ROS domain of its own; closing it stops them all, and waits until they are gone.
+
+    Use it as a context manager (the ``processes`` fixture does). Every process gets the runner's
+    ``ROS_DOMAIN_ID``; :attr:`domain_id` is what a :class:`GraphProbe` joins to see them.
+    """
+
+    def __init__(self, *, log_dir: Path, env: dict[str, str] | None = None) -> None:
+        self._resources = contextlib.ExitStack()
+        self.domain_id = self._resources.enter_context(claim_domain_id())
         self._marker = uuid.uuid4().hex
-        self.env = {**env, _MARKER: self._marker}
+        self._isolation = {'ROS_DOMAIN_ID': str(self.domain_id), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+                           _MARKER: self._marker}
+        self.env = {**(os.environ if env is None else env), **self._isolation}
         self._log_dir = log_dir
         self._started: list[RunningProcess] = []
+
+    def __enter__(self) -> ProcessRunner:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None) -> None:
+        self.close()
 
     def start(
         self,
@@ -122,7 +162,7 @@ class ProcessRunner:
         env: dict[str, str] | None = None,
         base_env: dict[str, str] | None = None,
     ) -> RunningProcess:
-        """Start ``argv`` with the test's environment (or ``base_env``) updated by ``env``."""
+        """Start ``argv`` with the test's environment (or ``base_env``) updated by ``env``; the domain is always the runner's."""
         log_path = self._log_dir / f'{name}-{len(self._started)}.log'
         log_file = open(log_path, 'wb')
         popen = subprocess.Popen(
@@ -130,7 +170,7 @@ class ProcessRunner:
             stdin=subprocess.DEVNULL,
             stdout=log_file,
             stderr=subprocess.STDOUT,
-            env={**(self.env if base_env is None else base_env), **(env or {}), _MARKER: self._marker},
+            env={**(self.env if base_env is None else base_env), **(env or {}), **self._isolation},
             start_new_session=True,
         )
         process = RunningProcess(popen, log_path, log_file)
@@ -142,46 +182,75 @@ class ProcessRunner:
         process = self.start(argv, name=name)
         return process.wait(timeout), process.output()
 
-    def stop_all(self) -> None:
-        for process in self._started:
-            if process.popen.poll() is None:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(process.pid, signal.SIGINT)
-        deadline = time.monotonic() + 10.0
-        for process in self._started:
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                process.popen.wait(max(0.0, deadline - time.monotonic()))
-        for pid in _marked_pids(self._marker):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-        for process in self._started:
-            if process.popen.poll() is None:
-                process.popen.kill()
-                process.popen.wait()
-            process.close()
-
     def surviving_pids(self) -> list[int]:
         """Processes started by this runner, or by what it started, that are still alive."""
         return [pid for pid in _marked_pids(self._marker) if not _is_zombie(pid)]
 
+    def close(self) -> None:
+        """SIGINT to what still runs, wait until every marked process is gone, then give the domain back.
+
+        What has not exited ``STOP_GRACE_S`` after SIGINT is killed, and the test fails naming it:
+        a node that does not stop when asked would otherwise go on publishing into whatever test
+        comes next, or hold a device the next one needs.
+        """
+        try:
+            for process in self._started:
+                if process.popen.poll() is None:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.killpg(process.pid, signal.SIGINT)
+            self._wait_until_gone(STOP_GRACE_S)
+            stubborn = {pid: _command_line(pid) for pid in self.surviving_pids()}
+            for pid in stubborn:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+            self._wait_until_gone(10.0)
+            for process in self._started:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    process.popen.wait(1.0)  # reaps it: it is gone by now, unless it survives SIGKILL
+                process.close()
+            survivors = {pid: _command_line(pid) for pid in self.surviving_pids()}
+            if stubborn or survivors:
+                lines = [f'  pid {pid}: {line}' for pid, line in stubborn.items()]
+                raise LeftoverProcessError(
+                    f'{len(stubborn)} process(es) did not stop within {STOP_GRACE_S:g} s of SIGINT and were killed'
+                    + (f' ({len(survivors)} even survive SIGKILL)' if survivors else '')
+                    + ':\n' + '\n'.join(lines) + f'\nlogs in {self._log_dir}')
+        finally:
+            self._resources.close()
+
+    def _wait_until_gone(self, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while self.surviving_pids() and time.monotonic() < deadline:
+            for process in self._started:
+                process.popen.poll()  # reap our own children as they exit, so they do not linger as zombies
+            time.sleep(0.05)
+
 
 def _is_zombie(pid: int) -> bool:
     try:
-        return Path(f'/proc/{pid}/stat').read_text().split(') ', 1)[1].startswith('Z')
+        return Path(f'/proc/{pid}/stat').read_text().split(') ', 1)[1][0] in 'ZX'
     except (OSError, IndexError):
         return True
 
 
-class GraphProbe:
-    """An in-test rclpy node on the test's domain, in a private context, to watch the graph."""
+def _command_line(pid: int) -> str:
+    try:
+        return Path(f'/proc/{pid}/cmdline').read_bytes().replace(b'\0', b' ').decode(errors='replace').strip()
+    except OSError:
+        return '(gone)'
 
-    def __init__(self) -> None:
+
+class GraphProbe:
+    """An in-test rclpy node, in a private context on a runner's domain, to watch and drive that runner's graph."""
+
+    def __init__(self, domain_id: int) -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
+        self.domain_id = domain_id
         self._context = rclpy.Context()
-        rclpy.init(context=self._context, signal_handler_options=SignalHandlerOptions.NO)
+        rclpy.init(context=self._context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node('test_probe', context=self._context)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self.node)
@@ -238,6 +307,12 @@ class GraphProbe:
                         return {'level': status.level, 'message': status.message,
                                 **{kv.key: kv.value for kv in status.values}}
         raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
+
+    def __enter__(self) -> GraphProbe:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None) -> None:
+        self.close()
 
     def close(self) -> None:
         self._executor.shutdown()
