@@ -37,7 +37,8 @@ def record(out: Path, seed: int) -> Path:
         overrides = {
             'maze_sim': {'link_path': link, 'time_mode': 'synchronous', 'seed': seed, 'games': 1,
                          'exit_after_games': True, 'start_delay_s': 2.0},
-            'maze_driver': {'port': link},
+            # The simulator waits for the driver's every answer; a busy machine pausing it is not a pulled cable.
+            'maze_driver': {'port': link, 'link_timeout_s': 10.0},
         }
         for node in cell['nodes']:
             node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}

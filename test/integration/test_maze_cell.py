@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Iterator
 
@@ -13,7 +12,7 @@ from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
-from support.cells import maze_cell
+from support.cells import SYNCHRONOUS_LINK_TIMEOUT_S, maze_cell
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
@@ -23,19 +22,19 @@ MAX_TILT = 0.06
 
 @pytest.fixture(scope='module')
 def agent_cell(tmp_path_factory: pytest.TempPathFactory) -> Iterator[GraphProbe]:
-    """A levelled cell whose driver is in agent mode, nobody on the knobs, no images."""
+    """A levelled cell whose driver is in agent mode, nobody on the knobs, no images, in synchronous time.
+
+    Synchronous, so the driver answers every board period before the board moves on, however busy
+    the machine: what the board does is the driver's doing, never a simulator that fell behind.
+    """
     tmp_path = tmp_path_factory.mktemp('agent_cell')
-    runner = ProcessRunner(env=dict(os.environ), log_dir=tmp_path)
-    path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False}, driver={'mode': 'agent'})
-    cell = runner.start([CELL, path], name='cell')
-    probe = GraphProbe()
-    try:
-        probe.collect(topics.MAZE_JOINT_STATES, timeout=30)  # published once the board is levelled
-        cell.wait_for_output('mode agent', timeout=10)
+    with ProcessRunner(log_dir=tmp_path) as runner, GraphProbe(runner.domain_id) as probe:
+        path = maze_cell(tmp_path, sim={'player': 'none', 'publish_images': False, 'time_mode': 'synchronous'},
+                         driver={'mode': 'agent'})
+        cell = runner.start([CELL, path], name='cell')
+        probe.collect(topics.MAZE_JOINT_STATES, timeout=60)  # published once the board is levelled
+        cell.wait_for_output('mode agent', timeout=30)
         yield probe
-    finally:
-        probe.close()
-        runner.stop_all()
 
 
 def _command(x: float, y: float, length: int = 2) -> Float64MultiArray:
@@ -46,8 +45,8 @@ _LAYOUT = Float64MultiArray().layout
 _LAYOUT.dim = [MultiArrayDimension(label='board_tilt', size=2, stride=2)]
 
 
-def _drive(probe: GraphProbe, commands: list[Float64MultiArray], *, rate_hz: float) -> list[float]:
-    """Publish the commands at ``rate_hz``; every true board tilt seen meanwhile on /sim/board."""
+def _drive(probe: GraphProbe, commands: list[Float64MultiArray], *, rate_hz: float, samples: int = 1) -> list[float]:
+    """Publish the commands at ``rate_hz``; every true board tilt seen meanwhile on /sim/board, at least ``samples``."""
     publisher = probe.node.create_publisher(Float64MultiArray, topics.MAZE_TILT_COMMANDS.name,
                                             qos_profile(topics.MAZE_TILT_COMMANDS))
     tilts: list[float] = []
@@ -55,10 +54,11 @@ def _drive(probe: GraphProbe, commands: list[Float64MultiArray], *, rate_hz: flo
         topics.SIM_BOARD.msg_class(), topics.SIM_BOARD.name,
         lambda msg: tilts.append(max(abs(p) for p in msg.position)), qos_profile(topics.SIM_BOARD))
     try:
-        probe.spin_until(lambda: publisher.get_subscription_count() > 0, 5)
+        assert probe.spin_until(lambda: publisher.get_subscription_count() > 0, 20)
         for command in commands:
             publisher.publish(command)
             probe.spin_until(lambda: False, 1 / rate_hz)
+        assert probe.spin_until(lambda: len(tilts) >= samples, 60), f'{len(tilts)} of {samples} board states'
         return tilts
     finally:
         probe.node.destroy_publisher(publisher)
@@ -78,30 +78,30 @@ def test_fuzzed_commands_over_ros_never_break_the_tilt_limit(agent_cell: GraphPr
            _command(0.01, 0.0, length=1), _command(0.2, 0.0)]
     good = [_command(0.058, -0.058), _command(-0.058, 0.058)]
     commands = [bad[i % len(bad)] if i % 3 else good[(i // 3) % 2] for i in range(600)]
-    tilts = _drive(agent_cell, commands, rate_hz=200)
-    assert len(tilts) > 100
+    before = int(agent_cell.diagnostic('maze_driver: board')['rejected_commands'])
+    tilts = _drive(agent_cell, commands, rate_hz=200, samples=300)
     assert max(tilts) <= MAX_TILT
-    rejected = int(agent_cell.diagnostic('maze_driver: board')['rejected_commands'])
-    assert rejected >= 350
+    # Commands are keep-last-1: a busy driver takes the newest, so not every bad one reaches it; none goes uncounted.
+    rejected = int(agent_cell.diagnostic('maze_driver: board')['rejected_commands']) - before
+    assert 0 < rejected <= 400
 
 
 def test_a_dropped_link_is_reported_and_recovers_without_a_restart(agent_cell: GraphProbe) -> None:
     client = agent_cell.node.create_client(SetBool, '/maze_sim/set_link_connected')
 
     def call(connected: bool) -> None:
-        assert client.wait_for_service(timeout_sec=5)
+        assert client.wait_for_service(timeout_sec=20)
         future = client.call_async(SetBool.Request(data=connected))
-        assert agent_cell.spin_until(future.done, 5) and future.result().success
+        assert agent_cell.spin_until(future.done, 20) and future.result().success
 
     call(False)
-    deadline = time.monotonic() + 5
+    deadline = time.monotonic() + SYNCHRONOUS_LINK_TIMEOUT_S + 30
     while (link := agent_cell.diagnostic('maze_driver: link'))['level'] != b'\x02':
         assert time.monotonic() < deadline, link['message']
     assert 'motors off' in link['message']
     call(True)
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 30
     while (link := agent_cell.diagnostic('maze_driver: link'))['level'] != b'\x00':
         assert time.monotonic() < deadline, link['message']
-    assert agent_cell.collect(topics.MAZE_JOINT_STATES, timeout=5)
+    assert agent_cell.collect(topics.MAZE_JOINT_STATES, timeout=20)
     assert agent_cell.diagnostic('maze_driver: board')['mode'] == 'hold'  # nothing moves until asked again
-

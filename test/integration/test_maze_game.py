@@ -1,8 +1,4 @@
-"""The maze cell's nodes on their own: a demonstrated game through the graph, bad parameters, simulation options.
-
-Tests that start a cell of their own live here, not beside test_maze_cell's module-wide cell: two simulators
-on one domain would answer each other's services and diagnostics.
-"""
+"""The maze cell's nodes on their own: a demonstrated game through the graph, bad parameters, simulation options."""
 
 from __future__ import annotations
 
@@ -11,11 +7,13 @@ import time
 from pathlib import Path
 
 import pytest
+import serial
 from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.values import GameEvent, GameEventKind
+from lfo_primitives_ros.maze.board_protocol import BoardCommand, BoardStatus, FrameDecoder, encode_command
 from support.cells import maze_cell
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
@@ -69,6 +67,70 @@ def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessR
     periods = [(b - a) / (1e9 / 60) for a, b in itertools.pairwise(ticks)]
     assert all(abs(p - round(p)) < 1e-3 and p >= 1 - 1e-3 for p in periods), periods
     assert sum(round(p) == 1 for p in periods) > len(periods) // 2, periods
+
+
+class _HandDriver:
+    """The driver's side of the motor board link, answered (or not) by the test."""
+
+    def __init__(self, path: Path) -> None:
+        deadline = time.monotonic() + 30
+        while not path.exists():
+            assert time.monotonic() < deadline, f'no motor board at {path}'
+            time.sleep(0.05)
+        self._link = serial.Serial(str(path), timeout=0.05)
+        self._decoder = FrameDecoder()
+
+    def statuses(self) -> list[BoardStatus]:
+        """Every STATUS frame received since the last call (waits up to 0.05 s for one)."""
+        return [f for f in self._decoder.feed(self._link.read(max(1, self._link.in_waiting))) if isinstance(f, BoardStatus)]
+
+    def answer(self, status: BoardStatus) -> None:
+        self._link.write(encode_command(BoardCommand(status.seq, False, 0.0, 0.0)))
+
+    def close(self) -> None:
+        self._link.close()
+
+
+def test_a_synchronous_simulator_never_steps_without_the_drivers_answer(processes: ProcessRunner, probe: GraphProbe,
+                                                                       tmp_path: Path) -> None:
+    """However long the driver takes, simulated time waits for it; the stall is reported, and play goes on after it."""
+    link = tmp_path / 'board'
+    sim = processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'time_mode:=synchronous',
+                           '-p', 'publish_images:=false', '-p', 'sync_stall_s:=0.2', '-p', f'link_path:={link}'],
+                          name='maze_sim')
+    driver = _HandDriver(link)
+    try:
+        answered: list[int] = []
+        while len(answered) < 50:  # the first frames were sent before the port was open: they come again
+            for status in driver.statuses():
+                assert status.seq in (len(answered), len(answered) - 1), (status.seq, answered[-3:])
+                if status.seq == len(answered):
+                    driver.answer(status)
+                    answered.append(status.seq)
+        # The driver stops answering: the frame out comes again and again, and simulated time stands still.
+        first = probe.diagnostic('maze_sim: simulation', timeout=20)
+        second = probe.diagnostic('maze_sim: simulation', timeout=20)
+        assert second['level'] == b'\x01' and 'stands still' in second['message'], second
+        assert first['sim_time_s'] == second['sim_time_s'] == f'{51 / 240:.3f}', (first, second)  # frame 50 is period 51's
+        waiting = driver.statuses()
+        assert waiting and {s.seq for s in waiting} == {50}, [s.seq for s in waiting]
+        driver.answer(waiting[0])
+        driver.answer(waiting[0])  # answered twice, and once more an old frame: neither acts
+        driver.answer(waiting[-2] if len(waiting) > 1 else waiting[0])
+        deadline = time.monotonic() + 20
+        arrived: list[int] = []
+        while not set(arrived) - {50}:  # copies of frame 50 may still have been on their way
+            assert time.monotonic() < deadline, 'no frame after the answer'
+            arrived += [s.seq for s in driver.statuses()]
+        assert next(seq for seq in arrived if seq != 50) == 51, arrived
+    finally:
+        driver.close()
+    sim.wait_for_output('the driver answered after', timeout=20)
+    assert 'the driver has not answered STATUS frame 50' in sim.output()
+    deadline = time.monotonic() + 20
+    while int((health := probe.diagnostic('maze_sim: simulation'))['stale_answers']) < 2:
+        assert time.monotonic() < deadline, health
+    assert int(health['driver_stalls']) >= 1, health  # and one more since: the hand driver answers no more
 
 
 def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: ProcessRunner, probe: GraphProbe,

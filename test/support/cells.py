@@ -9,17 +9,25 @@ import yaml
 
 from support.ros_graph import REPO_ROOT
 
+SYNCHRONOUS_LINK_TIMEOUT_S = 10.0
+"""maze_driver's largest ``link_timeout_s``."""
+
 
 def maze_cell(tmp_path: Path, *, cell: str = 'maze_sim', config_dir: Path = REPO_ROOT / 'config',
               sim: dict[str, Any] | None = None, driver: dict[str, Any] | None = None,
               tracker: dict[str, Any] | None = None, nodes: dict[str, dict[str, Any]] | None = None) -> Path:
     """``config/cells/<cell>.yaml`` with a link path of its own, so test runs never share a device.
 
-    ``nodes`` overrides parameters of any other node of the cell, by node name.
+    ``nodes`` overrides parameters of any other node of the cell, by node name. On a synchronous
+    simulator the driver's link timeout is the longest there is: the simulator waits for the
+    driver's every answer, and a busy machine that pauses the simulator must not read as a
+    pulled cable (which drops the driver to hold and ruins the game).
     """
     document = yaml.safe_load((config_dir / 'cells' / f'{cell}.yaml').read_text())
     link = str(tmp_path / 'maze_board')
-    overrides = {'maze_sim': {'link_path': link, **(sim or {})}, 'maze_driver': {'port': link, **(driver or {})},
+    sim = sim or {}
+    lockstep = {'link_timeout_s': SYNCHRONOUS_LINK_TIMEOUT_S} if sim.get('time_mode') == 'synchronous' else {}
+    overrides = {'maze_sim': {'link_path': link, **sim}, 'maze_driver': {'port': link, **lockstep, **(driver or {})},
                  'blob_tracker': tracker or {}, **(nodes or {})}
     for node in document['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lfo_msgs_py.values import GameEvent
-from lfo_primitives_ros.maze.board_protocol import FrameDecoder, encode_status
+from lfo_primitives_ros.maze.board_protocol import BoardCommand, FrameDecoder, encode_status
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_sim_bridge.maze.board import BoardParams, SimulatedMotorBoard
 from lfo_sim_bridge.maze.game import GameReferee, RefereeParams
@@ -46,6 +46,9 @@ class SimulatedMazeCell:
         self.referee = GameReferee(layout, params.referee)
         self._decoder = FrameDecoder()
         self.periods = 0
+        self.stale_answers = 0
+        """Answers :meth:`receive_answer` ignored: to a frame already answered, or to an older one."""
+        self._answer_acts = False
 
     @property
     def time_s(self) -> float:
@@ -63,6 +66,23 @@ class SimulatedMazeCell:
             now_s = self.time_s
             for frame in frames:
                 self.board.receive(frame, now_s)
+
+    def receive_answer(self, data: bytes) -> bool:
+        """Bytes from the host while the cell waits, in lockstep, for the answer to its last STATUS frame.
+
+        Only the first COMMAND answering that frame acts. A frame sent again because the host seemed
+        not to have read it may be answered twice, the second answer arriving while the next frame
+        is out; letting it act would make what the board does depend on when bytes arrived. True
+        once the last frame is answered.
+        """
+        board = self.board
+        for frame in self._decoder.feed(data):
+            if isinstance(frame, BoardCommand):
+                self._answer_acts = frame.answers == board.last_sent_seq and board.last_answered != board.last_sent_seq
+                self.stale_answers += not self._answer_acts
+            if self._answer_acts:  # a ZERO goes with the COMMAND it follows
+                board.receive(frame, self.time_s)
+        return board.last_answered == board.last_sent_seq
 
     def start_game(self) -> GameEvent:
         self.physics.place(*self.layout.start)

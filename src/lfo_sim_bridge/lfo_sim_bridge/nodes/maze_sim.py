@@ -8,7 +8,12 @@ like the real port. It owns simulated time (``/clock``), runs games as the paper
 
 Time modes: ``real_time`` paces board periods against the wall clock (times ``real_time_factor``);
 ``synchronous`` simulates the next period as soon as the driver has answered the last STATUS
-frame, or after ``sync_timeout_s``, so a run is deterministic and as fast as the graph allows.
+frame, and never before, so a run is deterministic for a seed and as fast as the driver allows,
+however busy the machine. A driver that has not answered for ``sync_stall_s`` is sent the frame
+again (it may have opened the port after the frame was sent) and reported as stalled on
+``/diagnostics`` and in the log; simulated time stands still until it answers. The driver cannot
+tell such a pause from a lost link, so give it a ``link_timeout_s`` longer than any pause of the
+machine (the tests and the demonstration recorder use 10 s).
 
     ros2 run lfo_sim_bridge maze_sim --ros-args -p player:=demonstrator -p time_mode:=synchronous
 
@@ -18,6 +23,7 @@ board's cable out (false) and puts it back (true).
 
 from __future__ import annotations
 
+import contextlib
 import select
 import sys
 import threading
@@ -55,8 +61,9 @@ PARAMS = (
           description='Pace against the wall clock, or step as soon as the driver has answered.'),
     Param(name='real_time_factor', type=float, default=1.0, low=0.01, high=100.0,
           description='Simulated seconds per wall second in real_time mode.'),
-    Param(name='sync_timeout_s', type=float, default=0.05, low=0.001, high=10.0,
-          description='In synchronous mode, the longest wait (wall s) for the driver to answer a frame.'),
+    Param(name='sync_stall_s', type=float, default=0.5, low=0.01, high=60.0,
+          description='In synchronous mode, wall seconds without the driver\'s answer after which the frame is '
+                      'sent again and the driver reported as stalled; the simulation never steps without the answer.'),
     Param(name='link_path', type=str, default='/tmp/lfo_maze_board',
           description="Where the emulated motor board's serial device appears (a symbolic link)."),
     Param(name='camera_calibration', type=str, default='maze/camera.yaml',
@@ -152,7 +159,9 @@ class MazeSimNode(Node):
         self._next_game_s: float | None = config['start_delay_s']
         self._intents_sent = 0
         self._frames_published = 0
-        self._late_answers = 0
+        self._driver_stalls = 0
+        self._stalled_since: float | None = None
+        self._driver_answered = False
         self._wall_start = time.monotonic()
         self._thread = threading.Thread(target=self._run, name='maze_sim', daemon=True)
         self.get_logger().info(
@@ -189,8 +198,7 @@ class MazeSimNode(Node):
         next_progress = time.monotonic() + progress_period
         while not self._stop.is_set():
             if self._sync:
-                self._period()
-                self._await_answer()
+                self._await_answer(self._period())
             else:
                 due = pacer.advance(time.monotonic())
                 for _ in range(due):
@@ -201,29 +209,50 @@ class MazeSimNode(Node):
                 next_progress += progress_period
                 self._log_progress()
 
-    def _await_answer(self) -> None:
-        """Block until the driver answered the last STATUS frame, or the timeout passed."""
-        deadline = time.monotonic() + self._config['sync_timeout_s']
-        expected = self._cell.board.last_sent_seq
+    def _await_answer(self, status: bytes) -> None:
+        """Block until the driver has answered ``status``, sending it again every ``sync_stall_s``.
+
+        The first frames go out before the driver has the port open (opening it discards what
+        was waiting), and a reconnecting driver has missed one: both are answered once sent again.
+        Once the driver has answered anything, a wait that long is a stall, reported until it ends.
+        """
+        stall_s = self._config['sync_stall_s']
+        started = time.monotonic()
+        resend_at = started + stall_s
         while not self._stop.is_set():
             with self._lock:
-                self._cell.receive(self._link.read())
-                if self._cell.board.last_answered == expected:
-                    return
+                if self._cell.receive_answer(self._link.read()):
+                    break
                 fd = self._link.fileno()
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                self._late_answers += 1
-                return
-            if fd is None:
-                time.sleep(min(remaining, 0.005))
-            else:
-                select.select([fd], [], [], min(remaining, 0.005))
+            now = time.monotonic()
+            if fd is None:  # the cable is out (fault injection): nobody can answer, so waiting is no stall
+                started, resend_at = now, now + stall_s
+                time.sleep(0.005)
+                continue
+            if now >= resend_at:
+                if self._driver_answered and self._stalled_since is None:
+                    self._stalled_since = started
+                    self._driver_stalls += 1
+                    self.get_logger().warn(
+                        f'the driver has not answered STATUS frame {self._cell.board.last_sent_seq} for {now - started:.1f} s: '
+                        f'simulated time stands still at {self._cell.time_s:.3f} s until it does')
+                with self._lock:
+                    self._link.write(status)
+                resend_at = now + stall_s
+            with contextlib.suppress(OSError):  # the cable pulled (another thread) since: the next round sees it
+                select.select([fd], [], [], min(resend_at - now, 0.005))
+        if self._stalled_since is not None:
+            self.get_logger().info(f'the driver answered after {time.monotonic() - self._stalled_since:.1f} s; '
+                                   'simulated time goes on')
+            self._stalled_since = None
+        self._driver_answered = True
 
-    def _period(self) -> None:
+    def _period(self) -> bytes:
+        """Simulate one board period; the STATUS frame it sent."""
         cell = self._cell
         with self._lock:
-            cell.receive(self._link.read())
+            if not self._sync:  # in synchronous time the answer was taken in _await_answer, and nothing after it acts
+                cell.receive(self._link.read())
             if self._player is not None:
                 cell.board.knobs = list(self._player.act(cell.time_s, cell.physics.state))
             data, events = cell.step()
@@ -239,6 +268,7 @@ class MazeSimNode(Node):
         if cell.periods % self._frame_periods == 0:
             self._publish_frame(now)
         self._publish_intents()
+        return data
 
     def _start_game(self) -> None:
         event = self._cell.start_game()
@@ -308,10 +338,14 @@ class MazeSimNode(Node):
     def _health(self) -> Health:
         cell = self._cell
         values = {'sim_time_s': f'{cell.time_s:.3f}', 'game': cell.referee.game, 'link_errors': cell.link_errors,
-                  'camera_frames': self._frames_published,
-                  'late_answers': self._late_answers, 'link_connected': self._link.connected}
+                  'camera_frames': self._frames_published, 'driver_stalls': self._driver_stalls,
+                  'stale_answers': cell.stale_answers, 'link_connected': self._link.connected}
         if not self._link.connected:
             return Health(level=Level.WARN, message='motor board link disconnected (fault injection)', values=values)
+        stalled_since = self._stalled_since
+        if stalled_since is not None:
+            return Health(level=Level.WARN, values=values, message=(
+                f'synchronous time stands still: the driver has not answered for {time.monotonic() - stalled_since:.1f} s'))
         return Health(level=Level.OK, message='simulating', values=values)
 
 
