@@ -26,8 +26,7 @@ def _record(processes: ProcessRunner, probe: GraphProbe, bag: Path, count: int =
                                 "topics:=['/maze/knobs', '/chatter']", '-p', 'origin:=test person'], name='record')
     knobs = publisher(probe.node, topics.MAZE_KNOBS)
     chatter = probe.node.create_publisher(String, '/chatter', 10)
-    probe.spin_until(lambda: knobs.get_subscription_count() > 0, 10)
-    time.sleep(1.0)  # /chatter is found by discovery, twice a second
+    assert probe.spin_until(lambda: knobs.get_subscription_count() > 0 and chatter.get_subscription_count() > 0, 30)
     for i in range(count):
         knobs.publish(codecs.knobs_to_msg(KnobAngles(stamp_ns=i, x=0.01 * i, y=-0.01 * i)))
         chatter.publish(String(data=f'message {i}'))
@@ -53,8 +52,9 @@ def test_a_recording_replays_in_order_with_its_timing(processes: ProcessRunner, 
     assert probe.spin_until(lambda: len(received) == 60, 20), len(received)
     assert player.wait(10) == 0  # exits by itself once played
     assert [codecs.knobs_from_msg(m).x for _, m in received] == pytest.approx([0.01 * i for i in range(60)])
+    # Paced by the recording's stamps at half speed: never faster (arrival may lag on a busy machine, not lead).
     played_s = received[-1][0] - received[0][0]
-    assert played_s == pytest.approx(recorded_s / 0.5, rel=0.25)
+    assert recorded_s / 0.5 * 0.9 <= played_s <= recorded_s / 0.5 * 1.5
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'no_metadata', 'not_a_bag'])

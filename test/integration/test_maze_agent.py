@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sqlite3
-import time
 from pathlib import Path
 
 import pytest
@@ -145,17 +144,22 @@ def test_a_file_that_is_not_a_primitive_database_stops_the_selector_naming_it(pr
 
 
 def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_file(
-        processes: ProcessRunner, tmp_path: Path) -> None:
+        processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
     database = tmp_path / 'live.db'
+    replayed = ['/vision/marble', '/maze/joint_states', '/maze/game_events']
     recognizer = processes.start([RECOGNIZER, '--ros-args', '-p', f'database:={database}'], name='recognizer')
-    recognizer.wait_for_output('recognising maze play into', timeout=20)
-    time.sleep(1.0)  # discovery
+    recognizer.wait_for_output('recognising maze play into', timeout=30)
+    assert probe.spin_until(lambda: all(probe.node.count_subscribers(topic) for topic in replayed), 30)  # discovered
     code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={BAGS[0]}', '-p', 'rate:=2.0', '-p',
-                                  "topics:=['/vision/marble', '/maze/joint_states', '/maze/game_events']"],
-                                 name='play', timeout=60)
+                                  f'topics:={replayed}'], name='play', timeout=120)
     assert code == 0, output
-    time.sleep(1.0)
-    with PrimitiveDatabase(database) as db:
-        points = db.snapshot()
-    live = [points.kind_names[code] for code in points.kinds]
-    assert live == [i.kind for i in recognised(BAGS[0]).instances]
+    expected = [i.kind for i in recognised(BAGS[0]).instances]
+
+    def live() -> list[str]:
+        with PrimitiveDatabase(database) as db:
+            points = db.snapshot()
+        return [points.kind_names[code] for code in points.kinds]
+
+    # The last instances end with the bag's last messages: wait until as many are committed, then compare.
+    assert probe.spin_until(lambda: len(live()) >= len(expected), 30), live()
+    assert live() == expected

@@ -16,13 +16,19 @@ SIM_CLOCK = executable('lfo_sim_bridge', 'sim_clock')
 
 
 def test_clock_runs_at_the_requested_real_time_factor(processes: ProcessRunner, probe: GraphProbe) -> None:
+    """At the factor, or, on a machine too busy for it, slower and saying so: never faster, never silently slow."""
     node = processes.start([SIM_CLOCK, '--ros-args', '-p', 'real_time_factor:=4.0', '-p', 'rate_hz:=100.0'],
                            name='sim_clock')
     probe.collect(CLOCK)
-    samples = probe.record(CLOCK, seconds=2.0)
+    before = probe.diagnostic('sim_clock: clock')
+    samples = probe.record(CLOCK, seconds=3.0)
+    after = probe.diagnostic('sim_clock: clock')
     (wall_0, first), (wall_1, last) = samples[0], samples[-1]
     factor = (stamp_from_msg(last.clock) - stamp_from_msg(first.clock)) / 1e9 / (wall_1 - wall_0)
-    assert factor == pytest.approx(4.0, rel=0.1)
+    if int(after['frames_given_up']) == int(before['frames_given_up']):
+        assert factor == pytest.approx(4.0, rel=0.1)
+    else:
+        assert factor < 4.4 and after['level'] == b'\x01', after
     steps = {stamp_from_msg(b.clock) - stamp_from_msg(a.clock) for (_, a), (_, b) in itertools.pairwise(samples)}
     assert min(steps) > 0 and all(step % 10_000_000 == 0 for step in steps)  # whole 100 Hz frames, forwards
     node.signal(signal.SIGTERM)
