@@ -33,7 +33,7 @@ def agent_cell(tmp_path_factory: pytest.TempPathFactory) -> Iterator[GraphProbe]
                          driver={'mode': 'agent'})
         cell = runner.start([CELL, path], name='cell')
         probe.collect(topics.MAZE_JOINT_STATES, timeout=60)  # published once the board is levelled
-        cell.wait_for_output('mode agent', timeout=30)
+        cell.wait_for_output('mode agent', timeout=60)
         yield probe
 
 

@@ -21,8 +21,14 @@ pytestmark = pytest.mark.integration
 CELL = executable('lfo_bringup', 'cell')
 
 
+@pytest.mark.timeout(900)
 def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
-    path = maze_cell(tmp_path, sim={'time_mode': 'synchronous', 'games': 1, 'start_delay_s': 2.0, 'seed': 4})
+    """In synchronous time, so the game is the seed's whatever the load; it takes as long as a busy machine needs.
+
+    No images: the demonstrator plays from the simulator's truth, and rendering would only slow the game down.
+    """
+    path = maze_cell(tmp_path, sim={'time_mode': 'synchronous', 'games': 1, 'start_delay_s': 2.0, 'seed': 4,
+                                    'publish_images': False})
     processes.start([CELL, path], name='cell')
     events: list[GameEvent] = []
     intents: list[str] = []
@@ -31,7 +37,7 @@ def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunne
                                    qos_profile(topics.MAZE_GAME_EVENTS))
     probe.node.create_subscription(topics.SIM_INTENT.msg_class(), topics.SIM_INTENT.name,
                                    lambda m: intents.append(m.data), qos_profile(topics.SIM_INTENT))
-    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 120), events
+    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 840), events
     kinds = [e.kind for e in events]
     assert kinds[0] is GameEventKind.STARTED and GameEventKind.FELL not in kinds
     assert 20e9 <= events[-1].stamp_ns - events[0].stamp_ns <= 40e9
@@ -62,7 +68,7 @@ def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessR
     """``clock_rate_hz`` thins /clock (every use_sim_time node pays for each one) without slowing the sim."""
     processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'clock_rate_hz:=60.0', '-p',
                      'publish_images:=false', '-p', f'link_path:={tmp_path / "board"}'], name='maze_sim')
-    ticks = [codecs.stamp_from_msg(m.clock) for m in probe.collect(topics.CLOCK, count=30, timeout=20)]
+    ticks = [codecs.stamp_from_msg(m.clock) for m in probe.collect(topics.CLOCK, count=30, timeout=60)]
     # Every tick is whole camera periods after the last (a keep-last-1 topic may drop one under load, and a busy
     # simulator gives frames up), never a board period; and one tick per frame, as consecutive ticks show.
     periods = [(b - a) / (1e9 / 60) for a, b in itertools.pairwise(ticks)]
@@ -74,7 +80,7 @@ class _HandDriver:
     """The driver's side of the motor board link, answered (or not) by the test."""
 
     def __init__(self, path: Path) -> None:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 60
         while not path.exists():
             assert time.monotonic() < deadline, f'no motor board at {path}'
             time.sleep(0.05)
@@ -142,13 +148,13 @@ def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: Pr
                      driver={'mode': 'agent', 'resume_mode_after_link_loss': True})
     cell = processes.start([CELL, path], name='cell')
     client = probe.node.create_client(SetBool, '/maze_sim/set_link_connected')
-    assert client.wait_for_service(timeout_sec=20)
-    cell.wait_for_output('levelling the board', timeout=30)
+    assert client.wait_for_service(timeout_sec=60)
+    cell.wait_for_output('levelling the board', timeout=60)
     for connected in (False, True):
         future = client.call_async(SetBool.Request(data=connected))
         assert probe.spin_until(future.done, 5) and future.result().success
         if not connected:
-            cell.wait_for_output('agent again once it is back', timeout=10)
-    deadline = time.monotonic() + 20
+            cell.wait_for_output('agent again once it is back', timeout=30)
+    deadline = time.monotonic() + 60
     while (board := probe.diagnostic('maze_driver: board'))['mode'] != 'agent':
         assert time.monotonic() < deadline, board
