@@ -13,7 +13,8 @@ from std_srvs.srv import SetBool
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.values import GameEvent, GameEventKind
-from lfo_primitives_ros.maze.board_protocol import BoardCommand, BoardStatus, FrameDecoder, encode_command
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT, BoardCommand, BoardStatus, encode_command
 from support.cells import maze_cell
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
@@ -87,7 +88,7 @@ class _HandDriver:
             assert time.monotonic() < deadline, f'no motor board at {path}'
             time.sleep(0.05)
         self._link = serial.Serial(str(path), timeout=0.05)
-        self._decoder = FrameDecoder()
+        self._decoder = FrameDecoder(BOARD_FORMAT)
 
     def statuses(self) -> list[BoardStatus]:
         """Every STATUS frame received since the last call (waits up to 0.05 s for one)."""

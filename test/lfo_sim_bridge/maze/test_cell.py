@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from lfo_primitives_ros.maze.board_protocol import FrameDecoder
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.maze.board_protocol import BOARD_FORMAT
 from lfo_primitives_ros.maze.driver import DriverParams, MazeDriverCore, Mode
 from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
 from support.primitives import LAYOUT
@@ -16,7 +17,7 @@ def _lockstep(*, resent: bool) -> tuple[list[tuple[float, float]], SimulatedMaze
     """
     cell = SimulatedMazeCell(LAYOUT, CellParams(), seed=3)
     driver = MazeDriverCore(DriverParams())
-    decoder = FrameDecoder()
+    decoder = FrameDecoder(BOARD_FORMAT)
     tilts = []
     previous = b''
     for period in range(900):
@@ -50,7 +51,7 @@ def test_frames_sent_again_and_late_answers_change_nothing_the_board_does() -> N
 def test_the_cell_waits_for_the_answer_to_its_last_frame() -> None:
     cell = SimulatedMazeCell(LAYOUT, CellParams(), seed=3)
     driver = MazeDriverCore(DriverParams())
-    decoder = FrameDecoder()
+    decoder = FrameDecoder(BOARD_FORMAT)
     [first] = decoder.feed(cell.step()[0])
     answer = driver.on_status(first)
     [second] = decoder.feed(cell.step()[0])
