@@ -22,6 +22,15 @@ def test_falls_and_stuck_marbles_cost_ten_seconds_each() -> None:
     assert (record.time_s, record.falls, record.stuck, record.penalties_s, record.cost_s) == (30.0, 1, 1, 20.0, 50.0)
 
 
+def test_the_time_a_hand_holds_the_marble_is_not_the_players() -> None:
+    tally = GameTally()
+    for event in [_event(1, GameEventKind.STARTED), _event(5, GameEventKind.FELL), _event(7, GameEventKind.RESUMED),
+                  _event(20, GameEventKind.STUCK), _event(23, GameEventKind.RESUMED), _event(40, GameEventKind.FELL)]:
+        tally.on_event(event)
+    record = tally.on_event(_event(42, GameEventKind.ABORTED))  # aborted with the marble still in the hand
+    assert record is not None and (record.time_s, record.falls, record.stuck) == (41.0 - 2.0 - 3.0 - 2.0, 2, 1)
+
+
 def test_a_game_that_began_before_watching_is_not_counted() -> None:
     tally = GameTally()
     assert tally.on_event(_event(3, GameEventKind.FELL, game=4)) is None

@@ -89,6 +89,16 @@ def test_a_game_becomes_experiences_whatever_order_its_topics_arrive_in(seed: in
     assert [e.decision.sequence for e in early] == [1]
 
 
+def test_the_time_a_hand_holds_the_marble_after_a_fall_is_not_the_primitives() -> None:
+    tracker = ExperienceTracker()
+    held = [event(0.0, GameEventKind.STARTED), decision(1.0, 1, expected=20.0), event(2.0, GameEventKind.FELL),
+            decision(2.0, 2, kind=''), event(4.5, GameEventKind.RESUMED), decision(5.5, 3, expected=15.0)]
+    for item in held:
+        tracker.add(item)
+    [experience] = tracker.ready(round(10e9))
+    assert (experience.failures, experience.cost_s) == (1, pytest.approx(2.0 + 10.0))  # 4.5 s, less 2.5 s in the hand
+
+
 def test_decisions_without_values_and_cut_off_games_teach_nothing() -> None:
     tracker = ExperienceTracker()
     for item in (event(0.0, GameEventKind.STARTED), decision(1.0, 1, expected=-1.0), decision(2.0, 2, expected=-1.0),

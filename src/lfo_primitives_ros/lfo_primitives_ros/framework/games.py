@@ -2,7 +2,9 @@
 
 Task-generic: built from the game events a cell publishes (:class:`~lfo_msgs_py.values.GameEvent`).
 The paper charges every failure (a fall into a hole, no progress for a while) 10 s and lets play
-continue just past the failure point, so a game's cost is its time plus its penalties.
+continue just past the failure point, so a game's cost is its time plus its penalties. The time a
+hand holds the marble after a failure (from the failure to RESUMED) is not the player's: it is not
+counted, so a cell whose hand takes seconds and one that puts the marble back at once compare.
 """
 
 from __future__ import annotations
@@ -41,19 +43,30 @@ class GameTally:
         self.records: list[GameRecord] = []
         self._started: GameEvent | None = None
         self._falls = self._stuck = 0
+        self._failed_ns: int | None = None
+        self._held_ns = 0
 
     def on_event(self, event: GameEvent) -> GameRecord | None:
         """The record of the game this event finished, if it finished one."""
         if event.kind is GameEventKind.STARTED:
             self._started, self._falls, self._stuck = event, 0, 0
+            self._failed_ns, self._held_ns = None, 0
         elif self._started is None or event.game != self._started.game:
             return None  # a game that began before we were watching
-        elif event.kind is GameEventKind.FELL:
-            self._falls += 1
-        elif event.kind is GameEventKind.STUCK:
-            self._stuck += 1
+        elif event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
+            if event.kind is GameEventKind.FELL:
+                self._falls += 1
+            else:
+                self._stuck += 1
+            self._failed_ns = event.stamp_ns
+        elif event.kind is GameEventKind.RESUMED and self._failed_ns is not None:
+            self._held_ns += event.stamp_ns - self._failed_ns
+            self._failed_ns = None
         elif event.kind in (GameEventKind.GOAL, GameEventKind.ABORTED):
-            record = GameRecord(game=event.game, time_s=(event.stamp_ns - self._started.stamp_ns) / 1e9,
+            played_ns = event.stamp_ns - self._started.stamp_ns - self._held_ns
+            if self._failed_ns is not None:  # aborted while the marble was still off the board
+                played_ns -= event.stamp_ns - self._failed_ns
+            record = GameRecord(game=event.game, time_s=played_ns / 1e9,
                                 falls=self._falls, stuck=self._stuck, completed=event.kind is GameEventKind.GOAL)
             self.records.append(record)
             self._started = None

@@ -18,7 +18,8 @@ execution measured.
   count for more. Exploration is only this choice among candidates: no noise is added (with
   noise on the sub-goals the agent fell and got stuck more often, in 40 games with a noisy board).
 - **Update** (:func:`lesson`): a primitive runs from its decision to the next (or the goal); its
-  cost ``c`` is the time it took plus 10 s per failure in it. The target is what the game then
+  cost ``c`` is the time it took (less any time a hand held the marble after a failure, as the
+  task criterion counts it) plus 10 s per failure in it. The target is what the game then
   actually cost to its goal, ``c`` plus the costs of the primitives after it (learned when the
   game reaches the goal), or with ``one_step`` Q-learning's ``c + V(s')``, ``V`` the next
   decision's value (learned as each primitive ends). One-step targets lean on values that are
@@ -136,10 +137,12 @@ class Experience:
     """Falls and stuck marbles while it ran (each costs 10 s)."""
     cost_to_go_s: float
     """The value of where it ended (the next decision's estimate; 0 at the goal)."""
+    held_ns: int = 0
+    """Time a hand held the marble after those failures (to RESUMED): not the primitive's."""
 
     @property
     def cost_s(self) -> float:
-        return (self.end_ns - self.decision.stamp_ns) / 1e9 + PENALTY_S * self.failures
+        return (self.end_ns - self.decision.stamp_ns - self.held_ns) / 1e9 + PENALTY_S * self.failures
 
     @property
     def target_s(self) -> float:
@@ -166,6 +169,8 @@ class ExperienceTracker:
         self._game = 0
         self._pending: ActivePrimitive | None = None
         self._failures = 0
+        self._failed_ns: int | None = None
+        self._held_ns = 0
         self._replayed_ns = -(2**63)
         self.late = 0
 
@@ -199,18 +204,22 @@ class ExperienceTracker:
         if pending is None or pending.expected_cost_s < 0 or cost_to_go_s < 0:
             return None
         return Experience(decision=pending, game=self._game, end_ns=end_ns, failures=self._failures,
-                          cost_to_go_s=cost_to_go_s)
+                          cost_to_go_s=cost_to_go_s, held_ns=self._held_ns)
 
     def _decision(self, decision: ActivePrimitive) -> Experience | None:
         if not decision.kind:  # idle: whatever ran stays open until play goes on or the game ends
             return None
         experience = self._close(decision.stamp_ns, decision.expected_cost_s) if self._pending else None
-        self._pending, self._failures = decision, 0
+        self._pending, self._failures, self._held_ns = decision, 0, 0
         return experience
 
     def _event(self, event: GameEvent) -> Experience | None:
         if event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
             self._failures += 1
+            self._failed_ns = event.stamp_ns
+        elif event.kind is GameEventKind.RESUMED and self._failed_ns is not None:
+            self._held_ns += event.stamp_ns - self._failed_ns
+            self._failed_ns = None
         elif event.kind is GameEventKind.GOAL:
             return self._close(event.stamp_ns, 0.0)
         elif event.kind in (GameEventKind.STARTED, GameEventKind.ABORTED):

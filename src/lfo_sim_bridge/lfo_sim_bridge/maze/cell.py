@@ -1,6 +1,9 @@
-"""The simulated maze cell: motor board, marble and referee advanced together, one board period at a time.
+"""The simulated maze cell: motor board, marble, referee and the person's hand advanced together, one board period at a time.
 
 One period is one STATUS frame of the motor board (1/240 s) and five marble steps (1/1200 s).
+After a failure the hand holds the marble off the board for ``hand.time_s`` (the marble is not
+advanced, and :attr:`SimulatedMazeCell.marble_on_board` is false, so a camera does not see it),
+then puts it back where the referee says.
 The host's bytes go in through :meth:`SimulatedMazeCell.receive`; each :meth:`step` returns the
 next STATUS frame's bytes and the game events of that period. Nothing here knows about ROS, pseudo
 terminals or wall time, so the ``maze_sim`` node, the tests and the experiment harness run the same
@@ -16,8 +19,9 @@ import numpy as np
 from lfo_msgs_py.values import GameEvent
 from lfo_primitives_ros.maze.board_protocol import FrameDecoder, encode_status
 from lfo_primitives_ros.maze.layout import Layout
+from lfo_primitives_ros.maze.referee import RefereeParams
 from lfo_sim_bridge.maze.board import BoardParams, SimulatedMotorBoard
-from lfo_sim_bridge.maze.game import GameReferee, RefereeParams
+from lfo_sim_bridge.maze.game import GameReferee, HandParams
 from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics
 
 __all__ = ['CellParams', 'SimulatedMazeCell']
@@ -28,6 +32,7 @@ class CellParams:
     marble: MarbleParams = field(default_factory=MarbleParams)
     board: BoardParams = field(default_factory=BoardParams)
     referee: RefereeParams = field(default_factory=RefereeParams)
+    hand: HandParams = field(default_factory=HandParams)
 
 
 class SimulatedMazeCell:
@@ -43,7 +48,10 @@ class SimulatedMazeCell:
             )
         self.board = SimulatedMotorBoard(params.board, rng)
         self.physics = MarblePhysics(layout, params.marble, rng)
-        self.referee = GameReferee(layout, params.referee)
+        self.referee = GameReferee(layout, params.referee, params.hand)
+        self._hand_periods = round(params.hand.time_s / self.period_s)
+        self._put_back: tuple[int, float, float] | None = None
+        """While the hand holds the marble: the period it puts it back in, and where."""
         self._decoder = FrameDecoder()
         self.periods = 0
 
@@ -51,6 +59,14 @@ class SimulatedMazeCell:
     def time_s(self) -> float:
         """Simulated time: whole board periods since power-up."""
         return self.periods * self.period_s
+
+    @property
+    def marble_on_board(self) -> bool:
+        """Whether the marble is where a camera sees it: on the board during a game, not in the hand.
+
+        Before the first game and after a game's end the person has it (out of the goal, to the start).
+        """
+        return self.referee.running and self._put_back is None
 
     @property
     def link_errors(self) -> int:
@@ -65,6 +81,7 @@ class SimulatedMazeCell:
                 self.board.receive(frame, now_s)
 
     def start_game(self) -> GameEvent:
+        self._put_back = None
         self.physics.place(*self.layout.start)
         return self.referee.start(self.time_s)
 
@@ -75,8 +92,24 @@ class SimulatedMazeCell:
         board, physics = self.board, self.physics
         before = board.tilt
         board.advance(self.period_s, now_s)
+        if self._put_back is not None:
+            return encode_status(board.status(now_s)), self._hand(now_s)
         fell = physics.advance(before, board.tilt, self.substeps)
         events, resume = self.referee.update(now_s, physics.x, physics.y, fell)
         if resume is not None:
-            physics.place(*resume)
+            if self._hand_periods:
+                self._put_back = (self.periods + self._hand_periods, *resume)
+            else:
+                physics.place(*resume)
+                events.append(self.referee.resume(now_s, *resume))
         return encode_status(board.status(now_s)), events
+
+    def _hand(self, now_s: float) -> list[GameEvent]:
+        """The hand holds the marble until its time is up, then puts it back at rest: the game resumes."""
+        assert self._put_back is not None
+        due, x, y = self._put_back
+        if self.periods < due:
+            return []
+        self._put_back = None
+        self.physics.place(x, y)
+        return [self.referee.resume(now_s, x, y)]

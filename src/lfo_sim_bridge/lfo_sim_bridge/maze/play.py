@@ -38,6 +38,8 @@ class CameraFrame:
     y: float
     vx: float
     vy: float
+    on_board: bool = True
+    """False while a hand holds the marble: the camera does not see it."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -53,8 +55,9 @@ class DemonstratedGame:
 
 
 def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.0,
-                       params: DemonstratorParams | None = None) -> DemonstratedGame:
-    maze = InProcessMaze(layout, seed=seed)
+                       params: DemonstratorParams | None = None, cell: CellParams | None = None) -> DemonstratedGame:
+    """One game; while a hand holds the marble (``cell.hand``) the player lets go of the knobs."""
+    maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.TELEOP)
     player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000))
@@ -64,14 +67,16 @@ def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.
     frames = []
     started = time.perf_counter()
     while events[-1].kind not in (GameEventKind.GOAL, GameEventKind.ABORTED):
-        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state))
+        on_board = maze.cell.marble_on_board
+        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state)) if on_board else [0.0, 0.0]
         for event in maze.step():
             events.append(event)
             if event.kind is GameEventKind.RESUMED:
                 player.resume_at(maze.time_s, event.x, event.y)
         if maze.cell.periods % periods_per_frame == 0:
             s = maze.cell.physics.state
-            frames.append(CameraFrame(round(maze.time_s * 1e9), maze.cell.board.tilt, s.x, s.y, s.vx, s.vy))
+            frames.append(CameraFrame(round(maze.time_s * 1e9), maze.cell.board.tilt, s.x, s.y, s.vx, s.vy,
+                                      maze.cell.marble_on_board))
     return DemonstratedGame(events=events, intents=list(player.intents), frames=frames,
                             wall_s=time.perf_counter() - started)
 
@@ -126,8 +131,8 @@ def play_agent(layout: Layout, executive: Executive, controllers: dict[str, Prim
                 running = None
             if watch is not None:
                 watch(event)
-        if maze.cell.periods % periods_per_frame:
-            continue
+        if maze.cell.periods % periods_per_frame or not maze.cell.marble_on_board:
+            continue  # between frames, or a hand holds the marble
         s = maze.cell.physics.state
         obs = Observation(round(maze.time_s * 1e9), s.x, s.y, s.vx, s.vy, *maze.driver.tilt)
         decision = executive.update(obs.stamp_ns, obs.state)

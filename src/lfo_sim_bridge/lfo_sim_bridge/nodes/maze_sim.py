@@ -5,6 +5,9 @@ frames on an emulated serial line (a pseudo terminal at ``link_path``) that ``ma
 like the real port. It owns simulated time (``/clock``), runs games as the paper plays them
 (``/maze/game_events``) and, with ``player:=demonstrator``, a scripted person turning the knobs
 (``/sim/demonstrator/intent``). Ground truth goes to ``/sim/marble`` and ``/sim/board`` only.
+After a fall or a stuck marble the person's hand holds the marble off the board (not in the
+images) for ``hand_time_s`` before putting it back; the marble is off the board before the first
+game and between games too.
 
 Time modes: ``real_time`` paces board periods against the wall clock (times ``real_time_factor``);
 ``synchronous`` simulates the next period as soon as the driver has answered the last STATUS
@@ -37,15 +40,18 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
 from lfo_primitives_ros.bringup.description import resolve_config_path
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
+from lfo_primitives_ros.maze.referee import RefereeParams
 from lfo_sim_bridge.camera import CameraModel
 from lfo_sim_bridge.device_link import PtyLink
 from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams
-from lfo_sim_bridge.maze.game import RefereeParams
+from lfo_sim_bridge.maze.game import HandParams
 from lfo_sim_bridge.maze.physics import MarbleParams
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
 from lfo_sim_bridge.pacing import FramePacer
 from lfo_vision.camera_info import CalibrationError, calibration_to_msg, load_calibration
+
+_RULES = RefereeParams()
 
 PARAMS = (
     Param(name='layout', type=str, default='maze/layouts/serpentine.yaml',
@@ -74,8 +80,11 @@ PARAMS = (
           description='Simulated pause between a goal and the next game.'),
     Param(name='start_delay_s', type=float, default=3.0, low=0.0, high=600.0,
           description='Simulated time before the first game starts (for levelling).'),
-    Param(name='stuck_timeout_s', type=float, default=10.0, low=0.5, high=600.0,
+    Param(name='stuck_timeout_s', type=float, default=_RULES.stuck_timeout_s, low=0.5, high=600.0,
           description='No progress along the reference path for this long is a stuck marble.'),
+    Param(name='hand_time_s', type=float, default=2.0, low=0.0, high=60.0,
+          description='How long the hand holds a fallen or stuck marble off the board before putting it back '
+                      "past the failure; more than the referee's vanish_s, or it cannot see the marble gone."),
     Param(name='dynamics_noise', type=float, default=0.0, low=0.0, high=1.0,
           description='Standard deviation (m/s^2) of random accelerations added to the marble.'),
     Param(name='image_noise', type=float, default=2.0, low=0.0, high=50.0,
@@ -114,6 +123,7 @@ class MazeSimNode(Node):
         cell_params = CellParams(
             marble=MarbleParams(acceleration_noise=config['dynamics_noise']),
             referee=RefereeParams(stuck_timeout_s=config['stuck_timeout_s']),
+            hand=HandParams(time_s=config['hand_time_s'], short_of_goal=True),
         )
         self._cell = SimulatedMazeCell(layout, cell_params, seed=config['seed'])
         self._frame_periods = _periods(config, 'camera_rate_hz', cell_params.board.status_rate_hz)
@@ -224,8 +234,9 @@ class MazeSimNode(Node):
         cell = self._cell
         with self._lock:
             cell.receive(self._link.read())
-            if self._player is not None:
-                cell.board.knobs = list(self._player.act(cell.time_s, cell.physics.state))
+            if self._player is not None:  # the person turns the knobs while the marble is on the board
+                cell.board.knobs = list(self._player.act(cell.time_s, cell.physics.state)) \
+                    if cell.marble_on_board else [0.0, 0.0]
             data, events = cell.step()
             self._link.write(data)
         now = cell.time_s
@@ -285,7 +296,7 @@ class MazeSimNode(Node):
             stamp_ns=round(now * 1e9), x=tilt[0], y=tilt[1], vx=rate[0], vy=rate[1])))
         if not self._config['publish_images']:
             return
-        frame = self._renderer.render(tilt, (marble.x, marble.y))
+        frame = self._renderer.render(tilt, (marble.x, marble.y) if cell.marble_on_board else None)
         image = Image(height=frame.shape[0], width=frame.shape[1], encoding='bgr8', step=frame.shape[1] * 3)
         image.header.stamp = stamp
         image.header.frame_id = _CAMERA_FRAME
