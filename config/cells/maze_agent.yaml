@@ -1,7 +1,8 @@
 # The observation-only maze agent on the simulated cell: `make run` starts this after building the
 # primitive database from the shipped demonstrations (bags/maze/). Every part is its own process:
-# the simulated board, camera and motor board, the driver in agent mode, vision, the selector, the
-# controllers (one node per primitive, in one process), and the game report, which ends the run after 10 games.
+# the simulated board, camera and motor board, the driver in agent mode, vision, the referee (the
+# games, from vision), the selector, the controllers (one node per primitive, in one process), and
+# the game report, which ends the run after 10 games.
 cell: maze_agent
 description: Simulated maze played by the observation-only agent (selector and five primitive controllers).
 use_sim_time: true
@@ -24,6 +25,11 @@ nodes:
     params_files: [maze/vision.yaml]
     respawn: true
     respawn_delay: 1.0
+  - name: referee                     # the games as the cell sees them (/maze/game_events), as on a real cell
+    package: lfo_primitives_ros
+    executable: referee
+    params_files: [maze/cell.yaml]
+    required: true
   - name: primitive_selector
     package: lfo_primitives_ros
     executable: primitive_selector

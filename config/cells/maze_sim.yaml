@@ -20,3 +20,8 @@ nodes:
     params_files: [maze/vision.yaml]
     respawn: true
     respawn_delay: 1.0
+  - name: referee                     # the games as the cell sees them (/maze/game_events), as on a real cell
+    package: lfo_primitives_ros
+    executable: referee
+    params_files: [maze/cell.yaml]
+    required: true

@@ -2,3 +2,4 @@
 /**:
   ros__parameters:
     knob_ratio: 0.1            # board tilt per knob angle (driver teleop, demonstrator's hands)
+    stuck_timeout_s: 10.0      # no progress this long is a stuck marble (referee, and the simulator's own judgement)

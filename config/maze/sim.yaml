@@ -9,6 +9,5 @@ maze_sim:
     player: demonstrator
     games: 0
     start_delay_s: 3.0
-    stuck_timeout_s: 10.0
     dynamics_noise: 0.0
     image_noise: 2.0

@@ -39,6 +39,7 @@ setup(
             'primitive_controller = lfo_primitives_ros.nodes.primitive_controller:main',
             'primitive_controllers = lfo_primitives_ros.nodes.primitive_controller:main_all',
             'game_report = lfo_primitives_ros.nodes.game_report:main',
+            'referee = lfo_primitives_ros.nodes.referee:main',
         ],
     },
 )

@@ -24,6 +24,7 @@ def test_the_fixed_names_and_types() -> None:
         '/clock': 'rosgraph_msgs/msg/Clock',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
         '/sim/board': 'sensor_msgs/msg/JointState',
+        '/sim/maze/game_events': 'std_msgs/msg/String',
         '/sim/demonstrator/intent': 'std_msgs/msg/String',
     }
 

@@ -130,10 +130,11 @@ def test_a_bad_description_starts_nothing(processes: ProcessRunner, tmp_path: Pa
 def test_dry_run_prints_what_ros2_run_would_start(processes: ProcessRunner) -> None:
     code, output = processes.run([CELL, 'maze_sim', '--dry-run'], name='cell')
     assert code == 0
-    sim, line, tracker = output.splitlines()
+    sim, line, tracker, referee = output.splitlines()
     assert sim.split()[0].endswith('/lib/lfo_sim_bridge/maze_sim')
     assert line.split()[0].endswith('/lib/lfo_primitives_ros/maze_driver')
     assert tracker.split()[0].endswith('/lib/lfo_vision/blob_tracker')
+    assert referee.split()[0].endswith('/lib/lfo_primitives_ros/referee')
     assert '--ros-args -r __node:=maze_driver --params-file ' in line
     assert '/config/maze/cell.yaml --params-file ' in line
     overrides = Path(line.split()[-1])

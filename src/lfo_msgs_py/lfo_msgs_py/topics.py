@@ -31,6 +31,7 @@ __all__ = [
     'PRIMITIVE_INSTANCES',
     'PRIMITIVE_STATUS',
     'SIM_BOARD',
+    'SIM_GAME_EVENTS',
     'SIM_INTENT',
     'VISION_DEBUG_IMAGE',
     'QosKind',
@@ -178,7 +179,8 @@ MAZE_GAME_EVENTS = TopicSpec(
     name='/maze/game_events',
     msg_type='std_msgs/msg/String',
     qos=QosKind.EVENTS,
-    description='Games started, goals, falls, stuck marbles and resumptions (GameEvent envelope).',
+    description=('Games started, goals, falls, stuck marbles and resumptions (GameEvent envelope), as the referee '
+                 'judges them from what the cell observes.'),
 )
 PRIMITIVE_ACTIVE = TopicSpec(
     name='/primitives/active',
@@ -217,7 +219,14 @@ SIM_BOARD = TopicSpec(
     description='Simulator ground truth of the board tilt (rad, rad/s); never exists on a real cell.',
     simulation_only=True,
 )
-
+SIM_GAME_EVENTS = TopicSpec(
+    name='/sim/maze/game_events',
+    msg_type='std_msgs/msg/String',
+    qos=QosKind.EVENTS,
+    description=("The simulator's own judgement of its games from ground truth (GameEvent envelope): the reference "
+                 "the referee's /maze/game_events are measured against; never exists on a real cell."),
+    simulation_only=True,
+)
 SIM_INTENT = TopicSpec(
     name='/sim/demonstrator/intent',
     msg_type='std_msgs/msg/String',
@@ -240,6 +249,7 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK,
     DIAGNOSTICS,
     SIM_BOARD,
+    SIM_GAME_EVENTS,
     SIM_INTENT,
 )
 """The fixed topics; per-object topics come from :func:`vision_topic` and :func:`sim_object_topic`."""

@@ -39,8 +39,9 @@ PARAMS = (
     Param(name='merge_distance', type=float, default=_DEFAULTS.merge_distance, low=0.0, high=1e3,
           description='An execution this near (weighted distance) a point it was made from adds no new point.'),
     Param(name='source', type=str, default=_DEFAULTS.source, description='The source the practice points are marked with.'),
-    Param(name='settle_s', type=float, default=0.5, low=0.0, high=10.0,
-          description='How long (s, node clock) decisions and game events wait for each other before learning.'),
+    Param(name='settle_s', type=float, default=1.0, low=0.0, high=10.0,
+          description='How long (s, node clock) decisions and game events wait for each other before learning; '
+                      "more than the referee's vanish_s, which it stamps a fall with before it publishes it."),
     Param(name='period_s', type=float, default=0.1, low=0.01, high=10.0,
           description='How often (s, node clock) complete experiences are learned.'),
 )

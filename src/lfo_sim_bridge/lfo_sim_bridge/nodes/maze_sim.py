@@ -2,12 +2,13 @@
 
 It publishes what the real cell would: 60 Hz camera images and camera info, and the motor board's
 frames on an emulated serial line (a pseudo terminal at ``link_path``) that ``maze_driver`` opens
-like the real port. It owns simulated time (``/clock``), runs games as the paper plays them
-(``/maze/game_events``) and, with ``player:=demonstrator``, a scripted person turning the knobs
-(``/sim/demonstrator/intent``). Ground truth goes to ``/sim/marble`` and ``/sim/board`` only.
-After a fall or a stuck marble the person's hand holds the marble off the board (not in the
-images) for ``hand_time_s`` before putting it back; the marble is off the board before the first
-game and between games too.
+like the real port. It owns simulated time (``/clock``), runs games as the paper plays them and,
+with ``player:=demonstrator``, a scripted person turning the knobs (``/sim/demonstrator/intent``).
+Ground truth goes to ``/sim/`` topics only: ``/sim/marble``, ``/sim/board`` and the games as the
+simulator judges them, ``/sim/maze/game_events``. The cell's ``/maze/game_events`` come from the
+``referee`` node, which judges from vision as on a real cell; to let it see a fall, the person's
+hand holds a fallen (or stuck) marble off the board for ``hand_time_s`` before putting it back, and
+the marble is off the board (not in the images) before the first game and between games.
 
 Time modes: ``real_time`` paces board periods against the wall clock (times ``real_time_factor``);
 ``synchronous`` simulates the next period as soon as the driver has answered the last STATUS
@@ -150,7 +151,7 @@ class MazeSimNode(Node):
         self._info_pub = publisher(self, topics.CAMERA_INFO)
         self._marble_pub = publisher(self, topics.sim_object_topic('marble'))
         self._board_pub = publisher(self, topics.SIM_BOARD)
-        self._events_pub = publisher(self, topics.MAZE_GAME_EVENTS)
+        self._events_pub = publisher(self, topics.SIM_GAME_EVENTS)
         self._intent_pub = publisher(self, topics.SIM_INTENT)
         self.create_service(SetBool, '~/set_link_connected', self._set_link_connected)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='simulation', tasks={'simulation': self._health})
