@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import sys
 from collections import Counter
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from rclpy.node import Node
 
@@ -31,8 +32,11 @@ from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.ros.params import declare_parameters
 from lfo_msgs_py.ros.runner import run_node
+from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import GameEvent, GameEventKind
 from lfo_primitives_ros.nodes.tasks import declare_task
+
+T = TypeVar('T')
 
 
 class RefereeNode(Node):
@@ -41,37 +45,28 @@ class RefereeNode(Node):
         task = declare_task(self)
         self._task = self.get_parameter('task').value
         self._referee = task.make_referee(declare_parameters(self, task.referee_params))
-        self._clock_stamp = task.referee_clock_stamp
-        self._object_topic = topics.vision_topic(task.referee_object)
-        self._clock_topic = task.referee_clock
         self._malformed: Counter[str] = Counter()
         self._judged: Counter[str] = Counter()
         self._events_pub = publisher(self, task.game_events)
-        subscription(self, self._object_topic, self._on_object)
-        subscription(self, self._clock_topic, self._on_clock)
+        watched = topics.vision_topic(task.referee_object)
+        self._judge(watched, codecs.object_state_from_msg, self._referee.on_sighting)
+        self._judge(task.referee_clock, task.referee_clock_stamp, self._referee.on_time)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id=self._task, tasks={'games': self._health})
-        self.get_logger().info(f'judging {self._task} games from {self._object_topic.name} and {self._clock_topic.name}')
+        self.get_logger().info(f'judging {self._task} games from {watched.name} and {task.referee_clock.name}')
 
-    def _on_object(self, msg: Any) -> None:
-        try:
-            state = codecs.object_state_from_msg(msg)
-        except codecs.EncodingError as error:
-            self._reject(self._object_topic.name, error)
-            return
-        self._publish(self._referee.on_sighting(state))
+    def _judge(self, topic: TopicSpec, decode: Callable[[Any], T], judge: Callable[[T], list[GameEvent]]) -> None:
+        """Subscribe: each message decoded and judged; one that does not decode is counted (and logged once)."""
+        def receive(msg: Any) -> None:
+            try:
+                value = decode(msg)
+            except codecs.EncodingError as error:
+                if not self._malformed[topic.name]:
+                    self.get_logger().warn(f'ignoring malformed {topic.name} messages: {error} (logged once; counted)')
+                self._malformed[topic.name] += 1
+                return
+            self._publish(judge(value))
 
-    def _on_clock(self, msg: Any) -> None:
-        try:
-            stamp_ns = self._clock_stamp(msg)
-        except codecs.EncodingError as error:
-            self._reject(self._clock_topic.name, error)
-            return
-        self._publish(self._referee.on_time(stamp_ns))
-
-    def _reject(self, topic: str, error: Exception) -> None:
-        if not self._malformed[topic]:
-            self.get_logger().warn(f'ignoring malformed {topic} messages: {error} (logged once; counted)')
-        self._malformed[topic] += 1
+        subscription(self, topic, receive)
 
     def _publish(self, events: list[GameEvent]) -> None:
         for event in events:
@@ -84,15 +79,14 @@ class RefereeNode(Node):
                 self.get_logger().info(text)
 
     def _health(self) -> Health:
-        rejected = {f'rejected {cause}': n for cause, n in sorted(self._referee.rejected.items())}
-        malformed = {f'malformed {topic}': n for topic, n in sorted(self._malformed.items())}
-        values = {**self._referee.summary(), **{f'judged {kind}': n for kind, n in sorted(self._judged.items())},
-                  **rejected, **malformed}
-        refused = sum(self._referee.rejected.values()) + sum(self._malformed.values())
         summary = self._referee.summary()
-        message = f"game {summary.get('game')}, {summary.get('phase')}" + (f', {refused} input(s) refused' if refused else '')
+        refused = {f'rejected {cause}': n for cause, n in sorted(self._referee.rejected.items())} | \
+            {f'malformed {topic}': n for topic, n in sorted(self._malformed.items())}
+        values = {**summary, **{f'judged {kind}': n for kind, n in sorted(self._judged.items())}, **refused}
+        message = f"game {summary.get('game')}, {summary.get('phase')}"
+        if refused:
+            message += f', {sum(refused.values())} input(s) refused'
         return Health(level=Level.OK, message=message, values=values)
-
 
 def main() -> None:
     sys.exit(run_node(RefereeNode, name='referee'))
