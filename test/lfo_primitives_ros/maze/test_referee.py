@@ -106,6 +106,29 @@ def test_a_marble_vanishing_in_a_hole_fell_and_a_hand_putting_it_back_resumes_th
     assert cell.referee.progress.progress == pytest.approx(back[0] - LAYOUT.start[0], abs=1e-3)
 
 
+def test_a_marble_put_back_rolling_resumes_where_it_reappeared_and_may_roll_straight_into_the_goal() -> None:
+    cell = Cell()
+    cell.started()
+    cell.run(0.2, (HOLE.x, HOLE.y + HOLE.radius))
+    cell.run(2.0, None)  # fell, and in the hand
+    goal = LAYOUT.goal
+    back_at = cell.t
+    cell.run(0.4, lambda t: (goal.x - goal.radius - 0.01 + 0.05 * (t - back_at), goal.y))  # put down rolling
+    assert cell.kinds() == [K.STARTED, K.FELL, K.RESUMED, K.GOAL]
+    resumed, goal_event = cell.events[2:]
+    assert resumed.x == pytest.approx(goal.x - goal.radius - 0.01, abs=0.001)
+    assert (goal_event.stamp_ns - resumed.stamp_ns) / S == pytest.approx(0.2, abs=1 / 30)  # when it rolled in
+
+
+def test_a_stuck_marble_a_hand_takes_beside_a_hole_was_stuck_not_fallen() -> None:
+    cell = Cell(RefereeParams(stuck_timeout_s=2.0))
+    cell.started()
+    beside = (HOLE.x, HOLE.y + HOLE.radius + 0.002)
+    cell.run(2.0 - 1 / 240, beside)  # not quite stuck when the hand takes it
+    cell.run(1.0, None)
+    assert cell.kinds() == [K.STARTED, K.STUCK]
+
+
 def test_a_marble_picked_up_and_put_back_elsewhere_is_no_fall_and_play_goes_on_from_there() -> None:
     cell = Cell(RefereeParams(stuck_timeout_s=2.0))
     cell.started()

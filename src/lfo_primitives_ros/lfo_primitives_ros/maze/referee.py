@@ -6,19 +6,21 @@ marble off the board. :class:`MazeReferee` turns sightings of the marble (vision
 the ``board`` frame) and the passing of time (the board's joint states, which keep coming whether
 the marble is seen or not) into the same game events:
 
-- STARTED: no game is running and the marble rests at the layout's start (seen within
-  ``start_radius_m`` of it for ``rest_s``).
+- STARTED: no game is running and the marble is put at the layout's start: seen within
+  ``start_radius_m`` of it for ``rest_s``.
 - GOAL: the marble is seen inside the goal, or vanishes inside its footprint (a goal that is a
-  hole swallows it, as the simulator's hand takes it out).
+  hole swallows it).
 - FELL: the marble vanishes inside a hole's footprint (its radius plus ``footprint_margin_m``)
   and stays unseen for ``vanish_s``.
 - STUCK: no progress along the reference path for ``stuck_timeout_s``: the simulator's rule,
-  the same :class:`PathProgress`.
-- RESUMED: after a failure, a hand put the marble back: it rests (``rest_s``) having been off the
-  board, or at least ``resume_distance_m`` from where it failed; the game goes on from where it
-  reappeared, as the paper's person went on.
-- ABORTED: no goal within ``max_game_s``; or, during a game, the marble comes back to rest at the
-  start after it was off the board: the person starts over (that game is aborted, the next starts).
+  the same :class:`PathProgress`. A marble that vanishes at that moment (a hand takes it) was stuck.
+- RESUMED: after a fall, or a stuck marble a hand took, the marble is seen back for ``rest_s``;
+  after a stuck marble that stayed in view, it rests (within ``rest_tolerance_m`` for ``rest_s``)
+  at least ``resume_distance_m`` from where it stuck. The game goes on from where it came back
+  (the event's place and time), as the paper's person went on.
+- ABORTED: no goal within ``max_game_s``; or, during a game, the marble comes back to the start
+  after it was gone and stays there ``rest_s``: the person starts over (that game is aborted, the
+  next starts).
 
 What is not a fall: a marble unseen anywhere else (occluded by a hand, frames missed) is a dropout
 and nothing is judged. One unseen for longer than ``lost_after_s`` (picked up, a vision node
@@ -28,14 +30,13 @@ frame, with non-finite values or older than the last one are counted in :attr:`r
 judged.
 
 Each event carries the time it happened (a fall: the marble's last sighting; a start or a
-resumption: the first sighting of the rest), which the referee knows only later, by up to
-``vanish_s`` or ``rest_s``. Nothing here imports rclpy: the ``referee`` node and the in-process
+resumption: the first sighting there), which the referee knows only later, by up to ``vanish_s``
+or ``rest_s``. Nothing here imports rclpy: the ``referee`` node and the in-process
 agreement check (``lfo_sim_bridge.maze.referee_agreement``) run this same object.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
 from collections import Counter
@@ -63,10 +64,11 @@ class RefereeParams:
     frame_id: str = frames.BOARD
     """The frame sightings must be in."""
     rest_s: float = 0.1
-    """A marble seen this long within ``rest_tolerance_m`` of where it was first seen is at rest."""
+    """How long the marble must be seen where it was put (the start, back on the board) or came to rest."""
     rest_tolerance_m: float = 0.002
+    """A marble seen within this of where it was first seen is at rest there."""
     start_radius_m: float = 0.005
-    """A marble at rest this near the layout's start is at the start."""
+    """A marble this near the layout's start is at the start."""
     footprint_margin_m: float = 0.004
     """A hole's footprint is its radius plus this: the last camera frame sees a falling marble just short of it."""
     vanish_s: float = 0.3
@@ -125,22 +127,37 @@ class PathProgress:
 
 class Phase(enum.Enum):
     WAITING = 'waiting'
-    """No game: waiting for the marble to rest at the start."""
+    """No game: waiting for the marble to be put at the start."""
     PLAYING = 'playing'
     INTERRUPTED = 'interrupted'
-    """After a fall or a stuck marble, until a hand has put the marble back and it rests."""
+    """After a fall or a stuck marble, until a hand has put the marble back."""
 
 
-@dataclass(frozen=True, slots=True)
-class _Rest:
-    """A run of sightings all within the rest tolerance of its first one."""
+class _Dwell:
+    """Since when the marble has been seen inside a circle, without a gap in the sightings longer than ``max_gap_ns``.
 
-    first_ns: int
-    x: float
-    y: float
-    last_ns: int
-    after_loss: bool
-    """The run began where the marble reappeared after it was off the board."""
+    The circle is ``radius`` around ``centre``, or around the first of the sightings (where the marble
+    came to rest) when there is no centre. ``after_loss``: that first sighting was the marble's return
+    after it was gone.
+    """
+
+    def __init__(self, radius: float, max_gap_ns: int, centre: tuple[float, float] | None = None) -> None:
+        self.radius, self.max_gap_ns, self.centre = radius, max_gap_ns, centre
+        self.first: ObjectState | None = None
+        self.after_loss = False
+        self._last_ns = 0
+
+    def update(self, state: ObjectState, *, lost: bool) -> None:
+        first, centre = self.first, self.centre
+        goes_on = first is not None and not lost and state.stamp_ns - self._last_ns <= self.max_gap_ns and \
+            math.dist((state.x, state.y), centre or (first.x, first.y)) <= self.radius
+        if not goes_on:
+            inside = centre is None or math.dist((state.x, state.y), centre) <= self.radius
+            self.first, self.after_loss = (state, lost) if inside else (None, False)
+        self._last_ns = state.stamp_ns
+
+    def lasted(self, duration_ns: int) -> bool:
+        return self.first is not None and self._last_ns - self.first.stamp_ns >= duration_ns
 
 
 class MazeReferee:
@@ -156,17 +173,19 @@ class MazeReferee:
         self.sightings = 0
         self._now_ns = -1
         self._last: ObjectState | None = None
-        self._rest: _Rest | None = None
+        self._rest_ns = round(params.rest_s * _NS)
+        self._lost_ns = round(params.lost_after_s * _NS)
+        self._vanish_ns = round(params.vanish_s * _NS)
+        self._at_start = _Dwell(params.start_radius_m, self._rest_ns, centre=layout.start)
+        self._still = _Dwell(params.rest_tolerance_m, self._rest_ns)
+        self._seen = _Dwell(math.inf, self._rest_ns)
         self._vanishing: Hole | None = None
         """The footprint (a hole or the goal) the last sighting was in, while a game is played."""
         self._started_ns = 0
         self._falls = self._stuck = 0
         self._failed_at = (0.0, 0.0)
         self._gone = False
-        """Since the failure, the marble was off the board (a hand took it)."""
-        self._lost_ns = round(params.lost_after_s * _NS)
-        self._vanish_ns = round(params.vanish_s * _NS)
-        self._rest_ns = round(params.rest_s * _NS)
+        """Since the failure, the marble was off the board (fallen, or a hand took it)."""
 
     # -- input ------------------------------------------------------------------------------------
     def on_time(self, stamp_ns: int) -> list[GameEvent]:
@@ -184,18 +203,18 @@ class MazeReferee:
             return [self._end(stamp_ns, GameEventKind.ABORTED, last.x, last.y, f'no goal within {self.params.max_game_s:g} s')]
         if self.phase is not Phase.PLAYING:
             return []
-        if self._vanishing is not None:
-            if unseen_ns < self._vanish_ns:
-                return []  # falling, or a dropout over a hole: no other judgement until it is known which
-            hole = self._vanishing
-            if hole is self.layout.goal:
-                return [self._goal(last)]
-            self._falls += 1
-            return [self._fail(last.stamp_ns, GameEventKind.FELL, last, f'hole at ({hole.x:.3f}, {hole.y:.3f})')]
-        if unseen_ns <= self._lost_ns and self.progress.stalled(stamp_ns / _NS, self.params.stuck_timeout_s):
+        timeout_s = self.params.stuck_timeout_s
+        # A marble unseen a moment may be falling, or occluded, or taken by a hand: a stuck one is still stuck.
+        if unseen_ns <= self._lost_ns and self.progress.stalled(stamp_ns / _NS, timeout_s):
             self._stuck += 1
-            return [self._fail(stamp_ns, GameEventKind.STUCK, last, f'no progress for {self.params.stuck_timeout_s:g} s')]
-        return []
+            return [self._fail(stamp_ns, GameEventKind.STUCK, last, f'no progress for {timeout_s:g} s')]
+        hole = self._vanishing
+        if hole is None or unseen_ns < self._vanish_ns:
+            return []
+        if hole is self.layout.goal:
+            return [self._goal(last)]
+        self._falls += 1
+        return [self._fail(last.stamp_ns, GameEventKind.FELL, last, f'hole at ({hole.x:.3f}, {hole.y:.3f})')]
 
     def on_sighting(self, state: ObjectState) -> list[GameEvent]:
         """The marble as vision saw it; the events it completes (time up to its stamp first)."""
@@ -207,30 +226,29 @@ class MazeReferee:
         events = self.on_time(state.stamp_ns)
         last, self._last = self._last, state
         lost = last is None or state.stamp_ns - last.stamp_ns > self._lost_ns
-        rest = self._rest
-        if rest is None or lost or math.hypot(state.x - rest.x, state.y - rest.y) > self.params.rest_tolerance_m:
-            rest = _Rest(state.stamp_ns, state.x, state.y, state.stamp_ns, lost)
-        else:
-            rest = _Rest(rest.first_ns, rest.x, rest.y, state.stamp_ns, rest.after_loss)
-        self._rest = rest
-        resting = rest.last_ns - rest.first_ns >= self._rest_ns
-        at_start = resting and math.dist((rest.x, rest.y), self.layout.start) <= self.params.start_radius_m
+        for dwell in (self._at_start, self._still, self._seen):
+            dwell.update(state, lost=lost)
+        rest_ns = self._rest_ns
         if self.phase is Phase.WAITING:
-            if at_start:
-                events.append(self._start(rest))
-        elif self.phase is Phase.INTERRUPTED:
+            if self._at_start.lasted(rest_ns):
+                events.append(self._start())
+            return events
+        if self.phase is Phase.INTERRUPTED:
             self._gone = self._gone or lost
-            if at_start and self._gone:
-                events += self._start_over(rest)
-            elif resting and (self._gone or math.dist((rest.x, rest.y), self._failed_at) >= self.params.resume_distance_m):
-                events.append(self._resume(rest, state))
-        elif at_start and rest.after_loss:
-            events += self._start_over(rest)
+            if self._gone and self._at_start.lasted(rest_ns):
+                return events + self._start_over()
+            if self._gone and (self._seen.lasted(rest_ns) or self._in_goal(state)):
+                events.append(self._resume(self._seen, state))  # where the hand put it back
+            elif not self._gone and self._still.lasted(rest_ns) and self._moved_on():
+                events.append(self._resume(self._still, state))  # nudged on, and at rest again
+            else:
+                return events
+        elif self._at_start.after_loss and self._at_start.lasted(rest_ns):
+            return events + self._start_over()
         else:
             self._play(state, lost)
-            goal = self.layout.goal
-            if math.hypot(state.x - goal.x, state.y - goal.y) < goal.radius:
-                events.append(self._goal(state))
+        if self._in_goal(state):
+            events.append(self._goal(state))
         return events
 
     def _invalid(self, state: ObjectState) -> str:
@@ -258,29 +276,44 @@ class MazeReferee:
                 return hole
         return None
 
+    def _in_goal(self, state: ObjectState) -> bool:
+        goal = self.layout.goal
+        return math.hypot(state.x - goal.x, state.y - goal.y) < goal.radius
+
+    def _moved_on(self) -> bool:
+        first = self._still.first
+        return first is not None and math.dist((first.x, first.y), self._failed_at) >= self.params.resume_distance_m
+
     def _event(self, stamp_ns: int, kind: GameEventKind, x: float, y: float, detail: str = '') -> GameEvent:
         return GameEvent(stamp_ns=stamp_ns, game=self.game, kind=kind, x=x, y=y, detail=detail)
 
-    def _start(self, rest: _Rest) -> GameEvent:
+    def _start(self) -> GameEvent:
+        at = self._at_start.first
+        assert at is not None
         self.game += 1
         self.phase = Phase.PLAYING
-        self._started_ns = rest.first_ns
+        self._started_ns = at.stamp_ns
         self._falls = self._stuck = 0
         self._vanishing = None
-        self._rest = dataclasses.replace(rest, after_loss=False)  # this rest started the game: not a start over
-        self.progress.restart(rest.first_ns / _NS, 0.0)
-        return self._event(rest.first_ns, GameEventKind.STARTED, rest.x, rest.y)
+        self._at_start.after_loss = False  # this return started the game: it is no start over
+        self.progress.restart(at.stamp_ns / _NS, 0.0)
+        return self._event(at.stamp_ns, GameEventKind.STARTED, at.x, at.y)
 
-    def _resume(self, rest: _Rest, now: ObjectState) -> GameEvent:
+    def _resume(self, dwell: _Dwell, now: ObjectState) -> GameEvent:
+        at = dwell.first
+        assert at is not None
         self.phase = Phase.PLAYING
-        self._rest = dataclasses.replace(rest, after_loss=False)  # its return is judged: no start over
-        self.progress.restart(rest.first_ns / _NS, self.layout.path.progress(rest.x, rest.y))
+        self._at_start.after_loss = False
+        self.progress.restart(at.stamp_ns / _NS, self.layout.path.progress(at.x, at.y))
+        self.progress.update(now.stamp_ns / _NS, now.x, now.y)
         self._vanishing = self._footprint(now.x, now.y)
-        return self._event(rest.first_ns, GameEventKind.RESUMED, rest.x, rest.y)
+        return self._event(at.stamp_ns, GameEventKind.RESUMED, at.x, at.y)
 
-    def _start_over(self, rest: _Rest) -> list[GameEvent]:
-        aborted = self._end(rest.first_ns, GameEventKind.ABORTED, rest.x, rest.y, 'put back at the start')
-        return [aborted, self._start(rest)]
+    def _start_over(self) -> list[GameEvent]:
+        at = self._at_start.first
+        assert at is not None
+        aborted = self._end(at.stamp_ns, GameEventKind.ABORTED, at.x, at.y, 'put back at the start')
+        return [aborted, self._start()]
 
     def _end(self, stamp_ns: int, kind: GameEventKind, x: float, y: float, detail: str) -> GameEvent:
         self.phase = Phase.WAITING
