@@ -18,9 +18,10 @@ from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner
 
 pytestmark = pytest.mark.integration
 
-EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment'],
+EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment', 'maze_referee_agreement'],
                'lfo_primitives_ros': ['cell', 'maze_driver', 'recognize_demonstrations', 'primitive_recognizer',
-                                      'primitive_selector', 'primitive_controller', 'primitive_controllers', 'game_report']}
+                                      'primitive_selector', 'primitive_controller', 'primitive_controllers', 'referee',
+                                      'game_report']}
 PACKAGES = ['lfo_msgs_py', 'lfo_vision', 'lfo_primitives_ros', 'lfo_sim_bridge']
 
 
