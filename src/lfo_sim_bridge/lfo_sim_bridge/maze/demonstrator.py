@@ -106,6 +106,10 @@ class Demonstrator:
         self._seen.clear()
         self._log(now_s)
 
+    def knobs(self, now_s: float, marble: MarbleState, *, on_board: bool) -> tuple[float, float]:
+        """The knob angles now: the player's, or level (let go) while the marble is off the board, in a hand."""
+        return self.act(now_s, marble) if on_board else (0.0, 0.0)
+
     def act(self, now_s: float, marble: MarbleState) -> tuple[float, float]:
         """The knob angles (rad) the player holds now, having seen the marble as it is now."""
         p = self.params

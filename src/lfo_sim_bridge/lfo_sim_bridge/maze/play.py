@@ -67,8 +67,8 @@ def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.
     frames = []
     started = time.perf_counter()
     while events[-1].kind not in (GameEventKind.GOAL, GameEventKind.ABORTED):
-        on_board = maze.cell.marble_on_board
-        maze.cell.board.knobs = list(player.act(maze.time_s, maze.cell.physics.state)) if on_board else [0.0, 0.0]
+        maze.cell.board.knobs = list(player.knobs(maze.time_s, maze.cell.physics.state,
+                                                  on_board=maze.cell.marble_on_board))
         for event in maze.step():
             events.append(event)
             if event.kind is GameEventKind.RESUMED:

@@ -235,9 +235,8 @@ class MazeSimNode(Node):
         cell = self._cell
         with self._lock:
             cell.receive(self._link.read())
-            if self._player is not None:  # the person turns the knobs while the marble is on the board
-                cell.board.knobs = list(self._player.act(cell.time_s, cell.physics.state)) \
-                    if cell.marble_on_board else [0.0, 0.0]
+            if self._player is not None:
+                cell.board.knobs = list(self._player.knobs(cell.time_s, cell.physics.state, on_board=cell.marble_on_board))
             data, events = cell.step()
             self._link.write(data)
         now = cell.time_s
