@@ -160,7 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='maze_referee_agreement', description=__doc__.split('\n\n')[0])
     parser.add_argument('--games', type=int, default=50)
     parser.add_argument('--seed', type=int, default=0, help='game i is simulated with seed + i')
-    parser.add_argument('--dynamics-noise', type=float, default=2.5,
+    parser.add_argument('--dynamics-noise', type=float, default=2.0,
                         help='standard deviation (m/s^2) of random accelerations of the marble: the failures')
     parser.add_argument('--stuck-timeout', type=float, default=5.0,
                         help='seconds without progress that make a stuck marble, for both referees')
