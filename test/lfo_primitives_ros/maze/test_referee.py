@@ -73,6 +73,18 @@ def test_a_game_starts_when_the_marble_rests_at_the_start_and_ends_in_the_goal()
     assert cell.referee.phase is Phase.WAITING
 
 
+def test_a_marble_grazing_the_goal_within_visions_error_is_not_in_it_and_one_vanishing_into_it_is() -> None:
+    cell = Cell()
+    cell.started()
+    goal = LAYOUT.goal
+    cell.run(0.5, lambda t: (goal.x - 0.02 + 0.08 * (t - 0.5), goal.y + goal.radius - 0.0005))  # along its edge
+    assert cell.kinds() == [K.STARTED]
+    cell.run(0.1, (goal.x - goal.radius - 0.002, goal.y))
+    last_seen = cell.t - (cell.period % 4) / 240
+    cell.run(0.5, None)  # it dropped into the goal
+    assert cell.kinds() == [K.STARTED, K.GOAL] and cell.events[-1].stamp_ns == round(last_seen * S)
+
+
 def test_a_marble_lost_for_a_few_frames_is_no_fall_even_over_a_hole_nor_is_one_occluded_elsewhere() -> None:
     cell = Cell()
     cell.started()

@@ -8,8 +8,9 @@ the marble is seen or not) into the same game events:
 
 - STARTED: no game is running and the marble is put at the layout's start: seen within
   ``start_radius_m`` of it for ``rest_s``.
-- GOAL: the marble is seen inside the goal, or vanishes inside its footprint (a goal that is a
-  hole swallows it).
+- GOAL: the marble is seen inside the goal, ``goal_margin_m`` past its edge (a marble grazing the
+  edge is in or out by less than vision's error), or vanishes inside its footprint (a goal that is
+  a hole swallows it).
 - FELL: the marble vanishes inside a hole's footprint (its radius plus ``footprint_margin_m``)
   and stays unseen for ``vanish_s``.
 - STUCK: no progress along the reference path for ``stuck_timeout_s``: the simulator's rule,
@@ -69,6 +70,8 @@ class RefereeParams:
     """A marble seen within this of where it was first seen is at rest there."""
     start_radius_m: float = 0.005
     """A marble this near the layout's start is at the start."""
+    goal_margin_m: float = 0.001
+    """A marble seen this far inside the goal's edge is in the goal: more than vision's error, a few tenths of a mm."""
     footprint_margin_m: float = 0.004
     """A hole's footprint is its radius plus this: the last camera frame sees a falling marble just short of it."""
     vanish_s: float = 0.3
@@ -278,7 +281,7 @@ class MazeReferee:
 
     def _in_goal(self, state: ObjectState) -> bool:
         goal = self.layout.goal
-        return math.hypot(state.x - goal.x, state.y - goal.y) < goal.radius
+        return math.hypot(state.x - goal.x, state.y - goal.y) < goal.radius - self.params.goal_margin_m
 
     def _moved_on(self) -> bool:
         first = self._still.first

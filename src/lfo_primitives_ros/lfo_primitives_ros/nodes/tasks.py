@@ -147,6 +147,8 @@ TASKS: dict[str, TaskBinding] = {
                   description='How far a marble at rest may seem to move (vision noise, a rocking marble).'),
             Param(name='start_radius_m', type=float, default=_MAZE_REFEREE.start_radius_m, low=1e-3, high=0.1,
                   description='A marble seen this near the start for rest_s begins a game.'),
+            Param(name='goal_margin_m', type=float, default=_MAZE_REFEREE.goal_margin_m, low=1e-4, high=0.01,
+                  description="A marble seen this far inside the goal's edge is in the goal."),
             Param(name='footprint_margin_m', type=float, default=_MAZE_REFEREE.footprint_margin_m, low=1e-4, high=0.05,
                   description="Added to a hole's radius: where a marble that vanishes has fallen in."),
             Param(name='vanish_s', type=float, default=_MAZE_REFEREE.vanish_s, low=0.02, high=10.0,
