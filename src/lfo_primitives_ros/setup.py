@@ -29,6 +29,7 @@ setup(
             'primitive_controllers = lfo_primitives_ros.nodes.primitive_controller:main_all',
             'game_report = lfo_primitives_ros.nodes.game_report:main',
             'scene_markers = lfo_primitives_ros.nodes.scene_markers:main',
+            'referee = lfo_primitives_ros.nodes.referee:main',
         ],
     },
 )

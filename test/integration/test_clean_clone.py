@@ -18,9 +18,11 @@ from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner
 
 pytestmark = pytest.mark.integration
 
-EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment'], 'lfo_bringup': ['cell'],
+EXECUTABLES = {'lfo_sim_bridge': ['sim_clock', 'maze_sim', 'maze_experiment', 'maze_referee_agreement'],
+               'lfo_bringup': ['cell'],
                'lfo_primitives_ros': ['maze_driver', 'recognize_demonstrations', 'primitive_recognizer',
-                                      'primitive_selector', 'primitive_controller', 'primitive_controllers', 'game_report']}
+                                      'primitive_selector', 'primitive_controller', 'primitive_controllers', 'referee',
+                                      'game_report', 'scene_markers']}
 PACKAGES = ['lfo_msgs_py', 'lfo_vision', 'lfo_primitives_ros', 'lfo_sim_bridge', 'lfo_bringup']
 
 

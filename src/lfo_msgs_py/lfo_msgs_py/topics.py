@@ -32,6 +32,7 @@ __all__ = [
     'SCENE_AGENT_MARKERS',
     'SCENE_MARKERS',
     'SIM_BOARD',
+    'SIM_GAME_EVENTS',
     'SIM_INTENT',
     'VISION_DEBUG_IMAGE',
     'QosKind',
@@ -180,7 +181,8 @@ MAZE_GAME_EVENTS = TopicSpec(
     name='/maze/game_events',
     msg_type='std_msgs/msg/String',
     qos=QosKind.EVENTS,
-    description='Games started, goals, falls, stuck marbles and resumptions (GameEvent envelope).',
+    description=('Games started, goals, falls, stuck marbles and resumptions (GameEvent envelope), as the referee '
+                 'judges them from what the cell observes.'),
 )
 PRIMITIVE_ACTIVE = TopicSpec(
     name='/primitives/active',
@@ -237,7 +239,14 @@ SIM_BOARD = TopicSpec(
     description='Simulator ground truth of the board tilt (rad, rad/s); never exists on a real cell.',
     simulation_only=True,
 )
-
+SIM_GAME_EVENTS = TopicSpec(
+    name='/sim/maze/game_events',
+    msg_type='std_msgs/msg/String',
+    qos=QosKind.EVENTS,
+    description=("The simulator's own judgement of its games from ground truth (GameEvent envelope): the reference "
+                 "the referee's /maze/game_events are measured against; never exists on a real cell."),
+    simulation_only=True,
+)
 SIM_INTENT = TopicSpec(
     name='/sim/demonstrator/intent',
     msg_type='std_msgs/msg/String',
@@ -262,6 +271,7 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK,
     DIAGNOSTICS,
     SIM_BOARD,
+    SIM_GAME_EVENTS,
     SIM_INTENT,
 )
 """The fixed topics; per-object topics come from :func:`vision_topic` and :func:`sim_object_topic`."""

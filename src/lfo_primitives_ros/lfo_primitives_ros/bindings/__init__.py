@@ -29,8 +29,8 @@ from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
-__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'SceneDrawing', 'TaskBinding', 'declare_task',
-           'load_task', 'task_param']
+__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing', 'TaskBinding',
+           'declare_task', 'load_task', 'task_param']
 
 
 class Observations(Protocol):
@@ -42,6 +42,21 @@ class Observations(Protocol):
     @property
     def rejected(self) -> Mapping[str, int]:
         """Malformed messages per topic, never acted on."""
+        ...
+
+
+class Referee(Protocol):
+    """A task's referee: game events from sightings of the object the game is about and from time passing."""
+
+    rejected: Mapping[str, int]
+    """Inputs it refused to judge, by cause."""
+
+    def on_sighting(self, state: ObjectState) -> list[GameEvent]: ...
+
+    def on_time(self, stamp_ns: int) -> list[GameEvent]: ...
+
+    def summary(self) -> Mapping[str, object]:
+        """What it is judging now, for diagnostics."""
         ...
 
 
@@ -105,6 +120,15 @@ class TaskBinding:
     """``make_recognizer(values, follow_games)`` from the values of ``recognizer_params``; raises ParameterError.
     With ``follow_games=False`` (a cell where nothing referees games) all play is one game."""
     recognizer_inputs: tuple[RecognizerInput, ...]
+    referee_object: str
+    """The object whose vision topic (``/vision/<object>``) the referee judges from."""
+    referee_clock: TopicSpec
+    """A topic that keeps coming whether the object is seen or not: the referee's sense of time passing."""
+    referee_clock_stamp: Callable[[Any], int]
+    """The stamp (ns) of a ``referee_clock`` message; raises EncodingError for one that does not decode."""
+    referee_params: tuple[Param, ...]
+    make_referee: Callable[[Mapping[str, Any]], Referee]
+    """The referee from the node's values of ``referee_params``; raises ParameterError."""
     tracked_objects: tuple[str, ...]
     """The objects vision tracks for the task (``/vision/<name>``)."""
     scene_params: tuple[Param, ...]

@@ -28,6 +28,7 @@ from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
+from lfo_primitives_ros.maze.referee import MazeReferee, RefereeParams, referee_params
 from lfo_primitives_ros.maze.scene import MazeScene
 from lfo_primitives_ros.maze.task import ContactParams, Observation, ObservationAssembler
 
@@ -89,7 +90,16 @@ def _recognizer(config: Mapping[str, Any], follow_games: bool) -> PlayObserver:
     return PlayObserver(MazeRecognizer(_layout(config), ContactParams(), source='live'), follow_games=follow_games)
 
 
+def _referee(config: Mapping[str, Any]) -> MazeReferee:
+    layout = _layout(config)
+    try:
+        return MazeReferee(layout, referee_params(config))
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
+
+
 _DEFAULTS = ControllerParams()
+_REFEREE = RefereeParams()
 
 BINDING = TaskBinding(
     name='maze',
@@ -121,4 +131,33 @@ BINDING = TaskBinding(
     tracked_objects=('marble',),
     scene_params=(_LAYOUT_PARAM,),
     make_scene=lambda config: MazeScene(_layout(config)),
+    referee_object='marble',
+    referee_clock=topics.MAZE_JOINT_STATES,
+    referee_clock_stamp=lambda msg: codecs.board_tilt_from_msg(msg).stamp_ns,
+    referee_params=(
+        _LAYOUT_PARAM,
+        Param(name='stuck_timeout_s', type=float, default=_REFEREE.stuck_timeout_s, low=0.5, high=600.0,
+              description='No progress along the reference path for this long is a stuck marble.'),
+        Param(name='max_game_s', type=float, default=_REFEREE.max_game_s, low=1.0, high=86400.0,
+              description='A game without a goal for this long is aborted.'),
+        Param(name='frame_id', type=str, default=_REFEREE.frame_id,
+              description='The frame marble sightings must be in; others are rejected.'),
+        Param(name='rest_s', type=float, default=_REFEREE.rest_s, low=0.01, high=10.0,
+              description='How long the marble must be seen where it was put (the start, back on the board).'),
+        Param(name='rest_tolerance_m', type=float, default=_REFEREE.rest_tolerance_m, low=1e-4, high=0.05,
+              description='How far a marble at rest may seem to move (vision noise, a rocking marble).'),
+        Param(name='start_radius_m', type=float, default=_REFEREE.start_radius_m, low=1e-3, high=0.1,
+              description='A marble seen this near the start for rest_s begins a game.'),
+        Param(name='goal_margin_m', type=float, default=_REFEREE.goal_margin_m, low=1e-4, high=0.01,
+              description="A marble seen this far inside the goal's edge is in the goal."),
+        Param(name='footprint_margin_m', type=float, default=_REFEREE.footprint_margin_m, low=1e-4, high=0.05,
+              description="Added to a hole's radius: where a marble that vanishes has fallen in."),
+        Param(name='vanish_s', type=float, default=_REFEREE.vanish_s, low=0.02, high=10.0,
+              description="A marble unseen this long since it was seen in a hole's footprint fell in."),
+        Param(name='lost_after_s', type=float, default=_REFEREE.lost_after_s, low=0.02, high=60.0,
+              description='A marble unseen this long was taken off the board; its progress is looked for anew.'),
+        Param(name='resume_distance_m', type=float, default=_REFEREE.resume_distance_m, low=1e-3, high=0.5,
+              description='A stuck marble at rest this far from where it stuck was moved on: play resumes.'),
+    ),
+    make_referee=_referee,
 )
