@@ -26,16 +26,17 @@ CELL = executable('lfo_bringup', 'cell')
 def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
     """In synchronous time, so the game is the seed's whatever the load; it takes as long as a busy machine needs.
 
-    No images: the demonstrator plays from the simulator's truth, and rendering would only slow the game down.
+    No images: the demonstrator plays from the simulator's truth, and rendering would only slow the game down;
+    so no vision and no referee either: the game is followed as the simulator judges it (``/sim/maze/game_events``).
     """
     path = maze_cell(tmp_path, sim={'time_mode': 'synchronous', 'games': 1, 'start_delay_s': 2.0, 'seed': 4,
                                     'publish_images': False})
     processes.start([CELL, path], name='cell')
     events: list[GameEvent] = []
     intents: list[str] = []
-    probe.node.create_subscription(topics.MAZE_GAME_EVENTS.msg_class(), topics.MAZE_GAME_EVENTS.name,
+    probe.node.create_subscription(topics.SIM_GAME_EVENTS.msg_class(), topics.SIM_GAME_EVENTS.name,
                                    lambda m: events.append(codecs.envelope_from_msg(m, GameEvent)),
-                                   qos_profile(topics.MAZE_GAME_EVENTS))
+                                   qos_profile(topics.SIM_GAME_EVENTS))
     probe.node.create_subscription(topics.SIM_INTENT.msg_class(), topics.SIM_INTENT.name,
                                    lambda m: intents.append(m.data), qos_profile(topics.SIM_INTENT))
     assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 840), events
