@@ -22,22 +22,29 @@ HOLE = LAYOUT.holes[1]  # in the top lane, away from the top wall
 class Cell:
     """What a real cell gives the referee: sightings at 60 Hz (when the camera sees the marble), joint states at 240 Hz."""
 
-    def __init__(self, params: RefereeParams | None = None) -> None:
+    def __init__(self, params: RefereeParams | None = None, *, latency_s: float = 0.0) -> None:
         self.referee = MazeReferee(LAYOUT, params or RefereeParams())
         self.t = 0.0
         self.events: list[GameEvent] = []
         self.period = 0
+        self.latency_periods = round(latency_s * 240)
+        """Vision's lag: a camera frame's sighting arrives this much after the joint states of its time."""
 
-    def run(self, seconds: float, where: Callable[[float], tuple[float, float]] | tuple[float, float] | None) -> None:
-        """``seconds`` of play; the marble where ``where`` puts it (a point, a function of time, None: unseen)."""
+    def run(self, seconds: float, where: Callable[[float], tuple[float, float]] | tuple[float, float] | None, *,
+            every: int = 4) -> None:
+        """``seconds`` of play; the marble where ``where`` puts it (a point, a function of time, None: unseen).
+
+        Seen in every ``every``-th board period (4: each 60 Hz camera frame); reported ``latency_s`` late.
+        """
         for _ in range(round(seconds * 240)):
             self.period += 1
             self.t = self.period / 240
-            stamp = round(self.t * S)
-            self.events += self.referee.on_time(stamp)
-            if self.period % 4 == 0 and where is not None:
-                x, y = where(self.t) if callable(where) else where
-                self.events += self.referee.on_sighting(sighting(stamp, x, y))
+            self.events += self.referee.on_time(round(self.t * S))
+            taken = self.t - self.latency_periods / 240
+            if self.period % every == 0 and where is not None:
+                x, y = where(taken) if callable(where) else where
+                vx, vy = ((where(taken + 1e-3)[i] - (x, y)[i]) / 1e-3 for i in (0, 1)) if callable(where) else (0.0, 0.0)
+                self.events += self.referee.on_sighting(sighting(round(taken * S), x, y, vx=vx, vy=vy))
 
     def kinds(self) -> list[GameEventKind]:
         return [e.kind for e in self.events]
@@ -49,8 +56,9 @@ class Cell:
         return self.t
 
 
-def sighting(stamp_ns: int, x: float, y: float, *, frame_id: str = 'board', vx: float = 0.0) -> ObjectState:
-    return ObjectState(stamp_ns=stamp_ns, frame_id=frame_id, object_name='marble', x=x, y=y, vx=vx, vy=0.0)
+def sighting(stamp_ns: int, x: float, y: float, *, frame_id: str = 'board', vx: float = 0.0,
+             vy: float = 0.0) -> ObjectState:
+    return ObjectState(stamp_ns=stamp_ns, frame_id=frame_id, object_name='marble', x=x, y=y, vx=vx, vy=vy)
 
 
 def rolling(t0: float, x0: float, speed: float = 0.05) -> Callable[[float], tuple[float, float]]:
@@ -139,6 +147,25 @@ def test_a_stuck_marble_a_hand_takes_beside_a_hole_was_stuck_not_fallen() -> Non
     cell.run(2.0 - 1 / 240, beside)  # not quite stuck when the hand takes it
     cell.run(1.0, None)
     assert cell.kinds() == [K.STARTED, K.STUCK]
+
+
+def test_late_sightings_are_no_dropout_and_frames_lost_before_a_fall_still_show_where_it_went() -> None:
+    late = Cell(RefereeParams(stuck_timeout_s=2.0), latency_s=0.5)  # vision half a second behind the board
+    late.run(1.0, LAYOUT.start)
+    late.run(1.0, (HOLE.x, HOLE.y + HOLE.radius + 0.002))  # beside the hole, seen late all the while
+    assert late.kinds() == [K.STARTED]
+    late.run(1.5, (HOLE.x, HOLE.y + HOLE.radius + 0.002))
+    [_, stuck] = late.events
+    assert stuck.kind is K.STUCK  # judged in the sightings' time: 2 s after the last progress they showed
+    assert stuck.stamp_ns == pytest.approx(late.events[0].stamp_ns + (1.0 + 2.0) * S, abs=S / 30)
+
+    for carry_s, judged in ((RefereeParams().carry_s, [K.STARTED, K.FELL]), (0.001, [K.STARTED])):
+        busy = Cell(RefereeParams(carry_s=carry_s))
+        t0 = busy.started()
+        # Seen at 20 Hz (two frames in three lost), last 14 mm from the hole's centre, 2.5 mm outside its footprint.
+        busy.run(0.2, lambda t, t0=t0: (HOLE.x, HOLE.y + 0.03 - 0.08 * (t - t0)), every=12)
+        busy.run(0.5, None)
+        assert busy.kinds() == judged
 
 
 def test_a_marble_picked_up_and_put_back_elsewhere_is_no_fall_and_play_goes_on_from_there() -> None:

@@ -25,10 +25,14 @@ the marble is seen or not) into the same game events:
 
 What is not a fall: a marble unseen anywhere else (occluded by a hand, frames missed) is a dropout
 and nothing is judged. One unseen for longer than ``lost_after_s`` (picked up, a vision node
-restarting) is looked for anew along the whole path where it reappears, and its stuck clock
-starts again there: time it was not seen is not time without progress. Sightings in another
-frame, with non-finite values or older than the last one are counted in :attr:`rejected` and never
-judged.
+restarting) is looked for anew along the whole path where it reappears: it made progress if it is
+back further on. Sightings in another frame, with non-finite values or older than the last one are
+counted in :attr:`rejected` and never judged.
+
+Vision is late and, on a busy computer, drops frames. So how long the marble has been unseen is
+counted on the clock from when its last sighting arrived, not from when it was taken (a sighting
+0.5 s late is no fall), and where a vanished marble went is its last sighting carried on by its
+velocity for ``carry_s`` (the frames that would have shown it at the hole may be the lost ones).
 
 Each event carries the time it happened (a fall: the marble's last sighting; a start or a
 resumption: the first sighting there), which the referee knows only later, by up to ``vanish_s``
@@ -74,6 +78,8 @@ class RefereeParams:
     """A marble seen this far inside the goal's edge is in the goal: more than vision's error, a few tenths of a mm."""
     footprint_margin_m: float = 0.004
     """A hole's footprint is its radius plus this: the last camera frame sees a falling marble just short of it."""
+    carry_s: float = 0.1
+    """A vanished marble's last sighting is carried on by its velocity this long to find the footprint it went into."""
     vanish_s: float = 0.3
     """A marble unseen this long since it was last seen inside a footprint fell in (or reached a goal hole)."""
     lost_after_s: float = 0.5
@@ -118,8 +124,9 @@ class PathProgress:
         self.progress = self.best = progress
         self.since_s = now_s
 
-    def update(self, now_s: float, x: float, y: float) -> None:
-        self.progress = self.path.progress(x, y, near=self.progress)
+    def update(self, now_s: float, x: float, y: float, *, anywhere: bool = False) -> None:
+        """Progress at (x, y), near the last unless ``anywhere`` (the marble is back after it was gone)."""
+        self.progress = self.path.progress(x, y, near=None if anywhere else self.progress)
         if self.progress > self.best + self.STEP_M:
             self.best = self.progress
             self.since_s = now_s
@@ -176,6 +183,8 @@ class MazeReferee:
         self.sightings = 0
         self._now_ns = -1
         self._last: ObjectState | None = None
+        self._arrived_ns = -1
+        """The clock when the last sighting arrived: vision's latency is not time unseen."""
         self._rest_ns = round(params.rest_s * _NS)
         self._lost_ns = round(params.lost_after_s * _NS)
         self._vanish_ns = round(params.vanish_s * _NS)
@@ -199,7 +208,7 @@ class MazeReferee:
         last = self._last
         if self.phase is Phase.WAITING or last is None:
             return []
-        unseen_ns = stamp_ns - last.stamp_ns
+        unseen_ns = stamp_ns - self._arrived_ns
         if unseen_ns > self._lost_ns:
             self._gone = True
         if stamp_ns - self._started_ns > self.params.max_game_s * _NS:
@@ -208,9 +217,10 @@ class MazeReferee:
             return []
         timeout_s = self.params.stuck_timeout_s
         # A marble unseen a moment may be falling, or occluded, or taken by a hand: a stuck one is still stuck.
-        if unseen_ns <= self._lost_ns and self.progress.stalled(stamp_ns / _NS, timeout_s):
+        seen_ns = last.stamp_ns + unseen_ns  # now, on the clock the sightings are stamped by
+        if unseen_ns <= self._lost_ns and self.progress.stalled(seen_ns / _NS, timeout_s):
             self._stuck += 1
-            return [self._fail(stamp_ns, GameEventKind.STUCK, last, f'no progress for {timeout_s:g} s')]
+            return [self._fail(seen_ns, GameEventKind.STUCK, last, f'no progress for {timeout_s:g} s')]
         hole = self._vanishing
         if hole is None or unseen_ns < self._vanish_ns:
             return []
@@ -228,6 +238,7 @@ class MazeReferee:
         self.sightings += 1
         events = self.on_time(state.stamp_ns)
         last, self._last = self._last, state
+        self._arrived_ns = self._now_ns
         lost = last is None or state.stamp_ns - last.stamp_ns > self._lost_ns
         for dwell in (self._at_start, self._still, self._seen):
             dwell.update(state, lost=lost)
@@ -265,19 +276,37 @@ class MazeReferee:
 
     # -- judging ----------------------------------------------------------------------------------
     def _play(self, state: ObjectState, lost: bool) -> None:
-        now_s = state.stamp_ns / _NS
-        if lost:  # off the board a while: wherever it is back, progress is measured from there
-            self.progress.restart(now_s, self.layout.path.progress(state.x, state.y))
-        else:
-            self.progress.update(now_s, state.x, state.y)
-        self._vanishing = self._footprint(state.x, state.y)
+        self.progress.update(state.stamp_ns / _NS, state.x, state.y, anywhere=lost)  # off a while: anywhere now
+        self._vanishing = self._footprint(state)
 
-    def _footprint(self, x: float, y: float) -> Hole | None:
-        margin = self.params.footprint_margin_m
+    def _footprint(self, state: ObjectState) -> Hole | None:
+        """The hole (or the goal) the marble would go into first if it vanished now, if any.
+
+        Along its way for ``carry_s``: the first footprint the segment enters, at its fraction ``t``.
+        """
+        x, y = state.x, state.y
+        dx, dy = state.vx * self.params.carry_s, state.vy * self.params.carry_s
+        reach2 = dx * dx + dy * dy
+        first: tuple[float, Hole] | None = None
         for hole in (*self.layout.holes, self.layout.goal):
-            if math.hypot(x - hole.x, y - hole.y) < hole.radius + margin:
-                return hole
-        return None
+            r = hole.radius + self.params.footprint_margin_m
+            ox, oy = x - hole.x, y - hole.y
+            c = ox * ox + oy * oy - r * r
+            if c < 0:
+                t = 0.0
+            elif reach2 == 0.0:
+                continue
+            else:  # |o + t d| = r: the smaller root, if it lies on the segment
+                b = ox * dx + oy * dy
+                disc = b * b - reach2 * c
+                if b >= 0 or disc < 0:
+                    continue
+                t = (-b - math.sqrt(disc)) / reach2
+                if t > 1.0:
+                    continue
+            if first is None or t < first[0]:
+                first = (t, hole)
+        return first[1] if first is not None else None
 
     def _in_goal(self, state: ObjectState) -> bool:
         goal = self.layout.goal
@@ -309,7 +338,7 @@ class MazeReferee:
         self._at_start.after_loss = False
         self.progress.restart(at.stamp_ns / _NS, self.layout.path.progress(at.x, at.y))
         self.progress.update(now.stamp_ns / _NS, now.x, now.y)
-        self._vanishing = self._footprint(now.x, now.y)
+        self._vanishing = self._footprint(now)
         return self._event(at.stamp_ns, GameEventKind.RESUMED, at.x, at.y)
 
     def _start_over(self) -> list[GameEvent]:
@@ -339,7 +368,7 @@ class MazeReferee:
     def summary(self) -> dict[str, object]:
         """What the referee is judging now, for diagnostics."""
         last = self._last
-        seen = f'{(self._now_ns - last.stamp_ns) / _NS:.2f} s ago' if last is not None else 'never'
+        seen = f'{(self._now_ns - self._arrived_ns) / _NS:.2f} s ago' if last is not None else 'never'
         return {'phase': self.phase.value, 'game': self.game, 'progress_m': f'{self.progress.progress:.3f}',
                 'since_progress_s': f'{max(0.0, self._now_ns / _NS - self.progress.since_s):.1f}'
                 if self.phase is Phase.PLAYING else '-', 'marble last seen': seen, 'sightings': self.sightings}

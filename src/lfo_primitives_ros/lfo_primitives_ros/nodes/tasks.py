@@ -151,6 +151,8 @@ TASKS: dict[str, TaskBinding] = {
                   description="A marble seen this far inside the goal's edge is in the goal."),
             Param(name='footprint_margin_m', type=float, default=_MAZE_REFEREE.footprint_margin_m, low=1e-4, high=0.05,
                   description="Added to a hole's radius: where a marble that vanishes has fallen in."),
+            Param(name='carry_s', type=float, default=_MAZE_REFEREE.carry_s, low=0.001, high=1.0,
+                  description="A vanished marble's last sighting is carried on by its velocity this long (lost frames)."),
             Param(name='vanish_s', type=float, default=_MAZE_REFEREE.vanish_s, low=0.02, high=10.0,
                   description="A marble unseen this long since it was seen in a hole's footprint fell in."),
             Param(name='lost_after_s', type=float, default=_MAZE_REFEREE.lost_after_s, low=0.02, high=60.0,
