@@ -18,6 +18,11 @@ def test_the_fixed_names_and_types() -> None:
         '/maze/knobs': 'sensor_msgs/msg/JointState',
         '/maze/tilt_controller/commands': 'std_msgs/msg/Float64MultiArray',
         '/maze/game_events': 'std_msgs/msg/String',
+        '/hockey/joint_states': 'sensor_msgs/msg/JointState',
+        '/hockey/paddle_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+        '/hockey/paddle_state': 'nav_msgs/msg/Odometry',
+        '/hockey/head_controller/commands': 'std_msgs/msg/Float64MultiArray',
+        '/hockey/game_events': 'std_msgs/msg/String',
         '/primitives/active': 'std_msgs/msg/String',
         '/primitives/status': 'std_msgs/msg/String',
         '/primitives/instances': 'std_msgs/msg/String',
@@ -28,6 +33,8 @@ def test_the_fixed_names_and_types() -> None:
         '/sim/board': 'sensor_msgs/msg/JointState',
         '/sim/maze/game_events': 'std_msgs/msg/String',
         '/sim/demonstrator/intent': 'std_msgs/msg/String',
+        '/sim/hockey/joint_states': 'sensor_msgs/msg/JointState',
+        '/sim/hockey/game_events': 'std_msgs/msg/String',
     }
 
 

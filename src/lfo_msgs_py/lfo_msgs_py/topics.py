@@ -22,6 +22,11 @@ __all__ = [
     'CAMERA_INFO',
     'CLOCK',
     'DIAGNOSTICS',
+    'HOCKEY_GAME_EVENTS',
+    'HOCKEY_HEAD_COMMANDS',
+    'HOCKEY_JOINT_STATES',
+    'HOCKEY_PADDLE_STATE',
+    'HOCKEY_PADDLE_TRAJECTORY',
     'MAZE_GAME_EVENTS',
     'MAZE_JOINT_STATES',
     'MAZE_KNOBS',
@@ -33,6 +38,8 @@ __all__ = [
     'SCENE_MARKERS',
     'SIM_BOARD',
     'SIM_GAME_EVENTS',
+    'SIM_HOCKEY_GAME_EVENTS',
+    'SIM_HOCKEY_JOINTS',
     'SIM_INTENT',
     'VISION_DEBUG_IMAGE',
     'QosKind',
@@ -142,13 +149,13 @@ CAMERA_IMAGE = TopicSpec(
     name='/camera/image_raw',
     msg_type='sensor_msgs/msg/Image',
     qos=QosKind.SENSOR_DATA,
-    description='Overhead camera images, 640x480 bgr8 at 60 Hz.',
+    description="The cell's camera images (the maze's overhead camera, the humanoid's head camera), 640x480 bgr8 at 60 Hz.",
 )
 CAMERA_INFO = TopicSpec(
     name='/camera/camera_info',
     msg_type='sensor_msgs/msg/CameraInfo',
     qos=QosKind.SENSOR_DATA,
-    description='Intrinsics of the overhead camera, one per image, with the same stamp.',
+    description="Intrinsics of the cell's camera, one per image, with the same stamp.",
 )
 VISION_DEBUG_IMAGE = TopicSpec(
     name='/vision/debug_image',
@@ -183,6 +190,54 @@ MAZE_GAME_EVENTS = TopicSpec(
     qos=QosKind.EVENTS,
     description=('Games started, goals, falls, stuck marbles and resumptions (GameEvent envelope), as the referee '
                  'judges them from what the cell observes.'),
+)
+HOCKEY_JOINT_STATES = TopicSpec(
+    name='/hockey/joint_states',
+    msg_type='sensor_msgs/msg/JointState',
+    qos=QosKind.STATE,
+    description=("The humanoid's measured joints (arm and head, names as in config/hockey/humanoid.urdf; rad, rad/s), "
+                 'published by arm_driver from the joint controller; what robot_state_publisher takes on a robot PC.'),
+)
+HOCKEY_PADDLE_TRAJECTORY = TopicSpec(
+    name='/hockey/paddle_trajectory',
+    msg_type='trajectory_msgs/msg/MultiDOFJointTrajectory',
+    qos=QosKind.COMMAND,
+    description=("Where the robot's paddle should be, in the table frame: points with position (m), velocity (m/s) and "
+                 'time from the header stamp, joint name "paddle"; arm_driver enforces the arm\'s limits on every one.'),
+)
+HOCKEY_PADDLE_STATE = TopicSpec(
+    name='/hockey/paddle_state',
+    msg_type='nav_msgs/msg/Odometry',
+    qos=QosKind.STATE,
+    description=("The robot's paddle pose and velocity in the table frame, from forward kinematics of the measured joints "
+                 '(arm_driver), child frame "paddle".'),
+)
+HOCKEY_HEAD_COMMANDS = TopicSpec(
+    name='/hockey/head_controller/commands',
+    msg_type='std_msgs/msg/Float64MultiArray',
+    qos=QosKind.COMMAND,
+    description='Head set-point [head_pan, head_tilt] (rad), the convention of ros2_control forward command controllers.',
+)
+HOCKEY_GAME_EVENTS = TopicSpec(
+    name='/hockey/game_events',
+    msg_type='std_msgs/msg/String',
+    qos=QosKind.EVENTS,
+    description='Serves, goals (detail names the scorer), re-serves and the score (GameEvent envelope).',
+)
+SIM_HOCKEY_JOINTS = TopicSpec(
+    name='/sim/hockey/joint_states',
+    msg_type='sensor_msgs/msg/JointState',
+    qos=QosKind.STATE,
+    description="Simulator ground truth of the humanoid's joints (rad, rad/s); never exists on a real cell.",
+    simulation_only=True,
+)
+SIM_HOCKEY_GAME_EVENTS = TopicSpec(
+    name='/sim/hockey/game_events',
+    msg_type='std_msgs/msg/String',
+    qos=QosKind.EVENTS,
+    description=("The simulator's own record of play from ground truth (GameEvent envelope); never exists on a real "
+                 'cell.'),
+    simulation_only=True,
 )
 PRIMITIVE_ACTIVE = TopicSpec(
     name='/primitives/active',
@@ -263,6 +318,11 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     MAZE_KNOBS,
     MAZE_TILT_COMMANDS,
     MAZE_GAME_EVENTS,
+    HOCKEY_JOINT_STATES,
+    HOCKEY_PADDLE_TRAJECTORY,
+    HOCKEY_PADDLE_STATE,
+    HOCKEY_HEAD_COMMANDS,
+    HOCKEY_GAME_EVENTS,
     PRIMITIVE_ACTIVE,
     PRIMITIVE_STATUS,
     PRIMITIVE_INSTANCES,
@@ -273,5 +333,7 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     SIM_BOARD,
     SIM_GAME_EVENTS,
     SIM_INTENT,
+    SIM_HOCKEY_JOINTS,
+    SIM_HOCKEY_GAME_EVENTS,
 )
 """The fixed topics; per-object topics come from :func:`vision_topic` and :func:`sim_object_topic`."""
