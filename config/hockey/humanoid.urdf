@@ -72,7 +72,7 @@
   <joint name="head_pan" type="revolute">
     <parent link="torso"/>
     <child link="head_pan_link"/>
-    <origin xyz="0.02 0 0.55" rpy="0 0 0"/>
+    <origin xyz="0.02 0 0.68" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.2" upper="1.2" velocity="3.0" effort="10.0"/>
     <dynamics damping="0.5" friction="0.0"/>
