@@ -41,12 +41,13 @@ ROSDEP_KEYS = {
     'cv2': 'python3-opencv',
     'matplotlib': 'python3-matplotlib',
     'numpy': 'python3-numpy',
+    'pinocchio': 'pinocchio',  # ros-jazzy-pinocchio on a robot PC
     'scipy': 'python3-scipy',
     'serial': 'python3-serial',
     'yaml': 'python3-yaml',
 }
 # Modules rosdep has no key for: installed by hand, as the README's robot-PC steps say.
-NOT_IN_ROSDEP = {'rosbags': 'pip install rosbags'}
+NOT_IN_ROSDEP = {'rosbags': 'pip install rosbags', 'mujoco': 'pip install mujoco'}
 _DEPEND_TAGS = ('depend', 'exec_depend')
 _INTERFACE = re.compile(r'^[a-z][a-z0-9_]*/(msg|srv|action)/[A-Z][A-Za-z0-9]*$')
 
