@@ -58,7 +58,8 @@ def _acceleration_limits(path: Path) -> dict[str, float]:
     limits = {}
     for name, entry in entries.items():
         if not (isinstance(entry, Mapping) and entry.get('has_acceleration_limits') is True):
-            raise ModelError(f'{path}: joint {name!r} has no acceleration limit (has_acceleration_limits: true, max_acceleration)')
+            raise ModelError(f'{path}: joint {name!r} has no acceleration limit '
+                             '(has_acceleration_limits: true, max_acceleration)')
         value = entry.get('max_acceleration')
         if not isinstance(value, int | float) or isinstance(value, bool) or not value > 0:
             raise ModelError(f'{path}: joint {name!r}: max_acceleration must be a positive number, not {value!r}')
