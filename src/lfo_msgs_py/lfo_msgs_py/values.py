@@ -88,7 +88,11 @@ class OutcomeResult(enum.Enum):
 
 
 class GameEventKind(enum.Enum):
-    """What happened in a game. Play continues after FELL and STUCK, as in the paper."""
+    """What happened in a game. Play continues after FELL and STUCK, as in the paper.
+
+    Air hockey adds SERVED (the puck put in play, at rest, at the event's position: after the start, a
+    goal, a puck gone off the table, or one kept on a side too long, which is STUCK) and OFF_TABLE.
+    """
 
     STARTED = 'started'
     GOAL = 'goal'
@@ -96,6 +100,8 @@ class GameEventKind(enum.Enum):
     STUCK = 'stuck'
     RESUMED = 'resumed'
     ABORTED = 'aborted'
+    SERVED = 'served'
+    OFF_TABLE = 'off_table'
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -1,0 +1,74 @@
+"""The rules of play: serve, goals on both sides, the puck off the table, 15 s on one side."""
+
+from __future__ import annotations
+
+from lfo_msgs_py.values import GameEventKind
+from lfo_sim_bridge.hockey.physics import HockeyPhysics, PuckState
+from lfo_sim_bridge.hockey.rules import PERSON, ROBOT, HockeyRules, RulesParams
+from lfo_sim_bridge.hockey.table import PhysicsNoise, load_table
+from support.ros_graph import REPO_ROOT
+
+TABLE = load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')
+
+
+def _at(x: float, y: float) -> PuckState:
+    return PuckState(x, y, 0.0, 0.0, 0.0)
+
+
+def _kinds(events) -> list[GameEventKind]:
+    return [event.kind for event in events]
+
+
+def test_a_shot_into_the_robots_goal_scores_for_the_person_and_the_robot_serves() -> None:
+    """Played on the physics: the puck driven straight into the robot's goal."""
+    physics = HockeyPhysics(TABLE, urdf=None, noise=PhysicsNoise())
+    rules = HockeyRules(TABLE)
+    events = rules.update(physics.time_s, physics.puck())
+    assert _kinds(events) == [GameEventKind.STARTED, GameEventKind.SERVED]
+    assert (events[1].x, events[1].y) == rules.serve_point(PERSON)
+    physics.place_puck(events[1].x, events[1].y, -3.0, 0.1)
+    goals = []
+    for _ in range(1000):
+        physics.step(0.002)
+        goals += [e for e in rules.update(physics.time_s, physics.puck()) if e.kind is GameEventKind.GOAL]
+        if goals:
+            break
+    assert len(goals) == 1 and goals[0].x < TABLE.robot_goal_x and 'person scored' in goals[0].detail
+    assert rules.score == {ROBOT: 0, PERSON: 1}
+    later = rules.update(physics.time_s + 1.0, physics.puck())
+    assert _kinds(later) == [GameEventKind.SERVED] and (later[0].x, later[0].y) == rules.serve_point(ROBOT)
+    assert rules.serve_point(ROBOT)[0] < 0 < rules.serve_point(PERSON)[0]
+
+
+def test_a_puck_into_the_persons_goal_scores_for_the_robot() -> None:
+    rules = HockeyRules(TABLE, RulesParams(first_server=ROBOT))
+    rules.update(0.0, _at(0, 0))
+    assert _kinds(rules.update(0.5, _at(0.98, 0.05))) == [GameEventKind.GOAL]
+    assert rules.score == {ROBOT: 1, PERSON: 0}
+    assert not rules.in_play and _kinds(rules.update(0.7, _at(2.0, 0.0))) == []  # out of play: nothing more judged
+
+
+def test_a_puck_beyond_an_end_rim_outside_the_goal_is_off_the_table() -> None:
+    rules = HockeyRules(TABLE)
+    rules.update(0.0, _at(0, 0))
+    events = rules.update(0.1, _at(-0.99, 0.3))
+    assert _kinds(events) == [GameEventKind.OFF_TABLE] and rules.score == {ROBOT: 0, PERSON: 0}
+    assert _kinds(rules.update(1.1, _at(-0.99, 0.3))) == [GameEventKind.SERVED]
+
+
+def test_a_puck_kept_on_one_side_for_more_than_15_s_is_served_by_the_other_side() -> None:
+    rules = HockeyRules(TABLE)
+    rules.update(0.0, _at(0, 0))  # the person serves: the puck starts on the person's half
+    times = [k * 0.5 for k in range(1, 60)]
+    stuck = []
+    for t in times:
+        x = 0.4 if t < 5 else -0.3  # crosses to the robot's half at 5 s, then rests there
+        events = rules.update(t, _at(x, 0.2))
+        stuck += [(t, e) for e in events if e.kind is GameEventKind.STUCK]
+        if stuck:
+            assert _kinds(events) == [GameEventKind.STUCK]
+            break
+    t, event = stuck[0]
+    assert 20.0 < t <= 20.5 and 'robot' in event.detail
+    served = rules.update(t + 1.0, _at(-0.3, 0.2))
+    assert _kinds(served) == [GameEventKind.SERVED] and served[0].x > 0  # the person serves
