@@ -7,26 +7,27 @@ the arm driver's kinematics read, so the two cannot drift apart) plus the table 
   gets a PD servo (a position and a velocity actuator whose forces add up, clamped at the URDF's effort by
   the joint's ``actuatorfrcrange``), as the humanoid's servo computer drives its joints. The servo
   computer compensates gravity (``gravcomp``, routed through the actuators so the effort limit holds).
-- MuJoCo's URDF import fuses links joined by fixed joints into their parent (``fusestatic``); that would
-  put the ``paddle`` link's geometry on ``r_hand`` and lose the ``paddle`` frame. The import here turns
-  ``fusestatic`` off, so ``paddle`` stays a body of its own at the URDF's place (tested against
-  pinocchio's frame pose). Its collision cylinder, ``robot_paddle``, touches the puck and the rims only;
-  no other link of the humanoid collides with anything (the arm is above the puck when it plays).
+- MuJoCo's URDF import fuses links joined by fixed joints into their parent (``fusestatic``, kept on: a body
+  less is a faster step), which moves the ``paddle`` link's cylinder onto ``r_hand`` at its place and drops
+  the ``paddle`` frame. So before compiling, a site ``paddle`` is put at the paddle link's origin; fusing
+  carries it along (tested against pinocchio's frame pose). The cylinder, ``robot_paddle``, touches the
+  puck and the rims only; no other link of the humanoid collides with anything (the arm is above the puck
+  when it plays).
 - The puck slides in the surface's plane (slide x, slide y, hinge z for its spin), so it cannot leave the
   plane; the air cushion's drag is the slide joints' damping (``decay_per_s`` times the mass: exactly
   exponential speed decay). The person's mallet slides in the plane too, pulled to the person's hand by a
   stiff PD actuator. The surface itself touches nothing (nothing rests on it), the rims (end rims open at
   the goals) touch the puck and both mallets.
 
-Impacts. The puck's contacts with the rims and mallets are explicit, frictionless contact pairs whose
-``solref`` is negative (direct stiffness and damping of the contact's acceleration, so the bounce does not
-depend on the masses) with constant impedance (``solimp`` 0.99 everywhere): a linear damped spring, whose
-restitution is the same at every speed and angle. Stiffness and damping are tuned so that at 1 ms steps
-the normal restitution is the table's (``_contact_solref``). A frictionless contact keeps the tangential
-velocity; a rim's tangential retention (0.84, the same at every angle, which Coulomb friction is not) is
-applied when the contact ends: the tangential velocity is scaled, and the impulse that removes spins the
-puck. Then the impact's noise (restitution and direction jitter) is applied. Every impact ends as a
-:class:`Contact` (time, where, velocities in and out) that :meth:`HockeyPhysics.contacts_since_last` hands on.
+Impacts. MuJoCo's contact pushes the puck off a rim or a mallet (frictionless and stiff, ``_CONTACT``), but a
+soft contact's restitution at 1 ms steps varies with where in a step it begins (0.66 to 1.0 measured for a
+0.8 spring). So when a contact ends, the puck's velocity relative to the obstacle is set as the identified
+impact model says: normal speed out = restitution x normal speed in (in: before the contact began; the
+table's rim or mallet restitution), tangential speed x the rim's tangential retention (0.84 at every angle,
+which Coulomb friction is not; the impulse that takes it spins the puck), unchanged off a mallet. Then the
+impact's noise (restitution and direction jitter). MuJoCo still moves the mallets by the contact's reaction.
+Every impact ends as a :class:`Contact` (time, where, velocities in and out) that
+:meth:`HockeyPhysics.contacts_since_last` hands on.
 
 Speed. Python per 1 ms step would cost more than MuJoCo's step itself, so :meth:`HockeyPhysics.step` lets
 MuJoCo run many steps in one call while the puck cannot reach a rim or a mallet within them (a bound
@@ -54,7 +55,9 @@ PERSON_PADDLE = 'person_paddle'
 
 _NO_COLLISION = 0
 _RIM_BIT = 2
-"""Rims have contype 2; both mallets have conaffinity 2: mallets collide with rims. The puck's contacts are explicit pairs."""
+_PUCK_BIT = 4
+"""Rims have contype 2, the puck 4; the puck's conaffinity is 2 and the mallets' 2 | 4: the puck touches rims and
+mallets, the mallets touch rims and the puck, nothing else touches anything."""
 _MAX_BULK_STEPS = 20
 _CLEARANCE_M = 0.003
 _MALLET_SPEED_MARGIN = 2.0
@@ -88,7 +91,8 @@ class Contact:
 
     ``kind`` is ``rim``, ``robot_paddle`` or ``person_paddle``. ``time_s`` and ``x``, ``y`` are where the
     puck was when the contact began; ``normal`` points from the obstacle into the puck (at the contact's
-    end). ``other_velocity`` is the mallet's velocity when the contact began (zero for a rim).
+    end). ``other_velocity`` and ``other_velocity_out`` are the mallet's velocity when the contact began and
+    ended (zero for a rim): restitution is of the velocity relative to the mallet, which recoils.
     """
 
     kind: str
@@ -99,6 +103,7 @@ class Contact:
     velocity_in: tuple[float, float]
     velocity_out: tuple[float, float]
     other_velocity: tuple[float, float] = (0.0, 0.0)
+    other_velocity_out: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(slots=True)
@@ -112,35 +117,30 @@ class _Touch:
     normal: np.ndarray
 
 
-def _contact_solref(restitution: float) -> tuple[float, float]:
-    """Negative solref (stiffness, damping of the contact acceleration) whose bounce at 1 ms steps has ``restitution``.
-
-    The contact is a damped spring of natural frequency ``omega`` (2.5 ms half period: stiff enough that a
-    10 m/s puck goes at most ~8 mm into a rim, soft enough to take 2-3 steps); its damping ratio follows from
-    the continuous spring's restitution ``exp(-pi zeta / sqrt(1 - zeta^2))``, corrected for what the
-    discrete steps add (found with test/lfo_sim_bridge/hockey/test_physics.py's measurements).
-    """
-    omega = 1200.0
-    log_e = math.log(max(restitution, 1e-3))
-    zeta = -log_e / math.sqrt(math.pi**2 + log_e**2)
-    return (-(omega**2), -2 * zeta * omega)
+_CONTACT = {'condim': 1, 'solref': [-(1200.0**2), -2 * 0.07 * 1200.0], 'solimp': [0.99, 0.99, 0.001, 0.5, 2.0]}
+"""Every contact of the puck, the rims and the mallets: frictionless, a stiff spring (2.6 ms half period) that
+sends the puck back within 2-3 steps without letting a 10 m/s puck more than ~8 mm into a rim. Negative solref
+is direct stiffness and damping of the contact's acceleration, so the bounce does not depend on the masses;
+what restitution it gives varies with where in a step the contact begins, which is why the impact's outgoing
+normal speed is set when the contact ends."""
 
 
 class HockeyPhysics:
     """The cell's physics, stepped in whole milliseconds, in the table frame and SI units."""
 
-    def __init__(self, table: Table, *, urdf: str | Path, noise: PhysicsNoise | None = None, seed: int = 0,
-                 servo_bandwidth_rad_s: float = 60.0, person_bandwidth_rad_s: float = 60.0) -> None:
+    def __init__(self, table: Table, *, urdf: str | Path | None, noise: PhysicsNoise | None = None, seed: int = 0,
+                 servo_bandwidth_rad_s: float = 150.0, person_bandwidth_rad_s: float = 60.0) -> None:
         self.table = table
         self.noise = table.noise if noise is None else noise
         self._rng = np.random.default_rng(seed)
-        self.humanoid = Humanoid(urdf)
-        self.joint_names = self.humanoid.joint_names
-        spec = self._spec(Path(urdf), servo_bandwidth_rad_s, person_bandwidth_rad_s)
+        self.humanoid = Humanoid(urdf) if urdf is not None else None
+        self.joint_names: tuple[str, ...] = self.humanoid.joint_names if self.humanoid is not None else ()
+        spec = self._spec(None if urdf is None else Path(urdf), person_bandwidth_rad_s)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._servo_gains(servo_bandwidth_rad_s)
+        if self.humanoid is not None:
+            self._servo_gains(servo_bandwidth_rad_s)
         joint_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) for name in self.joint_names]
         self._arm_q = np.array([m.jnt_qposadr[j] for j in joint_ids])
         self._arm_v = np.array([m.jnt_dofadr[j] for j in joint_ids])
@@ -154,7 +154,7 @@ class HockeyPhysics:
         self._person_act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
                                      for name in ('person_x_position', 'person_y_position', 'person_x_velocity',
                                                   'person_y_velocity')])
-        self._paddle_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, 'paddle')
+        self._paddle_site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, 'paddle') if urdf is not None else -1
         self._puck_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, 'puck')
         self._kind_of_geom = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name): kind for name, kind in
                               [(ROBOT_PADDLE, ROBOT_PADDLE), (PERSON_PADDLE, PERSON_PADDLE)]}
@@ -167,6 +167,7 @@ class HockeyPhysics:
         self._velocity = np.zeros(6)
         self._noise_steps = max(1, round(self.noise.period_s / TIMESTEP_S))
         self._steps = 0
+        self._paddle_seen = (0.0, 0.0, 0)
         self.place_puck(0.0, 0.0, 0.0, 0.0)
         self.set_person_paddle_target(table.length / 2 - 0.2, 0.0)
         self.data.qpos[self._person_q:self._person_q + 2] = (table.length / 2 - 0.2, 0.0)
@@ -174,17 +175,17 @@ class HockeyPhysics:
 
     # -- the model ---------------------------------------------------------------------------------------------
 
-    def _spec(self, urdf: Path, servo_bandwidth: float, person_bandwidth: float) -> mujoco.MjSpec:
+    def _spec(self, urdf: Path | None, person_bandwidth: float) -> mujoco.MjSpec:
         t = self.table
-        spec = mujoco.MjSpec.from_file(str(urdf))
-        spec.compiler.fusestatic = False  # keep `paddle` (and every frame) a body at its own place
+        spec = mujoco.MjSpec.from_file(str(urdf)) if urdf is not None else mujoco.MjSpec()
+        spec.compiler.fusestatic = True  # links on fixed joints merge into their parents: fewer bodies to step
         spec.option.timestep = TIMESTEP_S
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        self._humanoid_spec(spec, urdf)
+        if urdf is not None:
+            self._humanoid_spec(spec, urdf)
         world = spec.worldbody
-        surface = world.add_geom(name='surface', type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.length / 2, t.width / 2, 0.005],
-                                 pos=[0, 0, -0.005], contype=_NO_COLLISION, conaffinity=_NO_COLLISION)
-        del surface
+        world.add_geom(name='surface', type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.length / 2, t.width / 2, 0.005],
+                       pos=[0, 0, -0.005], contype=_NO_COLLISION, conaffinity=_NO_COLLISION)
         half_t, half_h = t.rim_thickness / 2, t.rim_height / 2
         side = [t.length / 2 + t.rim_thickness, half_t, half_h]
         rims = {'rim_left': ([0, t.width / 2 + half_t, half_h], side), 'rim_right': ([0, -t.width / 2 - half_t, half_h], side)}
@@ -195,7 +196,7 @@ class HockeyPhysics:
                                              [half_t, post_length, half_h])
         for name, (pos, size) in rims.items():
             world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=size, contype=_RIM_BIT,
-                           conaffinity=_NO_COLLISION)
+                           conaffinity=_NO_COLLISION, **_CONTACT)
         puck = world.add_body(name='puck', pos=[0, 0, t.puck_height / 2])
         for name, axis in (('puck_x', [1, 0, 0]), ('puck_y', [0, 1, 0])):
             puck.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=t.puck_decay_per_s * t.puck_mass)
@@ -203,21 +204,16 @@ class HockeyPhysics:
         puck.add_joint(name='puck_spin', type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                        damping=t.puck_decay_per_s * spin_inertia)
         puck.add_geom(name='puck', type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.puck_radius, t.puck_height / 2],
-                      mass=t.puck_mass, contype=_NO_COLLISION, conaffinity=_NO_COLLISION)
+                      mass=t.puck_mass, contype=_PUCK_BIT, conaffinity=_RIM_BIT, **_CONTACT)
         person = world.add_body(name='person_paddle', pos=[0, 0, 0])
         for axis_name, axis in (('x', [1, 0, 0]), ('y', [0, 1, 0])):
             person.add_joint(name=f'person_{axis_name}', type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
         person.add_geom(name=PERSON_PADDLE, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.mallet_radius, t.mallet_height / 2],
-                        pos=[0, 0, t.mallet_height / 2], mass=t.mallet_mass, contype=_NO_COLLISION, conaffinity=_RIM_BIT)
+                        pos=[0, 0, t.mallet_height / 2], mass=t.mallet_mass, contype=_NO_COLLISION,
+                        conaffinity=_RIM_BIT | _PUCK_BIT, **_CONTACT)
         kp, kv = t.mallet_mass * person_bandwidth**2, 2 * t.mallet_mass * person_bandwidth
         for axis_name in ('x', 'y'):
             self._add_servo(spec, f'person_{axis_name}', kp, kv)
-        solimp = [0.99, 0.99, 0.001, 0.5, 2.0]
-        for name in rims:
-            spec.add_pair(geomname1=name, geomname2='puck', condim=1, solref=_contact_solref(t.rim_restitution), solimp=solimp)
-        for name in (ROBOT_PADDLE, PERSON_PADDLE):
-            spec.add_pair(geomname1=name, geomname2='puck', condim=1, solref=_contact_solref(t.mallet_restitution),
-                          solimp=solimp)
         return spec
 
     def _humanoid_spec(self, spec: mujoco.MjSpec, urdf: Path) -> None:
@@ -236,7 +232,10 @@ class HockeyPhysics:
         for geom in spec.geoms:
             geom.contype, geom.conaffinity = _NO_COLLISION, _NO_COLLISION
         cylinders[0].name = ROBOT_PADDLE
-        cylinders[0].conaffinity = _RIM_BIT
+        cylinders[0].conaffinity = _RIM_BIT | _PUCK_BIT
+        for key, value in _CONTACT.items():
+            setattr(cylinders[0], key, value)
+        paddle.add_site(name='paddle')  # the paddle frame, kept when fusestatic merges the link into r_hand
         for body in spec.bodies:
             if body.name != 'world':
                 body.gravcomp = 1.0
@@ -253,8 +252,11 @@ class HockeyPhysics:
                               gainprm=[gain] + [0.0] * 9, biasprm=bias + [0.0] * 7)
 
     def _servo_gains(self, bandwidth: float) -> None:
-        """Each joint's gains from its own inertia at the rest pose: every joint answers at ``bandwidth``, critically damped."""
+        """Each joint's gains from its own inertia with every joint mid-range (a playing pose; at zero the arm hangs,
+        and the shoulder's yaw turns it about its own length): each joint answers at ``bandwidth``, critically damped."""
         m, d = self.model, self.data
+        mid = [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)] for name in self.joint_names]
+        d.qpos[mid] = m.jnt_range[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in self.joint_names]].mean(axis=1)
         mujoco.mj_forward(m, d)
         full = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, full)
@@ -266,6 +268,7 @@ class HockeyPhysics:
             velocity = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_velocity')
             m.actuator_gainprm[position, 0], m.actuator_biasprm[position, 1] = kp, -kp
             m.actuator_gainprm[velocity, 0], m.actuator_biasprm[velocity, 2] = kv, -kv
+        d.qpos[mid] = 0.0
 
     # -- commands ----------------------------------------------------------------------------------------------
 
@@ -292,16 +295,15 @@ class HockeyPhysics:
         if vector.shape != (len(self.joint_names),):
             raise ValueError(f'{what}: expected {len(self.joint_names)} values ({", ".join(self.joint_names)}), '
                              f'got shape {vector.shape}')
-        if not np.all(np.isfinite(vector)):
+        if not math.isfinite(float(vector.sum())):  # NaN and inf carry into the sum: one check, not one per value
             raise ValueError(f'{what}: not finite: {vector}')
         return vector
 
     def set_person_paddle_target(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
         """Where the person's hand holds the mallet now (m) and how fast it moves it (m/s)."""
-        target = np.array([x, y, vx, vy], dtype=float)
-        if not np.all(np.isfinite(target)):
-            raise ValueError(f'person paddle target not finite: {target}')
-        self.data.ctrl[self._person_act] = target
+        if not math.isfinite(x + y + vx + vy):
+            raise ValueError(f'person paddle target not finite: {(x, y, vx, vy)}')
+        self.data.ctrl[self._person_act] = (x, y, vx, vy)
 
     def place_puck(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0, spin: float = 0.0) -> None:
         state = np.array([x, y, vx, vy, spin], dtype=float)
@@ -323,8 +325,10 @@ class HockeyPhysics:
         return PuckState(float(q[i]), float(q[i + 1]), float(v[j]), float(v[j + 1]), float(v[j + 2]))
 
     def robot_paddle(self) -> PaddleState:
-        position = self.data.xpos[self._paddle_body]
-        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._paddle_body, self._velocity, 0)
+        if self._paddle_site < 0:
+            raise RuntimeError('no humanoid in this model (urdf=None): it has no robot paddle')
+        position = self.data.site_xpos[self._paddle_site]
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._paddle_site, self._velocity, 0)
         return PaddleState(float(position[0]), float(position[1]), float(position[2]), float(self._velocity[3]),
                            float(self._velocity[4]))
 
@@ -379,9 +383,13 @@ class HockeyPhysics:
         px, py = q[self._person_q], q[self._person_q + 1]
         pv = math.hypot(v[self._person_v], v[self._person_v + 1])
         steps = min(steps, (math.hypot(x - px, y - py) - reach) / ((speed + pv + _MALLET_SPEED_MARGIN) * TIMESTEP_S))
-        paddle = self.robot_paddle()
-        rv = math.hypot(paddle.vx, paddle.vy)
-        steps = min(steps, (math.hypot(x - paddle.x, y - paddle.y) - reach) / ((speed + rv + _MALLET_SPEED_MARGIN) * TIMESTEP_S))
+        if self._paddle_site >= 0:  # the paddle's speed from its last two positions: cheaper than asking MuJoCo
+            px, py = self.data.site_xpos[self._paddle_site, :2]
+            last_x, last_y, last_step = self._paddle_seen
+            moved = math.hypot(px - last_x, py - last_y) / (max(self._steps - last_step, 1) * TIMESTEP_S)
+            self._paddle_seen = (px, py, self._steps)
+            closing = speed + moved + _MALLET_SPEED_MARGIN
+            steps = min(steps, (math.hypot(x - px, y - py) - reach) / (closing * TIMESTEP_S))
         return max(0, min(int(steps), _MAX_BULK_STEPS))
 
     def _watch_contacts(self, velocity_before: np.ndarray) -> None:
@@ -445,4 +453,5 @@ class HockeyPhysics:
             kind=touch.kind, time_s=touch.time_s, x=touch.x, y=touch.y, normal=(float(normal[0]), float(normal[1])),
             velocity_in=(float(touch.velocity_in[0]), float(touch.velocity_in[1])),
             velocity_out=(float(out[0]), float(out[1])),
-            other_velocity=(float(touch.other_velocity[0]), float(touch.other_velocity[1]))))
+            other_velocity=(float(touch.other_velocity[0]), float(touch.other_velocity[1])),
+            other_velocity_out=(float(other[0]), float(other[1]))))
