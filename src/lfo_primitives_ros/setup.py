@@ -30,6 +30,7 @@ setup(
             'game_report = lfo_primitives_ros.nodes.game_report:main',
             'scene_markers = lfo_primitives_ros.nodes.scene_markers:main',
             'referee = lfo_primitives_ros.nodes.referee:main',
+            'hockey_baseline = lfo_primitives_ros.nodes.hockey_baseline:main',
         ],
     },
 )

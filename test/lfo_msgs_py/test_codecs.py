@@ -10,12 +10,13 @@ from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker
 
 from lfo_msgs_py import codecs
 from lfo_msgs_py.codecs import EncodingError
 from lfo_msgs_py.shapes import Shape, ShapeKind, arrow, box, cylinder, line_strip, sphere, text
-from lfo_msgs_py.values import ActivePrimitive, BoardTilt, KnobAngles, ObjectState, TiltCommand
+from lfo_msgs_py.values import ActivePrimitive, BoardTilt, KnobAngles, ObjectState, PaddlePoint, PaddleTrajectory, TiltCommand
 
 finite = st.floats(allow_nan=False, allow_infinity=False)
 stamps = st.integers(min_value=0, max_value=2**31 * 10**9 - 1)
@@ -106,6 +107,39 @@ def test_odometry_without_frames_or_with_nan_is_refused() -> None:
         codecs.object_state_from_msg(msg)
     with pytest.raises(EncodingError, match='frame_id'):
         codecs.object_state_from_msg(Odometry())
+
+
+paddle_points = st.builds(PaddlePoint, time_s=st.integers(0, 10**10).map(lambda ns: ns / 1e9), x=finite, y=finite,
+                          vx=finite, vy=finite)
+
+
+@given(stamps, st.lists(paddle_points, min_size=1, max_size=5))
+def test_paddle_trajectories_round_trip_through_multi_dof_joint_trajectory(stamp_ns: int, points: list[PaddlePoint]) -> None:
+    ordered = tuple(sorted(points, key=lambda point: point.time_s))
+    trajectory = PaddleTrajectory(stamp_ns=stamp_ns, frame_id='table', points=ordered)
+    msg = codecs.paddle_trajectory_to_msg(trajectory)
+    assert list(msg.joint_names) == ['paddle']
+    assert codecs.paddle_trajectory_from_msg(msg) == trajectory
+
+
+def _trajectory(*points: PaddlePoint) -> MultiDOFJointTrajectory:
+    return codecs.paddle_trajectory_to_msg(PaddleTrajectory(stamp_ns=0, frame_id='table', points=points))
+
+
+def test_malformed_paddle_trajectories_are_refused() -> None:
+    at = PaddlePoint(time_s=0.1, x=-0.8, y=0.0)
+    wrong_joint = _trajectory(at)
+    wrong_joint.joint_names = ['r_elbow']
+    no_frame = _trajectory(at)
+    no_frame.header.frame_id = ''
+    backwards = _trajectory(at, PaddlePoint(time_s=0.05, x=-0.8, y=0.0))
+    no_transform = _trajectory(at)
+    no_transform.points[0].transforms = []
+    for msg, reason in ((wrong_joint, "one joint 'paddle'"), (no_frame, 'frame_id'), (_trajectory(), 'at least one point'),
+                        (_trajectory(PaddlePoint(time_s=0.1, x=math.nan, y=0.0)), 'finite'),
+                        (backwards, 'earlier than the last'), (no_transform, '0 transform')):
+        with pytest.raises(EncodingError, match=reason):
+            codecs.paddle_trajectory_from_msg(msg)
 
 
 def test_negative_stamps_are_refused() -> None:

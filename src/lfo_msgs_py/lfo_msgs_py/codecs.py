@@ -14,17 +14,18 @@ import math
 from collections.abc import Sequence
 from typing import TypeVar
 
-from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Point, Transform, Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from lfo_msgs_py import envelope, frames
 from lfo_msgs_py.envelope import EncodingError, Envelope
 from lfo_msgs_py.shapes import Shape, ShapeKind
-from lfo_msgs_py.values import BoardTilt, KnobAngles, ObjectState, TiltCommand
+from lfo_msgs_py.values import BoardTilt, KnobAngles, ObjectState, PaddlePoint, PaddleTrajectory, TiltCommand
 
 __all__ = [
     'EncodingError',
@@ -36,6 +37,8 @@ __all__ = [
     'knobs_to_msg',
     'object_state_from_msg',
     'object_state_to_msg',
+    'paddle_trajectory_from_msg',
+    'paddle_trajectory_to_msg',
     'shapes_to_marker_array',
     'stamp_from_msg',
     'stamp_to_msg',
@@ -119,6 +122,55 @@ def object_state_from_msg(msg: Odometry) -> ObjectState:
         f'Odometry of {state.object_name!r}',
     )
     return state
+
+
+PADDLE_JOINT = 'paddle'
+"""The one joint of a paddle trajectory: the paddle frame's origin on the table."""
+
+
+def paddle_trajectory_to_msg(trajectory: PaddleTrajectory) -> MultiDOFJointTrajectory:
+    """trajectory_msgs/MultiDOFJointTrajectory of joint ``paddle``: per point one transform (z 0: on the
+    surface, no rotation: flat) and one twist (linear x, y), ``time_from_start`` from the header stamp."""
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp = stamp_to_msg(trajectory.stamp_ns)
+    msg.header.frame_id = trajectory.frame_id
+    msg.joint_names = [PADDLE_JOINT]
+    for point in trajectory.points:
+        transform, twist = Transform(), Twist()
+        transform.translation.x, transform.translation.y = point.x, point.y
+        twist.linear.x, twist.linear.y = point.vx, point.vy
+        ns = round(point.time_s * _NS_PER_S)
+        msg.points.append(MultiDOFJointTrajectoryPoint(transforms=[transform], velocities=[twist],
+                                                       time_from_start=Duration(sec=ns // _NS_PER_S, nanosec=ns % _NS_PER_S)))
+    return msg
+
+
+def paddle_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> PaddleTrajectory:
+    """The paddle points of a trajectory; rejects another joint, a missing frame, points without exactly one
+    transform, more than one velocity, non-finite values, negative or decreasing times, and no points at all."""
+    if list(msg.joint_names) != [PADDLE_JOINT]:
+        raise EncodingError(f'a paddle trajectory has the one joint {PADDLE_JOINT!r}, not {list(msg.joint_names)}')
+    if not msg.header.frame_id:
+        raise EncodingError('a paddle trajectory needs header.frame_id (the table frame)')
+    if not msg.points:
+        raise EncodingError('a paddle trajectory needs at least one point')
+    points, last_s = [], -1.0
+    for i, point in enumerate(msg.points):
+        if len(point.transforms) != 1 or len(point.velocities) > 1:
+            raise EncodingError(f'paddle trajectory point {i} has {len(point.transforms)} transform(s) and '
+                                f'{len(point.velocities)} velocit(ies): one transform, at most one velocity')
+        if not 0 <= point.time_from_start.nanosec < _NS_PER_S:
+            raise EncodingError(f'paddle trajectory point {i}: time_from_start nanosec outside [0, 1e9)')
+        time_s = point.time_from_start.sec + point.time_from_start.nanosec / _NS_PER_S
+        if time_s < 0.0 or time_s < last_s:
+            raise EncodingError(f'paddle trajectory point {i}: time_from_start {time_s} s is negative or earlier than the last')
+        last_s = time_s
+        position = point.transforms[0].translation
+        velocity = point.velocities[0].linear if point.velocities else None
+        vx, vy = (velocity.x, velocity.y) if velocity is not None else (0.0, 0.0)
+        _finite((position.x, position.y, vx, vy), f'paddle trajectory point {i}')
+        points.append(PaddlePoint(time_s=time_s, x=position.x, y=position.y, vx=vx, vy=vy))
+    return PaddleTrajectory(stamp_ns=stamp_from_msg(msg.header.stamp), frame_id=msg.header.frame_id, points=tuple(points))
 
 
 def _joint_state(stamp_ns: int, names: tuple[str, str], position: Sequence[float], velocity: Sequence[float]) -> JointState:

@@ -5,7 +5,7 @@ without ROS and a change of wire format touches only :mod:`lfo_msgs_py.codecs`. 
 nanoseconds (``stamp_ns``) of whichever clock the graph runs on (sim time under ``use_sim_time``),
 lengths metres, angles radians, as REP 103 asks.
 
-The first four travel as standard messages. The last four have no standard type that means the
+The first six travel as standard messages. The last four have no standard type that means the
 same thing; they travel as versioned JSON envelopes (:mod:`lfo_msgs_py.envelope`) and declare
 their schema name and version here.
 """
@@ -25,6 +25,8 @@ __all__ = [
     'KnobAngles',
     'ObjectState',
     'OutcomeResult',
+    'PaddlePoint',
+    'PaddleTrajectory',
     'PrimitiveInstance',
     'PrimitiveOutcome',
     'TiltCommand',
@@ -76,6 +78,26 @@ class TiltCommand:
 
     x: float
     y: float
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PaddlePoint:
+    """Where the robot's paddle should be (m, table frame) ``time_s`` after the trajectory's stamp, moving at (vx, vy) (m/s)."""
+
+    time_s: float
+    x: float
+    y: float
+    vx: float = 0.0
+    vy: float = 0.0
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PaddleTrajectory:
+    """Paddle points on the table from ``stamp_ns`` on, in ``frame_id`` (the table frame); times increase."""
+
+    stamp_ns: int
+    frame_id: str
+    points: tuple[PaddlePoint, ...]
 
 
 class OutcomeResult(enum.Enum):
