@@ -1,0 +1,413 @@
+"""The scripted person at the table's +x end, who plays the robot the way a person does.
+
+It plays with the paper's five primitives, chosen by the situation as it sees it:
+
+- ``straight_shot``: a slow puck in reach, in front of the goal: hit it straight at the robot's goal;
+- ``bank_shot``: the same, off a side rim: the aim is the goal's mirror image in the rim, corrected
+  for the rim turning the puck (it keeps more of its speed along the rim than across it), so the
+  puck comes off the rim into the goal. Most shots are bank shots, as in the paper (108 of 152);
+- ``defend_goal``: the puck comes fast: stand on the line between where it will arrive and the goal,
+  giving way as it arrives so that it comes off the mallet slowly enough to be played;
+- ``slow_puck``: a slow puck the person cannot shoot from where it is (against a rim, behind the
+  mallet's reach): push it out into the middle of their half, from where the next shot goes;
+- ``idle``: the puck is on the robot's half: wait in front of the own goal.
+
+What makes it a person rather than a controller: it sees the puck ``reaction_delay`` late (drawn
+for each look between ``reaction_delay_min_s`` and ``reaction_delay_max_s``) and extrapolates it to
+now with its own model of the puck; its hand has a top speed and acceleration, so it must get there
+first; and its aim is off by a random angle and its strike's speed varies. It logs which primitive
+it intended from when (``intents``, as :class:`lfo_msgs_py.values.IntentLabel`) and each shot it took
+(``shots``): the labels recognition is later checked against.
+
+Frame: the table frame (REP 103), x towards the person; the person's goal is at ``+length/2``, the
+robot's at ``-length/2``. The person's hand never leaves their half: ``x >= mallet_radius`` (the
+centre line), inside the rims by the mallet's radius.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from lfo_msgs_py.values import IntentLabel
+from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, bank_direction, crossing
+
+__all__ = ['KINDS', 'HandTarget', 'PersonParams', 'ScriptedPerson', 'Shot']
+
+KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot', 'defend_goal', 'slow_puck', 'idle')
+"""The person's primitives, the paper's five."""
+SHOT_KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot')
+
+
+class TableGeometry(Protocol):
+    """What the person needs of the table (``lfo_sim_bridge.hockey.table.Table`` has it)."""
+
+    @property
+    def length(self) -> float: ...
+    @property
+    def width(self) -> float: ...
+    @property
+    def goal_width(self) -> float: ...
+    @property
+    def puck_radius(self) -> float: ...
+    @property
+    def mallet_radius(self) -> float: ...
+
+
+class PlanarState(Protocol):
+    """A puck or a paddle as the physics reports it: position (m) and velocity (m/s) on the table."""
+
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def vx(self) -> float: ...
+    @property
+    def vy(self) -> float: ...
+
+
+@dataclass(frozen=True, kw_only=True)
+class PersonParams:
+    reaction_delay_min_s: float = 0.15
+    reaction_delay_max_s: float = 0.25
+    look_rate_hz: float = 60.0
+    """How often the person takes a new look and reconsiders (their eyes' rate, the camera's)."""
+    max_speed: float = 3.0
+    """The hand's top speed (m/s)."""
+    max_acceleration: float = 25.0
+    """The hand's top acceleration (m/s^2)."""
+    aim_noise_rad: float = 0.025
+    """Standard deviation of the shot's direction about the aim."""
+    strike_speed: tuple[float, float] = (1.4, 2.2)
+    """Range of the hand's speed through the puck in a shot (m/s); the puck leaves faster."""
+    push_speed: float = 0.6
+    """The hand's speed through the puck when pushing a slow puck out (m/s)."""
+    shoot_below_speed: float = 1.0
+    """A puck slower than this on the person's half is played (shot or pushed); faster, it is defended."""
+    shot_zone_x: tuple[float, float] = (0.15, 0.78)
+    """Where on x a puck can be shot from (m, the person's half); elsewhere it is pushed out first."""
+    rim_margin: float = 0.09
+    """A puck closer than this to a side rim is pushed out first: no room for the hand behind it (m)."""
+    push_to: tuple[float, float] = (0.5, 0.0)
+    """Where a pushed puck is sent (m)."""
+    straight_share_centre: float = 0.45
+    """Chance of a straight rather than bank shot from in front of the goal (|y| < centre_band)."""
+    straight_share_side: float = 0.12
+    """The same from the sides, where a bank is the natural shot."""
+    centre_band: float = 0.15
+    near_rim_bank_share: float = 0.65
+    """Chance a bank shot goes off the rim on the puck's side of the table, rather than the far one."""
+    aim_spread: float = 0.05
+    """Where in the goal the person aims: uniform within +- this of its centre (m)."""
+    wind_up: float = 0.07
+    """How far behind the puck the hand sets before a strike (m, between mallet and puck)."""
+    follow_through: float = 0.10
+    """How far past the puck's place the strike carries on (m)."""
+    strike_timeout_s: float = 0.6
+    defence_x: float = 0.84
+    """Where the person stands in front of their goal (m)."""
+    give_way_distance: float = 0.18
+    """A defended puck closer than this makes the hand give way along its path (m)."""
+    give_way_share: float = 0.6
+    """The hand gives way at this share of the puck's speed, so that the puck comes off slowly."""
+    model: PuckModel | None = None
+    """The person's belief of how the puck moves; None: the defaults for this table."""
+
+
+@dataclass(frozen=True, slots=True)
+class HandTarget:
+    """Where the person's hand holds the mallet now (m) and how it moves (m/s): the physics tracks it."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+
+
+@dataclass(frozen=True, slots=True)
+class Shot:
+    """One strike the person made: when it began, its kind, and where it was aimed."""
+
+    time_s: float
+    kind: str
+    puck_x: float
+    puck_y: float
+    direction: tuple[float, float]
+    """The direction the strike was made in (with the aim's error), unit vector."""
+    side: int = 0
+    """For a bank shot, the rim aimed at: +1 the +y rim, -1 the -y rim."""
+
+
+@dataclass(slots=True)
+class _Strike:
+    """A strike under way: the hand sets behind the puck, then drives through it."""
+
+    kind: str
+    side: int
+    speed: float
+    started_s: float
+    aim_y: float
+    """Where in the goal the strike is aimed (m)."""
+    error_rad: float
+    """How far off the aim the person's strike goes, drawn once: a person's error is in the stroke."""
+    striking_s: float | None = None
+    direction: tuple[float, float] = (0.0, 0.0)
+    through: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(slots=True)
+class _Hand:
+    x: float
+    y: float
+    vx: float = 0.0
+    vy: float = 0.0
+
+
+@dataclass(slots=True)
+class _Seen:
+    time_s: float
+    puck: PuckBelief | None
+
+
+@dataclass(slots=True)
+class _State:
+    kind: str = 'idle'
+    step: int = -1
+    strike: _Strike | None = None
+    goal: tuple[float, float] = (0.0, 0.0)
+    goal_velocity: tuple[float, float] = (0.0, 0.0)
+    seen: deque[_Seen] = field(default_factory=deque)
+
+
+class ScriptedPerson:
+    """The person's eyes, decisions and hand; :meth:`act` is called at every physics step."""
+
+    def __init__(self, table: TableGeometry, *, params: PersonParams | None = None, seed: int = 0) -> None:
+        self.table = table
+        self.params = params or PersonParams()
+        self.model = self.params.model or PuckModel(half_width=table.width / 2 - table.puck_radius)
+        self._rng = np.random.default_rng(seed)
+        p = self.params
+        if not 0.0 < p.reaction_delay_min_s <= p.reaction_delay_max_s:
+            raise ValueError('the reaction delay range must be positive and ordered')
+        self._contact = table.puck_radius + table.mallet_radius
+        self._x_min = table.mallet_radius
+        self._x_max = table.length / 2 - table.mallet_radius - 0.005
+        self._y_max = table.width / 2 - table.mallet_radius - 0.005
+        self._hand = _Hand(p.defence_x, 0.0)
+        self._state = _State(goal=(p.defence_x, 0.0))
+        self._next_look_s = 0.0
+        self._delay_s = self._draw_delay()
+        self._last_s: float | None = None
+        self._struck_s = -math.inf
+        self.game = 0
+        """The game being played, for the intent labels (the simulator sets it)."""
+        self.intents: list[IntentLabel] = []
+        self.shots: list[Shot] = []
+
+    @property
+    def kind(self) -> str:
+        """The primitive the person intends now."""
+        return self._state.kind
+
+    def act(self, time_s: float, puck: PlanarState | None, paddle: PlanarState | None = None) -> HandTarget:
+        """Where the hand holds the mallet at ``time_s``, given the puck as it is now (None: not on the table).
+
+        ``paddle`` is the person's mallet as it really is: a hand pushed off its way by the puck or a
+        rim feels it, so the hand continues from there.
+        """
+        p = self.params
+        state = self._state
+        state.seen.append(_Seen(time_s, None if puck is None else PuckBelief(puck.x, puck.y, puck.vx, puck.vy)))
+        dt = 0.0 if self._last_s is None else min(max(time_s - self._last_s, 0.0), 0.05)
+        self._last_s = time_s
+        if paddle is not None and math.hypot(paddle.x - self._hand.x, paddle.y - self._hand.y) > 0.03:
+            self._hand = _Hand(paddle.x, paddle.y, paddle.vx, paddle.vy)
+        if time_s >= self._next_look_s:
+            self._next_look_s = time_s + 1.0 / p.look_rate_hz
+            while len(state.seen) > 1 and state.seen[1].time_s <= time_s - self._delay_s:
+                state.seen.popleft()
+            seen = state.seen[0]
+            self._delay_s = self._draw_delay()
+            now = None if seen.puck is None else self.model.predict(seen.puck, time_s - seen.time_s)
+            self._decide(time_s, now, seen_s=seen.time_s)
+        self._move_hand(dt)
+        hand = self._hand
+        return HandTarget(hand.x, hand.y, hand.vx, hand.vy)
+
+    # -- deciding ----------------------------------------------------------------------------------
+    def _draw_delay(self) -> float:
+        p = self.params
+        return float(self._rng.uniform(p.reaction_delay_min_s, p.reaction_delay_max_s))
+
+    def _intend(self, time_s: float, kind: str, *, new_instance: bool = False) -> None:
+        state = self._state
+        if kind != state.kind or new_instance or state.step < 0:
+            state.kind = kind
+            state.step += 1
+            self.intents.append(IntentLabel(stamp_ns=round(time_s * 1e9), game=self.game, step=state.step, kind=kind))
+
+    def _decide(self, time_s: float, puck: PuckBelief | None, *, seen_s: float) -> None:
+        p = self.params
+        state = self._state
+        if state.strike is not None:
+            if puck is not None and self._continue_strike(time_s, puck, state.strike):
+                return
+            state.strike = None
+            self._struck_s = time_s
+        if seen_s < self._struck_s:
+            # What the person sees is from before their stroke ended: they go back towards their
+            # goal and wait to see where the puck went, still in the stroke they made.
+            state.goal, state.goal_velocity = (p.defence_x, 0.0), (0.0, 0.0)
+            return
+        if puck is None or (puck.vx <= 0.3 and (puck.x < 0.0 or puck.speed >= p.shoot_below_speed)):
+            self._wait(time_s)  # the puck is the robot's, or on its way there
+        elif puck.x < 0.0 or puck.speed >= p.shoot_below_speed:
+            self._defend(time_s, puck)
+        else:
+            in_zone = p.shot_zone_x[0] <= puck.x <= p.shot_zone_x[1] and abs(puck.y) <= self.model.half_width - p.rim_margin
+            self._start_strike(time_s, puck, shoot=in_zone)
+
+    def _wait(self, time_s: float) -> None:
+        self._intend(time_s, 'idle')
+        self._state.goal = (self.params.defence_x, 0.0)
+        self._state.goal_velocity = (0.0, 0.0)
+
+    def _defend(self, time_s: float, puck: PuckBelief) -> None:
+        """Stand between the puck's arrival and the goal; give way along its path as it arrives."""
+        p = self.params
+        self._intend(time_s, 'defend_goal')
+        state = self._state
+        arrival = crossing(self.model, puck, p.defence_x) if puck.vx > 0.0 else None
+        y = arrival[1].y if arrival is not None else puck.y
+        cover = self.table.goal_width / 2 + self.table.mallet_radius
+        goal_y = min(max(y, -cover), cover)
+        state.goal, state.goal_velocity = (p.defence_x, goal_y), (0.0, 0.0)
+        distance = math.hypot(puck.x - self._hand.x, puck.y - self._hand.y) - self._contact
+        if 0.0 < distance < p.give_way_distance and puck.vx > 0.0:
+            give = p.give_way_share
+            state.goal = (self._x_max, goal_y + (puck.vy / puck.vx) * (self._x_max - p.defence_x))
+            state.goal_velocity = (give * puck.vx, give * puck.vy)
+
+    def _start_strike(self, time_s: float, puck: PuckBelief, *, shoot: bool) -> None:
+        p = self.params
+        side = 0
+        if not shoot:
+            kind, speed = 'slow_puck', p.push_speed
+        else:
+            straight = p.straight_share_centre if abs(puck.y) < p.centre_band else p.straight_share_side
+            kind = 'straight_shot' if self._rng.random() < straight else 'bank_shot'
+            if kind == 'bank_shot':
+                near = 1 if puck.y >= 0.0 else -1
+                side = near if self._rng.random() < p.near_rim_bank_share else -near
+            speed = float(self._rng.uniform(*p.strike_speed))
+        self._intend(time_s, kind, new_instance=True)
+        self._state.strike = _Strike(kind=kind, side=side, speed=speed, started_s=time_s,
+                                     aim_y=float(self._rng.uniform(-p.aim_spread, p.aim_spread)),
+                                     error_rad=float(self._rng.normal(0.0, p.aim_noise_rad)))
+        self._continue_strike(time_s, puck, self._state.strike)
+
+    def _aim(self, strike: _Strike, puck: tuple[float, float]) -> tuple[float, float]:
+        """The direction to strike a puck at ``puck`` in, with the person's error: the aim is kept as the puck moves."""
+        p = self.params
+        goal = (-self.table.length / 2, strike.aim_y)
+        if strike.kind == 'bank_shot':
+            ux, uy = bank_direction(self.model, puck, goal, strike.side)
+        else:
+            target = goal if strike.kind == 'straight_shot' else p.push_to
+            along, across = target[0] - puck[0], target[1] - puck[1]
+            if math.hypot(along, across) < 0.05:  # already where a push would send it: nudge it towards the goal
+                along, across = goal[0] - puck[0], goal[1] - puck[1]
+            norm = math.hypot(along, across)
+            ux, uy = along / norm, across / norm
+        c, s = math.cos(strike.error_rad), math.sin(strike.error_rad)
+        return c * ux - s * uy, s * ux + c * uy
+
+    def _continue_strike(self, time_s: float, puck: PuckBelief, strike: _Strike) -> bool:
+        """Steer the hand through the strike's phases; False once the strike is over."""
+        p = self.params
+        state = self._state
+        hand = self._hand
+        if strike.striking_s is None:
+            if time_s - strike.started_s > 1.5 or puck.speed > p.shoot_below_speed * 1.5 or puck.x < 0.0:
+                return False  # the puck got away before the hand was set: think again
+            # Set behind where the puck will be when the hand gets there, aiming from there.
+            to_go = math.hypot(puck.x - hand.x, puck.y - hand.y)
+            ahead = self.model.predict(puck, 0.1 + to_go / (0.6 * p.max_speed))
+            ux, uy = self._aim(strike, (ahead.x, ahead.y))
+            back = self._contact + p.wind_up
+            setup = self._inside((ahead.x - ux * back, ahead.y - uy * back))
+            if math.hypot(setup[0] - ahead.x, setup[1] - ahead.y) < back - 0.01:
+                # No room behind the puck (a rim, the end): strike it from where the hand can be.
+                ux, uy = ahead.x - setup[0], ahead.y - setup[1]
+                norm = max(math.hypot(ux, uy), 1e-6)
+                ux, uy = ux / norm, uy / norm
+                setup = self._inside((ahead.x - ux * back, ahead.y - uy * back))
+            # A hand on the wrong side of the puck goes round it, not through it.
+            in_front = (hand.x - ahead.x) * ux + (hand.y - ahead.y) * uy > -self._contact
+            blocked = in_front and abs((hand.x - ahead.x) * -uy + (hand.y - ahead.y) * ux) < self._contact + 0.02
+            if blocked:
+                nx, ny = -uy, ux
+                if (hand.x - ahead.x) * nx + (hand.y - ahead.y) * ny < 0.0:
+                    nx, ny = -nx, -ny
+                setup = self._inside((ahead.x + nx * (self._contact + 0.05) - ux * 0.02,
+                                      ahead.y + ny * (self._contact + 0.05) - uy * 0.02))
+            state.goal, state.goal_velocity = setup, (puck.vx, puck.vy)
+            steady = math.hypot(hand.vx - puck.vx, hand.vy - puck.vy) < 0.4
+            if not blocked and steady and math.hypot(hand.x - setup[0], hand.y - setup[1]) < 0.02:
+                strike.striking_s = time_s
+                strike.direction = (ux, uy)
+                strike.through = (ahead.x + ux * p.follow_through, ahead.y + uy * p.follow_through)
+                self.shots.append(Shot(time_s=time_s, kind=strike.kind, puck_x=ahead.x, puck_y=ahead.y,
+                                       direction=(ux, uy), side=strike.side))
+            return True
+        ux, uy = strike.direction
+        passed = (hand.x - strike.through[0]) * ux + (hand.y - strike.through[1]) * uy >= 0.0
+        if passed or time_s - strike.striking_s > p.strike_timeout_s:
+            return False
+        state.goal = self._inside(strike.through)
+        state.goal_velocity = (ux * strike.speed, uy * strike.speed)
+        return True
+
+    def _inside(self, point: tuple[float, float]) -> tuple[float, float]:
+        return (min(max(point[0], self._x_min), self._x_max), min(max(point[1], -self._y_max), self._y_max))
+
+    # -- the hand ----------------------------------------------------------------------------------
+    def _move_hand(self, dt: float) -> None:
+        """Move towards the goal, arriving with the goal's velocity, within the hand's speed and acceleration.
+
+        The wanted velocity is the goal's plus what closes the distance while still able to brake
+        (v = sqrt(2 a d)); the hand's velocity turns towards it at no more than ``max_acceleration``.
+        """
+        if dt <= 0.0:
+            return
+        p = self.params
+        hand, state = self._hand, self._state
+        dx, dy = state.goal[0] - hand.x, state.goal[1] - hand.y
+        distance = math.hypot(dx, dy)
+        closing = min(p.max_speed, math.sqrt(2.0 * p.max_acceleration * 0.8 * distance), 20.0 * distance)
+        wx, wy = state.goal_velocity
+        if distance > 1e-9:
+            wx, wy = wx + closing * dx / distance, wy + closing * dy / distance
+        speed = math.hypot(wx, wy)
+        if speed > p.max_speed:
+            wx, wy = wx * p.max_speed / speed, wy * p.max_speed / speed
+        ax, ay = (wx - hand.vx) / dt, (wy - hand.vy) / dt
+        accel = math.hypot(ax, ay)
+        if accel > p.max_acceleration:
+            ax, ay = ax * p.max_acceleration / accel, ay * p.max_acceleration / accel
+        hand.vx += ax * dt
+        hand.vy += ay * dt
+        hand.x += hand.vx * dt
+        hand.y += hand.vy * dt
+        inside = self._inside((hand.x, hand.y))
+        if inside[0] != hand.x:
+            hand.vx = 0.0
+        if inside[1] != hand.y:
+            hand.vy = 0.0
+        hand.x, hand.y = inside
