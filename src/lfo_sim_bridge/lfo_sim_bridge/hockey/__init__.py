@@ -1,1 +1,1 @@
-"""The simulated air hockey cell: table physics, rules, the humanoid's joint controller, camera, the person."""
+"""The simulated air hockey cell: table, physics, rules of play, the arm's joint controller, camera, the person."""
