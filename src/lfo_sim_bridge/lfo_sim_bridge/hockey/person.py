@@ -85,19 +85,19 @@ class PersonParams:
     """Standard deviation of the shot's direction about the aim."""
     strike_speed: tuple[float, float] = (1.4, 2.2)
     """Range of the hand's speed through the puck in a shot (m/s); the puck leaves faster."""
-    push_speed: float = 0.6
+    push_speed: float = 1.0
     """The hand's speed through the puck when pushing a slow puck out (m/s)."""
     shoot_below_speed: float = 1.0
     """A puck slower than this on the person's half is played (shot or pushed); faster, it is defended."""
     shot_zone_x: tuple[float, float] = (0.15, 0.78)
     """Where on x a puck can be shot from (m, the person's half); elsewhere it is pushed out first."""
-    rim_margin: float = 0.09
+    rim_margin: float = 0.06
     """A puck closer than this to a side rim is pushed out first: no room for the hand behind it (m)."""
     push_to: tuple[float, float] = (0.5, 0.0)
     """Where a pushed puck is sent (m)."""
-    straight_share_centre: float = 0.45
+    straight_share_centre: float = 0.35
     """Chance of a straight rather than bank shot from in front of the goal (|y| < centre_band)."""
-    straight_share_side: float = 0.12
+    straight_share_side: float = 0.1
     """The same from the sides, where a bank is the natural shot."""
     centre_band: float = 0.15
     near_rim_bank_share: float = 0.65
@@ -209,6 +209,8 @@ class ScriptedPerson:
         """The game being played, for the intent labels (the simulator sets it)."""
         self.intents: list[IntentLabel] = []
         self.shots: list[Shot] = []
+        self.knocked = 0
+        """Times the mallet was found over 3 cm from where the hand held it (knocked by the puck): the hand goes on from there."""
 
     @property
     def kind(self) -> str:
@@ -228,6 +230,7 @@ class ScriptedPerson:
         self._last_s = time_s
         if paddle is not None and math.hypot(paddle.x - self._hand.x, paddle.y - self._hand.y) > 0.03:
             self._hand = _Hand(paddle.x, paddle.y, paddle.vx, paddle.vy)
+            self.knocked += 1
         if time_s >= self._next_look_s:
             self._next_look_s = time_s + 1.0 / p.look_rate_hz
             while len(state.seen) > 1 and state.seen[1].time_s <= time_s - self._delay_s:
@@ -394,6 +397,10 @@ class ScriptedPerson:
         wx, wy = state.goal_velocity
         if distance > 1e-9:
             wx, wy = wx + closing * dx / distance, wy + closing * dy / distance
+        # Brake for the rims and the centre line in time, as a hand does.
+        brake = 2.0 * p.max_acceleration * 0.8
+        wx = min(max(wx, -math.sqrt(brake * max(hand.x - self._x_min, 0.0))), math.sqrt(brake * max(self._x_max - hand.x, 0.0)))
+        wy = min(max(wy, -math.sqrt(brake * max(hand.y + self._y_max, 0.0))), math.sqrt(brake * max(self._y_max - hand.y, 0.0)))
         speed = math.hypot(wx, wy)
         if speed > p.max_speed:
             wx, wy = wx * p.max_speed / speed, wy * p.max_speed / speed
@@ -401,13 +408,18 @@ class ScriptedPerson:
         accel = math.hypot(ax, ay)
         if accel > p.max_acceleration:
             ax, ay = ax * p.max_acceleration / accel, ay * p.max_acceleration / accel
+        before = (hand.vx, hand.vy)
         hand.vx += ax * dt
         hand.vy += ay * dt
         hand.x += hand.vx * dt
         hand.y += hand.vy * dt
         inside = self._inside((hand.x, hand.y))
-        if inside[0] != hand.x:
-            hand.vx = 0.0
-        if inside[1] != hand.y:
-            hand.vy = 0.0
+        # A hand that still overshoots a bound stops there; the speed it had goes at the hand's deceleration.
+        if inside != (hand.x, hand.y):
+            change = [hand.vx - before[0], hand.vy - before[1]]
+            for axis in (0, 1):
+                if inside[axis] != (hand.x, hand.y)[axis]:
+                    change[axis] = -math.copysign(min(abs(before[axis]), p.max_acceleration * dt), before[axis])
+            scale = min(1.0, p.max_acceleration * dt / max(math.hypot(*change), 1e-12))
+            hand.vx, hand.vy = before[0] + change[0] * scale, before[1] + change[1] * scale
         hand.x, hand.y = inside
