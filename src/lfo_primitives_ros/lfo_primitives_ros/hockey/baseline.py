@@ -15,27 +15,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
 
 from lfo_msgs_py.values import PaddlePoint
-from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, crossing
+from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, TableGeometry, crossing
 
-__all__ = ['BaselineParams', 'BaselinePlayer', 'TableGeometry']
-
-
-class TableGeometry(Protocol):
-    """What the player needs of the table."""
-
-    @property
-    def length(self) -> float: ...
-    @property
-    def width(self) -> float: ...
-    @property
-    def goal_width(self) -> float: ...
-    @property
-    def puck_radius(self) -> float: ...
-    @property
-    def mallet_radius(self) -> float: ...
+__all__ = ['BaselineParams', 'BaselinePlayer']
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -14,8 +14,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
-__all__ = ['PuckBelief', 'PuckModel', 'bank_direction', 'crossing']
+__all__ = ['PuckBelief', 'PuckModel', 'TableGeometry', 'bank_direction', 'crossing']
+
+
+class TableGeometry(Protocol):
+    """What a player needs of the table (``lfo_sim_bridge.hockey.table.Table`` has it), m."""
+
+    @property
+    def length(self) -> float: ...
+    @property
+    def width(self) -> float: ...
+    @property
+    def goal_width(self) -> float: ...
+    @property
+    def puck_radius(self) -> float: ...
+    @property
+    def mallet_radius(self) -> float: ...
 
 
 @dataclass(frozen=True, slots=True)

@@ -34,28 +34,13 @@ from typing import Protocol
 import numpy as np
 
 from lfo_msgs_py.values import IntentLabel
-from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, bank_direction, crossing
+from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, TableGeometry, bank_direction, crossing
 
 __all__ = ['KINDS', 'HandTarget', 'PersonParams', 'ScriptedPerson', 'Shot']
 
 KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot', 'defend_goal', 'slow_puck', 'idle')
 """The person's primitives, the paper's five."""
 SHOT_KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot')
-
-
-class TableGeometry(Protocol):
-    """What the person needs of the table (``lfo_sim_bridge.hockey.table.Table`` has it)."""
-
-    @property
-    def length(self) -> float: ...
-    @property
-    def width(self) -> float: ...
-    @property
-    def goal_width(self) -> float: ...
-    @property
-    def puck_radius(self) -> float: ...
-    @property
-    def mallet_radius(self) -> float: ...
 
 
 class PlanarState(Protocol):
