@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.physics import TIMESTEP_S, HockeyPhysics
 from lfo_sim_bridge.hockey.rules import HockeyRules
-from lfo_sim_bridge.hockey.table import load_table
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = load_table(ROOT / 'config' / 'hockey' / 'table.yaml')

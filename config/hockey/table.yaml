@@ -1,6 +1,6 @@
 # The shipped air hockey table: the Robot Air Hockey Challenge's measured one (surface 1.948 x 1.038 m,
 # goal 0.25 m wide, puck radius 0.03165 m, mallet radius 0.04815 m), with the puck's identified speed
-# decay and the rims' and mallets' restitution. Schema: lfo_sim_bridge/hockey/table.py. SI units, frame
+# decay and the rims' and mallets' restitution. Schema: lfo_primitives_ros/hockey/table.py. SI units, frame
 # `table` (origin at the surface centre, x towards the person's end, y to the robot's left, z up).
 schema: lfo_hockey_table
 version: 1

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from lfo_msgs_py.config import resolve_config_path
+from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.person import KINDS, PersonParams, ScriptedPerson
 from lfo_sim_bridge.hockey.physics import Contact, HockeyPhysics
-from lfo_sim_bridge.hockey.table import load_table
 
 PLAY_S = 60.0
 

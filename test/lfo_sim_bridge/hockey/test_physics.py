@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
 from lfo_sim_bridge.hockey.physics import PERSON_PADDLE, RIM, ROBOT_PADDLE, TIMESTEP_S, HockeyPhysics
-from lfo_sim_bridge.hockey.table import PhysicsNoise, load_table
 from support.ros_graph import REPO_ROOT
 
 TABLE = load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')

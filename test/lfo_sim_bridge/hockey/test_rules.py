@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from lfo_msgs_py.values import GameEventKind
+from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
 from lfo_sim_bridge.hockey.physics import HockeyPhysics, PuckState
 from lfo_sim_bridge.hockey.rules import PERSON, ROBOT, HockeyRules, RulesParams
-from lfo_sim_bridge.hockey.table import PhysicsNoise, load_table
 from support.ros_graph import REPO_ROOT
 
 TABLE = load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')

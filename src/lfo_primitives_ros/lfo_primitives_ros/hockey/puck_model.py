@@ -20,7 +20,7 @@ __all__ = ['PuckBelief', 'PuckModel', 'TableGeometry', 'bank_direction', 'crossi
 
 
 class TableGeometry(Protocol):
-    """What a player needs of the table (``lfo_sim_bridge.hockey.table.Table`` has it), m."""
+    """What a player needs of the table (``lfo_primitives_ros.hockey.table.Table`` has it), m."""
 
     @property
     def length(self) -> float: ...

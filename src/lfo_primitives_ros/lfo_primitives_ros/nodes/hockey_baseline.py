@@ -23,6 +23,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
 from lfo_msgs_py import codecs, frames, topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
@@ -30,16 +31,13 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import PaddleTrajectory
 from lfo_primitives_ros.hockey.baseline import BaselineParams, BaselinePlayer
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel
+from lfo_primitives_ros.hockey.table import TableError, load_table
 
 _DEFAULTS = BaselineParams()
 
 PARAMS = (
-    Param(name='table_length', type=float, default=1.948, low=0.5, high=5.0,
-          description="The playing surface's length inside the rims (m); the cell's table file has the same."),
-    Param(name='table_width', type=float, default=1.038, low=0.3, high=3.0, description="The surface's width (m)."),
-    Param(name='goal_width', type=float, default=0.25, low=0.05, high=1.0, description='The goal opening (m).'),
-    Param(name='puck_radius', type=float, default=0.03165, low=0.005, high=0.2, description="The puck's radius (m)."),
-    Param(name='mallet_radius', type=float, default=0.04815, low=0.005, high=0.2, description="The paddle's radius (m)."),
+    Param(name='table', type=str, default='hockey/table.yaml',
+          description="The table file (the simulator's too); a relative path is looked up in the installed config directory."),
     Param(name='defence_x', type=float, default=_DEFAULTS.defence_x, low=-2.5, high=0.0,
           description='The line in front of the goal the paddle keeps to (m, table frame).'),
     Param(name='cover', type=float, default=_DEFAULTS.cover, low=0.0, high=1.0,
@@ -54,8 +52,6 @@ PARAMS = (
           description="The paddle's speed through the puck when hitting it back (m/s)."),
     Param(name='travel_speed', type=float, default=_DEFAULTS.travel_speed, low=0.1, high=5.0,
           description='The speed (m/s) the plan assumes for getting somewhere, to time its points.'),
-    Param(name='puck_damping', type=float, default=0.25, low=0.0, high=5.0,
-          description="The player's belief of the puck's speed decay (1/s), for predicting where it goes."),
     Param(name='puck_timeout_s', type=float, default=0.5, low=0.05, high=60.0,
           description='A puck unseen this long is no longer planned for: the paddle guards the middle of the goal.'),
     Param(name='resend_period_s', type=float, default=0.05, low=0.005, high=1.0,
@@ -67,15 +63,17 @@ class HockeyBaselineNode(Node):
     def __init__(self) -> None:
         super().__init__('hockey_baseline')
         config = declare_parameters(self, PARAMS)
-        table = _Table(config['table_length'], config['table_width'], config['goal_width'], config['puck_radius'],
-                       config['mallet_radius'])
+        try:
+            table = load_table(resolve_config_path(config['table']))
+        except (TableError, ConfigNotFound) as error:
+            raise ParameterError(f"parameter 'table': {error}") from None
         zone = tuple(config['return_zone_x'])
         if not zone[0] < zone[1]:
             raise ParameterError(f"parameter 'return_zone_x': {list(zone)} is not an increasing range")
         params = BaselineParams(defence_x=config['defence_x'], cover=config['cover'], return_zone_x=(zone[0], zone[1]),
                                 return_zone_y=config['return_zone_y'], slow_speed=config['slow_speed'],
                                 strike_speed=config['strike_speed'], travel_speed=config['travel_speed'],
-                                model=PuckModel(half_width=table.width / 2 - table.puck_radius, damping=config['puck_damping']))
+                                model=PuckModel(half_width=table.width / 2 - table.puck_radius, damping=table.puck_decay_per_s))
         try:
             self._player = BaselinePlayer(table, params)
         except ValueError as error:
@@ -147,14 +145,6 @@ class HockeyBaselineNode(Node):
         if self._puck is None:
             return Health(level=Level.WARN, message='puck not seen: guarding the goal', values=values)
         return Health(level=Level.OK, message=f'playing ({self._player.mode})', values=values)
-
-
-class _Table:
-    """The table's measures the player needs, from the node's parameters."""
-
-    def __init__(self, length: float, width: float, goal_width: float, puck_radius: float, mallet_radius: float) -> None:
-        self.length, self.width, self.goal_width = length, width, goal_width
-        self.puck_radius, self.mallet_radius = puck_radius, mallet_radius
 
 
 def main() -> None:

@@ -44,7 +44,7 @@ import mujoco
 import numpy as np
 
 from lfo_primitives_ros.hockey.humanoid import Humanoid
-from lfo_sim_bridge.hockey.table import PhysicsNoise, Table
+from lfo_primitives_ros.hockey.table import PhysicsNoise, Table
 
 __all__ = ['Contact', 'HockeyPhysics', 'PaddleState', 'PhysicsNoise', 'PuckState']
 

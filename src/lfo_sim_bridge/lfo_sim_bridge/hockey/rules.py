@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from lfo_msgs_py.values import GameEvent, GameEventKind
-from lfo_sim_bridge.hockey.table import Table
+from lfo_primitives_ros.hockey.table import Table
 
 __all__ = ['PERSON', 'ROBOT', 'HockeyRules', 'RulesParams']
 

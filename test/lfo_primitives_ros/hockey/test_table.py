@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lfo_sim_bridge.hockey.table import TableError, load_table
+from lfo_primitives_ros.hockey.table import TableError, load_table
 from support.ros_graph import REPO_ROOT
 
 SHIPPED = REPO_ROOT / 'config' / 'hockey' / 'table.yaml'
