@@ -1,24 +1,32 @@
-"""A pinhole camera above a tilting surface, shared by every simulated cell.
+"""Simulated cameras shared by every cell: the pinhole projection, plane homographies and the sensor.
 
-The world frame is the level surface frame (origin at the surface's centre, z up). The camera
-hangs ``height`` metres above the centre, looking down, its image's top towards +y, and is turned
-slightly off vertical (``roll_rad``, ``pitch_rad``) as a real mount is. The surface tilts about
-its centre: its orientation is ``R_x(tilt_x) R_y(tilt_y)``, the convention of
-:mod:`lfo_msgs_py.frames`.
+A :class:`Pinhole` is a camera's intrinsics; a pose (``rotation_cw``: world to optical frame, x
+right, y down, z forward; ``position``: the centre of projection in the world) places it. Flat
+scenery is rendered as one perspective warp of a top-down texture by the homography
+:meth:`Pinhole.plane_homography` gives for the plane's pose; moving objects are drawn over it
+where :meth:`Pinhole.project` puts them. No distortion is modelled, so ``camera_info`` carries
+zero plumb-bob coefficients. :class:`Sensor` then adds what the sensor does to every frame (noise,
+optional blur, a lighting gain), the same way for every cell.
 
-Rendering a surface is one perspective warp of a top-down texture by the homography this module
-computes for the current tilt; moving objects are drawn over it where :meth:`CameraModel.project`
-puts them. No distortion is modelled, so ``camera_info`` carries zero plumb-bob coefficients.
+:class:`CameraModel` is the maze's overhead camera: it hangs ``height`` metres above the level
+surface's centre, looking down, its image's top towards +y, turned slightly off vertical
+(``roll_rad``, ``pitch_rad``) as a real mount is. The surface tilts about its centre: its
+orientation is ``R_x(tilt_x) R_y(tilt_y)``, the convention of :mod:`lfo_msgs_py.frames`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Self
 
+import cv2
 import numpy as np
 
-__all__ = ['CameraModel', 'surface_rotation']
+if TYPE_CHECKING:
+    from lfo_vision.camera_info import CameraCalibration
+
+__all__ = ['CameraModel', 'Pinhole', 'Sensor', 'surface_rotation']
 
 
 def _rx(angle: float) -> np.ndarray:
@@ -37,21 +45,60 @@ def surface_rotation(tilt_x: float, tilt_y: float) -> np.ndarray:
 
 
 @dataclass(frozen=True, kw_only=True)
-class CameraModel:
+class Pinhole:
     width: int = 640
     height_px: int = 480
     fx: float = 800.0
     fy: float = 800.0
     cx: float = 319.5
     cy: float = 239.5
-    height: float = 0.45
-    """Metres from the camera's centre of projection down to the surface's centre."""
-    roll_rad: float = 0.012
-    pitch_rad: float = -0.008
+
+    @classmethod
+    def from_calibration(cls, calibration: CameraCalibration, **pose: float) -> Self:
+        """The camera a calibration file describes (its distortion is not modelled: it must be zero)."""
+        k = calibration.k
+        return cls(width=calibration.width, height_px=calibration.height, fx=k[0], fy=k[4], cx=k[2], cy=k[5], **pose)
 
     @property
     def matrix(self) -> np.ndarray:
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def project_from(self, rotation_cw: np.ndarray, position: np.ndarray, point_world: np.ndarray) -> tuple[float, float, float]:
+        """Pixel (u, v) of a world point and its depth along the optical axis (m), for a camera at this pose."""
+        p = rotation_cw @ (np.asarray(point_world, dtype=float) - position)
+        return (self.fx * p[0] / p[2] + self.cx, self.fy * p[1] / p[2] + self.cy, float(p[2]))
+
+    def project_many(self, rotation_cw: np.ndarray, position: np.ndarray,
+                     points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels (N x 2) and depths (N) of N world points; points behind the camera have depth <= 0."""
+        optical = (np.asarray(points_world, dtype=float) - position) @ rotation_cw.T
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return self.project_optical(optical), optical[:, 2]
+
+    def project_optical(self, optical: np.ndarray) -> np.ndarray:
+        """Pixels (N x 2) of N points given in the optical frame (in front of the camera)."""
+        pixels = optical[:, :2] / optical[:, 2:3]
+        pixels *= (self.fx, self.fy)
+        pixels += (self.cx, self.cy)
+        return pixels
+
+    def plane_homography(self, rotation_cw: np.ndarray, position: np.ndarray, plane_rotation: np.ndarray,
+                         plane_origin: np.ndarray) -> np.ndarray:
+        """Maps plane coordinates (x, y, 1) in metres to homogeneous image pixels.
+
+        The plane's own frame is ``plane_rotation`` and ``plane_origin`` in the world.
+        """
+        rotation = rotation_cw @ plane_rotation
+        translation = rotation_cw @ (plane_origin - position)
+        return self.matrix @ np.column_stack((rotation[:, 0], rotation[:, 1], translation))
+
+
+@dataclass(frozen=True, kw_only=True)
+class CameraModel(Pinhole):
+    height: float = 0.45
+    """Metres from the camera's centre of projection down to the surface's centre."""
+    roll_rad: float = 0.012
+    pitch_rad: float = -0.008
 
     @property
     def rotation_cw(self) -> np.ndarray:
@@ -65,11 +112,38 @@ class CameraModel:
 
     def project(self, point_world: np.ndarray) -> tuple[float, float, float]:
         """Pixel (u, v) of a world point and its depth along the optical axis (m)."""
-        p = self.rotation_cw @ (np.asarray(point_world, dtype=float) - self.position)
-        return (self.fx * p[0] / p[2] + self.cx, self.fy * p[1] / p[2] + self.cy, float(p[2]))
+        return self.project_from(self.rotation_cw, self.position, point_world)
 
     def surface_homography(self, tilt_x: float, tilt_y: float) -> np.ndarray:
         """Maps surface coordinates (x, y, 1) in metres to homogeneous image pixels."""
-        rotation = self.rotation_cw @ surface_rotation(tilt_x, tilt_y)
-        translation = -self.rotation_cw @ self.position
-        return self.matrix @ np.column_stack((rotation[:, 0], rotation[:, 1], translation))
+        return self.plane_homography(self.rotation_cw, self.position, surface_rotation(tilt_x, tilt_y), np.zeros(3))
+
+
+class Sensor:
+    """What the image sensor adds to every rendered frame: noise, optional blur, a lighting gain.
+
+    Noise comes from a bank of pre-drawn noise frames (drawing fresh Gaussian noise for 921,600
+    values would take longer than the whole frame budget), uniform with the standard deviation
+    asked, added and offset with saturating uint8 arithmetic.
+    """
+
+    def __init__(self, shape: tuple[int, int, int], *, noise_std: float, blur: bool, lighting_gain: float,
+                 rng: np.random.Generator) -> None:
+        spread = max(1, round(noise_std * math.sqrt(12)))
+        self._noise_offset = spread // 2
+        self._noise = [rng.integers(0, spread + 1, shape, dtype=np.uint8) for _ in range(8)] if noise_std > 0 else []
+        self._blur = blur
+        self._gain = lighting_gain
+        self._frames = 0
+
+    def expose(self, frame: np.ndarray) -> np.ndarray:
+        """Applies the sensor's effects to ``frame`` in place."""
+        if self._noise:
+            cv2.add(frame, self._noise[self._frames % len(self._noise)], dst=frame)
+            cv2.subtract(frame, self._noise_offset, dst=frame)
+        if self._blur:
+            cv2.GaussianBlur(frame, (3, 3), 0, dst=frame)
+        if self._gain != 1.0:
+            cv2.convertScaleAbs(frame, dst=frame, alpha=self._gain)
+        self._frames += 1
+        return frame

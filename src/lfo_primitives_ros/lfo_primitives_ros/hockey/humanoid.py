@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
-__all__ = ['ARM_JOINTS', 'HEAD_JOINTS', 'Humanoid', 'JointLimits', 'ModelError']
+__all__ = ['ARM_JOINTS', 'HEAD_JOINTS', 'Humanoid', 'JointLimits', 'ModelError', 'Shape']
 
 ARM_JOINTS: tuple[str, ...] = ('r_shoulder_pitch', 'r_shoulder_roll', 'r_shoulder_yaw', 'r_elbow',
                                'r_wrist_yaw', 'r_wrist_pitch', 'r_wrist_roll')
@@ -47,6 +47,19 @@ class JointLimits:
                            acceleration=self.acceleration)
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Shape:
+    """One of a link's visual shapes placed in ``table``: a cylinder along its z axis or a box about its centre."""
+
+    link: str
+    kind: str
+    """``cylinder`` or ``box`` (the only shapes the humanoid's URDF uses)."""
+    rotation: np.ndarray
+    translation: np.ndarray
+    half_extents: np.ndarray
+    """Half the box's sides, or (radius, radius, half length) for a cylinder."""
+
+
 def _acceleration_limits(path: Path) -> dict[str, float]:
     try:
         document = yaml.safe_load(path.read_text())
@@ -58,7 +71,8 @@ def _acceleration_limits(path: Path) -> dict[str, float]:
     limits = {}
     for name, entry in entries.items():
         if not (isinstance(entry, Mapping) and entry.get('has_acceleration_limits') is True):
-            raise ModelError(f'{path}: joint {name!r} has no acceleration limit (has_acceleration_limits: true, max_acceleration)')
+            raise ModelError(f'{path}: joint {name!r} has no acceleration limit '
+                             '(has_acceleration_limits: true, max_acceleration)')
         value = entry.get('max_acceleration')
         if not isinstance(value, int | float) or isinstance(value, bool) or not value > 0:
             raise ModelError(f'{path}: joint {name!r}: max_acceleration must be a positive number, not {value!r}')
@@ -88,6 +102,8 @@ class Humanoid:
         if unbounded:
             raise ModelError(f'{limits_path}: no acceleration limit for {", ".join(unbounded)}')
         self._acceleration = np.array([acceleration[name] for name in self.joint_names])
+        self._visual = pin.buildGeomFromUrdf(self.model, str(urdf), pin.GeometryType.VISUAL)
+        self._visual_data = pin.GeometryData(self._visual)
 
     def index(self, joints: Sequence[str]) -> np.ndarray:
         """Positions of ``joints`` in the model's configuration vector."""
@@ -123,3 +139,24 @@ class Humanoid:
             placement = self._data.oMf[self.frame_id(frame)]
             poses[frame] = (placement.rotation.copy(), placement.translation.copy())
         return poses
+
+    def visuals(self, q: np.ndarray, links: Sequence[str]) -> list[Shape]:
+        """The visual shapes of ``links`` for configuration ``q`` (what a camera sees of the robot)."""
+        pin.framesForwardKinematics(self.model, self._data, q)
+        pin.updateGeometryPlacements(self.model, self._data, self._visual, self._visual_data)
+        shapes = []
+        for i, item in enumerate(self._visual.geometryObjects):
+            link = self.model.frames[item.parentFrame].name
+            if link not in links:
+                continue
+            placement, geometry = self._visual_data.oMg[i], item.geometry
+            if hasattr(geometry, 'halfSide'):
+                kind, half = 'box', np.array(geometry.halfSide, dtype=float)
+            elif hasattr(geometry, 'halfLength'):
+                radius = float(geometry.radius)
+                kind, half = 'cylinder', np.array([radius, radius, float(geometry.halfLength)])
+            else:
+                raise ModelError(f'link {link!r}: only boxes and cylinders are drawn, not {type(geometry).__name__}')
+            shapes.append(Shape(link=link, kind=kind, rotation=placement.rotation.copy(),
+                                translation=placement.translation.copy(), half_extents=half))
+        return shapes

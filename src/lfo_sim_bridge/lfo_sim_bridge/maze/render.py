@@ -3,21 +3,19 @@
 The static board is drawn once into a top-down texture (0.5 mm per pixel) and warped into the
 camera image by the board's homography at the current tilt; the marble is drawn over it, centred
 where its centre (one radius above the surface) projects, with a sub-pixel anti-aliased disc and a
-highlight. Sensor noise comes from a bank of pre-drawn noise frames (drawing fresh Gaussian noise
-for 921,600 values would take longer than the whole frame budget), optional blur and a lighting
-gain follow. One frame takes about 1.7 ms on one core.
+highlight. The sensor (:class:`lfo_sim_bridge.camera.Sensor`) adds noise, optional blur and a
+lighting gain. One frame takes about 1.7 ms on one core.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from lfo_primitives_ros.maze.layout import Layout
-from lfo_sim_bridge.camera import CameraModel, surface_rotation
+from lfo_sim_bridge.camera import CameraModel, Sensor, surface_rotation
 
 __all__ = ['MazeRenderer', 'RenderParams']
 
@@ -58,11 +56,7 @@ class MazeRenderer:
         ])
         shape = (camera.height_px, camera.width, 3)
         self._frame = np.empty(shape, np.uint8)
-        # Noise as (offset + n) then - offset, with saturating uint8 arithmetic.
-        spread = max(1, round(params.noise_std * math.sqrt(12)))
-        self._noise_offset = spread // 2
-        self._noise = [rng.integers(0, spread + 1, shape, dtype=np.uint8) for _ in range(8)] if params.noise_std > 0 else []
-        self._frames = 0
+        self._sensor = Sensor(shape, noise_std=params.noise_std, blur=params.blur, lighting_gain=params.lighting_gain, rng=rng)
 
     def _to_texture(self, x: float, y: float) -> tuple[int, int]:
         w, h = self.layout.width, self.layout.height
@@ -111,12 +105,4 @@ class MazeRenderer:
             highlight = tuple(min(255, c + 90) for c in p.marble_bgr)
             cv2.circle(frame, (round((u - radius * 0.35) * scale), round((v - radius * 0.35) * scale)),
                        round(radius * 0.25 * scale), highlight, -1, cv2.LINE_AA, _SHIFT)
-        if self._noise:
-            cv2.add(frame, self._noise[self._frames % len(self._noise)], dst=frame)
-            cv2.subtract(frame, self._noise_offset, dst=frame)
-        if p.blur:
-            cv2.GaussianBlur(frame, (3, 3), 0, dst=frame)
-        if p.lighting_gain != 1.0:
-            cv2.convertScaleAbs(frame, dst=frame, alpha=p.lighting_gain)
-        self._frames += 1
-        return frame
+        return self._sensor.expose(frame)

@@ -144,8 +144,7 @@ class MazeSimNode(Node):
             calibration = load_calibration(resolve_config_path(config['camera_calibration']))
         except (CalibrationError, ConfigNotFound) as error:
             raise ParameterError(f"parameter 'camera_calibration': {error}") from None
-        k = calibration.k
-        self._camera = CameraModel(width=calibration.width, height_px=calibration.height, fx=k[0], fy=k[4], cx=k[2], cy=k[5])
+        self._camera = CameraModel.from_calibration(calibration)
         self._camera_info = calibration_to_msg(calibration, frame_id=_CAMERA_FRAME)
         self._renderer = MazeRenderer(layout, self._camera, RenderParams(
             noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain']), rng)
