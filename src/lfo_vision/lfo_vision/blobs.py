@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ['COARSE_SCALE', 'Blob', 'ColourRange', 'coarse_hsv', 'find_blob', 'find_blobs', 'measure', 'roi']
+__all__ = ['COARSE_SCALE', 'MAX_ASPECT', 'Blob', 'ColourRange', 'coarse_hsv', 'find_blob', 'find_blobs', 'measure', 'roi']
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -45,27 +45,31 @@ class Blob:
     area: float
 
 
+MAX_ASPECT = 1.6
+"""A blob longer than this times its width is no disc seen from above (a disc seen obliquely may be allowed more)."""
+
+
 def measure(bgr: np.ndarray, colour: ColourRange, u: float, v: float, half: int, *, min_area: float,
-            max_area: float) -> Blob | None:
+            max_area: float, max_aspect: float = MAX_ASPECT) -> Blob | None:
     """The blob of ``colour`` in the full-resolution window of ``half`` pixels around (u, v)."""
     window = roi(bgr.shape, u, v, half)
     if window is None:
         return None
     x0, y0, x1, y1 = window
     return find_blob(cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV), colour, min_area=min_area, max_area=max_area,
-                     offset=(x0, y0))
+                     max_aspect=max_aspect, offset=(x0, y0))
 
 
-def _plausible(area: float, width: int, height: int, min_area: float, max_area: float) -> bool:
-    """Area in range, roughly as wide as tall, and filling its box the way a disc does (pi/4)."""
+def _plausible(area: float, width: int, height: int, min_area: float, max_area: float, max_aspect: float) -> bool:
+    """Area in range, no longer than ``max_aspect`` times as wide, and filling its box the way a disc does (pi/4)."""
     if not min_area <= area <= max_area:
         return False
-    if max(width, height) > 1.6 * min(width, height):
+    if max(width, height) > max_aspect * min(width, height):
         return False
     return area >= 0.5 * width * height
 
 
-def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float,
+def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float, max_aspect: float = MAX_ASPECT,
               offset: tuple[int, int] = (0, 0)) -> Blob | None:
     """The largest plausible blob of ``colour`` in a small window (around a prediction).
 
@@ -80,7 +84,7 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
     if w and x > 0 and y > 0 and x + w < width and y + h < height:
         moments = cv2.moments(mask, binaryImage=True)
         area = moments['m00']
-        if _plausible(area, w, h, min_area, max_area):
+        if _plausible(area, w, h, min_area, max_area, max_aspect):
             return Blob(offset[0] + moments['m10'] / area, offset[1] + moments['m01'] / area, float(area))
     count, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     best = None
@@ -88,7 +92,7 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
         x, y, w, h, area = stats[i]
         if x == 0 or y == 0 or x + w == width or y + h == height:
             continue
-        if _plausible(area, w, h, min_area, max_area) and (best is None or area > stats[best][4]):
+        if _plausible(area, w, h, min_area, max_area, max_aspect) and (best is None or area > stats[best][4]):
             best = i
     if best is None:
         return None

@@ -1,11 +1,18 @@
-"""The image-to-surface mapping, from the surface's corner markers and the camera's intrinsics.
+"""The image-to-surface mapping, from the surface's markers and the camera's intrinsics.
 
-Four markers at known surface positions give the homography H from the surface plane to the
-image; it changes as the board tilts, so it is refreshed often, each marker searched for near
-where it was last seen. With one marker hidden (a hand, a glare), the surface's pose is solved
-from the three visible ones and the intrinsics (P3P), choosing the solution that agrees with the
-last full homography. With fewer, or before four have ever been seen, the surface is reported as
-not found: a mapping is never guessed.
+Four or more markers at known surface positions give the homography H from the surface plane to
+the image (exactly from four, least squares from more); it changes as the board tilts or the
+camera moves, so it is refreshed often, each marker searched for near where it was last seen and,
+when one that should be in view is not there, in the whole image. With one marker fewer than four
+(a hand, a glare), the surface's pose is solved from three and the intrinsics (P3P), choosing the
+solution that agrees with the last homography, unless ``min_markers`` asks for four. With fewer,
+or before four have ever been seen, the surface is reported as not found: a mapping is never guessed.
+
+Which blob is which marker: the one nearest where the last mapping puts it; at first sight (or
+when the last mapping no longer finds enough of them, after the camera moved unseen) the one
+nearest the marker's expected image position (``hints``: where each appears from the camera's
+nominal pose, matched up to a shift of the whole pattern; without hints the four markers are
+told apart by the image corner their surface corner is in, for a camera looking straight down).
 
 Objects do not lie on the surface: a marble's centre is one radius above it, which seen obliquely
 shifts it by up to two millimetres at the board's edge. With the intrinsics K, H = K [r1 r2 t]
@@ -21,7 +28,7 @@ from collections.abc import Callable, Sequence
 import cv2
 import numpy as np
 
-from lfo_vision.blobs import Blob, ColourRange, find_blobs, measure
+from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
 __all__ = ['SurfaceCalibration', 'SurfaceCalibrator']
@@ -73,32 +80,47 @@ class SurfaceCalibrator:
     """Finds the markers in each image it is given and keeps the current calibration."""
 
     def __init__(self, *, markers: Sequence[tuple[float, float]], colour: ColourRange, lens: Lens,
-                 min_area: float, max_area: float, search_px: int = 14) -> None:
-        if len(markers) != 4:
-            raise ValueError(f'need 4 markers, one per corner, got {len(markers)}')
+                 min_area: float, max_area: float, search_px: int = 14, min_markers: int = 3,
+                 hints: Sequence[tuple[float, float]] | None = None, max_aspect: float = MAX_ASPECT) -> None:
+        if hints is None and len(markers) != 4:
+            raise ValueError(f'need 4 markers, one per corner, or the image position of each, got {len(markers)} markers')
+        if len(markers) < 4:
+            raise ValueError(f'need at least 4 markers, got {len(markers)}')
+        if hints is not None and len(hints) != len(markers):
+            raise ValueError(f'{len(hints)} marker image positions for {len(markers)} markers')
+        if not 3 <= min_markers <= len(markers):
+            raise ValueError(f'min_markers must be 3 to {len(markers)}, got {min_markers}')
         self._markers = np.array(markers, dtype=float)
+        self._hints = None if hints is None else np.array(hints, dtype=float)
         self._colour = colour
         self._lens = lens
         self._k = lens.matrix
         self._k_inverse = np.linalg.inv(self._k)
-        self._min_area, self._max_area = min_area, max_area
+        self._min_area, self._max_area, self._max_aspect = min_area, max_area, max_aspect
         self._search = search_px
-        self._seen: list[Blob | None] = [None] * 4
+        self._min_markers = min_markers
         self._full: np.ndarray | None = None
         self.calibration: SurfaceCalibration | None = None
 
     def update(self, bgr: np.ndarray, coarse: Callable[[], np.ndarray]) -> SurfaceCalibration | None:
         """Find the markers in ``bgr``; ``coarse`` gives the frame's coarse HSV image if needed."""
-        found = self._search_near_last(bgr) if self._full is not None else [None] * 4
-        if sum(b is not None for b in found) < 4:
+        count = len(self._markers)
+        found: list[Blob | None] = [None] * count
+        missed = True
+        if self._full is not None:
+            found, missed = self._search_near_last(bgr)
+        if missed:
             found = self._search_whole(bgr, coarse(), found)
-        self._seen = found
         points = [(i, b) for i, b in enumerate(found) if b is not None]
-        if len(points) == 4:
-            image = np.array([(b.u, b.v) for _, b in points])
-            self._full = cv2.getPerspectiveTransform(self._markers.astype(np.float32), image.astype(np.float32))
-            self.calibration = SurfaceCalibration(self._full, self._k_inverse, self._k, 4)
-        elif len(points) == 3 and self._full is not None:
+        if len(points) >= 4:
+            surface = self._markers[[i for i, _ in points]].astype(np.float32)
+            image = np.array([(b.u, b.v) for _, b in points], dtype=np.float32)
+            if len(points) == 4:
+                self._full = cv2.getPerspectiveTransform(surface, image)
+            else:
+                self._full, _ = cv2.findHomography(surface, image, 0)
+            self.calibration = SurfaceCalibration(self._full, self._k_inverse, self._k, len(points))
+        elif len(points) == 3 and self._min_markers <= 3 and self._full is not None:
             corrected = self._from_three([i for i, _ in points], [b for _, b in points])
             self.calibration = SurfaceCalibration(corrected, self._k_inverse, self._k, 3) if corrected is not None else None
         else:
@@ -112,45 +134,79 @@ class SurfaceCalibrator:
         marker closest to where the last full homography had it is the board's.
         """
         assert self._full is not None
-        hidden = next(i for i in range(4) if i not in index)
+        hidden = [i for i in range(len(self._markers)) if i not in index]
         surface = np.array([(*self._markers[i], 0.0) for i in index])
         image = np.array([(b.u, b.v) for b in blobs])
         count, rotations, translations = cv2.solveP3P(surface, image, self._k, None, flags=cv2.SOLVEPNP_P3P)
-        expected = cv2.perspectiveTransform(self._markers[hidden].reshape(1, 1, 2), self._full).reshape(2)
+        expected = cv2.perspectiveTransform(self._markers[hidden].reshape(-1, 1, 2), self._full).reshape(-1, 2)
         best, best_error = None, math.inf
         for rvec, tvec in zip(rotations[:count], translations[:count], strict=False):
             rotation, _ = cv2.Rodrigues(rvec)
             homography = self._k @ np.column_stack((rotation[:, 0], rotation[:, 1], tvec.reshape(3)))
-            u, v, w = homography @ np.array([*self._markers[hidden], 1.0])
-            error = math.hypot(u / w - expected[0], v / w - expected[1])
+            placed = cv2.perspectiveTransform(self._markers[hidden].reshape(-1, 1, 2), homography).reshape(-1, 2)
+            error = float(np.hypot(*(placed - expected).T).max())
             if error < best_error:
                 best, best_error = homography / homography[2, 2], error
         return best if best_error < 4 * self._search else None
 
-    def _search_near_last(self, bgr: np.ndarray) -> list[Blob | None]:
+    def _measure(self, bgr: np.ndarray, u: float, v: float) -> Blob | None:
+        return self._lens.undistort(measure(bgr, self._colour, u, v, self._search, min_area=self._min_area,
+                                            max_area=self._max_area, max_aspect=self._max_aspect))
+
+    def _search_near_last(self, bgr: np.ndarray) -> tuple[list[Blob | None], bool]:
+        """Each marker near where the last mapping puts it, and whether one that should be in view was missed."""
         assert self._full is not None
         predicted = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
-        return [self._lens.undistort(measure(bgr, self._colour, *self._lens.distort(u, v), self._search,
-                                             min_area=self._min_area, max_area=self._max_area))
-                for u, v in predicted]
+        height, width = bgr.shape[:2]
+        found, missed = [], False
+        for u, v in predicted:
+            du, dv = self._lens.distort(u, v)
+            blob = self._measure(bgr, du, dv)
+            found.append(blob)
+            missed = missed or (blob is None and -self._search < du < width + self._search
+                                and -self._search < dv < height + self._search)
+        return found, missed
 
     def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, found: list[Blob | None]) -> list[Blob | None]:
-        """Assign blobs found anywhere to markers: by the last mapping if any, else by corner."""
-        blobs = find_blobs(hsv, self._colour, min_area=self._min_area, max_area=self._max_area)
+        """Assign blobs found anywhere to markers: by the last mapping, else (or if that finds too few) as at first sight."""
+        blobs = [self._lens.undistort(b) for b in find_blobs(hsv, self._colour, min_area=self._min_area,
+                                                              max_area=self._max_area)]
         result = list(found)
         if self._full is not None:
             expected = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
-        else:
-            # First sight: marker i is the blob in the image corner matching its surface corner
-            # (the camera looks down with the image's top towards +y).
+            self._assign(bgr, blobs, expected, 4 * self._search, result)
+            if sum(b is not None for b in result) >= self._min_markers:
+                return result
+            result = list(found)
+        if self._hints is None:
+            # Marker i is the blob in the image corner matching its surface corner (the camera
+            # looks down with the image's top towards +y).
             centre = np.array([bgr.shape[1] / 2, bgr.shape[0] / 2])
             span = np.array([bgr.shape[1] / 2, -bgr.shape[0] / 2])
-            expected = centre + np.sign(self._markers) * span
-        for blob in blobs:
-            ideal = self._lens.undistort(blob)
+            self._assign(bgr, blobs, centre + np.sign(self._markers) * span, math.inf, result)
+            return result
+        self._assign(bgr, blobs, self._hints + self._pattern_shift(blobs), 4 * self._search, result)
+        return result
+
+    def _pattern_shift(self, blobs: list[Blob]) -> np.ndarray:
+        """The shift of the hinted pattern that puts the most markers on blobs (the camera turned since the hints)."""
+        assert self._hints is not None
+        points = np.array([(b.u, b.v) for b in blobs]).reshape(-1, 2)
+        best, best_count = np.zeros(2), 0
+        for hint in self._hints:
+            for point in points:
+                shift = point - hint
+                distances = np.linalg.norm((self._hints + shift)[:, None, :] - points[None, :, :], axis=2)
+                count = int((distances.min(axis=1) < 4 * self._search).sum())
+                if count > best_count:
+                    best, best_count = shift, count
+        return best
+
+    def _assign(self, bgr: np.ndarray, blobs: list[Blob], expected: np.ndarray, within: float,
+                result: list[Blob | None]) -> None:
+        """Each blob to the marker expected nearest it, if within ``within`` pixels and that marker is not yet found."""
+        for ideal in blobs:
             distances = [math.hypot(ideal.u - e[0], ideal.v - e[1]) for e in expected]
             i = int(np.argmin(distances))
-            if result[i] is None and (self._full is None or distances[i] < 4 * self._search):
-                result[i] = self._lens.undistort(measure(bgr, self._colour, blob.u, blob.v, self._search,
-                                                         min_area=self._min_area, max_area=self._max_area))
-        return result
+            if result[i] is None and distances[i] < within:
+                result[i] = self._measure(bgr, *self._lens.distort(ideal.u, ideal.v))

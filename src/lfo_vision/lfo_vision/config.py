@@ -21,8 +21,9 @@ __all__ = ['load_tracker_params', 'tracker_params']
 
 # Left to the dataclasses' defaults when absent, so the node (which declares them with those
 # defaults) and everything reading a file without them track alike.
-_OPTIONAL = ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise')
-_OBJECT_OPTIONAL = ('min_area_px', 'max_area_px')
+_OPTIONAL = ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise',
+             'min_markers', 'marker_max_aspect', 'marker_min_area_px', 'marker_max_area_px')
+_OBJECT_OPTIONAL = ('min_area_px', 'max_area_px', 'max_aspect')
 
 
 def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:
@@ -35,15 +36,22 @@ def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:
 def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
     """TrackerParams from flat parameter names (``markers``, ``marble.hsv_low``, ...)."""
     markers = list(values['markers'])
-    if len(markers) != 8:
-        raise ValueError(f"parameter 'markers': expected 8 values (4 corners), got {len(markers)}")
+    if len(markers) < 8 or len(markers) % 2:
+        raise ValueError(f"parameter 'markers': expected x, y of 4 or more markers, got {len(markers)} values")
+    pixels = list(values.get('marker_pixels') or [])
+    if pixels and len(pixels) != len(markers):
+        raise ValueError(f"parameter 'marker_pixels': expected u, v of each of the {len(markers) // 2} markers, "
+                         f'got {len(pixels)} values')
+    if 'min_markers' in values and not 3 <= values['min_markers'] <= len(markers) // 2:
+        raise ValueError(f"parameter 'min_markers': must be 3 to the {len(markers) // 2} markers, got {values['min_markers']}")
     objects = tuple(
         ObjectSpec(name=name, colour=_colour(values, f'{name}.'), radius_m=float(values[f'{name}.radius_m']),
                    **{key: float(values[f'{name}.{key}']) for key in _OBJECT_OPTIONAL if f'{name}.{key}' in values})
         for name in values['objects']
     )
     return TrackerParams(
-        markers=tuple((markers[i], markers[i + 1]) for i in range(0, 8, 2)),
+        markers=tuple((markers[i], markers[i + 1]) for i in range(0, len(markers), 2)),
+        marker_pixels=tuple((pixels[i], pixels[i + 1]) for i in range(0, len(pixels), 2)) or None,
         marker_colour=_colour(values, 'marker_'), objects=objects,
         **{key: values[key] for key in _OPTIONAL if key in values},
     )

@@ -1,6 +1,7 @@
 """Colour-blob tracking: camera images in, object positions and velocities on the surface out.
 
-Per image: refresh the surface calibration from the corner markers (every ``calibration_period_s``),
+Per image: refresh the surface calibration from the markers (every ``calibration_period_s``; 0: every
+image, for a camera that moves),
 then for each object search a small window around where its filter predicts it, falling back to
 the whole image (found at a quarter of the resolution, measured in full) when it is not there;
 map the blob's centroid through the plane at the object's centre height; and fuse it in that
@@ -22,7 +23,7 @@ import numpy as np
 
 from lfo_msgs_py.frames import BOARD
 from lfo_msgs_py.values import ObjectState
-from lfo_vision.blobs import Blob, ColourRange, coarse_hsv, find_blobs, measure
+from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
 from lfo_vision.lens import Lens
@@ -46,6 +47,8 @@ class ObjectSpec:
     """The object's centre height above the surface (a ball's radius, a puck's half height)."""
     min_area_px: float = 20.0
     max_area_px: float = 5000.0
+    max_aspect: float = MAX_ASPECT
+    """Longest blob to width: more than a disc's 1 where the camera sees the object's plane obliquely."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -55,6 +58,12 @@ class TrackerParams:
     marker_colour: ColourRange
     marker_min_area_px: float = 20.0
     marker_max_area_px: float = 400.0
+    marker_max_aspect: float = MAX_ASPECT
+    marker_pixels: tuple[tuple[float, float], ...] | None = None
+    """Where each marker appears from the camera's nominal pose, to tell them apart at first sight;
+    None: four corner markers, by the image corner they are in (a camera looking straight down)."""
+    min_markers: int = 3
+    """The fewest markers a mapping is made from: 3 solves the pose from three (P3P) when one of four is hidden."""
     objects: tuple[ObjectSpec, ...]
     calibration_period_s: float = 0.05
     lost_after_s: float = 0.1
@@ -91,7 +100,8 @@ class BlobTracker:
         self._lens = lens
         self._calibrator = SurfaceCalibrator(
             markers=params.markers, colour=params.marker_colour, lens=lens,
-            min_area=params.marker_min_area_px, max_area=params.marker_max_area_px)
+            min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
+            min_markers=params.min_markers, hints=params.marker_pixels)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,
@@ -175,7 +185,7 @@ class BlobTracker:
         u, v = self._lens.distort(*calibration.surface_to_image(x, y, height=track.spec.radius_m))
         spec = track.spec
         return self._lens.undistort(measure(bgr, spec.colour, u, v, self.params.search_px,
-                                            min_area=spec.min_area_px, max_area=spec.max_area_px))
+                                            min_area=spec.min_area_px, max_area=spec.max_area_px, max_aspect=spec.max_aspect))
 
     def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, track: _Track) -> Blob | None:
         """The object anywhere: candidates in the coarse image, the largest that measures well in full."""
@@ -183,7 +193,7 @@ class BlobTracker:
         for candidate in sorted(find_blobs(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px),
                                 key=lambda b: -b.area):
             blob = measure(bgr, spec.colour, candidate.u, candidate.v, self.params.search_px,
-                           min_area=spec.min_area_px, max_area=spec.max_area_px)
+                           min_area=spec.min_area_px, max_area=spec.max_area_px, max_aspect=spec.max_aspect)
             if blob is not None:
                 return self._lens.undistort(blob)
         return None

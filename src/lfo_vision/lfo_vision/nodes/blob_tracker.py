@@ -2,9 +2,9 @@
 
 Subscribes ``/camera/image_raw`` (sensor-data QoS) and ``/camera/camera_info``; publishes one
 nav_msgs/Odometry per object per image it was seen in, in the surface frame (``frame_id``),
-stamped with that image's stamp. Objects, their colours and the surface's corner markers are
-parameters (``config/maze/vision.yaml`` for the maze), so the same node tracks the air hockey
-puck and paddles.
+stamped with that image's stamp. Objects, their colours and the surface's markers are
+parameters (``config/maze/vision.yaml`` for the maze, ``config/hockey/vision.yaml`` for the air
+hockey puck and paddles seen from the humanoid's moving head).
 
     ros2 run lfo_vision blob_tracker --ros-args --params-file config/maze/vision.yaml
 
@@ -41,8 +41,19 @@ from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParam
 
 PARAMS = (
     Param(name='frame_id', type=str, default=TrackerParams.frame_id, description='The surface frame estimates are given in.'),
-    Param(name='markers', type=list[float], length=8,
-          description='Surface positions (m) of the four corner markers: x0, y0, ..., x3, y3.'),
+    Param(name='markers', type=list[float],
+          description='Surface positions (m) of the markers: x0, y0, x1, y1, ... (four or more).'),
+    Param(name='marker_pixels', type=list[float], default=[],
+          description='Where each marker appears from the camera\'s nominal pose (u0, v0, ...), to tell them apart at '
+                      'first sight; empty: four corner markers seen from straight above.'),
+    Param(name='min_markers', type=int, default=TrackerParams.min_markers, low=3, high=64,
+          description='The fewest markers the surface is mapped from (3: pose from three of four by P3P).'),
+    Param(name='marker_min_area_px', type=float, default=TrackerParams.marker_min_area_px, low=1.0, high=1e6,
+          description='Smallest marker blob area.'),
+    Param(name='marker_max_area_px', type=float, default=TrackerParams.marker_max_area_px, low=1.0, high=1e6,
+          description='Largest marker blob area.'),
+    Param(name='marker_max_aspect', type=float, default=TrackerParams.marker_max_aspect, low=1.0, high=20.0,
+          description='Longest marker blob to its width (more than 1 where the surface is seen obliquely).'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
     Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
     Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
@@ -71,6 +82,8 @@ def _object_params(name: str) -> tuple[Param, ...]:
               description='Smallest blob area.'),
         Param(name=f'{name}.max_area_px', type=float, default=ObjectSpec.max_area_px, low=1.0, high=1e6,
               description='Largest blob area.'),
+        Param(name=f'{name}.max_aspect', type=float, default=ObjectSpec.max_aspect, low=1.0, high=20.0,
+              description='Longest blob to its width.'),
     )
 
 
@@ -195,7 +208,8 @@ class BlobTrackerNode(Node):
         values['markers_seen'] = result.markers_seen
         values.update({f'{s.name}': 'lost' if s.name in lost else 'tracked' for s in self._params.objects})
         if not result.calibrated:
-            return Health(level=Level.ERROR, message='surface not found: fewer than 3 markers visible', values=values)
+            return Health(level=Level.ERROR, message=f'surface not found: fewer than {self._params.min_markers} markers visible',
+                          values=values)
         if lost:
             return Health(level=Level.WARN, message=f"lost: {', '.join(lost)}", values=values)
         return Health(level=Level.OK, message='tracking', values=values)
