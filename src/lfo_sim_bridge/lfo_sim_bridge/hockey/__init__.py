@@ -1,1 +1,1 @@
-"""The simulated air hockey cell: table physics, rules, the arm's joint controller, the head camera, the person."""
+"""The simulated air hockey cell: table, physics, rules of play, the arm's joint controller, camera, the person."""
