@@ -117,15 +117,36 @@ class SurfaceCalibrator:
             image = np.array([(b.u, b.v) for _, b in points], dtype=np.float32)
             if len(points) == 4:
                 self._full = cv2.getPerspectiveTransform(surface, image)
+                self.calibration = SurfaceCalibration(self._full, self._k_inverse, self._k, 4)
             else:
-                self._full, _ = cv2.findHomography(surface, image, 0)
-            self.calibration = SurfaceCalibration(self._full, self._k_inverse, self._k, len(points))
+                self.calibration = self._least_squares(surface, image)
         elif len(points) == 3 and self._min_markers <= 3 and self._full is not None:
             corrected = self._from_three([i for i, _ in points], [b for _, b in points])
             self.calibration = SurfaceCalibration(corrected, self._k_inverse, self._k, 3) if corrected is not None else None
         else:
             self.calibration = None
         return self.calibration
+
+    def _least_squares(self, surface: np.ndarray, image: np.ndarray) -> SurfaceCalibration | None:
+        """The homography from more than four markers, or None if they do not lie on one plane's image.
+
+        A blob taken for the wrong marker, or a marker partly hidden, shows as a marker far from
+        where the others put it: it is left out while more than four remain, then no mapping
+        rather than a wrong one.
+        """
+        while len(surface) > 4:
+            homography, _ = cv2.findHomography(surface, image, 0)
+            if homography is None or abs(np.linalg.det(homography)) < 1e-12:
+                return None
+            placed = cv2.perspectiveTransform(surface.reshape(-1, 1, 2), homography).reshape(-1, 2)
+            errors = np.hypot(*(placed - image).T)
+            if float(errors.max()) <= self._search / 4:
+                self._full = homography
+                return SurfaceCalibration(homography, self._k_inverse, self._k, len(surface))
+            # A marker partly hidden (its centroid moved) or mistaken: the others decide without it.
+            keep = np.arange(len(surface)) != int(np.argmax(errors))
+            surface, image = surface[keep], image[keep]
+        return None
 
     def _from_three(self, index: list[int], blobs: list[Blob]) -> np.ndarray | None:
         """The surface's pose from three markers (P3P), the solution nearest the last full mapping.

@@ -45,8 +45,11 @@ class TableGeometry(Protocol):
     length: float
     width: float
     goal_width: float
+    rim_thickness: float
     puck_radius: float
+    puck_height: float
     mallet_radius: float
+    mallet_height: float
 
 
 class PuckLike(Protocol):
@@ -79,10 +82,6 @@ class HeadCameraParams:
     side_shade: float = 0.45
     """An object's side is its colour times this: darker than any colour range a tracker uses."""
     arm_bgr: tuple[int, int, int] = (140, 166, 191)
-    puck_height: float = 0.005
-    mallet_height: float = 0.03
-    """The paddle's top face above its bottom (the URDF's paddle cylinder)."""
-    rim_width: float = 0.06
     exposure_s: float = 0.004
     noise_std: float = 2.0
     hidden_markers: tuple[int, ...] = ()
@@ -119,7 +118,7 @@ class HeadCamera:
     def _table_polygons(self) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
         """The table's flat parts in drawing order, each a convex polygon on the surface (z = 0)."""
         t, p = self.table, self.params
-        lx, wy, m, g = t.length / 2, t.width / 2, p.rim_width, t.goal_width / 2
+        lx, wy, m, g = t.length / 2, t.width / 2, t.rim_thickness, t.goal_width / 2
 
         def box(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
             return np.array([(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)])
@@ -239,11 +238,11 @@ class HeadCamera:
         objects = []
         if puck is not None:
             objects.append((np.array([puck.x, puck.y, 0.0]), np.array([puck.vx, puck.vy, 0.0]), t.puck_radius,
-                            p.puck_height, p.puck_bgr))
+                            t.puck_height, p.puck_bgr))
         for paddle, bgr in ((robot_paddle, p.robot_paddle_bgr), (person_paddle, p.person_paddle_bgr)):
             if paddle is not None:
                 objects.append((np.array([paddle.x, paddle.y, paddle.z]), np.array([paddle.vx, paddle.vy, 0.0]),
-                                t.mallet_radius, p.mallet_height, bgr))
+                                t.mallet_radius, t.mallet_height, bgr))
         rotation_cw, position = pose
         objects.sort(key=lambda o: -float((rotation_cw @ (o[0] - position))[2]))
         for centre, velocity, radius, height, bgr in objects:

@@ -1,0 +1,46 @@
+# blob_tracker for the air hockey cell: puck and both paddles on the table, seen from the humanoid's
+# head camera (config/hockey/camera.yaml) while the head pans and tilts, so the table's homography is
+# recalibrated from its six markers in every image and never made from fewer than four.
+# markers are the table's calibration markers (x, y in the table frame, m); the simulator draws them from
+# this file, so they cannot disagree. marker_pixels: where each appears from the head's nominal pose
+# (pan 0, tilt 0.9 rad), to tell them apart at first sight. radius_m is the height of the blob's plane:
+# what the camera sees of the puck and the paddles is their top face (config/hockey/table.yaml).
+blob_tracker:
+  ros__parameters:
+    frame_id: table
+    markers: [-0.80, 0.42, -0.80, -0.42, 0.0, 0.22, 0.0, -0.22, 0.80, 0.42, 0.80, -0.42]  # no three on a line
+    marker_pixels: [119.0, 374.8, 520.0, 374.8, 259.2, 145.4, 379.8, 145.4, 238.8, 53.1, 400.2, 53.1]
+    min_markers: 4
+    marker_hsv_low: [100, 120, 100]
+    marker_hsv_high: [130, 255, 255]
+    marker_min_area_px: 6.0
+    marker_max_area_px: 1200.0
+    marker_max_aspect: 4.0
+    objects: [puck, robot_paddle, person_paddle]
+    puck:
+      hsv_low: [20, 150, 150]      # yellow
+      hsv_high: [35, 255, 255]
+      radius_m: 0.01               # the puck's top face (table.yaml puck height)
+      min_area_px: 8.0
+      max_area_px: 2500.0
+      max_aspect: 4.0
+    robot_paddle:
+      hsv_low: [172, 150, 130]     # red wraps: hue 172-180 and 0-8
+      hsv_high: [8, 255, 255]
+      radius_m: 0.03               # the paddle's top face (table.yaml mallet height)
+      min_area_px: 15.0
+      max_area_px: 6000.0
+      max_aspect: 4.0
+    person_paddle:
+      hsv_low: [50, 150, 120]      # green
+      hsv_high: [70, 255, 255]
+      radius_m: 0.03
+      min_area_px: 15.0
+      max_area_px: 6000.0
+      max_aspect: 4.0
+    calibration_period_s: 0.0
+    lost_after_s: 0.05
+    search_px: 30
+    acceleration_noise: 30.0
+    measurement_noise: 0.002
+    publish_debug_image: false
