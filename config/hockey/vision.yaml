@@ -16,6 +16,7 @@ blob_tracker:
     marker_min_area_px: 6.0
     marker_max_area_px: 1200.0
     marker_max_aspect: 4.0
+    marker_search_px: 24
     objects: [puck, robot_paddle, person_paddle]
     puck:
       hsv_low: [20, 150, 150]      # yellow

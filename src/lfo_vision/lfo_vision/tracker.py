@@ -59,6 +59,8 @@ class TrackerParams:
     marker_min_area_px: float = 20.0
     marker_max_area_px: float = 400.0
     marker_max_aspect: float = MAX_ASPECT
+    marker_search_px: int = 14
+    """Half size of the window a marker is searched in around where the last mapping puts it."""
     marker_pixels: tuple[tuple[float, float], ...] | None = None
     """Where each marker appears from the camera's nominal pose, to tell them apart at first sight;
     None: four corner markers, by the image corner they are in (a camera looking straight down)."""
@@ -101,7 +103,7 @@ class BlobTracker:
         self._calibrator = SurfaceCalibrator(
             markers=params.markers, colour=params.marker_colour, lens=lens,
             min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
-            min_markers=params.min_markers, hints=params.marker_pixels)
+            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,

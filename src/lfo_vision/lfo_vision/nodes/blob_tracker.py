@@ -52,6 +52,8 @@ PARAMS = (
           description='Smallest marker blob area.'),
     Param(name='marker_max_area_px', type=float, default=TrackerParams.marker_max_area_px, low=1.0, high=1e6,
           description='Largest marker blob area.'),
+    Param(name='marker_search_px', type=int, default=TrackerParams.marker_search_px, low=4, high=200,
+          description='Half size of the window a marker is searched in around where it was.'),
     Param(name='marker_max_aspect', type=float, default=TrackerParams.marker_max_aspect, low=1.0, high=20.0,
           description='Longest marker blob to its width (more than 1 where the surface is seen obliquely).'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
