@@ -17,13 +17,13 @@ frames) are that module's. All fields are little-endian; joint values are float3
 to wrist), in rad and rad/s.
 
 Host to controller:
-    SETPOINTS (0x01): answers (u16, the seq of the STATE answered), flags (u8: bit 0 enable: track
+    SETPOINTS (0x01): answers (u32, the time_us of the STATE answered), flags (u8: bit 0 enable: track
         the set-points; clear: hold), position[9] (f32), velocity[9] (f32). A frame with a
         non-finite value is refused (and counted) by the controller, which keeps its last set-points.
 
 Controller to host:
-    STATE (0x81): time_us (u32, controller clock), answered (u16, the ``answers`` of the last
-        SETPOINTS applied), flags (u8: bit 0 tracking set-points, bit 1 holding, bit 2 the watchdog
+    STATE (0x81): time_us (u32, controller clock), answered (u32, the ``answers`` of the last
+        SETPOINTS applied: its round trip), flags (u8: bit 0 tracking set-points, bit 1 holding, bit 2 the watchdog
         tripped (no SETPOINTS for 20 ms; cleared by the next one), bit 3 fault: a servo fault, the
         joints are held), position[9] (f32), velocity[9] (f32) measured.
 """
@@ -60,8 +60,8 @@ JOINTS: tuple[str, ...] = ('head_pan', 'head_tilt', 'r_shoulder_pitch', 'r_shoul
                            'r_wrist_yaw', 'r_wrist_pitch', 'r_wrist_roll')
 """The joints of every frame, in this order (the humanoid model's configuration order)."""
 _N = len(JOINTS)
-_SETPOINTS = struct.Struct(f'<HB{_N}f{_N}f')
-_STATE = struct.Struct(f'<IHB{_N}f{_N}f')
+_SETPOINTS = struct.Struct(f'<IB{_N}f{_N}f')
+_STATE = struct.Struct(f'<IIB{_N}f{_N}f')
 
 
 class FrameType(enum.IntEnum):
@@ -123,7 +123,7 @@ def encode_setpoints(setpoints: JointSetpoints, seq: int) -> bytes:
     """A SETPOINTS frame; ``seq`` numbers the host's frames."""
     answers, enable, position, velocity = setpoints
     return ARM_FORMAT.frame(_SETPOINTS_BODY.pack(
-        PROTOCOL_VERSION, seq & 0xFFFF, int(FrameType.SETPOINTS), _SETPOINTS.size, answers & 0xFFFF, int(enable),
+        PROTOCOL_VERSION, seq & 0xFFFF, int(FrameType.SETPOINTS), _SETPOINTS.size, answers & 0xFFFFFFFF, int(enable),
         *_joints(position, 'set-point positions'), *_joints(velocity, 'set-point velocities')))
 
 
@@ -131,5 +131,5 @@ def encode_state(state: ControllerState, seq: int) -> bytes:
     """A STATE frame; ``seq`` numbers the controller's frames."""
     time_us, answered, flags, position, velocity = state
     return ARM_FORMAT.frame(_STATE_BODY.pack(
-        PROTOCOL_VERSION, seq & 0xFFFF, int(FrameType.STATE), _STATE.size, time_us & 0xFFFFFFFF, answered & 0xFFFF,
+        PROTOCOL_VERSION, seq & 0xFFFF, int(FrameType.STATE), _STATE.size, time_us & 0xFFFFFFFF, answered & 0xFFFFFFFF,
         int(flags), *_joints(position, 'positions'), *_joints(velocity, 'velocities')))

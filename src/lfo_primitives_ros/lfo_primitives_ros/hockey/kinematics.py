@@ -104,7 +104,7 @@ class ArmKinematics:
     def _rest_posture(self) -> np.ndarray:
         best = None
         for seed in self._seeds:
-            result = self._descend(np.array([-0.75, -0.1, self.params.height_m]), seed, 200)
+            result = self._descend(np.array([-0.75, -0.1, self.params.height_m]), seed, 200, self.params.posture_gain)
             if best is None or result.error_m + result.tilt_rad < best.error_m + best.tilt_rad:
                 best = result
         assert best is not None
@@ -150,19 +150,24 @@ class ArmKinematics:
                            linear_velocity=twist.linear.copy(), angular_velocity=twist.angular.copy())
 
     def solve(self, x: float, y: float, seed_q: Sequence[float] | np.ndarray | None = None, *,
-              restarts: int | None = None) -> IkResult:
-        """Joints that put the paddle flat at (x, y) on the table, from ``seed_q`` (then up to ``restarts`` other seeds)."""
+              restarts: int | None = None, posture_gain: float | None = None, refine: bool = False) -> IkResult:
+        """Joints that put the paddle flat at (x, y) on the table, from ``seed_q`` (then up to ``restarts`` other seeds).
+
+        ``refine``: take at least one step even from a seed already within tolerance, as tracking does
+        (at 500 Hz the target moves less than the tolerance per tick, and must not be followed in jumps).
+        """
         target = np.array([x, y, self.params.height_m])
         if not (math.isfinite(x) and math.isfinite(y)):
             return IkResult(self.rest.copy(), False, math.inf, math.inf, 0)
+        gain = self.params.posture_gain if posture_gain is None else posture_gain
         first = self._descend(target, np.asarray(seed_q, dtype=float) if seed_q is not None else self.rest,
-                              self.params.iterations)
+                              self.params.iterations, gain, refine)
         if first.reached:
             return first
         best, used = first, first.iterations
         seeds = (self.rest, *self._seeds)
         for seed in seeds[:self.params.restarts if restarts is None else restarts]:
-            result = self._descend(target, seed, self.params.iterations)
+            result = self._descend(target, seed, self.params.iterations, self.params.posture_gain)
             used += result.iterations
             if result.reached:
                 return IkResult(result.q, True, result.error_m, result.tilt_rad, used)
@@ -174,7 +179,8 @@ class ArmKinematics:
         """Whether the paddle can be put flat at (x, y) within the joints' 95 % limits."""
         return self.solve(x, y, seed_q).reached
 
-    def _descend(self, target: np.ndarray, seed: np.ndarray, iterations: int) -> IkResult:
+    def _descend(self, target: np.ndarray, seed: np.ndarray, iterations: int, posture_gain: float,
+                 refine: bool = False) -> IkResult:
         """Damped least squares on position and the axis's tilt, posture in the null space, clipped to the limits."""
         p = self.params
         model, data, frame, arm = self._model, self._data, self._paddle, self._arm
@@ -196,7 +202,7 @@ class ArmKinematics:
             error[3], error[4] = axis[1], -axis[0]
             distance = math.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
             tilt = math.acos(max(-1.0, min(1.0, axis[2])))
-            if distance <= p.position_tolerance_m and tilt <= p.tilt_tolerance_rad:
+            if distance <= p.position_tolerance_m and tilt <= p.tilt_tolerance_rad and (iteration or not refine):
                 return IkResult(q, True, distance, tilt, iteration)
             if iteration == iterations:
                 break
@@ -204,7 +210,7 @@ class ArmKinematics:
             # The posture moves in the exact null space (the damped inverse's would leak into the task and
             # leave a steady error near singular postures).
             step = task.T @ np.linalg.solve(task @ task.T + damping, error)
-            step += (identity - task.T @ np.linalg.solve(task @ task.T + singular, task)) @ ((middle - q) * p.posture_gain)
+            step += (identity - task.T @ np.linalg.solve(task @ task.T + singular, task)) @ ((middle - q) * posture_gain)
             largest = np.max(np.abs(step))
             if largest > p.max_step_rad:
                 step *= p.max_step_rad / largest

@@ -1,0 +1,451 @@
+"""The arm driver's logic: paddle commands to joint set-points, and every safety rule of the humanoid's arm.
+
+This is the code that drives the real arm; ``arm_driver`` only moves bytes and messages. It answers
+every STATE frame of the joint controller (500 Hz, the controller's clock) with one SETPOINTS frame,
+and keeps these promises whatever it is sent:
+
+- Every joint set-point stays inside 95 % of the joint's position range, and the set-points' velocity
+  and acceleration stay inside the joint's limits: each tick the set-point moves towards the inverse
+  kinematics of the paddle's reference by at most what those limits allow, braking early enough for
+  the position limits (:func:`track`). A step that would violate them is never sent.
+- The paddle's reference stays in the robot's half, clear of the rims by the paddle's radius, and in
+  the part of it the arm reaches with the paddle flat (:class:`~lfo_primitives_ros.hockey.kinematics.
+  Reachability`); a target outside is moved to its nearest point and counted. The reference itself
+  moves within a paddle speed and acceleration, so the joints follow it and the paddle stays flat.
+- Bad commands (non-finite, empty, too many points, times not increasing, positions or speeds no
+  table has) are rejected and counted; the last valid command stays.
+- Nothing moves until enabled: the driver starts in hold (the controller holds the arm). In agent
+  mode no valid command for ``command_timeout_s`` brings the paddle to a stop within the limits;
+  ``stop()`` does the same and then returns to hold.
+- A lost link drops to hold; when frames come back the driver stays in hold until enabled again.
+  If the controller reports it held the arm itself (its watchdog), the driver starts again from
+  where the arm is, so no set-point jumps.
+
+Time is the controller's clock from its STATE frames, so the loop behaves identically in real time and
+in a simulation that runs faster or slower than real time.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo_primitives_ros.hockey.arm_protocol import (
+    JOINTS,
+    ControllerFlags,
+    ControllerState,
+    JointSetpoints,
+    encode_setpoints,
+)
+from lfo_primitives_ros.hockey.humanoid import ARM_JOINTS, HEAD_JOINTS, Humanoid
+from lfo_primitives_ros.hockey.kinematics import ArmKinematics, PaddleState, Reachability
+
+__all__ = ['ArmDriverCore', 'ArmDriverParams', 'Mode', 'PaddleTrajectory', 'Workspace', 'track']
+
+_HOLDING = int(ControllerFlags.HOLDING)
+_FAULT = int(ControllerFlags.FAULT)
+_LARGEST_POSITION_M = 10.0
+"""A command point further than this from the table's centre is no mistake of aim but a broken sender."""
+_LARGEST_SPEED = 50.0
+_WIRE_MARGIN = 1e-3
+_MOST_AHEAD = 4.0
+"""How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
+
+
+class Mode(enum.Enum):
+    HOLD = 'hold'
+    AGENT = 'agent'
+    STOPPING = 'stopping'
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArmDriverParams:
+    table_length_m: float = 1.948
+    table_width_m: float = 1.038
+    paddle_radius_m: float = 0.04815
+    rim_clearance_m: float = 0.005
+    """Kept between the paddle's edge and a rim (and the centre line), beyond its radius."""
+    command_timeout_s: float = 0.1
+    max_paddle_speed: float = 1.5
+    """Of the paddle's reference along each table axis (m/s): what the arm follows within its joint limits."""
+    max_paddle_acceleration: float = 8.0
+    limit_fraction: float = 0.95
+    """Joint set-points stay inside this fraction of each position range."""
+    tracking_posture_gain: float = 0.0005
+    """Per tick, how far the arm's spare joints move towards the middle of their ranges while tracking."""
+    max_points: int = 1000
+    max_horizon_s: float = 10.0
+    """The latest time_from_start a command may have."""
+    reach_spacing_m: float = 0.02
+    """The grid on which the reachable workspace is mapped at start-up."""
+    head_pan_limits: tuple[float, float] = (-1.1, 1.1)
+    head_tilt_limits: tuple[float, float] = (-0.25, 1.25)
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            values = value if isinstance(value, tuple) else (value,)
+            if not all(math.isfinite(v) and v > 0 for v in values) and not name.startswith('head_'):
+                raise ValueError(f'{name} must be positive and finite, got {value}')
+        for name in ('head_pan_limits', 'head_tilt_limits'):
+            low, high = getattr(self, name)
+            if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                raise ValueError(f'{name} must be [low, high] with low < high, got {[low, high]}')
+        if not 0 < self.limit_fraction <= 1:
+            raise ValueError(f'limit_fraction must be in (0, 1], got {self.limit_fraction}')
+
+
+@dataclass(frozen=True, slots=True)
+class PaddleTrajectory:
+    """A paddle command in the table frame: points at ``times`` (s from its start) with positions and velocities (n x 2)."""
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+
+
+class Workspace:
+    """Where the paddle may go: the robot's half clear of rims and centre line, as far as the arm reaches it flat."""
+
+    def __init__(self, params: ArmDriverParams, kinematics: ArmKinematics, reachability: Reachability | None = None) -> None:
+        margin = params.paddle_radius_m + params.rim_clearance_m
+        self.x_range = (-params.table_length_m / 2 + margin, -margin)
+        self.y_range = (-params.table_width_m / 2 + margin, params.table_width_m / 2 - margin)
+        self.reachability = reachability or Reachability.compute(kinematics, self.x_range, self.y_range,
+                                                                 params.reach_spacing_m)
+
+    def clamp(self, x: float, y: float) -> tuple[float, float, bool]:
+        """The nearest allowed point, and whether (x, y) had to be moved to it."""
+        cx = min(max(x, self.x_range[0]), self.x_range[1])
+        cy = min(max(y, self.y_range[0]), self.y_range[1])
+        rx, ry, moved = self.reachability.clamp(cx, cy)
+        return rx, ry, moved or cx != x or cy != y
+
+
+def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target_velocity: np.ndarray, dt: float, *,
+          max_velocity: np.ndarray | float, max_acceleration: np.ndarray | float,
+          lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One step of ``dt`` towards a moving target within velocity and acceleration limits (per component).
+
+    The step follows the target exactly when the limits allow it; otherwise it closes on it no faster
+    than it can still stop there, so it does not overshoot. With ``lower``/``upper`` the velocity also
+    stays below what can still brake to a stop (one step late included) before those bounds, so the
+    position never passes them whatever the target does.
+    """
+    error = target - position
+    distance = np.abs(error)
+    approach = np.sign(error) * np.minimum(distance / dt, np.sqrt(2.0 * max_acceleration * distance))
+    wanted = np.clip(target_velocity + approach, -max_velocity, max_velocity)
+    step = max_acceleration * dt
+    wanted = np.clip(wanted, velocity - step, velocity + step)
+    if lower is not None and upper is not None:
+        room_up = np.maximum(upper - position, 0.0)
+        room_down = np.maximum(position - lower, 0.0)
+        # The fastest v with v dt + v^2 / (2 a) <= room: stop in time even if the next step is still at v.
+        brake_up = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_up / max_acceleration) - dt)
+        brake_down = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_down / max_acceleration) - dt)
+        wanted = np.clip(wanted, -brake_down, brake_up)
+    return position + wanted * dt, wanted
+
+
+class _Sampler:
+    """The target of a paddle command at a time: cubic Hermite through its points, from where the reference was."""
+
+    def __init__(self, trajectory: PaddleTrajectory, start_s: float, position: np.ndarray, velocity: np.ndarray) -> None:
+        self.start_s = start_s
+        first = trajectory.times[0] > 0
+        self.times = np.concatenate(([0.0], trajectory.times)) if first else trajectory.times
+        self.positions = np.vstack((position, trajectory.positions)) if first else trajectory.positions
+        self.velocities = np.vstack((velocity, trajectory.velocities)) if first else trajectory.velocities
+
+    def sample(self, time_s: float) -> tuple[np.ndarray, np.ndarray]:
+        t = time_s - self.start_s
+        times = self.times
+        if t >= times[-1]:
+            return self.positions[-1], np.zeros(2)
+        i = max(0, int(np.searchsorted(times, t, side='right')) - 1)
+        h = times[i + 1] - times[i]
+        s = (t - times[i]) / h
+        p0, p1, v0, v1 = self.positions[i], self.positions[i + 1], self.velocities[i] * h, self.velocities[i + 1] * h
+        s2, s3 = s * s, s * s * s
+        position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1
+        velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
+        return position, velocity
+
+
+class ArmDriverCore:
+    """Feed it every STATE frame and every command; send what :meth:`on_state` returns to the controller."""
+
+    def __init__(self, humanoid: Humanoid, params: ArmDriverParams | None = None, *,
+                 kinematics: ArmKinematics | None = None, reachability: Reachability | None = None) -> None:
+        self.params = p = params or ArmDriverParams()
+        self.humanoid = humanoid
+        self.kinematics = kinematics or ArmKinematics(humanoid)
+        self.workspace = Workspace(p, self.kinematics, reachability)
+        if tuple(humanoid.joint_names) != JOINTS:
+            raise ValueError(f'the protocol orders the joints {JOINTS}, the model {humanoid.joint_names}')
+        self._arm = humanoid.index(ARM_JOINTS)
+        self._head = humanoid.index(HEAD_JOINTS)
+        every = humanoid.limits(JOINTS)
+        self.limits = every.shrunk(p.limit_fraction)
+        """Of every joint (protocol order): positions at 95 %, velocity and acceleration as the model's."""
+        # Set-points go out as float32: a hair inside the limits, so rounding cannot take one past them.
+        self._velocity = self.limits.velocity * (1 - _WIRE_MARGIN)
+        self._acceleration = self.limits.acceleration * (1 - _WIRE_MARGIN)
+        head_lower, head_upper = self.limits.lower[self._head], self.limits.upper[self._head]
+        self._head_lower = np.maximum(head_lower, [p.head_pan_limits[0], p.head_tilt_limits[0]])
+        self._head_upper = np.minimum(head_upper, [p.head_pan_limits[1], p.head_tilt_limits[1]])
+        self.mode = Mode.HOLD
+        self.time_s = 0.0
+        self._last_time_us: int | None = None
+        self._seq = 0
+        self.q = np.zeros(len(JOINTS))
+        """Measured joints (protocol order)."""
+        self.qd = np.zeros(len(JOINTS))
+        self.flags = ControllerFlags(0)
+        self.command_q = np.zeros(len(JOINTS))
+        """The set-points last sent."""
+        self.command_qd = np.zeros(len(JOINTS))
+        self.reference = np.zeros(2)
+        """Where the paddle is being taken now (table frame, m)."""
+        self.reference_velocity = np.zeros(2)
+        self._ik_q = self.kinematics.rest.copy()
+        self._sampler: _Sampler | None = None
+        self._command_time_s = -math.inf
+        self._head_target: np.ndarray | None = None
+        self.stopped_for_timeout = False
+        self.link_up = False
+        self._enabled_at_us: int | None = None
+        """The controller time of the first state answered with enable set since the last hold."""
+        # Counters for diagnostics and tests.
+        self.rejected_commands = 0
+        self.clamped_targets = 0
+        self.ik_failures = 0
+        self.timeouts = 0
+        self.resyncs = 0
+        self.shaping_limited = 0
+        """Ticks on which no scaling of the arm's step kept its limits and each joint braked on its own."""
+        self.last_rejection = ''
+
+    # -- requests ---------------------------------------------------------------------------------------
+    def enable(self) -> str | None:
+        """Leave hold and follow commands; returns why not, or None."""
+        if not self.link_up:
+            return 'cannot enable: the joint controller is not answering'
+        if self.flags & _FAULT:
+            return 'cannot enable: the joint controller reports a fault'
+        if self.mode is not Mode.AGENT:
+            self._start_from_measured()
+            self.mode = Mode.AGENT
+        return None
+
+    def stop(self) -> None:
+        """Bring the paddle to a stop within the limits, then hold."""
+        if self.mode is Mode.AGENT:
+            self.mode = Mode.STOPPING
+            self._sampler = None
+
+    def link_lost(self) -> None:
+        """The controller stopped answering: its watchdog holds the arm; so does the driver from now on."""
+        self.link_up = False
+        self.mode = Mode.HOLD
+        self._sampler = None
+        self._last_time_us = None
+
+    def _reject(self, reason: str) -> str:
+        self.rejected_commands += 1
+        self.last_rejection = reason
+        return reason
+
+    def command(self, trajectory: PaddleTrajectory) -> str | None:
+        """A paddle command (replaces the previous one); returns why it was rejected, or None."""
+        p = self.params
+        times, positions, velocities = trajectory.times, trajectory.positions, trajectory.velocities
+        n = len(times)
+        if n == 0:
+            return self._reject('the command has no points')
+        if n > p.max_points:
+            return self._reject(f'the command has {n} points, more than {p.max_points}')
+        if positions.shape != (n, 2) or velocities.shape != (n, 2):
+            return self._reject('every point needs one position and one velocity')
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(positions)) and np.all(np.isfinite(velocities))):
+            return self._reject('the command has a non-finite value')
+        if times[0] < 0 or np.any(np.diff(times) <= 0) or times[-1] > p.max_horizon_s:
+            return self._reject(f'point times must increase from 0 to at most {p.max_horizon_s} s')
+        if np.max(np.abs(positions)) > _LARGEST_POSITION_M or np.max(np.abs(velocities)) > _LARGEST_SPEED:
+            return self._reject('the command has positions or speeds far beyond the table')
+        positions, velocities = positions.copy(), velocities.copy()
+        for i in range(n):
+            x, y, moved = self.workspace.clamp(float(positions[i, 0]), float(positions[i, 1]))
+            if moved:
+                self.clamped_targets += 1
+                positions[i] = (x, y)
+                velocities[i] = 0.0
+        if self.mode is Mode.AGENT:
+            self._sampler = _Sampler(PaddleTrajectory(times, positions, velocities), self.time_s, self.reference,
+                                     self.reference_velocity)
+            self._command_time_s = self.time_s
+            self.stopped_for_timeout = False
+        return None
+
+    def command_head(self, pan: float, tilt: float) -> str | None:
+        """A head set-point (rad), kept inside the head's limits; returns why it was rejected, or None."""
+        if not (math.isfinite(pan) and math.isfinite(tilt)):
+            return self._reject(f'head command ({pan}, {tilt}) is not finite')
+        self._head_target = np.clip([pan, tilt], self._head_lower, self._head_upper)
+        return None
+
+    # -- what the node reads --------------------------------------------------------------------------
+    def paddle_state(self) -> PaddleState:
+        """The paddle's pose and velocity from the measured joints."""
+        return self.kinematics.paddle_state(self.q[self._arm], self.qd[self._arm])
+
+    # -- the loop --------------------------------------------------------------------------------------
+    def on_state(self, state: ControllerState) -> bytes:
+        """Process one STATE frame; the SETPOINTS frame to send back."""
+        dt = 0.0
+        if self._last_time_us is not None:
+            dt = ((state.time_us - self._last_time_us) & 0xFFFFFFFF) / 1e6
+        self._last_time_us = state.time_us
+        self.time_s += dt
+        self.q[:] = state.position
+        self.qd[:] = state.velocity
+        self.flags = state.flags
+        if not self.link_up:
+            self.link_up = True
+            self.mode = Mode.HOLD
+        flags = int(state.flags)
+        if flags & _FAULT:
+            self.mode = Mode.HOLD
+        if self.mode is not Mode.HOLD and flags & _HOLDING and self._enabled_at_us is not None \
+                and (state.answered - self._enabled_at_us) & 0xFFFFFFFF < 0x80000000:
+            # The controller held the arm after it had our enabled set-points (its watchdog, a refused
+            # frame): go on from where the arm is, with the command as it was.
+            self.resyncs += 1
+            self._start_from_measured(keep_command=True)
+            self._enabled_at_us = None
+        if self.mode is Mode.HOLD or dt <= 0 or not np.all(np.isfinite(self.q)):
+            self._start_from_measured()
+            self._enabled_at_us = None
+            enable = False
+        else:
+            self._advance(dt)
+            enable = True
+            if self._enabled_at_us is None:
+                self._enabled_at_us = state.time_us
+            if self.mode is Mode.STOPPING and not np.any(self.command_qd) and not np.any(self.reference_velocity):
+                self.mode = Mode.HOLD
+        reply = JointSetpoints(state.time_us, enable, tuple(self.command_q.tolist()),
+                               tuple(self.command_qd.tolist()))
+        data = encode_setpoints(reply, self._seq)
+        self._seq = (self._seq + 1) & 0xFFFF
+        return data
+
+    def _start_from_measured(self, *, keep_command: bool = False) -> None:
+        """Set-points, reference and IK seed where the arm is now, at rest, so nothing jumps when control resumes."""
+        self.command_q = np.clip(self.q, self.limits.lower, self.limits.upper)
+        self.command_qd = np.zeros(len(JOINTS))
+        arm = self.command_q[self._arm]
+        _, position = self.kinematics.paddle_pose(arm)
+        x, y, _ = self.workspace.clamp(float(position[0]), float(position[1]))
+        self.reference = np.array([x, y])
+        self.reference_velocity = np.zeros(2)
+        self._ik_q = arm.copy()
+        if not keep_command:
+            self._sampler = None
+            self._head_target = None
+
+    def _advance(self, dt: float) -> None:
+        p = self.params
+        if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
+            target, target_velocity = self._sampler.sample(self.time_s)
+        else:
+            if self.mode is Mode.AGENT and self._sampler is not None:
+                self.timeouts += 1
+                self.stopped_for_timeout = True
+                self._sampler = None
+            # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
+            target, target_velocity = self.reference, np.zeros(2)
+        x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
+        candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
+                             max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration)
+        x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
+        # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
+        solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=p.tracking_posture_gain,
+                                         refine=True)
+        if not solution.reached:
+            solution = self.kinematics.solve(x, y, self.workspace.reachability.seed(x, y))
+        arm, limits = self._arm, self.limits
+        goal = solution.q if solution.reached else self._ik_q  # never a posture off the table
+        if not solution.reached:
+            self.ik_failures += 1
+        q, qd = self.command_q[arm], self.command_qd[arm]
+        fraction = self._feasible_fraction(goal - q, qd, dt)
+        if fraction is not None and fraction > 1.0:
+            ahead = self.reference + fraction * (np.array([x, y]) - self.reference)
+            if self.workspace.clamp(float(ahead[0]), float(ahead[1]))[2]:
+                fraction = None
+        if fraction is not None:
+            # The whole step scaled along itself: the paddle stays on its path, only later than asked.
+            new_q = q + fraction * (goal - q)
+            self.command_qd[arm] = (new_q - q) / dt
+            self.command_q[arm] = new_q
+            step = np.array([x, y]) - self.reference
+            self.reference = self.reference + fraction * step
+            self.reference_velocity = fraction * step / dt
+            self._ik_q = new_q if fraction < 1.0 else goal
+        else:
+            # No scaling of this step keeps every joint's acceleration: brake along the way the arm is going
+            # (all joints by one factor, each within its acceleration), which stays on the paddle's path longest.
+            self.shaping_limited += 1
+            moving = np.abs(qd) > 1e-9
+            factor = 0.0
+            if np.any(moving):
+                factor = max(0.0, 1.0 - float(np.min(self._acceleration[arm][moving] * dt / np.abs(qd[moving]))))
+            new_qd = qd * factor
+            new_q = np.clip(q + new_qd * dt, limits.lower[arm], limits.upper[arm])
+            self.command_q[arm], self.command_qd[arm] = new_q, (new_q - q) / dt
+            _, position = self.kinematics.paddle_pose(new_q)
+            self.reference_velocity = (position[:2] - self.reference) / dt
+            self.reference = position[:2].copy()
+            self._ik_q = new_q
+        head = self._head
+        head_target = self._head_target if self._head_target is not None else self.command_q[head]
+        self.command_q[head], self.command_qd[head] = track(
+            self.command_q[head], self.command_qd[head], head_target, np.zeros(len(head)), dt,
+            max_velocity=self._velocity[head], max_acceleration=self._acceleration[head],
+            lower=self._head_lower, upper=self._head_upper)
+
+    def _feasible_fraction(self, step: np.ndarray, velocity: np.ndarray, dt: float) -> float | None:
+        """The s nearest 1 in [0, _MOST_AHEAD] for which moving ``s * step`` this tick keeps every arm joint's limits.
+
+        The joint velocity s step / dt must stay within the velocity limit, within one tick's
+        acceleration of the previous velocity, and below what can still brake before the position
+        limits. s < 1: the joints cannot go as fast as the paddle's reference asks, so it is slowed;
+        s > 1: they cannot slow down as fast, so the reference is carried on along the same step. None
+        when no s does (the path turns more sharply than the joints can).
+        """
+        arm = self._arm
+        rate = step / dt
+        accel = self._acceleration[arm] * dt
+        lower, upper = self.limits.lower[arm], self.limits.upper[arm]
+        q = self.command_q[arm]
+        brake_up = self._acceleration[arm] * (np.sqrt(dt * dt + 2.0 * np.maximum(upper - q, 0.0) / self._acceleration[arm]) - dt)
+        brake_down = self._acceleration[arm] * (np.sqrt(dt * dt + 2.0 * np.maximum(q - lower, 0.0) / self._acceleration[arm]) - dt)
+        high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + accel)
+        low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - accel)
+        # low <= s rate <= high for every joint: an interval of s.
+        s_low, s_high = 0.0, _MOST_AHEAD
+        for r, lo, hi in zip(rate.tolist(), low.tolist(), high.tolist(), strict=True):
+            if abs(r) < 1e-12:
+                if lo > 0.0 or hi < 0.0:
+                    return None
+                continue
+            a, b = (lo / r, hi / r) if r > 0 else (hi / r, lo / r)
+            s_low, s_high = max(s_low, a), min(s_high, b)
+        if s_low > s_high:
+            return None
+        return min(max(1.0, s_low), s_high)
+

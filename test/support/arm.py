@@ -1,0 +1,133 @@
+"""For the arm driver's tests: the driver core, the emulated joint controller and a plant, in one process.
+
+The bytes between driver and controller are the protocol's, passed through an in-memory peer instead
+of a socket, so a test steps the whole loop at the controller's 500 Hz in simulated time and counts.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+
+from lfo_primitives_ros.devices.framing import FrameDecoder
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, Workspace
+from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S
+from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
+from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
+
+__all__ = ['URDF', 'IdealServos', 'Loop', 'MemoryPeer', 'humanoid', 'kinematics', 'reachability']
+
+URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
+
+
+@functools.cache
+def humanoid() -> Humanoid:
+    return Humanoid(URDF)
+
+
+@functools.cache
+def kinematics() -> ArmKinematics:
+    return ArmKinematics(humanoid())
+
+
+@functools.cache
+def reachability() -> Reachability:
+    """The default driver's workspace map, computed once per test process (a few seconds)."""
+    workspace = Workspace(ArmDriverParams(), kinematics(), reachability=_placeholder())
+    return Reachability.compute(kinematics(), workspace.x_range, workspace.y_range, ArmDriverParams().reach_spacing_m)
+
+
+def _placeholder() -> Reachability:
+    return Reachability((0.0, 0.02), (0.0, 0.02), 0.02, np.ones((2, 2), dtype=bool), np.zeros((2, 2, 7)))
+
+
+class MemoryPeer:
+    """The controller's end of a link that is a pair of byte lists; ``unplug`` drops both ways."""
+
+    address = 'memory'
+
+    def __init__(self) -> None:
+        self.to_controller: list[bytes] = []
+        self.to_driver: list[bytes] = []
+        self.connected = True
+
+    def plug(self) -> None:
+        self.connected = True
+
+    def unplug(self) -> None:
+        self.connected = False
+
+    def fileno(self) -> int | None:
+        return None
+
+    def read(self) -> bytes:
+        data = b''.join(self.to_controller)
+        self.to_controller.clear()
+        return data
+
+    def write(self, data: bytes) -> None:
+        if self.connected:
+            self.to_driver.append(data)
+
+    def close(self) -> None:
+        self.connected = False
+
+
+class IdealServos:
+    """A plant whose joints are exactly at their set-points: what the driver commanded is the ground truth."""
+
+    def __init__(self, q: np.ndarray) -> None:
+        self.q = np.array(q, dtype=float)
+        self.qd = np.zeros_like(self.q)
+
+    def set_joint_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self.q, self.qd = np.array(q, dtype=float), np.array(qd, dtype=float)
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.q.copy(), self.qd.copy()
+
+    def step(self, duration_s: float) -> None:
+        pass
+
+
+def rest_configuration() -> np.ndarray:
+    """All nine joints: head at zero, the arm at the kinematics' rest posture (paddle flat on the table)."""
+    q = np.zeros(len(humanoid().joint_names))
+    q[humanoid().index(kinematics().limits.names)] = kinematics().rest
+    return q
+
+
+class Loop:
+    """Driver core, controller emulator and plant stepped together at the controller's period."""
+
+    def __init__(self, plant=None, params: ArmDriverParams | None = None) -> None:
+        self.plant = plant if plant is not None else IdealServos(rest_configuration())
+        self.peer = MemoryPeer()
+        self.controller = JointControllerEmulator(self.peer, self.plant)
+        self.core = ArmDriverCore(humanoid(), params, kinematics=kinematics(), reachability=reachability())
+        self.decoder = FrameDecoder(ARM_FORMAT, datagrams=True)
+        self.time_s = 0.0
+        self.driver_answers = True
+        """False: the driver is silent (a host that stopped), the controller's watchdog must act."""
+        self.applied: list[tuple[float, np.ndarray, np.ndarray]] = []
+        """(time, q, qd) the controller gave the plant each period."""
+
+    def tick(self) -> None:
+        self.controller.step(self.time_s)
+        if self.controller.applied is not None:
+            self.applied.append((self.time_s, *self.controller.applied))
+        for datagram in self.peer.to_driver:
+            for frame in self.decoder.feed(datagram):
+                reply = self.core.on_state(frame)
+                if self.driver_answers and self.peer.connected:
+                    self.peer.to_controller.append(reply)
+        self.peer.to_driver.clear()
+        self.plant.step(STATE_PERIOD_S)
+        self.time_s = round(self.time_s + STATE_PERIOD_S, 9)
+
+    def run(self, seconds: float) -> None:
+        for _ in range(round(seconds / STATE_PERIOD_S)):
+            self.tick()
