@@ -19,6 +19,7 @@ setup(
     entry_points={
         'console_scripts': [
             'maze_driver = lfo_primitives_ros.nodes.maze_driver:main',
+            'arm_driver = lfo_primitives_ros.nodes.arm_driver:main',
             'bag_record = lfo_primitives_ros.nodes.bag_record:main',
             'bag_play = lfo_primitives_ros.nodes.bag_play:main',
             'recognize_demonstrations = lfo_primitives_ros.nodes.recognize_demonstrations:main',

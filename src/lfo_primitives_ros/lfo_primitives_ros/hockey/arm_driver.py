@@ -51,6 +51,8 @@ _LARGEST_POSITION_M = 10.0
 """A command point further than this from the table's centre is no mistake of aim but a broken sender."""
 _LARGEST_SPEED = 50.0
 _WIRE_MARGIN = 1e-3
+_AT_REST = 1e-4
+"""Joint (rad/s) and paddle (m/s) speeds below which a stopping arm is handed to the controller's hold."""
 _MOST_AHEAD = 4.0
 """How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
 
@@ -197,6 +199,7 @@ class ArmDriverCore:
         head_lower, head_upper = self.limits.lower[self._head], self.limits.upper[self._head]
         self._head_lower = np.maximum(head_lower, [p.head_pan_limits[0], p.head_tilt_limits[0]])
         self._head_upper = np.minimum(head_upper, [p.head_pan_limits[1], p.head_tilt_limits[1]])
+        self._head_origin = humanoid.frame_poses(humanoid.configuration({}), ['head_pan_link'])['head_pan_link'][1]
         self.mode = Mode.HOLD
         self.time_s = 0.0
         self._last_time_us: int | None = None
@@ -297,6 +300,19 @@ class ArmDriverCore:
         self._head_target = np.clip([pan, tilt], self._head_lower, self._head_upper)
         return None
 
+    def hold_head(self) -> None:
+        """The head stays where it is (its object is lost)."""
+        self._head_target = None
+
+    def gaze_angles(self, x: float, y: float, pan_gain: float = 1.0) -> tuple[float, float]:
+        """Head pan and tilt that point the camera at (x, y) on the table: bearing and depression from the pan axis.
+
+        Pan turns about z (positive to the robot's left), tilt about y (positive looks down), both zero
+        looking along +x; the caller's limits keep the markers in view.
+        """
+        dx, dy = x - self._head_origin[0], y - self._head_origin[1]
+        return pan_gain * math.atan2(dy, dx), math.atan2(self._head_origin[2], math.hypot(dx, dy))
+
     # -- what the node reads --------------------------------------------------------------------------
     def paddle_state(self) -> PaddleState:
         """The paddle's pose and velocity from the measured joints."""
@@ -335,7 +351,8 @@ class ArmDriverCore:
             enable = True
             if self._enabled_at_us is None:
                 self._enabled_at_us = state.time_us
-            if self.mode is Mode.STOPPING and not np.any(self.command_qd) and not np.any(self.reference_velocity):
+            if self.mode is Mode.STOPPING and np.max(np.abs(self.command_qd)) < _AT_REST and \
+                    np.max(np.abs(self.reference_velocity)) < _AT_REST:
                 self.mode = Mode.HOLD
         reply = JointSetpoints(state.time_us, enable, tuple(self.command_q.tolist()),
                                tuple(self.command_qd.tolist()))
@@ -359,9 +376,11 @@ class ArmDriverCore:
 
     def _advance(self, dt: float) -> None:
         p = self.params
+        posture_gain = p.tracking_posture_gain
         if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
             target, target_velocity = self._sampler.sample(self.time_s)
         else:
+            posture_gain = 0.0  # a stopped arm stands still, spare joints included
             if self.mode is Mode.AGENT and self._sampler is not None:
                 self.timeouts += 1
                 self.stopped_for_timeout = True
@@ -373,7 +392,7 @@ class ArmDriverCore:
                              max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration)
         x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
-        solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=p.tracking_posture_gain,
+        solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
                                          refine=True)
         if not solution.reached:
             solution = self.kinematics.solve(x, y, self.workspace.reachability.seed(x, y))
@@ -432,8 +451,9 @@ class ArmDriverCore:
         accel = self._acceleration[arm] * dt
         lower, upper = self.limits.lower[arm], self.limits.upper[arm]
         q = self.command_q[arm]
-        brake_up = self._acceleration[arm] * (np.sqrt(dt * dt + 2.0 * np.maximum(upper - q, 0.0) / self._acceleration[arm]) - dt)
-        brake_down = self._acceleration[arm] * (np.sqrt(dt * dt + 2.0 * np.maximum(q - lower, 0.0) / self._acceleration[arm]) - dt)
+        most = self._acceleration[arm]
+        brake_up = most * (np.sqrt(dt * dt + 2.0 * np.maximum(upper - q, 0.0) / most) - dt)
+        brake_down = most * (np.sqrt(dt * dt + 2.0 * np.maximum(q - lower, 0.0) / most) - dt)
         high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + accel)
         low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - accel)
         # low <= s rate <= high for every joint: an interval of s.

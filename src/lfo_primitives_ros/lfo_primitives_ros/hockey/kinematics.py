@@ -30,7 +30,8 @@ from lfo_primitives_ros.hockey.humanoid import ARM_JOINTS, Humanoid, JointLimits
 
 __all__ = ['ArmKinematics', 'IkParams', 'IkResult', 'PaddleState', 'Reachability']
 
-_UP = np.array([0.0, 0.0, 1.0])
+_ON_EDGE_M = 1e-9
+"""A point this close to a reachable cell is in it (a clamped point lands on an edge, give or take rounding)."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -265,7 +266,7 @@ class Reachability:
         return cls(x_range, y_range, spacing, reached, postures)
 
     def contains(self, x: float, y: float) -> bool:
-        return bool(np.min(self._cell_distance(x, y)) == 0.0)
+        return bool(np.min(self._cell_distance(x, y)) <= _ON_EDGE_M)
 
     def _cell_distance(self, x: float, y: float) -> np.ndarray:
         dx = np.maximum(0.0, np.maximum(self.cells[:, 0] - x, x - self.cells[:, 0] - self.spacing))
@@ -276,7 +277,7 @@ class Reachability:
         """The nearest point of the reachable workspace to (x, y), and whether it had to be moved."""
         distance = self._cell_distance(x, y)
         nearest = int(np.argmin(distance))
-        if distance[nearest] == 0.0:
+        if distance[nearest] <= _ON_EDGE_M:
             return x, y, False
         x0, y0 = self.cells[nearest]
         return (min(max(x, float(x0)), float(x0) + self.spacing), min(max(y, float(y0)), float(y0) + self.spacing), True)
