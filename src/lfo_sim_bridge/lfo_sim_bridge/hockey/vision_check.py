@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.table import Table, load_table
 from lfo_sim_bridge.camera import Pinhole
 from lfo_sim_bridge.hockey.physics import PaddleState, PuckState
 from lfo_sim_bridge.hockey.render import HeadCamera, HeadCameraParams
-from lfo_sim_bridge.hockey.table import Table, load_table
 from lfo_vision.camera_info import load_calibration
 from lfo_vision.config import load_tracker_params
 from lfo_vision.lens import Lens
