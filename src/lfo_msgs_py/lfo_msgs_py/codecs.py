@@ -161,7 +161,7 @@ def paddle_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> PaddleTrajectory
                                 f'{len(point.velocities)} velocit(ies): one transform, at most one velocity')
         if not 0 <= point.time_from_start.nanosec < _NS_PER_S:
             raise EncodingError(f'paddle trajectory point {i}: time_from_start nanosec outside [0, 1e9)')
-        time_s = point.time_from_start.sec + point.time_from_start.nanosec / _NS_PER_S
+        time_s = (point.time_from_start.sec * _NS_PER_S + point.time_from_start.nanosec) / _NS_PER_S
         if time_s < 0.0 or time_s < last_s:
             raise EncodingError(f'paddle trajectory point {i}: time_from_start {time_s} s is negative or earlier than the last')
         last_s = time_s
