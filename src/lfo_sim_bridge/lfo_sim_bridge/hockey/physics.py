@@ -4,20 +4,33 @@ The model is built with ``mujoco.MjSpec`` from the humanoid's URDF (``config/hoc
 the arm driver's kinematics read, so the two cannot drift apart) plus the table file:
 
 - The URDF's root link ``table`` is the table frame, fixed to the world; every moving joint of the humanoid
-  gets a PD servo (a position and a velocity actuator whose forces add up, clamped at the URDF's effort by
-  the joint's ``actuatorfrcrange``), as the humanoid's servo computer drives its joints. The servo
-  computer compensates gravity (``gravcomp``, routed through the actuators so the effort limit holds).
+  gets a PD servo: one actuator ``kp (u - q) - kv qd`` whose control is ``u = q_target + (kv / kp) qd_target``,
+  which is ``kp (q_target - q) + kv (qd_target - qd)`` exactly, clamped at the URDF's effort by the joint's
+  ``actuatorfrcrange``, as the humanoid's servo computer drives its joints. The servo computer compensates
+  gravity (``gravcomp``, routed through the actuators so the effort limit holds).
 - MuJoCo's URDF import fuses links joined by fixed joints into their parent (``fusestatic``, kept on: a body
   less is a faster step), which moves the ``paddle`` link's cylinder onto ``r_hand`` at its place and drops
   the ``paddle`` frame. So before compiling, a site ``paddle`` is put at the paddle link's origin; fusing
   carries it along (tested against pinocchio's frame pose). The cylinder, ``robot_paddle``, touches the
   puck and the rims only; no other link of the humanoid collides with anything (the arm is above the puck
   when it plays).
+- In the MuJoCo model only (the URDF, which pinocchio reads, stays as it is), a link that holds nothing but
+  its mass and its joint and whose one child link starts at its own origin is merged into that child: the
+  shoulder's three joints and the wrist's three become one body each with three hinges, applied in the
+  URDF's order, which is the same kinematics (tested against pinocchio). The dynamics differ only in that
+  the small intermediate links' own rotational inertia (1.8e-4 and 2.7e-5 kg m^2, a few per cent of what
+  the joints move) now turns with the later joints of the group too.
 - The puck slides in the surface's plane (slide x, slide y, hinge z for its spin), so it cannot leave the
   plane; the air cushion's drag is the slide joints' damping (``decay_per_s`` times the mass: exactly
   exponential speed decay). The person's mallet slides in the plane too, pulled to the person's hand by a
-  stiff PD actuator. The surface itself touches nothing (nothing rests on it), the rims (end rims open at
-  the goals) touch the puck and both mallets.
+  stiff PD actuator. The surface itself touches nothing (nothing rests on it).
+- Rims: the side rims are planes (their inner faces; plane against cylinder is MuJoCo's cheapest collision,
+  a long box against a cylinder its dearest) for the puck and the person's mallet, which stay in the
+  surface's plane; for the robot's paddle, which the arm can lift over a rim and carry outside the table,
+  they are boxes on the robot's half. The end rims beside the goals are boxes. Only explicit contact pairs
+  collide (puck with rims and mallets, each mallet with the rims it can reach), so no broadphase runs.
+  The puck's pairs report contacts up to ``_WATCH_RIM_M`` or ``_WATCH_MALLET_M`` away without any force
+  (MuJoCo's ``gap``): while none is reported the puck is at least that far from everything it can hit.
 
 Impacts. MuJoCo's contact pushes the puck off a rim or a mallet (frictionless and stiff, ``_CONTACT``), but a
 soft contact's restitution at 1 ms steps varies with where in a step it begins (0.66 to 1.0 measured for a
@@ -30,8 +43,9 @@ Every impact ends as a :class:`Contact` (time, where, velocities in and out) tha
 :meth:`HockeyPhysics.contacts_since_last` hands on.
 
 Speed. Python per 1 ms step would cost more than MuJoCo's step itself, so :meth:`HockeyPhysics.step` lets
-MuJoCo run many steps in one call while the puck cannot reach a rim or a mallet within them (a bound
-from their distances and speeds), and steps one at a time, watching contacts, only near one.
+MuJoCo run many steps in one call while the puck cannot reach a rim or a mallet within them (a bound from
+the distance MuJoCo reported to the nearest of them and the speeds), and steps one at a time, watching
+contacts, only near one. The arrays it reads are views into MuJoCo's data made once.
 """
 
 from __future__ import annotations
@@ -39,6 +53,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import mujoco
 import numpy as np
@@ -53,15 +68,13 @@ RIM = 'rim'
 ROBOT_PADDLE = 'robot_paddle'
 PERSON_PADDLE = 'person_paddle'
 
-_NO_COLLISION = 0
-_RIM_BIT = 2
-_PUCK_BIT = 4
-"""Rims have contype 2, the puck 4; the puck's conaffinity is 2 and the mallets' 2 | 4: the puck touches rims and
-mallets, the mallets touch rims and the puck, nothing else touches anything."""
+_WATCH_RIM_M = 0.05
+_WATCH_MALLET_M = 0.1
+"""How far from a rim, from a mallet MuJoCo reports the puck (the pairs' gap: no force): the bulk steps' horizon."""
+_MALLET_SPEED_BOUND = 10.0
+"""m/s no mallet exceeds (the person's hand: 3; the paddle with every joint at its velocity limit: under 10)."""
 _MAX_BULK_STEPS = 20
 _CLEARANCE_M = 0.003
-_MALLET_SPEED_MARGIN = 2.0
-"""m/s a mallet may gain during one bulk stretch (at most 20 ms: 100 m/s^2) beyond the speed it had."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,6 +119,64 @@ class Contact:
     other_velocity_out: tuple[float, float] = (0.0, 0.0)
 
 
+def _merge_coincident_links(xml: str) -> str:
+    """MJCF with each body that holds only its inertial and joints, and whose one child body starts at its own
+    origin unrotated, merged into that child: the child takes its place and its joints go first, the masses
+    combine (parallel axes). The joints' kinematics stay exactly the chain's."""
+    root = ElementTree.fromstring(xml)
+    merged = True
+    while merged:
+        merged = False
+        for parent in root.iter():
+            for body in parent.findall('body'):
+                children = body.findall('body')
+                extras = [e for e in body if e.tag not in ('body', 'inertial', 'joint')]
+                if len(children) != 1 or extras or body.find('inertial') is None:
+                    continue
+                child = children[0]
+                placed = [a for a in ('pos', 'quat', 'euler', 'axisangle', 'xyaxes', 'zaxis') if a in child.attrib]
+                if placed or child.find('inertial') is None:
+                    continue
+                _combine_inertials(body.find('inertial'), child.find('inertial'))
+                for attribute in ('pos', 'quat'):
+                    if attribute in body.attrib:
+                        child.set(attribute, body.get(attribute))
+                for k, joint in enumerate(body.findall('joint')):
+                    child.insert(k, joint)
+                at = list(parent).index(body)
+                parent.remove(body)
+                parent.insert(at, child)
+                merged = True
+                break
+            if merged:
+                break
+    return ElementTree.tostring(root, encoding='unicode')
+
+
+def _combine_inertials(first: ElementTree.Element, second: ElementTree.Element) -> None:
+    """``second`` becomes the inertial of both (same frame): mass, centre of mass, inertia about it."""
+    parts = []
+    for inertial in (first, second):
+        mass = float(inertial.get('mass', '0'))
+        centre = np.array([float(v) for v in inertial.get('pos', '0 0 0').split()])
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, np.array([float(v) for v in inertial.get('quat', '1 0 0 0').split()]))
+        rotation = rotation.reshape(3, 3)
+        if 'diaginertia' in inertial.attrib:
+            inertia = np.diag([float(v) for v in inertial.get('diaginertia').split()])
+        else:
+            xx, yy, zz, xy, xz, yz = (float(v) for v in inertial.get('fullinertia').split())
+            inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        parts.append((mass, centre, rotation @ inertia @ rotation.T))
+    mass = sum(p[0] for p in parts)
+    centre = sum(p[0] * p[1] for p in parts) / mass
+    inertia = sum(i + m * (float(r @ r) * np.eye(3) - np.outer(r, r)) for m, c, i in parts for r in [c - centre])
+    second.attrib.clear()
+    second.set('pos', ' '.join(f'{v:.12g}' for v in centre))
+    second.set('mass', f'{mass:.12g}')
+    second.set('fullinertia', ' '.join(f'{inertia[i, j]:.12g}' for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))))
+
+
 @dataclass(slots=True)
 class _Touch:
     kind: str
@@ -135,25 +206,32 @@ class HockeyPhysics:
         self._rng = np.random.default_rng(seed)
         self.humanoid = Humanoid(urdf) if urdf is not None else None
         self.joint_names: tuple[str, ...] = self.humanoid.joint_names if self.humanoid is not None else ()
-        spec = self._spec(None if urdf is None else Path(urdf), person_bandwidth_rad_s)
+        spec = self._spec(None if urdf is None else Path(urdf))
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
-        m = self.model
+        m, d = self.model, self.data
+        self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl  # views made once: each attribute read costs
+        joint = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) for name in self.joint_names]
+        servo = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_servo') for name in self.joint_names]
+        self._arm_q = self._run(m.jnt_qposadr[joint], 'joint positions')
+        self._arm_v = self._run(m.jnt_dofadr[joint], 'joint velocities')
+        self._arm_ctrl = self._ctrl[self._run(np.array(servo, dtype=int), 'servos')]
+        self._servo_lead_s = 2.0 / servo_bandwidth_rad_s
+        """kv / kp of every servo (critically damped): the control is q_target + this x qd_target."""
         if self.humanoid is not None:
             self._servo_gains(servo_bandwidth_rad_s)
-        joint_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) for name in self.joint_names]
-        self._arm_q = np.array([m.jnt_qposadr[j] for j in joint_ids])
-        self._arm_v = np.array([m.jnt_dofadr[j] for j in joint_ids])
-        actuator = mujoco.mjtObj.mjOBJ_ACTUATOR
-        self._arm_pos_act = np.array([mujoco.mj_name2id(m, actuator, f'{n}_position') for n in self.joint_names])
-        self._arm_vel_act = np.array([mujoco.mj_name2id(m, actuator, f'{n}_velocity') for n in self.joint_names])
-        self._puck_q = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'puck_x')]
-        self._puck_v = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'puck_x')]
-        self._person_q = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'person_x')]
-        self._person_v = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'person_x')]
-        self._person_act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-                                     for name in ('person_x_position', 'person_y_position', 'person_x_velocity',
-                                                  'person_y_velocity')])
+        puck_x = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'puck_x')
+        self._puck_q, self._puck_v = m.jnt_qposadr[puck_x], m.jnt_dofadr[puck_x]
+        self._puck_position = self._qpos[self._puck_q:self._puck_q + 2]
+        self._puck_velocity = self._qvel[self._puck_v:self._puck_v + 3]
+        self._puck_push = d.qfrc_applied[self._puck_v:self._puck_v + 2]
+        person_x = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'person_x')
+        self._person_position = self._qpos[m.jnt_qposadr[person_x]:m.jnt_qposadr[person_x] + 2]
+        self._person_velocity = self._qvel[m.jnt_dofadr[person_x]:m.jnt_dofadr[person_x] + 2]
+        person = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'person_{axis}_servo') for axis in 'xy']
+        self._person_ctrl = self._ctrl[self._run(np.array(person, dtype=int), 'person servos')]
+        self._person_lead_s = 2.0 / person_bandwidth_rad_s
+        self._person_gains(person_bandwidth_rad_s)
         self._paddle_site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, 'paddle') if urdf is not None else -1
         self._puck_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, 'puck')
         self._kind_of_geom = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name): kind for name, kind in
@@ -162,41 +240,45 @@ class HockeyPhysics:
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ''
             if name.startswith('rim_'):
                 self._kind_of_geom[g] = RIM
+        self._mallet_geoms = {g for g, kind in self._kind_of_geom.items() if kind != RIM}
         self._touching: dict[int, _Touch] = {}
         self._contacts: list[Contact] = []
         self._velocity = np.zeros(6)
         self._noise_steps = max(1, round(self.noise.period_s / TIMESTEP_S))
         self._steps = 0
-        self._paddle_seen = (0.0, 0.0, 0)
         self.place_puck(0.0, 0.0, 0.0, 0.0)
         self.set_person_paddle_target(table.length / 2 - 0.2, 0.0)
-        self.data.qpos[self._person_q:self._person_q + 2] = (table.length / 2 - 0.2, 0.0)
+        self._person_position[:] = (table.length / 2 - 0.2, 0.0)
         mujoco.mj_forward(m, self.data)
+
+    @staticmethod
+    def _run(addresses: np.ndarray, what: str) -> slice:
+        """The addresses as one slice: a slice of a view is a view, and reading it costs less than indexing."""
+        if len(addresses) and not np.array_equal(addresses, np.arange(addresses[0], addresses[0] + len(addresses))):
+            raise ValueError(f'the model\'s {what} are not one run in joint order: {addresses}')
+        return slice(int(addresses[0]), int(addresses[0]) + len(addresses)) if len(addresses) else slice(0, 0)
 
     # -- the model ---------------------------------------------------------------------------------------------
 
-    def _spec(self, urdf: Path | None, person_bandwidth: float) -> mujoco.MjSpec:
+    def _spec(self, urdf: Path | None) -> mujoco.MjSpec:
         t = self.table
-        spec = mujoco.MjSpec.from_file(str(urdf)) if urdf is not None else mujoco.MjSpec()
-        spec.compiler.fusestatic = True  # links on fixed joints merge into their parents: fewer bodies to step
+        spec = self._humanoid_spec(urdf) if urdf is not None else mujoco.MjSpec()
         spec.option.timestep = TIMESTEP_S
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        if urdf is not None:
-            self._humanoid_spec(spec, urdf)
         world = spec.worldbody
         world.add_geom(name='surface', type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.length / 2, t.width / 2, 0.005],
-                       pos=[0, 0, -0.005], contype=_NO_COLLISION, conaffinity=_NO_COLLISION)
+                       pos=[0, 0, -0.005], contype=0, conaffinity=0)
         half_t, half_h = t.rim_thickness / 2, t.rim_height / 2
-        side = [t.length / 2 + t.rim_thickness, half_t, half_h]
-        rims = {'rim_left': ([0, t.width / 2 + half_t, half_h], side), 'rim_right': ([0, -t.width / 2 - half_t, half_h], side)}
+        for side, sign in (('left', 1), ('right', -1)):  # the faces, normals into the table (zaxis)
+            world.add_geom(name=f'rim_{side}', type=mujoco.mjtGeom.mjGEOM_PLANE, pos=[0, sign * t.width / 2, half_h],
+                           zaxis=[0, -sign, 0], size=[t.length / 2 + t.rim_thickness, half_h, 0.001], contype=0,
+                           conaffinity=0)
         post_length = (t.width / 2 + t.rim_thickness - t.goal_width / 2) / 2
         for end, sign in (('robot', -1), ('person', 1)):
             for part, y_sign in (('left', 1), ('right', -1)):
-                rims[f'rim_{end}_{part}'] = ([sign * (t.length / 2 + half_t), y_sign * (t.goal_width / 2 + post_length), half_h],
-                                             [half_t, post_length, half_h])
-        for name, (pos, size) in rims.items():
-            world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=size, contype=_RIM_BIT,
-                           conaffinity=_NO_COLLISION, **_CONTACT)
+                world.add_geom(name=f'rim_{end}_{part}', type=mujoco.mjtGeom.mjGEOM_BOX,
+                               pos=[sign * (t.length / 2 + half_t), y_sign * (t.goal_width / 2 + post_length), half_h],
+                               size=[half_t, post_length, half_h], contype=0, conaffinity=0)
         puck = world.add_body(name='puck', pos=[0, 0, t.puck_height / 2])
         for name, axis in (('puck_x', [1, 0, 0]), ('puck_y', [0, 1, 0])):
             puck.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, damping=t.puck_decay_per_s * t.puck_mass)
@@ -204,20 +286,30 @@ class HockeyPhysics:
         puck.add_joint(name='puck_spin', type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                        damping=t.puck_decay_per_s * spin_inertia)
         puck.add_geom(name='puck', type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.puck_radius, t.puck_height / 2],
-                      mass=t.puck_mass, contype=_PUCK_BIT, conaffinity=_RIM_BIT, **_CONTACT)
+                      mass=t.puck_mass, contype=0, conaffinity=0)
         person = world.add_body(name='person_paddle', pos=[0, 0, 0])
         for axis_name, axis in (('x', [1, 0, 0]), ('y', [0, 1, 0])):
             person.add_joint(name=f'person_{axis_name}', type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
         person.add_geom(name=PERSON_PADDLE, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.mallet_radius, t.mallet_height / 2],
-                        pos=[0, 0, t.mallet_height / 2], mass=t.mallet_mass, contype=_NO_COLLISION,
-                        conaffinity=_RIM_BIT | _PUCK_BIT, **_CONTACT)
-        kp, kv = t.mallet_mass * person_bandwidth**2, 2 * t.mallet_mass * person_bandwidth
+                        pos=[0, 0, t.mallet_height / 2], mass=t.mallet_mass, contype=0, conaffinity=0)
         for axis_name in ('x', 'y'):
-            self._add_servo(spec, f'person_{axis_name}', kp, kv)
+            self._add_servo(spec, f'person_{axis_name}')
+        rims = ['rim_left', 'rim_right'] + [f'rim_{end}_{part}' for end in ('robot', 'person') for part in ('left', 'right')]
+        mallets = [PERSON_PADDLE] + ([ROBOT_PADDLE] if urdf is not None else [])
+        for other in rims + mallets:
+            spec.add_pair(geomname1=other, geomname2='puck', gap=_WATCH_RIM_M if other in rims else _WATCH_MALLET_M, **_CONTACT)
+        for rim in ['rim_left', 'rim_right', 'rim_person_left', 'rim_person_right']:
+            spec.add_pair(geomname1=rim, geomname2=PERSON_PADDLE, **_CONTACT)
+        if urdf is not None:
+            for rim in ['rim_left_arm', 'rim_right_arm', 'rim_robot_left', 'rim_robot_right']:
+                spec.add_pair(geomname1=rim, geomname2=ROBOT_PADDLE, **_CONTACT)
         return spec
 
-    def _humanoid_spec(self, spec: mujoco.MjSpec, urdf: Path) -> None:
-        """The URDF's collision geometry off except the paddle's; servos (gains set after compiling) on every joint."""
+    def _humanoid_spec(self, urdf: Path) -> mujoco.MjSpec:
+        """The URDF with collision geometry off except the paddle's, a servo on every joint (gains set after
+        compiling), serial links with coincident origins merged; and the side rims the paddle can hit."""
+        spec = mujoco.MjSpec.from_file(str(urdf))
+        spec.compiler.fusestatic = True  # links on fixed joints merge into their parents: fewer bodies to step
         paddle = spec.body('paddle')
         if paddle is None:
             raise ValueError(f'{urdf}: no link named paddle')
@@ -229,46 +321,58 @@ class HockeyPhysics:
             where = self.table.source or 'the table'
             raise ValueError(f'{urdf}: the paddle radius {radius} m is not the mallet radius {self.table.mallet_radius} m '
                              f'of {where}')
-        for geom in spec.geoms:
-            geom.contype, geom.conaffinity = _NO_COLLISION, _NO_COLLISION
         cylinders[0].name = ROBOT_PADDLE
-        cylinders[0].conaffinity = _RIM_BIT | _PUCK_BIT
-        for key, value in _CONTACT.items():
-            setattr(cylinders[0], key, value)
+        cylinders[0].contype, cylinders[0].conaffinity = 0, 0
+        for geom in list(spec.geoms):  # every other geom goes: nothing else of the humanoid collides or is drawn here
+            if geom.name != ROBOT_PADDLE:
+                spec.delete(geom)
+        spec.compiler.discardvisual = False  # the paddle collides through its contact pairs only: contype 0 would make it visual
         paddle.add_site(name='paddle')  # the paddle frame, kept when fusestatic merges the link into r_hand
         for body in spec.bodies:
             if body.name != 'world':
                 body.gravcomp = 1.0
         for joint in spec.joints:
             joint.actgravcomp = True
-            self._add_servo(spec, joint.name, 0.0, 0.0)
+            self._add_servo(spec, joint.name)
+        merged = mujoco.MjSpec.from_string(_merge_coincident_links(spec.to_xml()))
+        t = self.table
+        half_t, half_h = t.rim_thickness / 2, t.rim_height / 2
+        for side, sign in (('left', 1), ('right', -1)):  # the robot's half of each side rim
+            merged.worldbody.add_geom(name=f'rim_{side}_arm', type=mujoco.mjtGeom.mjGEOM_BOX, contype=0, conaffinity=0,
+                                      pos=[-(t.length / 2 + t.rim_thickness) / 2, sign * (t.width / 2 + half_t), half_h],
+                                      size=[(t.length / 2 + t.rim_thickness) / 2, half_t, half_h])
+        return merged
 
     @staticmethod
-    def _add_servo(spec: mujoco.MjSpec, joint: str, kp: float, kv: float) -> None:
-        """A position actuator kp (target - q) and a velocity actuator kv (target - qd): together a PD servo."""
-        for suffix, gain, bias in (('position', kp, [0.0, -kp, 0.0]), ('velocity', kv, [0.0, 0.0, -kv])):
-            spec.add_actuator(name=f'{joint}_{suffix}', target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                              gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,
-                              gainprm=[gain] + [0.0] * 9, biasprm=bias + [0.0] * 7)
+    def _add_servo(spec: mujoco.MjSpec, joint: str) -> None:
+        """A PD servo ``kp (u - q) - kv qd`` on the joint (gains set after compiling)."""
+        spec.add_actuator(name=f'{joint}_servo', target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+                          gainprm=[0.0] * 10, biasprm=[0.0] * 10)
+
+    def _set_gains(self, actuator: str, kp: float, kv: float) -> None:
+        a = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+        self.model.actuator_gainprm[a, 0] = kp
+        self.model.actuator_biasprm[a, 1:3] = (-kp, -kv)
 
     def _servo_gains(self, bandwidth: float) -> None:
         """Each joint's gains from its own inertia with every joint mid-range (a playing pose; at zero the arm hangs,
         and the shoulder's yaw turns it about its own length): each joint answers at ``bandwidth``, critically damped."""
         m, d = self.model, self.data
-        mid = [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)] for name in self.joint_names]
-        d.qpos[mid] = m.jnt_range[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in self.joint_names]].mean(axis=1)
+        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in self.joint_names]
+        self._qpos[self._arm_q] = m.jnt_range[ids].mean(axis=1)
         mujoco.mj_forward(m, d)
         full = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, full)
-        for name in self.joint_names:
-            dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)]
+        for name, dof in zip(self.joint_names, range(self._arm_v.start, self._arm_v.stop), strict=True):
             inertia = full[dof, dof]
-            kp, kv = inertia * bandwidth**2, 2 * inertia * bandwidth
-            position = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_position')
-            velocity = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_velocity')
-            m.actuator_gainprm[position, 0], m.actuator_biasprm[position, 1] = kp, -kp
-            m.actuator_gainprm[velocity, 0], m.actuator_biasprm[velocity, 2] = kv, -kv
-        d.qpos[mid] = 0.0
+            self._set_gains(f'{name}_servo', inertia * bandwidth**2, 2 * inertia * bandwidth)
+        self._qpos[self._arm_q] = 0.0
+
+    def _person_gains(self, bandwidth: float) -> None:
+        mass = self.table.mallet_mass
+        for axis in 'xy':
+            self._set_gains(f'person_{axis}_servo', mass * bandwidth**2, 2 * mass * bandwidth)
 
     # -- commands ----------------------------------------------------------------------------------------------
 
@@ -278,15 +382,20 @@ class HockeyPhysics:
 
     def set_joint_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
         """The servos' position (rad) and velocity (rad/s) set-points, in ``joint_names`` order."""
-        q, qd = self._joint_vector(q, 'q'), self._joint_vector(qd, 'qd')
-        self.data.ctrl[self._arm_pos_act] = q
-        self.data.ctrl[self._arm_vel_act] = qd
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        control = q + self._servo_lead_s * qd
+        # A NaN or inf in q or qd is one in the control, and so in its dot product: one check on the good path.
+        if q.shape != self._arm_ctrl.shape or qd.shape != q.shape or not math.isfinite(control.dot(control)):
+            self._joint_vector(q, 'q')
+            self._joint_vector(qd, 'qd')
+            raise ValueError(f'joint targets too large: q {q}, qd {qd}')
+        self._arm_ctrl[:] = control
 
     def set_joint_positions(self, q: np.ndarray) -> None:
         """Put the arm at ``q`` at rest and hold it there (a start pose, not a move the servos make)."""
         q = self._joint_vector(q, 'q')
-        self.data.qpos[self._arm_q] = q
-        self.data.qvel[self._arm_v] = 0.0
+        self._qpos[self._arm_q] = q
+        self._qvel[self._arm_v] = 0.0
         self.set_joint_targets(q, np.zeros_like(q))
         mujoco.mj_forward(self.model, self.data)
 
@@ -303,26 +412,28 @@ class HockeyPhysics:
         """Where the person's hand holds the mallet now (m) and how fast it moves it (m/s)."""
         if not math.isfinite(x + y + vx + vy):
             raise ValueError(f'person paddle target not finite: {(x, y, vx, vy)}')
-        self.data.ctrl[self._person_act] = (x, y, vx, vy)
+        lead = self._person_lead_s
+        self._person_ctrl[:] = (x + lead * vx, y + lead * vy)
 
     def place_puck(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0, spin: float = 0.0) -> None:
         state = np.array([x, y, vx, vy, spin], dtype=float)
         if not np.all(np.isfinite(state)):
             raise ValueError(f'puck state not finite: {state}')
-        self.data.qpos[self._puck_q:self._puck_q + 3] = (x, y, 0.0)
-        self.data.qvel[self._puck_v:self._puck_v + 3] = (vx, vy, spin)
+        self._puck_position[:] = (x, y)
+        self._qpos[self._puck_q + 2] = 0.0
+        self._puck_velocity[:] = (vx, vy, spin)
         self._touching.clear()
         mujoco.mj_forward(self.model, self.data)
 
     # -- state -------------------------------------------------------------------------------------------------
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.data.qpos[self._arm_q].copy(), self.data.qvel[self._arm_v].copy()
+        return self._qpos[self._arm_q].copy(), self._qvel[self._arm_v].copy()
 
     def puck(self) -> PuckState:
-        q, v = self.data.qpos, self.data.qvel
-        i, j = self._puck_q, self._puck_v
-        return PuckState(float(q[i]), float(q[i + 1]), float(v[j]), float(v[j + 1]), float(v[j + 2]))
+        x, y = self._puck_position.tolist()
+        vx, vy, spin = self._puck_velocity.tolist()
+        return PuckState(x, y, vx, vy, spin)
 
     def robot_paddle(self) -> PaddleState:
         if self._paddle_site < 0:
@@ -333,9 +444,9 @@ class HockeyPhysics:
                            float(self._velocity[4]))
 
     def person_paddle(self) -> PaddleState:
-        q, v = self.data.qpos, self.data.qvel
-        i, j = self._person_q, self._person_v
-        return PaddleState(float(q[i]), float(q[i + 1]), 0.0, float(v[j]), float(v[j + 1]))
+        x, y = self._person_position.tolist()
+        vx, vy = self._person_velocity.tolist()
+        return PaddleState(x, y, 0.0, vx, vy)
 
     def contacts_since_last(self) -> list[Contact]:
         """The impacts that ended since the last call, oldest first."""
@@ -350,63 +461,65 @@ class HockeyPhysics:
         if steps < 0 or abs(steps * TIMESTEP_S - duration_s) > 1e-9:
             raise ValueError(f'step: {duration_s} s is not a whole number of {TIMESTEP_S * 1000:g} ms steps')
         m, d = self.model, self.data
-        end = self._steps + steps
-        while self._steps < end:
-            if self._steps % self._noise_steps == 0 and self.noise.acceleration_sd > 0:
-                push = self._rng.normal(0.0, self.noise.acceleration_sd, 2) * self.table.puck_mass
-                d.qfrc_applied[self._puck_v:self._puck_v + 2] = push
-            bulk = min(end - self._steps, self._noise_steps - self._steps % self._noise_steps, self._free_steps())
+        now, end = self._steps, self._steps + steps
+        push_sd = self.noise.acceleration_sd
+        while now < end:
+            into_period = now % self._noise_steps
+            if into_period == 0 and push_sd > 0:
+                self._puck_push[:] = self._rng.normal(0.0, push_sd, 2) * self.table.puck_mass
+            bulk = min(end - now, self._noise_steps - into_period, self._free_steps())
             if bulk > 1:
                 mujoco.mj_step(m, d, bulk)
-                self._steps += bulk
+                now += bulk
             else:
-                before = d.qvel[self._puck_v:self._puck_v + 3].copy()
+                before = self._puck_velocity.copy()
                 mujoco.mj_step(m, d)
-                self._steps += 1
-                self._watch_contacts(before)
+                now += 1
+                self._steps = now
+                if d.ncon or self._touching:
+                    self._watch_contacts(before)
+        self._steps = now
 
     def _free_steps(self) -> int:
-        """How many steps the puck certainly touches no rim and no mallet in (0: step one at a time)."""
+        """How many steps the puck certainly touches no rim and no mallet in (0: step one at a time).
+
+        MuJoCo's contacts are of the positions one step back (a step detects, then moves), so k steps are free
+        while k + 1 steps at the closing speed stay short of the distance. The puck's pairs report every rim
+        nearer than ``_WATCH_RIM_M`` and every mallet nearer than ``_WATCH_MALLET_M``; a rim closes at the
+        puck's speed, a mallet at most ``_MALLET_SPEED_BOUND`` faster (a reported contact likewise)."""
         if self._touching:
             return 0
-        t, q, v = self.table, self.data.qpos, self.data.qvel
-        x, y = q[self._puck_q], q[self._puck_q + 1]
-        vx, vy = v[self._puck_v], v[self._puck_v + 1]
+        vx, vy, _ = self._puck_velocity.tolist()
         speed = math.hypot(vx, vy)
-        ax, ay = abs(x), abs(y)
-        if ax > t.length / 2 + t.rim_thickness + t.puck_radius:
-            gap = ax - t.length / 2 - t.rim_thickness
-        else:
-            gap = min(t.width / 2 - ay, max(t.length / 2 - ax, ax - t.length / 2 - t.rim_thickness))
-        steps = (gap - t.puck_radius - _CLEARANCE_M) / ((speed + 0.1) * TIMESTEP_S)
-        reach = t.puck_radius + t.mallet_radius + _CLEARANCE_M
-        px, py = q[self._person_q], q[self._person_q + 1]
-        pv = math.hypot(v[self._person_v], v[self._person_v + 1])
-        steps = min(steps, (math.hypot(x - px, y - py) - reach) / ((speed + pv + _MALLET_SPEED_MARGIN) * TIMESTEP_S))
-        if self._paddle_site >= 0:  # the paddle's speed from its last two positions: cheaper than asking MuJoCo
-            px, py = self.data.site_xpos[self._paddle_site, :2]
-            last_x, last_y, last_step = self._paddle_seen
-            moved = math.hypot(px - last_x, py - last_y) / (max(self._steps - last_step, 1) * TIMESTEP_S)
-            self._paddle_seen = (px, py, self._steps)
-            closing = speed + moved + _MALLET_SPEED_MARGIN
-            steps = min(steps, (math.hypot(x - px, y - py) - reach) / (closing * TIMESTEP_S))
-        return max(0, min(int(steps), _MAX_BULK_STEPS))
+        steps = min((_WATCH_RIM_M - _CLEARANCE_M) / (speed + 1e-3),
+                    (_WATCH_MALLET_M - _CLEARANCE_M) / (speed + _MALLET_SPEED_BOUND))
+        if self.data.ncon:
+            contacts, puck, mallets = self.data.contact, self._puck_geom, self._mallet_geoms
+            for (first, second), distance in zip(contacts.geom.tolist(), contacts.dist.tolist(), strict=True):
+                if puck in (first, second):
+                    closing = speed + _MALLET_SPEED_BOUND if first in mallets or second in mallets else speed
+                    steps = min(steps, (distance - _CLEARANCE_M) / (closing + 1e-3))
+        return max(0, min(int(steps / TIMESTEP_S) - 1, _MAX_BULK_STEPS))
 
     def _watch_contacts(self, velocity_before: np.ndarray) -> None:
         d = self.data
         now: dict[int, np.ndarray] = {}
-        for i in range(d.ncon):
-            contact = d.contact[i]  # MuJoCo orders a contact's geoms by type: the puck may be either
-            if contact.geom2 == self._puck_geom and contact.geom1 in self._kind_of_geom:
-                now[int(contact.geom1)] = contact.frame[:2].copy()
-            elif contact.geom1 == self._puck_geom and contact.geom2 in self._kind_of_geom:
-                now[int(contact.geom2)] = -contact.frame[:2]
+        if d.ncon:
+            contacts = d.contact  # MuJoCo orders a contact's geoms by type: the puck may be either
+            geoms, distances = contacts.geom.tolist(), contacts.dist.tolist()
+            for (first, second), distance, frame in zip(geoms, distances, contacts.frame, strict=True):
+                if distance >= 0.0:  # reported from within the pair's gap, not touching
+                    continue
+                if second == self._puck_geom and first in self._kind_of_geom:
+                    now[first] = frame[:2].copy()
+                elif first == self._puck_geom and second in self._kind_of_geom:
+                    now[second] = -frame[:2]
         for geom, normal in now.items():
             touch = self._touching.get(geom)
             if touch is None:
                 kind = self._kind_of_geom[geom]
-                x, y = self.data.qpos[self._puck_q], self.data.qpos[self._puck_q + 1]
-                self._touching[geom] = _Touch(kind, self.time_s - TIMESTEP_S, float(x), float(y), velocity_before[:2].copy(),
+                x, y = self._puck_position.tolist()
+                self._touching[geom] = _Touch(kind, self.time_s - TIMESTEP_S, x, y, velocity_before[:2].copy(),
                                               self._other_velocity(kind), normal)
             else:
                 touch.normal = normal
@@ -415,7 +528,7 @@ class HockeyPhysics:
 
     def _other_velocity(self, kind: str) -> np.ndarray:
         if kind == PERSON_PADDLE:
-            return self.data.qvel[self._person_v:self._person_v + 2].copy()
+            return self._person_velocity.copy()
         if kind == ROBOT_PADDLE:
             paddle = self.robot_paddle()
             return np.array([paddle.vx, paddle.vy])
@@ -423,7 +536,7 @@ class HockeyPhysics:
 
     def _release(self, touch: _Touch) -> None:
         """The impact ended: the rim's tangential retention, the noise, and the record of it."""
-        t, v = self.table, self.data.qvel
+        t, v = self.table, self._qvel
         normal = touch.normal / (np.linalg.norm(touch.normal) or 1.0)
         other = self._other_velocity(touch.kind)
         relative = v[self._puck_v:self._puck_v + 2] - other
