@@ -15,7 +15,10 @@ from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.person import KINDS, PersonParams, ScriptedPerson
 from lfo_sim_bridge.hockey.physics import Contact, HockeyPhysics
 
-PLAY_S = 60.0
+PLAY_S = 30.0
+SEEDS = (0, 1, 2)
+"""Three games, not one: play is chaotic (one seed's minute gave 8 shots, another's 25), so a single game's
+count says little about a person's rate; the three together do."""
 
 
 @dataclass
@@ -31,13 +34,12 @@ def table():
     return load_table(resolve_config_path('hockey/table.yaml'))
 
 
-@pytest.fixture(scope='module')
-def play(table) -> Play:
+def _play(table, seed: int) -> Play:
     """The person against an idle robot for PLAY_S of simulated time; a puck that leaves or dies on the
     robot's half is put back on the person's (nobody returns it)."""
-    physics = HockeyPhysics(table, urdf=resolve_config_path('hockey/humanoid.urdf'), seed=3)
-    person = ScriptedPerson(table, seed=3)
-    rng = np.random.default_rng(3)
+    physics = HockeyPhysics(table, urdf=resolve_config_path('hockey/humanoid.urdf'), seed=seed)
+    person = ScriptedPerson(table, seed=seed)
+    rng = np.random.default_rng(seed)
     physics.place_puck(0.4, 0.1)
     contacts: list[Contact] = []
     hands = []
@@ -55,17 +57,22 @@ def play(table) -> Play:
     return Play(person, contacts, hands, out)
 
 
-def test_the_person_shoots_often_enough_for_150_shots_in_ten_minutes_mostly_banks(play: Play) -> None:
-    kinds = Counter(shot.kind for shot in play.person.shots)
+@pytest.fixture(scope='module')
+def plays(table) -> list[Play]:
+    return [_play(table, seed) for seed in SEEDS]
+
+
+def test_the_person_shoots_often_enough_for_150_shots_in_ten_minutes_mostly_banks(plays: list[Play]) -> None:
+    kinds = Counter(shot.kind for play in plays for shot in play.person.shots)
     shots = kinds['straight_shot'] + kinds['bank_shot']
-    assert shots * (600.0 / PLAY_S) >= 150, kinds
+    assert shots * (600.0 / (PLAY_S * len(plays))) >= 150, kinds
     assert kinds['bank_shot'] > kinds['straight_shot'] > 0, kinds
 
 
-def test_every_shot_is_struck_and_a_bank_shot_meets_the_rim_it_was_aimed_at(play: Play) -> None:
+def test_every_shot_is_struck_and_a_bank_shot_meets_the_rim_it_was_aimed_at(plays: list[Play]) -> None:
     struck = banked = banks = 0
-    for shot in play.person.shots:
-        after = [c for c in play.contacts if shot.time_s <= c.time_s <= shot.time_s + 1.5]
+    for game, shot in ((one, shot) for one in plays for shot in one.person.shots):
+        after = [c for c in game.contacts if shot.time_s <= c.time_s <= shot.time_s + 1.5]
         hit = next((c for c in after if c.kind == 'person_paddle'), None)
         if hit is None:
             continue
@@ -74,12 +81,14 @@ def test_every_shot_is_struck_and_a_bank_shot_meets_the_rim_it_was_aimed_at(play
             banks += 1
             nxt = next((c for c in after if c.time_s > hit.time_s + 0.02 and c.kind != 'person_paddle'), None)
             banked += nxt is not None and nxt.kind == 'rim' and nxt.y * shot.side > 0 and abs(nxt.x) < 0.9
-    assert struck >= 0.8 * len(play.person.shots)  # a person misses now and then
+    assert struck >= 0.8 * sum(len(play.person.shots) for play in plays)  # a person misses now and then
     assert banked >= 0.8 * banks
-    assert play.out['goal'] > 0
+    assert sum(play.out['goal'] for play in plays) > 0
 
 
-def test_the_hand_keeps_a_persons_speed_and_acceleration(play: Play) -> None:
+@pytest.mark.parametrize('game', range(len(SEEDS)))
+def test_the_hand_keeps_a_persons_speed_and_acceleration(plays: list[Play], game: int) -> None:
+    play = plays[game]
     limits = PersonParams()
     hands = np.array(play.hands)
     speed = np.hypot(hands[:, 3], hands[:, 4])
@@ -92,15 +101,16 @@ def test_the_hand_keeps_a_persons_speed_and_acceleration(play: Play) -> None:
     assert hands[:, 1].min() >= 0.0  # never past the centre line
 
 
-def test_intent_labels_name_the_five_primitives_in_order_and_cover_every_shot(play: Play) -> None:
-    intents = play.person.intents
-    assert {label.kind for label in intents} <= set(KINDS)
-    assert {'idle', 'bank_shot', 'straight_shot'} <= {label.kind for label in intents}
-    assert [label.step for label in intents] == list(range(len(intents)))
-    assert all(a.stamp_ns <= b.stamp_ns for a, b in itertools.pairwise(intents))
-    for shot in play.person.shots:
-        label = [i for i in intents if i.stamp_ns <= round(shot.time_s * 1e9)][-1]
-        assert label.kind == shot.kind
+def test_intent_labels_name_the_five_primitives_in_order_and_cover_every_shot(plays: list[Play]) -> None:
+    assert {'idle', 'bank_shot', 'straight_shot'} <= {label.kind for play in plays for label in play.person.intents}
+    for play in plays:
+        intents = play.person.intents
+        assert {label.kind for label in intents} <= set(KINDS)
+        assert [label.step for label in intents] == list(range(len(intents)))
+        assert all(a.stamp_ns <= b.stamp_ns for a, b in itertools.pairwise(intents))
+        for shot in play.person.shots:
+            label = [i for i in intents if i.stamp_ns <= round(shot.time_s * 1e9)][-1]
+            assert label.kind == shot.kind
 
 
 @dataclass(frozen=True)
