@@ -41,6 +41,13 @@ def test_defaults_and_overrides_are_returned_by_name(make_node) -> None:
     assert declare_parameters(node, [RATE, MODE, PORT]) == {'rate_hz': 120.0, 'mode': 'hold', 'port': '/dev/ttyACM0'}
 
 
+def test_an_empty_list_default_takes_a_list_of_its_type_or_stays_empty(make_node) -> None:
+    """rclpy types an empty list as a byte array; a file's list of doubles must still be accepted (marker_pixels)."""
+    pixels = Param(name='pixels', type=list[float], default=[], description='Pixels.')
+    assert declare_parameters(make_node(pixels=[1.5, 2.0]), [pixels]) == {'pixels': [1.5, 2.0]}
+    assert declare_parameters(make_node(), [pixels]) == {'pixels': []}
+
+
 def test_the_range_is_in_the_descriptor_for_ros2_param_describe(make_node) -> None:
     node = make_node()
     declare_parameters(node, [RATE])

@@ -29,9 +29,29 @@ def maze_cell(tmp_path: Path, *, cell: str = 'maze_sim', config_dir: Path = REPO
     lockstep = {'link_timeout_s': SYNCHRONOUS_LINK_TIMEOUT_S} if sim.get('time_mode') == 'synchronous' else {}
     overrides = {'maze_sim': {'link_path': link, **sim}, 'maze_driver': {'port': link, **lockstep, **(driver or {})},
                  'blob_tracker': tracker or {}, **(nodes or {})}
+    return _write(tmp_path, document, overrides)
+
+
+def hockey_cell(tmp_path: Path, *, port: int, sim: dict[str, Any] | None = None,
+                nodes: dict[str, dict[str, Any]] | None = None, config_dir: Path = REPO_ROOT / 'config') -> Path:
+    """``config/cells/hockey_sim.yaml`` with the joint controller on a UDP ``port`` of its own.
+
+    On a synchronous simulator the driver's link timeout is the longest there is, as for the maze.
+    """
+    document = yaml.safe_load((config_dir / 'cells' / 'hockey_sim.yaml').read_text())
+    address = f'udp://127.0.0.1:{port}'
+    sim = sim or {}
+    lockstep = {'link_timeout_s': SYNCHRONOUS_LINK_TIMEOUT_S} if sim.get('time_mode') == 'synchronous' else {}
+    nodes = nodes or {}
+    overrides = {**nodes, 'hockey_sim': {'controller_address': address, **sim},
+                 'arm_driver': {'address': address, **lockstep, **nodes.get('arm_driver', {})}}
+    return _write(tmp_path, document, overrides)
+
+
+def _write(tmp_path: Path, document: dict[str, Any], overrides: dict[str, dict[str, Any]]) -> Path:
     for node in document['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}
-    path = tmp_path / 'cells' / f'{cell}.yaml'
+    path = tmp_path / 'cells' / f"{document['cell']}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(document))
     return path

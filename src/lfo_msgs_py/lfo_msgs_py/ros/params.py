@@ -107,11 +107,16 @@ def declare_parameters(node: Node, params: Sequence[Param]) -> dict[str, Any]:
     """
     values: dict[str, Any] = {}
     for param in params:
-        default = _TYPES[param.type] if param.default is None else param.default
+        # An empty list says nothing of its elements' type (rclpy would take it for a byte array and
+        # refuse a file's list of doubles): declare the type, and the empty default when nothing was given.
+        empty = isinstance(param.default, (list, tuple)) and not param.default
+        default = _TYPES[param.type] if param.default is None or empty else param.default
         try:
             value = node.declare_parameter(param.name, default, param.descriptor()).value
         except ParameterException as error:
             raise ParameterError(f"parameter '{param.name}': {error}") from None
+        if value is None and empty:
+            value = []
         if value is None:
             raise ParameterError(
                 f"parameter '{param.name}' is required ({param.description}); "
