@@ -1,0 +1,58 @@
+"""The simulated air hockey cell as separate processes: the person plays the baseline through the live graph.
+
+hockey_sim, arm_driver, blob_tracker and hockey_baseline run as the cell description starts them, in
+synchronous time, so the game is the seed's however busy the machine; the test counts what the graph
+published until the first goal, never how long it took. ``sync_stall_s`` is long: on a loaded machine
+the tracker may take longer than the default 0.5 s for a frame, which would be given up and change the game.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel
+from support.cells import hockey_cell
+from support.devices import free_udp_port
+from support.ros_graph import GraphProbe, ProcessRunner, executable
+
+pytestmark = pytest.mark.integration
+CELL = executable('lfo_bringup', 'cell')
+SEED = 0
+
+
+@pytest.mark.timeout(300)
+def test_the_person_plays_the_baseline_through_the_graph_to_a_goal(processes: ProcessRunner, probe: GraphProbe,
+                                                                   tmp_path: Path) -> None:
+    path = hockey_cell(tmp_path, port=free_udp_port(), sim={'time_mode': 'synchronous', 'seed': SEED, 'sync_stall_s': 5.0},
+                       nodes={'arm_driver': {'publish_every': 5}})
+    events: list[GameEvent] = []
+    intents: list[IntentLabel] = []
+    puck: list[object] = []
+    paddle: list[tuple[float, float]] = []
+    node = probe.node
+    for spec, handle in (
+            (topics.HOCKEY_GAME_EVENTS, lambda m: events.append(codecs.envelope_from_msg(m, GameEvent))),
+            (topics.SIM_INTENT, lambda m: intents.append(codecs.envelope_from_msg(m, IntentLabel))),
+            (topics.vision_topic('puck'), puck.append),
+            (topics.HOCKEY_PADDLE_STATE, lambda m: paddle.append((m.pose.pose.position.x, m.pose.pose.position.y)))):
+        node.create_subscription(spec.msg_class(), spec.name, handle, qos_profile(spec))
+    processes.start([CELL, path], name='cell')
+    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 280), events
+
+    kinds = [e.kind for e in events]
+    assert kinds[:2] == [GameEventKind.STARTED, GameEventKind.SERVED]
+    goal = next(e for e in events if e.kind is GameEventKind.GOAL)
+    assert goal.detail.startswith(('person scored: robot 0 - person 1', 'robot scored: robot 1 - person 0')), goal.detail
+    assert abs(goal.x) > 0.97 and abs(goal.y) < 0.125  # through a goal opening (the table's 1.948 x 0.25 m)
+    shots = Counter(i.kind for i in intents if i.kind in ('straight_shot', 'bank_shot'))
+    assert sum(shots.values()) >= 1, Counter(i.kind for i in intents)
+    assert [i.step for i in intents] == list(range(len(intents)))  # none lost, in order
+    assert len(puck) >= 60  # the tracker followed the puck from the head camera, a second of frames at least
+    xs, ys = zip(*paddle, strict=True)
+    assert math.hypot(max(xs) - min(xs), max(ys) - min(ys)) > 0.02  # the baseline's plans moved the arm
