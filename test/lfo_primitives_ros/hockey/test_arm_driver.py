@@ -8,7 +8,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from lfo_primitives_ros.hockey.arm_driver import Mode, PaddleTrajectory
 from support.arm import Loop, kinematics
@@ -31,7 +30,7 @@ def _violations(loop: Loop) -> dict[str, int]:
     arm = core.humanoid.index(k.limits.names)
     height = tilt = outside = 0
     x_range, y_range = core.workspace.x_range, core.workspace.y_range
-    for joints in q[::2]:
+    for joints in q:
         rotation, position = k.paddle_pose(joints[arm])
         height += abs(position[2]) > 5e-3
         tilt += math.degrees(math.acos(min(1.0, rotation[2, 2]))) > 2.0
@@ -61,9 +60,6 @@ def test_nothing_moves_until_enabled() -> None:
     assert np.array_equal(loop.plant.q, start)
 
 
-@pytest.mark.xfail(strict=True, reason='known gap: when no scaling of a step keeps every joint acceleration (sharp turns '
-                   'at the edge of the workspace) the arm brakes along its joint velocity and the paddle leaves the '
-                   'table plane by more than 5 mm (48 of about 10,000 sampled periods in this fuzz); joint limits hold')
 def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
     loop = _enabled_loop()
     rng = np.random.default_rng(12)

@@ -7,11 +7,16 @@ and keeps these promises whatever it is sent:
 - Every joint set-point stays inside 95 % of the joint's position range, and the set-points' velocity
   and acceleration stay inside the joint's limits: each tick the set-point moves towards the inverse
   kinematics of the paddle's reference by at most what those limits allow, braking early enough for
-  the position limits (:func:`track`). A step that would violate them is never sent.
+  the position limits (:func:`track`). A step that would violate them is never sent. Where the
+  path turns more sharply than the joints can follow, the joint rates are chosen within those limits
+  to keep the paddle flat on its plane first and near its path second (a bounded least squares on
+  the paddle's task Jacobian): the paddle lags its path on the table, it never lifts or tilts.
 - The paddle's reference stays in the robot's half, clear of the rims by the paddle's radius, and in
   the part of it the arm reaches with the paddle flat (:class:`~lfo_primitives_ros.hockey.kinematics.
   Reachability`); a target outside is moved to its nearest point and counted. The reference itself
-  moves within a paddle speed and acceleration, so the joints follow it and the paddle stays flat.
+  moves within a paddle speed and acceleration, and towards the reachable workspace's edges only as
+  fast as it can stop there braking gently (``edge_braking``): the arm is folded or stretched there,
+  and could not stop the paddle at the edge as sharply as the reference does in the middle.
 - Bad commands (non-finite, empty, too many points, times not increasing, positions or speeds no
   table has) are rejected and counted; the last valid command stays.
 - Nothing moves until enabled: the driver starts in hold (the controller holds the arm). In agent
@@ -32,6 +37,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from lfo_primitives_ros.hockey.arm_protocol import (
     JOINTS,
@@ -53,6 +59,13 @@ _LARGEST_SPEED = 50.0
 _WIRE_MARGIN = 1e-3
 _AT_REST = 1e-4
 """Joint (rad/s) and paddle (m/s) speeds below which a stopping arm is handed to the controller's hold."""
+_FLAT_GAIN = 0.5
+"""The share of the paddle's height and tilt error a task-space step takes back per controller period."""
+_FLAT_WEIGHT = 30.0
+"""How much more holding the paddle on its plane counts than following its path, when not both can be had."""
+_TILT_LEVER_M = 0.1
+"""A tilt rate (rad/s) counts as the rim of the paddle's handle moving (m/s) at this distance."""
+_SETTLE = 0.01
 _MOST_AHEAD = 4.0
 """How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
 
@@ -74,6 +87,9 @@ class ArmDriverParams:
     max_paddle_speed: float = 1.5
     """Of the paddle's reference along each table axis (m/s): what the arm follows within its joint limits."""
     max_paddle_acceleration: float = 8.0
+    edge_braking: float = 3.0
+    """The deceleration (m/s^2, per axis) the paddle's reference keeps in hand towards the reachable workspace's
+    edges: the arm is folded or stretched there, and brakes the paddle less sharply than in the middle."""
     limit_fraction: float = 0.95
     """Joint set-points stay inside this fraction of each position range."""
     tracking_posture_gain: float = 0.0005
@@ -128,13 +144,15 @@ class Workspace:
 
 def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target_velocity: np.ndarray, dt: float, *,
           max_velocity: np.ndarray | float, max_acceleration: np.ndarray | float,
-          lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+          lower: np.ndarray | None = None, upper: np.ndarray | None = None,
+          braking: np.ndarray | float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One step of ``dt`` towards a moving target within velocity and acceleration limits (per component).
 
     The step follows the target exactly when the limits allow it; otherwise it closes on it no faster
     than it can still stop there, so it does not overshoot. With ``lower``/``upper`` the velocity also
     stays below what can still brake to a stop (one step late included) before those bounds, so the
-    position never passes them whatever the target does.
+    position never passes them whatever the target does; ``braking`` (default ``max_acceleration``) is
+    the deceleration that stop assumes.
     """
     error = target - position
     distance = np.abs(error)
@@ -145,9 +163,10 @@ def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target
     if lower is not None and upper is not None:
         room_up = np.maximum(upper - position, 0.0)
         room_down = np.maximum(position - lower, 0.0)
+        brake = max_acceleration if braking is None else braking
         # The fastest v with v dt + v^2 / (2 a) <= room: stop in time even if the next step is still at v.
-        brake_up = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_up / max_acceleration) - dt)
-        brake_down = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_down / max_acceleration) - dt)
+        brake_up = brake * (np.sqrt(dt * dt + 2.0 * room_up / brake) - dt)
+        brake_down = brake * (np.sqrt(dt * dt + 2.0 * room_down / brake) - dt)
         wanted = np.clip(wanted, -brake_down, brake_up)
     return position + wanted * dt, wanted
 
@@ -200,6 +219,8 @@ class ArmDriverCore:
         self._head_lower = np.maximum(head_lower, [p.head_pan_limits[0], p.head_tilt_limits[0]])
         self._head_upper = np.minimum(head_upper, [p.head_pan_limits[1], p.head_tilt_limits[1]])
         self._head_origin = humanoid.frame_poses(humanoid.configuration({}), ['head_pan_link'])['head_pan_link'][1]
+        x_min, x_max, y_min, y_max = self.workspace.reachability.bounds()
+        self._edges = (np.array([x_min, y_min]), np.array([x_max, y_max]))
         self.mode = Mode.HOLD
         self.time_s = 0.0
         self._last_time_us: int | None = None
@@ -229,7 +250,7 @@ class ArmDriverCore:
         self.timeouts = 0
         self.resyncs = 0
         self.shaping_limited = 0
-        """Ticks on which no scaling of the arm's step kept its limits and each joint braked on its own."""
+        """Ticks on which no scaling of the arm's step kept its limits and the paddle was moved flat, off its path."""
         self.last_rejection = ''
 
     # -- requests ---------------------------------------------------------------------------------------
@@ -389,14 +410,15 @@ class ArmDriverCore:
             target, target_velocity = self.reference, np.zeros(2)
         x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
         candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
-                             max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration)
+                             max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration,
+                             lower=self._edges[0], upper=self._edges[1], braking=p.edge_braking)
         x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
         solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
                                          refine=True)
         if not solution.reached:
             solution = self.kinematics.solve(x, y, self.workspace.reachability.seed(x, y))
-        arm, limits = self._arm, self.limits
+        arm = self._arm
         goal = solution.q if solution.reached else self._ik_q  # never a posture off the table
         if not solution.reached:
             self.ik_failures += 1
@@ -416,15 +438,11 @@ class ArmDriverCore:
             self.reference_velocity = fraction * step / dt
             self._ik_q = new_q if fraction < 1.0 else goal
         else:
-            # No scaling of this step keeps every joint's acceleration: brake along the way the arm is going
-            # (all joints by one factor, each within its acceleration), which stays on the paddle's path longest.
+            # No scaling of this step keeps every joint's limits (the path turns more sharply than the joints can):
+            # the joint rates within the limits that keep the paddle flat on its plane and come nearest the step.
             self.shaping_limited += 1
-            moving = np.abs(qd) > 1e-9
-            factor = 0.0
-            if np.any(moving):
-                factor = max(0.0, 1.0 - float(np.min(self._acceleration[arm][moving] * dt / np.abs(qd[moving]))))
-            new_qd = qd * factor
-            new_q = np.clip(q + new_qd * dt, limits.lower[arm], limits.upper[arm])
+            low, high = self._rate_bounds(qd, dt)
+            new_q = q + self._flat_rate(q, (np.array([x, y]) - self.reference) / dt, (goal - q) / dt, low, high, dt) * dt
             self.command_q[arm], self.command_qd[arm] = new_q, (new_q - q) / dt
             _, position = self.kinematics.paddle_pose(new_q)
             self.reference_velocity = (position[:2] - self.reference) / dt
@@ -446,16 +464,8 @@ class ArmDriverCore:
         s > 1: they cannot slow down as fast, so the reference is carried on along the same step. None
         when no s does (the path turns more sharply than the joints can).
         """
-        arm = self._arm
         rate = step / dt
-        accel = self._acceleration[arm] * dt
-        lower, upper = self.limits.lower[arm], self.limits.upper[arm]
-        q = self.command_q[arm]
-        most = self._acceleration[arm]
-        brake_up = most * (np.sqrt(dt * dt + 2.0 * np.maximum(upper - q, 0.0) / most) - dt)
-        brake_down = most * (np.sqrt(dt * dt + 2.0 * np.maximum(q - lower, 0.0) / most) - dt)
-        high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + accel)
-        low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - accel)
+        low, high = self._rate_bounds(velocity, dt)
         # low <= s rate <= high for every joint: an interval of s.
         s_low, s_high = 0.0, _MOST_AHEAD
         for r, lo, hi in zip(rate.tolist(), low.tolist(), high.tolist(), strict=True):
@@ -468,4 +478,33 @@ class ArmDriverCore:
         if s_low > s_high:
             return None
         return min(max(1.0, s_low), s_high)
+
+    def _rate_bounds(self, velocity: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The arm joints' rates allowed this tick: within the velocity limits, one tick's acceleration of
+        ``velocity``, and what can still brake before the position limits (one tick late included)."""
+        arm = self._arm
+        most = self._acceleration[arm]
+        q = self.command_q[arm]
+        brake_up = most * (np.sqrt(dt * dt + 2.0 * np.maximum(self.limits.upper[arm] - q, 0.0) / most) - dt)
+        brake_down = most * (np.sqrt(dt * dt + 2.0 * np.maximum(q - self.limits.lower[arm], 0.0) / most) - dt)
+        high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + most * dt)
+        low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - most * dt)
+        # Braking before a limit never needs more than the acceleration allows, so the box is empty only by rounding.
+        return np.minimum(low, high), np.maximum(low, high)
+
+    def _flat_rate(self, q: np.ndarray, paddle_velocity: np.ndarray, ik_rate: np.ndarray, low: np.ndarray,
+                   high: np.ndarray, dt: float) -> np.ndarray:
+        """Joint rates in [low, high] that hold the paddle flat on its plane first, then move it at ``paddle_velocity``.
+
+        A bounded least squares: the height and tilt rows weigh far more than the planar ones, so where
+        the limits allow no rate that does both the paddle lags its path on the table rather than leave
+        the plane; a faint pull towards the inverse kinematics' step (``ik_rate``) takes the spare
+        joints back to its posture, so the next ticks can follow the path exactly again.
+        """
+        jacobian, error = self.kinematics.flat_task(q)
+        wanted = np.concatenate((paddle_velocity, error[2:] * (_FLAT_GAIN / dt)))
+        weights = np.array([1.0, 1.0, _FLAT_WEIGHT, _FLAT_WEIGHT * _TILT_LEVER_M, _FLAT_WEIGHT * _TILT_LEVER_M])
+        rows = np.vstack((jacobian * weights[:, None], _SETTLE * np.eye(len(q))))
+        values = np.concatenate((wanted * weights, _SETTLE * ik_rate))
+        return lsq_linear(rows, values, bounds=(low, high), method='bvls').x
 

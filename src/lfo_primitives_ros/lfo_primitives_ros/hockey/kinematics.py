@@ -150,6 +150,21 @@ class ArmKinematics:
         return PaddleState(position=placement.translation.copy(), rotation=placement.rotation.copy(),
                            linear_velocity=twist.linear.copy(), angular_velocity=twist.angular.copy())
 
+    def flat_task(self, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The paddle's planar, height and tilt rates per joint rate (5 x 7: vx, vy, vz, wx, wy) and how far it is off.
+
+        The error (5) is what :meth:`solve` drives to zero: (0, 0, height below its plane, the two
+        rotation rates that turn the axis up), so ``jacobian @ qd = error / t`` is a joint rate that
+        takes the paddle back to flat on its plane in ``t`` while moving it along the table as asked.
+        """
+        model, data, frame = self._model, self._data, self._paddle
+        jacobian = pin.computeFrameJacobian(model, data, self._full(np.asarray(arm_q, dtype=float)), frame,
+                                            pin.LOCAL_WORLD_ALIGNED)
+        placement = data.oMf[frame]
+        axis = placement.rotation[:, 2]
+        error = np.array([0.0, 0.0, self.params.height_m - placement.translation[2], axis[1], -axis[0]])
+        return np.vstack((jacobian[:3, self._arm], jacobian[3:5, self._arm])), error
+
     def solve(self, x: float, y: float, seed_q: Sequence[float] | np.ndarray | None = None, *,
               restarts: int | None = None, posture_gain: float | None = None, refine: bool = False) -> IkResult:
         """Joints that put the paddle flat at (x, y) on the table, from ``seed_q`` (then up to ``restarts`` other seeds).
