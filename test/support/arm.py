@@ -17,8 +17,9 @@ from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
+from lfo_sim_bridge.hockey.physics import HockeyPhysics
 
-__all__ = ['URDF', 'IdealServos', 'Loop', 'MemoryPeer', 'humanoid', 'kinematics', 'reachability']
+__all__ = ['URDF', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'humanoid', 'kinematics', 'reachability']
 
 URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
 
@@ -98,6 +99,27 @@ def rest_configuration() -> np.ndarray:
     q = np.zeros(len(humanoid().joint_names))
     q[humanoid().index(kinematics().limits.names)] = kinematics().rest
     return q
+
+
+class SimulatedArm:
+    """HockeyPhysics (MuJoCo, PD servos) as the controller's plant, recording its ground truth after every period."""
+
+    def __init__(self, physics: HockeyPhysics) -> None:
+        self.physics = physics
+        physics.set_joint_positions(rest_configuration())
+        self.samples: list[tuple[float, np.ndarray, np.ndarray, float]] = []
+        """(time, measured q, measured qd, the paddle site's height above the surface) after each step."""
+
+    def set_joint_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self.physics.set_joint_targets(q, qd)
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.physics.joint_state()
+
+    def step(self, duration_s: float) -> None:
+        self.physics.step(duration_s)
+        q, qd = self.physics.joint_state()
+        self.samples.append((self.physics.time_s, q, qd, self.physics.robot_paddle().z))
 
 
 class Loop:

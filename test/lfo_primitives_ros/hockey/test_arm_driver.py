@@ -8,63 +8,65 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
-from lfo_primitives_ros.hockey.arm_driver import Mode, PaddleTrajectory
-from support.arm import Loop, kinematics
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, Mode, PaddleTrajectory
+from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
+from lfo_sim_bridge.hockey.physics import HockeyPhysics
+from support.arm import URDF, IdealServos, Loop, SimulatedArm, kinematics
+from support.ros_graph import REPO_ROOT
 
 _FLOAT32 = 1e-5
+_NONE = {'position': 0, 'velocity': 0, 'acceleration': 0, 'height': 0, 'tilt': 0, 'workspace': 0}
 
 
 def _command(x: float, y: float, t: float = 0.1, vx: float = 0.0, vy: float = 0.0) -> PaddleTrajectory:
     return PaddleTrajectory(np.array([t]), np.array([[x, y]]), np.array([[vx, vy]]))
 
 
-def _violations(loop: Loop) -> dict[str, int]:
-    """Joint position, velocity, acceleration, paddle height, tilt and workspace violations on what the plant was given."""
-    core, k = loop.core, kinematics()
-    limits = core.limits
-    times = np.array([a[0] for a in loop.applied])
-    q = np.array([a[1] for a in loop.applied])
-    qd = np.array([a[2] for a in loop.applied])
+def _count(core: ArmDriverCore, times: np.ndarray, q: np.ndarray, qd: np.ndarray, heights: np.ndarray | None = None, *,
+           position_rad: float = _FLOAT32, acceleration: float = 1e-3) -> dict[str, int]:
+    """Joint position (95 % range + ``position_rad``), velocity, acceleration (limit x (1 + ``acceleration``)),
+    paddle height (5 mm), tilt (2 degrees) and workspace (1 mm) violations of a joint trajectory; the paddle's
+    pose from the joints (pinocchio) unless ``heights`` are measured."""
+    k, limits = kinematics(), core.limits
     accel = np.diff(qd, axis=0) / np.diff(times)[:, None]
     arm = core.humanoid.index(k.limits.names)
     height = tilt = outside = 0
     x_range, y_range = core.workspace.x_range, core.workspace.y_range
-    for joints in q:
+    for i, joints in enumerate(q):
         rotation, position = k.paddle_pose(joints[arm])
-        height += abs(position[2]) > 5e-3
+        height += abs(position[2] if heights is None else heights[i]) > 5e-3
         tilt += math.degrees(math.acos(min(1.0, rotation[2, 2]))) > 2.0
         outside += not (x_range[0] - 1e-3 <= position[0] <= x_range[1] + 1e-3
                         and y_range[0] - 1e-3 <= position[1] <= y_range[1] + 1e-3)
     return {
-        'position': int(np.sum((q < limits.lower - _FLOAT32) | (q > limits.upper + _FLOAT32))),
+        'position': int(np.sum((q < limits.lower - position_rad) | (q > limits.upper + position_rad))),
         'velocity': int(np.sum(np.abs(qd) > limits.velocity * (1 + _FLOAT32))),
-        'acceleration': int(np.sum(np.abs(accel) > limits.acceleration * (1 + 1e-3))),
+        'acceleration': int(np.sum(np.abs(accel) > limits.acceleration * (1 + acceleration))),
         'height': int(height), 'tilt': int(tilt), 'workspace': int(outside),
     }
 
 
-def _enabled_loop() -> Loop:
-    loop = Loop()
+def _violations(loop: Loop) -> dict[str, int]:
+    """The violations of what the controller gave the plant (the driver's set-points as received)."""
+    applied = loop.applied
+    return _count(loop.core, np.array([a[0] for a in applied]), np.array([a[1] for a in applied]),
+                  np.array([a[2] for a in applied]))
+
+
+def _enabled_loop(plant: IdealServos | SimulatedArm | None = None) -> Loop:
+    loop = Loop(plant)
     loop.run(0.02)
     assert loop.core.enable() is None
     return loop
 
 
-def test_nothing_moves_until_enabled() -> None:
-    loop = Loop()
-    start = loop.plant.q.copy()
-    loop.core.command(_command(-0.6, 0.1))
-    loop.run(0.5)
-    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking
-    assert np.array_equal(loop.plant.q, start)
-
-
-def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
-    loop = _enabled_loop()
-    rng = np.random.default_rng(12)
+def _fuzz(loop: Loop, commands: int, seed: int) -> None:
+    """Random, NaN, huge, out-of-reach, wrong-length commands, some in bursts at 1 kHz, 2-6 ms apart otherwise."""
+    rng = np.random.default_rng(seed)
     sent = 0
-    while sent < 10_000:
+    while sent < commands:
         kind = rng.integers(0, 6)
         n = int(rng.integers(1, 5))
         times = np.cumsum(rng.uniform(0.005, 0.15, n))
@@ -87,8 +89,63 @@ def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
         else:
             loop.run(0.002 * int(rng.integers(1, 4)))
     loop.run(0.3)
-    assert _violations(loop) == {'position': 0, 'velocity': 0, 'acceleration': 0, 'height': 0, 'tilt': 0, 'workspace': 0}
+
+
+def test_nothing_moves_until_enabled() -> None:
+    loop = Loop()
+    start = loop.plant.q.copy()
+    loop.core.command(_command(-0.6, 0.1))
+    loop.run(0.5)
+    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking
+    assert np.array_equal(loop.plant.q, start)
+
+
+def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
+    loop = _enabled_loop()
+    _fuzz(loop, 10_000, seed=12)
+    assert _violations(loop) == _NONE
     assert loop.core.rejected_commands > 1000 and loop.core.clamped_targets > 1000
+    assert loop.core.shaping_limited > 0  # the paddle's path did turn more sharply than the joints could follow
+
+
+@pytest.fixture(scope='module')
+def simulated_fuzz() -> tuple[Loop, SimulatedArm]:
+    """A shorter fuzz through MuJoCo's PD servos: what the arm did, not what it was told (the simulator's ground truth)."""
+    arm = SimulatedArm(HockeyPhysics(load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml'), urdf=URDF,
+                                     noise=PhysicsNoise()))
+    loop = _enabled_loop(arm)
+    _fuzz(loop, 1_000, seed=5)
+    return loop, arm
+
+
+_SERVO_LAG_RAD = 0.025
+"""The servos' largest position tracking error in that fuzz (22 mrad, the light wrist roll pushed by the shoulder's
+motion): allowed beyond the 95 % range, which leaves at least 0.04 rad to every joint's end stop."""
+_SERVO_OVERSHOOT = 0.15
+"""A critically damped PD servo fed position and velocity overshoots a velocity ramp by up to 13.5 %."""
+
+
+def test_fuzzed_commands_give_no_violation_on_the_simulated_arm(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
+    loop, arm = simulated_fuzz
+    samples = arm.samples
+    times, q, qd = np.array([s[0] for s in samples]), np.array([s[1] for s in samples]), np.array([s[2] for s in samples])
+    limits = loop.core.limits
+    counted = _count(loop.core, times, q, qd, np.array([s[3] for s in samples]), position_rad=_SERVO_LAG_RAD)
+    counted['velocity'] = int(np.sum(np.abs(qd) > limits.velocity * (1 + _SERVO_OVERSHOOT)))
+    del counted['acceleration']  # the next test's
+    assert counted == {key: 0 for key in counted}
+    assert loop.core.rejected_commands > 100 and loop.core.clamped_targets > 100 and len(samples) > 1500
+
+
+@pytest.mark.xfail(strict=True, reason="known gap of the simulated servos, not of the driver's set-points (whose "
+                   "accelerations stay within the limits): HockeyPhysics' PD gains come from each joint's inertia at one "
+                   "posture, so the shoulder's motion pushes the light wrist roll to 4.5x its acceleration limit (2.4x "
+                   "over 20 ms) with 22 mrad of tracking error")
+def test_the_simulated_arm_accelerates_within_the_limits(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
+    loop, arm = simulated_fuzz
+    times, qd = np.array([s[0] for s in arm.samples]), np.array([s[2] for s in arm.samples])
+    accel = np.diff(qd, axis=0) / np.diff(times)[:, None]
+    assert int(np.sum(np.abs(accel) > loop.core.limits.acceleration * (1 + _SERVO_OVERSHOOT))) == 0
 
 
 def test_no_command_for_100_ms_decelerates_to_a_stop_within_the_limits() -> None:
