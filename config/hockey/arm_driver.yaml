@@ -12,8 +12,10 @@ arm_driver:
     command_timeout_s: 0.1
     max_paddle_speed: 1.5
     max_paddle_acceleration: 8.0
+    edge_braking: 3.0
+    # At least four of the six table markers stay in the camera's view inside these (tilt positive looks down).
     head_pan_limits: [-0.6, 0.6]
-    head_tilt_limits: [0.3, 1.1]
+    head_tilt_limits: [0.5, 1.2]
     gaze_object: puck
     link_timeout_s: 0.05
     reconnect_period_s: 0.5

@@ -7,19 +7,24 @@ of a socket, so a test steps the whole loop at the controller's 500 Hz in simula
 from __future__ import annotations
 
 import functools
+import select
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, Workspace
-from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S
+from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, JointSetpoints
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
+from lfo_sim_bridge.device_link import UdpPeer
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
 
-__all__ = ['URDF', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'humanoid', 'kinematics', 'reachability']
+__all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'humanoid', 'kinematics',
+           'reachability']
 
 URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
 
@@ -153,3 +158,94 @@ class Loop:
     def run(self, seconds: float) -> None:
         for _ in range(round(seconds / STATE_PERIOD_S)):
             self.tick()
+
+
+class _RecordingPeer:
+    """A UdpPeer that keeps every SETPOINTS frame the controller reads from it (with the wall time it arrived)."""
+
+    def __init__(self, peer: UdpPeer) -> None:
+        self.peer = peer
+        self.decoder = FrameDecoder(ARM_FORMAT, datagrams=True)
+        self.received: list[tuple[float, JointSetpoints]] = []
+
+    @property
+    def address(self) -> str:
+        return self.peer.address
+
+    @property
+    def connected(self) -> bool:
+        return self.peer.connected
+
+    def plug(self) -> None:
+        self.peer.plug()
+
+    def unplug(self) -> None:
+        self.peer.unplug()
+
+    def fileno(self) -> int | None:
+        return self.peer.fileno()
+
+    def read(self) -> bytes:
+        data = self.peer.read()
+        if data:
+            now = time.monotonic()
+            self.received.extend((now, f) for f in self.decoder.feed(data)
+                                 if isinstance(f, JointSetpoints))
+        return data
+
+    def write(self, data: bytes) -> None:
+        self.peer.write(data)
+
+    def close(self) -> None:
+        self.peer.close()
+
+
+class ControllerThread:
+    """The emulated joint controller on a UDP port of this machine, on a thread of its own, for a real ``arm_driver``.
+
+    ``realtime``: STATE every 2 ms of wall time (what the real controller does; for timing the
+    driver). Otherwise lockstep: each period waits for the driver's answer (at most 50 ms) and then
+    goes on, so simulated time runs as fast as the driver answers and a busy machine delays the
+    loop but never makes it skip. ``peer.received`` is every SETPOINTS frame the controller read.
+    """
+
+    def __init__(self, *, realtime: bool = False) -> None:
+        self.peer = _RecordingPeer(UdpPeer('127.0.0.1', 0))
+        self.plant = IdealServos(rest_configuration())
+        self.controller = JointControllerEmulator(self.peer, self.plant)
+        self.realtime = realtime
+        self.now_s = 0.0
+        self.sent_at: dict[int, float] = {}
+        """time_us of each STATE -> the wall time it was sent (realtime only)."""
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name='joint_controller', daemon=True)
+
+    @property
+    def address(self) -> str:
+        return self.peer.address
+
+    def __enter__(self) -> ControllerThread:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(5.0)
+        self.peer.close()
+
+    def _run(self) -> None:
+        start = time.monotonic()
+        while not self._stop.is_set():
+            if self.realtime:
+                self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
+                time.sleep(max(0.0, start + self.now_s - time.monotonic()))
+                self.sent_at[round(self.now_s * 1e6)] = time.monotonic()
+                self.controller.step(self.now_s)
+                continue
+            self.controller.step(self.now_s)
+            fileno = self.peer.fileno()
+            if fileno is None:
+                time.sleep(STATE_PERIOD_S)
+            else:
+                select.select([fileno], [], [], 0.05)
+            self.now_s = round(self.now_s + STATE_PERIOD_S, 6)

@@ -13,7 +13,7 @@ import pytest
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, Mode, PaddleTrajectory
 from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
-from support.arm import URDF, IdealServos, Loop, SimulatedArm, kinematics
+from support.arm import URDF, IdealServos, Loop, SimulatedArm, humanoid, kinematics
 from support.ros_graph import REPO_ROOT
 
 _FLOAT32 = 1e-5
@@ -119,7 +119,7 @@ def simulated_fuzz() -> tuple[Loop, SimulatedArm]:
 
 
 _SERVO_LAG_RAD = 0.025
-"""The servos' largest position tracking error in that fuzz (22 mrad, the light wrist roll pushed by the shoulder's
+"""The servos' position tracking error reaches 15-22 mrad in that fuzz (the light wrist roll, pushed by the shoulder's
 motion): allowed beyond the 95 % range, which leaves at least 0.04 rad to every joint's end stop."""
 _SERVO_OVERSHOOT = 0.15
 """A critically damped PD servo fed position and velocity overshoots a velocity ramp by up to 13.5 %."""
@@ -139,8 +139,8 @@ def test_fuzzed_commands_give_no_violation_on_the_simulated_arm(simulated_fuzz: 
 
 @pytest.mark.xfail(strict=True, reason="known gap of the simulated servos, not of the driver's set-points (whose "
                    "accelerations stay within the limits): HockeyPhysics' PD gains come from each joint's inertia at one "
-                   "posture, so the shoulder's motion pushes the light wrist roll to 4.5x its acceleration limit (2.4x "
-                   "over 20 ms) with 22 mrad of tracking error")
+                   "posture, so the shoulder's motion pushes the light wrist roll to about 3x its acceleration limit (2x "
+                   "over 20 ms) with 15 mrad of tracking error")
 def test_the_simulated_arm_accelerates_within_the_limits(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
     loop, arm = simulated_fuzz
     times, qd = np.array([s[0] for s in arm.samples]), np.array([s[2] for s in arm.samples])
@@ -208,3 +208,49 @@ def test_head_set_points_stay_inside_the_head_limits() -> None:
     head = loop.core.humanoid.index(['head_pan', 'head_tilt'])
     assert np.allclose(loop.plant.q[head], [loop.core.params.head_pan_limits[1], loop.core.params.head_tilt_limits[0]],
                        atol=1e-6)
+
+
+def _posture(arm_q: np.ndarray) -> np.ndarray:
+    q = np.zeros(len(humanoid().joint_names))
+    q[humanoid().index(kinematics().limits.names)] = arm_q
+    return q
+
+
+def test_enabling_off_the_table_homes_in_joint_space_within_the_limits_then_follows() -> None:
+    limits = kinematics().limits
+    loop = Loop(IdealServos(_posture(limits.lower)))  # folded, the paddle 0.22 m above the table's end
+    loop.run(0.02)
+    assert loop.core.enable() is None and loop.core.mode is Mode.HOMING
+    loop.core.command(_command(-0.6, 0.2))  # not followed while homing
+    loop.run(1.5)
+    assert loop.core.mode is Mode.AGENT
+    arm = loop.core.humanoid.index(limits.names)
+    assert np.allclose(loop.plant.q[arm], kinematics().rest, atol=1e-3)
+    counted = _violations(loop)
+    assert counted['velocity'] == counted['acceleration'] == 0
+    # Streamed every 20 ms, as an agent does; each one re-plans, and the paddle swings about the target before it settles.
+    for _ in range(150):
+        loop.core.command(_command(-0.7, 0.05, t=0.3))
+        loop.run(0.02)
+    assert np.allclose(loop.core.paddle_state().position[:2], [-0.7, 0.05], atol=2e-3)
+
+
+def test_stop_while_homing_decelerates_on_the_line_then_holds() -> None:
+    loop = Loop(IdealServos(_posture(kinematics().limits.lower)))
+    loop.run(0.02)
+    assert loop.core.enable() is None
+    loop.run(0.2)
+    loop.core.stop()
+    loop.run(0.5)
+    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking
+    counted = _violations(loop)
+    assert counted['velocity'] == counted['acceleration'] == 0
+
+
+def test_enabling_is_refused_when_homing_would_take_the_paddle_through_the_table() -> None:
+    loop = Loop(IdealServos(np.zeros(len(humanoid().joint_names))))  # hanging below the table's end
+    loop.run(0.02)
+    reason = loop.core.enable()
+    assert reason is not None and 'into the table' in reason
+    loop.run(0.2)
+    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking

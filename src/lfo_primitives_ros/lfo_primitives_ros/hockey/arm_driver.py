@@ -9,8 +9,10 @@ and keeps these promises whatever it is sent:
   kinematics of the paddle's reference by at most what those limits allow, braking early enough for
   the position limits (:func:`track`). A step that would violate them is never sent. Where the
   path turns more sharply than the joints can follow, the joint rates are chosen within those limits
-  to keep the paddle flat on its plane first and near its path second (a bounded least squares on
-  the paddle's task Jacobian): the paddle lags its path on the table, it never lifts or tilts.
+  to keep the paddle flat on its plane first and to brake it on the table second (a bounded least
+  squares on the paddle's task Jacobian): the paddle is late on its path, it never lifts or tilts.
+  The reference's acceleration is bounded by what the arm's joints give the paddle where it is
+  (:meth:`ArmDriverCore._paddle_acceleration`), so this happens rarely.
 - The paddle's reference stays in the robot's half, clear of the rims by the paddle's radius, and in
   the part of it the arm reaches with the paddle flat (:class:`~lfo_primitives_ros.hockey.kinematics.
   Reachability`); a target outside is moved to its nearest point and counted. The reference itself
@@ -65,13 +67,22 @@ _FLAT_WEIGHT = 30.0
 """How much more holding the paddle on its plane counts than following its path, when not both can be had."""
 _TILT_LEVER_M = 0.1
 """A tilt rate (rad/s) counts as the rim of the paddle's handle moving (m/s) at this distance."""
-_SETTLE = 0.01
+_SETTLE = 0.001
+_CAPACITY = 0.6
+"""The share of the arm's joint acceleration limits the paddle's reference may ask for in any direction."""
 _MOST_AHEAD = 4.0
+_IN_PLAY_HEIGHT_M = 5e-3
+_IN_PLAY_TILT_RAD = math.radians(2.0)
+"""A paddle this near its plane and this close to flat is on the table: tracking can start there without homing."""
+_HOMING_CHECKS = 50
+"""Postures along the homing line at which the paddle is checked to stay out of the table."""
 """How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
 
 
 class Mode(enum.Enum):
     HOLD = 'hold'
+    HOMING = 'homing'
+    """Enabled off the table: moving in joint space to the rest posture, then agent."""
     AGENT = 'agent'
     STOPPING = 'stopping'
 
@@ -99,8 +110,10 @@ class ArmDriverParams:
     """The latest time_from_start a command may have."""
     reach_spacing_m: float = 0.02
     """The grid on which the reachable workspace is mapped at start-up."""
-    head_pan_limits: tuple[float, float] = (-1.1, 1.1)
-    head_tilt_limits: tuple[float, float] = (-0.25, 1.25)
+    head_pan_limits: tuple[float, float] = (-0.6, 0.6)
+    head_tilt_limits: tuple[float, float] = (0.5, 1.2)
+    """Where at least four of the table's six markers stay in the head camera's view (measured with the camera
+    model; tilt positive looks down, pan positive to the robot's left): the tracker needs four for its homography."""
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -239,6 +252,11 @@ class ArmDriverCore:
         self._sampler: _Sampler | None = None
         self._command_time_s = -math.inf
         self._head_target: np.ndarray | None = None
+        self._home_path: list[np.ndarray] = []
+        """The arm postures homing still joins by straight lines, the first the start of the current one."""
+        self._home_s = self._home_rate = 0.0
+        """Where along the current homing line the set-points are (0 its start, 1 its end) and how fast they move."""
+        self._home_stopping = False
         self.stopped_for_timeout = False
         self.link_up = False
         self._enabled_at_us: int | None = None
@@ -255,21 +273,77 @@ class ArmDriverCore:
 
     # -- requests ---------------------------------------------------------------------------------------
     def enable(self) -> str | None:
-        """Leave hold and follow commands; returns why not, or None."""
+        """Leave hold and follow commands (homing first if the paddle is not flat on the table); returns why not, or None.
+
+        From a posture where the paddle is not flat in the workspace (the arm hanging, lifted, folded)
+        tracking cannot start: the arm first moves in joint space along a straight line to the rest
+        posture, every joint within its velocity and acceleration limits and all of them arriving
+        together, then follows commands. Refused, with the reason, when that line would take the
+        paddle through the table.
+        """
         if not self.link_up:
             return 'cannot enable: the joint controller is not answering'
         if self.flags & _FAULT:
             return 'cannot enable: the joint controller reports a fault'
-        if self.mode is not Mode.AGENT:
-            self._start_from_measured()
+        if self.mode in (Mode.AGENT, Mode.HOMING):
+            return None
+        self._start_from(self.q)
+        if self._in_play(self.q[self._arm]):
             self.mode = Mode.AGENT
+            return None
+        path = self._homing_path()
+        if isinstance(path, str):
+            return f'cannot enable: {path}'
+        self._home_path = path
+        self._home_s = self._home_rate = 0.0
+        self._home_stopping = False
+        self.mode = Mode.HOMING
         return None
+
+    def _in_play(self, arm_q: np.ndarray) -> bool:
+        """Whether tracking can start from these arm joints: inside their 95 % ranges, the paddle flat in the workspace."""
+        rotation, position = self.kinematics.paddle_pose(arm_q)
+        arm = self._arm
+        return bool(np.all(arm_q >= self.limits.lower[arm]) and np.all(arm_q <= self.limits.upper[arm])
+                    and abs(position[2] - self.kinematics.params.height_m) <= _IN_PLAY_HEIGHT_M
+                    and rotation[2, 2] >= math.cos(_IN_PLAY_TILT_RAD)
+                    and not self.workspace.clamp(float(position[0]), float(position[1]))[2])
+
+    def _homing_path(self) -> list[np.ndarray] | str:
+        """Arm postures from where the arm is to the rest posture, joined by straight joint-space lines that keep the
+        paddle out of the table: direct, or by way of the rest posture lifted; or why there is none."""
+        p, arm = self.params, self._arm
+        every = self.humanoid.limits(JOINTS)
+        if np.any(self.q < every.lower) or np.any(self.q > every.upper):
+            return 'a joint is outside its range in the model; check the joint controller\'s calibration'
+        start, rest, lifted = self.q[arm].copy(), self.kinematics.rest, self.kinematics.lifted
+        half_length, half_width = p.table_length_m / 2 + p.paddle_radius_m, p.table_width_m / 2 + p.paddle_radius_m
+
+        def into_table(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+            for s in np.linspace(0.0, 1.0, _HOMING_CHECKS):
+                _, position = self.kinematics.paddle_pose(a + s * (b - a))
+                if abs(position[0]) <= half_length and abs(position[1]) <= half_width \
+                        and position[2] < self.kinematics.params.height_m - _IN_PLAY_HEIGHT_M:
+                    return position
+            return None
+
+        if into_table(start, rest) is None:
+            return [start, rest]
+        position = into_table(start, lifted)
+        if position is None and into_table(lifted, rest) is None:
+            return [start, lifted, rest]
+        position = position if position is not None else into_table(start, rest)
+        return (f'the paddle is not flat on the table, and every way to the rest posture would take it '
+                f'{-position[2] * 1000:.0f} mm into the table at ({position[0]:.2f}, {position[1]:.2f}) m; '
+                'lift the arm above the table (or off its end) and enable again')
 
     def stop(self) -> None:
         """Bring the paddle to a stop within the limits, then hold."""
         if self.mode is Mode.AGENT:
             self.mode = Mode.STOPPING
             self._sampler = None
+        elif self.mode is Mode.HOMING:
+            self._home_stopping = True
 
     def link_lost(self) -> None:
         """The controller stopped answering: its watchdog holds the arm; so does the driver from now on."""
@@ -361,14 +435,19 @@ class ArmDriverCore:
             # The controller held the arm after it had our enabled set-points (its watchdog, a refused
             # frame): go on from where the arm is, with the command as it was.
             self.resyncs += 1
-            self._start_from_measured(keep_command=True)
+            self._start_from(self.q, keep_command=True)
             self._enabled_at_us = None
+            if self.mode is Mode.HOMING:  # its line starts where the arm was: enable again to plan a new one
+                self.mode = Mode.HOLD
         if self.mode is Mode.HOLD or dt <= 0 or not np.all(np.isfinite(self.q)):
-            self._start_from_measured()
+            self._start_from(self.q)
             self._enabled_at_us = None
             enable = False
         else:
-            self._advance(dt)
+            if self.mode is Mode.HOMING:
+                self._home(dt)
+            else:
+                self._advance(dt)
             enable = True
             if self._enabled_at_us is None:
                 self._enabled_at_us = state.time_us
@@ -381,9 +460,33 @@ class ArmDriverCore:
         self._seq = (self._seq + 1) & 0xFFFF
         return data
 
-    def _start_from_measured(self, *, keep_command: bool = False) -> None:
-        """Set-points, reference and IK seed where the arm is now, at rest, so nothing jumps when control resumes."""
-        self.command_q = np.clip(self.q, self.limits.lower, self.limits.upper)
+    def _home(self, dt: float) -> None:
+        """One tick along the homing path's current line: its parameter s within the slowest joint's limits."""
+        arm, path = self._arm, self._home_path
+        span = path[1] - path[0]
+        longest = np.maximum(np.abs(span), 1e-9)
+        target = self._home_s if self._home_stopping else 1.0
+        (s,), (rate,) = track(np.array([self._home_s]), np.array([self._home_rate]), np.array([target]), np.zeros(1),
+                              dt, max_velocity=float(np.min(self._velocity[arm] / longest)),
+                              max_acceleration=float(np.min(self._acceleration[arm] / longest)))
+        self._home_s, self._home_rate = min(float(s), 1.0), float(rate)
+        self.command_q[arm] = path[0] + self._home_s * span
+        self.command_qd[arm] = self._home_rate * span
+        self.command_qd[self._head] = 0.0
+        if abs(self._home_rate) * np.max(longest) >= _AT_REST or not (self._home_stopping or self._home_s >= 1.0):
+            return
+        self.command_qd[arm] = 0.0
+        if self._home_stopping:
+            self.mode = Mode.HOLD
+        elif len(path) > 2:  # at rest at a way point: on to the next line
+            self._home_path, self._home_s = path[1:], 0.0
+        else:
+            self._start_from(self.command_q)
+            self.mode = Mode.AGENT
+
+    def _start_from(self, q: np.ndarray, *, keep_command: bool = False) -> None:
+        """Set-points, reference and IK seed at joints ``q``, at rest, so nothing jumps when control resumes."""
+        self.command_q = np.clip(q, self.limits.lower, self.limits.upper)
         self.command_qd = np.zeros(len(JOINTS))
         arm = self.command_q[self._arm]
         _, position = self.kinematics.paddle_pose(arm)
@@ -409,9 +512,10 @@ class ArmDriverCore:
             # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
             target, target_velocity = self.reference, np.zeros(2)
         x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
+        acceleration = self._paddle_acceleration(self._ik_q)
         candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
-                             max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration,
-                             lower=self._edges[0], upper=self._edges[1], braking=p.edge_braking)
+                             max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
+                             lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
         x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
         solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
@@ -439,10 +543,11 @@ class ArmDriverCore:
             self._ik_q = new_q if fraction < 1.0 else goal
         else:
             # No scaling of this step keeps every joint's limits (the path turns more sharply than the joints can):
-            # the joint rates within the limits that keep the paddle flat on its plane and come nearest the step.
+            # brake the paddle on the table, flat, as hard as the joints allow; once they are slow enough, the
+            # inverse kinematics' steps scale again and the paddle goes on to its target.
             self.shaping_limited += 1
             low, high = self._rate_bounds(qd, dt)
-            new_q = q + self._flat_rate(q, (np.array([x, y]) - self.reference) / dt, (goal - q) / dt, low, high, dt) * dt
+            new_q = q + self._flat_brake(q, low, high, dt) * dt
             self.command_q[arm], self.command_qd[arm] = new_q, (new_q - q) / dt
             _, position = self.kinematics.paddle_pose(new_q)
             self.reference_velocity = (position[:2] - self.reference) / dt
@@ -479,6 +584,21 @@ class ArmDriverCore:
             return None
         return min(max(1.0, s_low), s_high)
 
+    def _paddle_acceleration(self, arm_q: np.ndarray) -> float:
+        """The paddle acceleration (m/s^2 along each table axis) the arm has at these joints in any direction.
+
+        The joint rates per unit of paddle velocity on the table, with the paddle held flat, are the
+        first two columns of the flat task's pseudo-inverse; each joint's row of them bounds what its
+        acceleration limit allows the paddle (a share of it: the path's curvature and the joints'
+        centripetal terms need the rest). Near the stretched or folded edges of the reach these rows
+        grow, and the reference turns and brakes more gently before the joints would have to. (Speed
+        needs no such bound: a step too fast for the joints is slowed along the path.)
+        """
+        jacobian, _ = self.kinematics.flat_task(arm_q)
+        per_paddle = np.linalg.pinv(jacobian)[:, :2]
+        gain = np.maximum(np.sum(np.abs(per_paddle), axis=1), 1e-9)  # a per-axis limit moves both axes at once
+        return _CAPACITY * float(np.min(self._acceleration[self._arm] / gain))
+
     def _rate_bounds(self, velocity: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """The arm joints' rates allowed this tick: within the velocity limits, one tick's acceleration of
         ``velocity``, and what can still brake before the position limits (one tick late included)."""
@@ -492,19 +612,17 @@ class ArmDriverCore:
         # Braking before a limit never needs more than the acceleration allows, so the box is empty only by rounding.
         return np.minimum(low, high), np.maximum(low, high)
 
-    def _flat_rate(self, q: np.ndarray, paddle_velocity: np.ndarray, ik_rate: np.ndarray, low: np.ndarray,
-                   high: np.ndarray, dt: float) -> np.ndarray:
-        """Joint rates in [low, high] that hold the paddle flat on its plane first, then move it at ``paddle_velocity``.
+    def _flat_brake(self, q: np.ndarray, low: np.ndarray, high: np.ndarray, dt: float) -> np.ndarray:
+        """Joint rates in [low, high] that hold the paddle flat on its plane first, then stop it on the table.
 
-        A bounded least squares: the height and tilt rows weigh far more than the planar ones, so where
-        the limits allow no rate that does both the paddle lags its path on the table rather than leave
-        the plane; a faint pull towards the inverse kinematics' step (``ik_rate``) takes the spare
-        joints back to its posture, so the next ticks can follow the path exactly again.
+        A bounded least squares on the flat task's Jacobian: the height and tilt rows weigh far more than
+        the planar ones, so where the limits allow no rate that does both the paddle slides on rather than
+        leave the plane; a faint pull of every joint towards rest settles the spare ones.
         """
         jacobian, error = self.kinematics.flat_task(q)
-        wanted = np.concatenate((paddle_velocity, error[2:] * (_FLAT_GAIN / dt)))
+        wanted = np.concatenate((np.zeros(2), error[2:] * (_FLAT_GAIN / dt)))
         weights = np.array([1.0, 1.0, _FLAT_WEIGHT, _FLAT_WEIGHT * _TILT_LEVER_M, _FLAT_WEIGHT * _TILT_LEVER_M])
         rows = np.vstack((jacobian * weights[:, None], _SETTLE * np.eye(len(q))))
-        values = np.concatenate((wanted * weights, _SETTLE * ik_rate))
+        values = np.concatenate((wanted * weights, np.zeros(len(q))))
         return lsq_linear(rows, values, bounds=(low, high), method='bvls').x
 

@@ -12,8 +12,9 @@ finds the far corners.
 Where the arm can put the paddle flat is a small part of the robot's half: the shoulder is behind the
 goal and the upper arm and forearm are 0.32 and 0.30 m. :class:`Reachability` maps it once from the
 model on a grid (one IK solve per node, each seeded from its neighbour's solution) and keeps the cells
-whose four corners are all reachable; that union of cells is the reachable workspace, because it is
-what the arm has been shown to reach with margin, and a target outside it is moved to its nearest
+whose four corners and their neighbours are all reachable; that union of cells is the reachable
+workspace, because it is what the arm has been shown to reach with margin (a grid step from where the
+arm's reach ends, where it is stretched or folded near a singular posture), and a target outside it is moved to its nearest
 point (:meth:`Reachability.clamp`).
 """
 
@@ -30,6 +31,7 @@ from lfo_primitives_ros.hockey.humanoid import ARM_JOINTS, Humanoid, JointLimits
 
 __all__ = ['ArmKinematics', 'IkParams', 'IkResult', 'PaddleState', 'Reachability']
 
+_LIFT_M = 0.15
 _ON_EDGE_M = 1e-9
 """A point this close to a reachable cell is in it (a clamped point lands on an edge, give or take rounding)."""
 
@@ -101,11 +103,13 @@ class ArmKinematics:
         self._seeds = [self._middle.copy()] + [rng.uniform(self._lower, self._upper) for _ in range(p.restarts - 1)]
         self.rest = self._rest_posture()
         """A posture with the paddle flat in the middle of the reachable area: where a search starts."""
+        self.lifted = self._rest_posture(_LIFT_M)
+        """The rest posture with the paddle lifted flat above its place: the way onto the table from below its edge."""
 
-    def _rest_posture(self) -> np.ndarray:
+    def _rest_posture(self, lift_m: float = 0.0) -> np.ndarray:
         best = None
         for seed in self._seeds:
-            result = self._descend(np.array([-0.75, -0.1, self.params.height_m]), seed, 200, self.params.posture_gain)
+            result = self._descend(np.array([-0.75, -0.1, self.params.height_m + lift_m]), seed, 200, self.params.posture_gain)
             if best is None or result.error_m + result.tilt_rad < best.error_m + best.tilt_rad:
                 best = result
         assert best is not None
@@ -235,7 +239,7 @@ class ArmKinematics:
 
 
 class Reachability:
-    """Where the paddle can be put flat: grid cells of the table whose four corners the IK reached.
+    """Where the paddle can be put flat: grid cells of the table whose four corners the IK reached, with a node's margin.
 
     Made once from the model (:meth:`compute`), over a rectangle of the table (the robot's half less
     the rims' clearance). ``cells`` are the (x0, y0) lower corners of the reachable cells of side
@@ -251,7 +255,14 @@ class Reachability:
         """reached[i, j]: the paddle was put flat at (xs[i], ys[j])."""
         self.postures = postures
         """The joints found at each reached node (a seed near any point of its cells)."""
-        full = reached[:-1, :-1] & reached[1:, :-1] & reached[:-1, 1:] & reached[1:, 1:]
+        # One node in from where the arm's reach ends (not from the rectangle's sides, the rims'): there the arm
+        # is stretched out or folded in, near a singular posture, and cannot follow the paddle's path.
+        padded = np.pad(reached, 1, constant_values=True)
+        inner = reached.copy()
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                inner &= padded[1 + di:padded.shape[0] - 1 + di, 1 + dj:padded.shape[1] - 1 + dj]
+        full = inner[:-1, :-1] & inner[1:, :-1] & inner[:-1, 1:] & inner[1:, 1:]
         i, j = np.nonzero(full)
         self.cells = np.column_stack((self.xs[i], self.ys[j]))
         self._cell_index = np.column_stack((i, j))

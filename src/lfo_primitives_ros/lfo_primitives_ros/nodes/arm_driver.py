@@ -34,7 +34,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from lfo_msgs_py import frames, topics
+from lfo_msgs_py import codecs, frames, topics
 from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.diagnostics import DiagnosticsPublisher, Health, Level
 from lfo_msgs_py.ros.endpoints import publisher, subscription
@@ -65,10 +65,12 @@ PARAMS = (
           description="The paddle reference's speed limit along each table axis (m/s)."),
     Param(name='max_paddle_acceleration', type=float, default=_DRIVER.max_paddle_acceleration, low=0.1, high=50.0,
           description="The paddle reference's acceleration limit along each table axis (m/s^2)."),
+    Param(name='edge_braking', type=float, default=_DRIVER.edge_braking, low=0.1, high=50.0,
+          description="The deceleration (m/s^2) the paddle's reference keeps in hand towards the reachable workspace's edges."),
     Param(name='head_pan_limits', type=list[float], default=list(_DRIVER.head_pan_limits), length=2, low=-1.2, high=1.2,
-          description='[low, high] head pan (rad): keep the table markers in the camera view.'),
+          description='[low, high] head pan (rad): at least four table markers stay in the camera view.'),
     Param(name='head_tilt_limits', type=list[float], default=list(_DRIVER.head_tilt_limits), length=2, low=-0.3, high=1.3,
-          description='[low, high] head tilt (rad).'),
+          description='[low, high] head tilt (rad, positive looks down): at least four table markers in view.'),
     Param(name='gaze_object', type=str, default='',
           description="Follow this tracked object with the head (e.g. 'puck' -> /vision/puck); empty: head commands only."),
     Param(name='gaze_pan_gain', type=float, default=1.0, low=0.0, high=10.0,
@@ -97,7 +99,7 @@ class ArmDriverNode(Node):
                 table_length_m=config['table_length_m'], table_width_m=config['table_width_m'],
                 paddle_radius_m=config['paddle_radius_m'], rim_clearance_m=config['rim_clearance_m'],
                 command_timeout_s=config['command_timeout_s'], max_paddle_speed=config['max_paddle_speed'],
-                max_paddle_acceleration=config['max_paddle_acceleration'],
+                max_paddle_acceleration=config['max_paddle_acceleration'], edge_braking=config['edge_braking'],
                 head_pan_limits=tuple(config['head_pan_limits']), head_tilt_limits=tuple(config['head_tilt_limits'])))
         except ValueError as error:
             raise ParameterError(str(error)) from None
@@ -140,12 +142,12 @@ class ArmDriverNode(Node):
         self._last_rejection = reason or ''
 
     def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
-        reason = _trajectory_problem(msg)
         with self._lock:
-            if reason is None:
+            try:
                 reason = self._core.command(_trajectory(msg))
-            else:
+            except codecs.EncodingError as error:
                 self._core.rejected_commands += 1
+                reason = self._core.last_rejection = str(error)
         self._rejected(reason)
 
     def _on_head(self, msg: Float64MultiArray) -> None:
@@ -253,25 +255,15 @@ class ArmDriverNode(Node):
         return Health(level=Level.OK, message=f'{mode.value} mode', values=values)
 
 
-def _trajectory_problem(msg: MultiDOFJointTrajectory) -> str | None:
-    """What makes a message no paddle command at all (the core judges the values)."""
-    if msg.header.frame_id not in (frames.TABLE, ''):
-        return f"frame {msg.header.frame_id!r}: paddle commands are in the '{frames.TABLE}' frame"
-    if list(msg.joint_names) != ['paddle']:
-        return f"joint names {list(msg.joint_names)}: a paddle command has the one joint 'paddle'"
-    for point in msg.points:
-        if len(point.transforms) != 1 or len(point.velocities) > 1:
-            return 'every point needs one transform (and at most one velocity) for the paddle'
-    return None
-
-
 def _trajectory(msg: MultiDOFJointTrajectory) -> PaddleTrajectory:
-    points = msg.points
-    times = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in points])
-    positions = np.array([[p.transforms[0].translation.x, p.transforms[0].translation.y] for p in points]).reshape(-1, 2)
-    velocities = np.array([[p.velocities[0].linear.x, p.velocities[0].linear.y] if p.velocities else [0.0, 0.0]
-                           for p in points]).reshape(-1, 2)
-    return PaddleTrajectory(times, positions, velocities)
+    """The command in a message (the one definition of it: :func:`lfo_msgs_py.codecs.paddle_trajectory_from_msg`);
+    raises EncodingError for a message that is no paddle command in the table frame (the core judges the values)."""
+    decoded = codecs.paddle_trajectory_from_msg(msg)
+    if decoded.frame_id != frames.TABLE:
+        raise codecs.EncodingError(f"frame {decoded.frame_id!r}: paddle commands are in the '{frames.TABLE}' frame")
+    points = decoded.points
+    return PaddleTrajectory(np.array([p.time_s for p in points]), np.array([[p.x, p.y] for p in points]),
+                            np.array([[p.vx, p.vy] for p in points]))
 
 
 def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
