@@ -7,6 +7,7 @@ of a socket, so a test steps the whole loop at the controller's 500 Hz in simula
 from __future__ import annotations
 
 import functools
+import math
 import select
 import threading
 import time
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
-from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, Workspace
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, PaddleTrajectory, Workspace
 from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, JointSetpoints
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
@@ -23,8 +24,8 @@ from lfo_sim_bridge.device_link import UdpPeer
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
 
-__all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'humanoid', 'kinematics',
-           'reachability']
+__all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'enabled_loop', 'fuzz', 'humanoid',
+           'kinematics', 'reachability']
 
 URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
 
@@ -249,3 +250,39 @@ class ControllerThread:
             else:
                 select.select([fileno], [], [], 0.05)
             self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
+
+
+def enabled_loop(plant: IdealServos | SimulatedArm | None = None) -> Loop:
+    loop = Loop(plant)
+    loop.run(0.02)
+    assert loop.core.enable() is None
+    return loop
+
+
+def fuzz(loop: Loop, commands: int, seed: int) -> None:
+    """Random, NaN, huge, out-of-reach, wrong-length commands, some in bursts at 1 kHz, 2-6 ms apart otherwise."""
+    rng = np.random.default_rng(seed)
+    sent = 0
+    while sent < commands:
+        kind = rng.integers(0, 6)
+        n = int(rng.integers(1, 5))
+        times = np.cumsum(rng.uniform(0.005, 0.15, n))
+        positions = rng.uniform([-1.2, -0.7], [0.3, 0.7], (n, 2))
+        velocities = rng.uniform(-4, 4, (n, 2))
+        if kind == 1:
+            positions[rng.integers(0, n)] = [math.nan, 0.0]
+        elif kind == 2:
+            positions *= 1e6
+        elif kind == 3:
+            velocities = velocities[:-1] if n > 1 else np.zeros((0, 2))
+        elif kind == 4:
+            positions = rng.uniform([-0.92, -0.46], [-0.52, 0.33], (n, 2))
+        loop.core.command(PaddleTrajectory(times, positions, velocities))
+        sent += 1
+        if kind == 5:  # a burst at 1 kHz: two commands each controller period
+            loop.core.command(PaddleTrajectory(times, positions, velocities))
+            sent += 1
+            loop.tick()
+        else:
+            loop.run(0.002 * int(rng.integers(1, 4)))
+    loop.run(0.3)

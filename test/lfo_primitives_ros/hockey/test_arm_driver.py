@@ -13,7 +13,7 @@ import pytest
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, Mode, PaddleTrajectory
 from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
-from support.arm import URDF, IdealServos, Loop, SimulatedArm, humanoid, kinematics
+from support.arm import URDF, IdealServos, Loop, SimulatedArm, enabled_loop, fuzz, humanoid, kinematics
 from support.ros_graph import REPO_ROOT
 
 _FLOAT32 = 1e-5
@@ -55,42 +55,6 @@ def _violations(loop: Loop) -> dict[str, int]:
                   np.array([a[2] for a in applied]))
 
 
-def _enabled_loop(plant: IdealServos | SimulatedArm | None = None) -> Loop:
-    loop = Loop(plant)
-    loop.run(0.02)
-    assert loop.core.enable() is None
-    return loop
-
-
-def _fuzz(loop: Loop, commands: int, seed: int) -> None:
-    """Random, NaN, huge, out-of-reach, wrong-length commands, some in bursts at 1 kHz, 2-6 ms apart otherwise."""
-    rng = np.random.default_rng(seed)
-    sent = 0
-    while sent < commands:
-        kind = rng.integers(0, 6)
-        n = int(rng.integers(1, 5))
-        times = np.cumsum(rng.uniform(0.005, 0.15, n))
-        positions = rng.uniform([-1.2, -0.7], [0.3, 0.7], (n, 2))
-        velocities = rng.uniform(-4, 4, (n, 2))
-        if kind == 1:
-            positions[rng.integers(0, n)] = [math.nan, 0.0]
-        elif kind == 2:
-            positions *= 1e6
-        elif kind == 3:
-            velocities = velocities[:-1] if n > 1 else np.zeros((0, 2))
-        elif kind == 4:
-            positions = rng.uniform([-0.92, -0.46], [-0.52, 0.33], (n, 2))
-        loop.core.command(PaddleTrajectory(times, positions, velocities))
-        sent += 1
-        if kind == 5:  # a burst at 1 kHz: two commands each controller period
-            loop.core.command(PaddleTrajectory(times, positions, velocities))
-            sent += 1
-            loop.tick()
-        else:
-            loop.run(0.002 * int(rng.integers(1, 4)))
-    loop.run(0.3)
-
-
 def test_nothing_moves_until_enabled() -> None:
     loop = Loop()
     start = loop.plant.q.copy()
@@ -101,8 +65,8 @@ def test_nothing_moves_until_enabled() -> None:
 
 
 def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
-    loop = _enabled_loop()
-    _fuzz(loop, 10_000, seed=12)
+    loop = enabled_loop()
+    fuzz(loop, 10_000, seed=12)
     assert _violations(loop) == _NONE
     assert loop.core.rejected_commands > 1000 and loop.core.clamped_targets > 1000
     assert loop.core.shaping_limited > 0  # the paddle's path did turn more sharply than the joints could follow
@@ -113,8 +77,8 @@ def simulated_fuzz() -> tuple[Loop, SimulatedArm]:
     """A shorter fuzz through MuJoCo's PD servos: what the arm did, not what it was told (the simulator's ground truth)."""
     arm = SimulatedArm(HockeyPhysics(load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml'), urdf=URDF,
                                      noise=PhysicsNoise()))
-    loop = _enabled_loop(arm)
-    _fuzz(loop, 1_000, seed=5)
+    loop = enabled_loop(arm)
+    fuzz(loop, 1_000, seed=5)
     return loop, arm
 
 
@@ -149,7 +113,7 @@ def test_the_simulated_arm_accelerates_within_the_limits(simulated_fuzz: tuple[L
 
 
 def test_no_command_for_100_ms_decelerates_to_a_stop_within_the_limits() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     for _ in range(10):  # streamed every 20 ms, as an agent does
         loop.core.command(PaddleTrajectory(np.array([0.5]), np.array([[-0.6, 0.25]]), np.array([[0.0, 0.0]])))
         loop.run(0.02)
@@ -161,7 +125,7 @@ def test_no_command_for_100_ms_decelerates_to_a_stop_within_the_limits() -> None
 
 
 def test_stop_decelerates_then_holds() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command(_command(-0.6, 0.2, t=0.4))
     loop.run(0.1)
     loop.core.stop()
@@ -171,7 +135,7 @@ def test_stop_decelerates_then_holds() -> None:
 
 
 def test_bad_commands_are_rejected_and_counted() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     core = loop.core
     bad = [PaddleTrajectory(np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2))),
            PaddleTrajectory(np.array([0.1]), np.array([[math.nan, 0.0]]), np.zeros((1, 2))),
@@ -185,7 +149,7 @@ def test_bad_commands_are_rejected_and_counted() -> None:
 
 
 def test_a_lost_link_holds_and_the_driver_waits_to_be_enabled_again() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command(_command(-0.6, 0.2, t=0.4))
     loop.run(0.1)
     loop.peer.unplug()
@@ -201,7 +165,7 @@ def test_a_lost_link_holds_and_the_driver_waits_to_be_enabled_again() -> None:
 
 
 def test_head_set_points_stay_inside_the_head_limits() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command_head(5.0, -5.0)
     loop.core.command(_command(-0.7, -0.1))
     loop.run(1.0)

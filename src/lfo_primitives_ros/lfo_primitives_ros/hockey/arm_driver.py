@@ -68,6 +68,8 @@ _FLAT_WEIGHT = 30.0
 _TILT_LEVER_M = 0.1
 """A tilt rate (rad/s) counts as the rim of the paddle's handle moving (m/s) at this distance."""
 _SETTLE = 0.001
+_PINV_DAMPING = 1e-8 * np.eye(5)
+_PLANAR = np.eye(5)[:, :2]
 _CAPACITY = 0.6
 """The share of the arm's joint acceleration limits the paddle's reference may ask for in any direction."""
 _MOST_AHEAD = 4.0
@@ -595,7 +597,8 @@ class ArmDriverCore:
         needs no such bound: a step too fast for the joints is slowed along the path.)
         """
         jacobian, _ = self.kinematics.flat_task(arm_q)
-        per_paddle = np.linalg.pinv(jacobian)[:, :2]
+        # J^T (J J^T)^-1 for the table's two axes (a 5 x 5 solve, not an SVD; a hair of damping near singular postures).
+        per_paddle = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _PINV_DAMPING, _PLANAR)
         gain = np.maximum(np.sum(np.abs(per_paddle), axis=1), 1e-9)  # a per-axis limit moves both axes at once
         return _CAPACITY * float(np.min(self._acceleration[self._arm] / gain))
 

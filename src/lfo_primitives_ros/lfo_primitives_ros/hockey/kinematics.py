@@ -266,6 +266,7 @@ class Reachability:
         i, j = np.nonzero(full)
         self.cells = np.column_stack((self.xs[i], self.ys[j]))
         self._cell_index = np.column_stack((i, j))
+        self._full = full
         if not len(self.cells):
             raise ValueError('the arm reaches no cell of the table with the paddle flat')
 
@@ -292,7 +293,13 @@ class Reachability:
         return cls(x_range, y_range, spacing, reached, postures)
 
     def contains(self, x: float, y: float) -> bool:
-        return bool(np.min(self._cell_distance(x, y)) <= _ON_EDGE_M)
+        return self._in_a_cell(x, y) or bool(np.min(self._cell_distance(x, y)) <= _ON_EDGE_M)
+
+    def _in_a_cell(self, x: float, y: float) -> bool:
+        """Whether (x, y) is inside the reachable cell its grid square is (the common case in play: no search)."""
+        i = math.floor((x - self.x_range[0]) / self.spacing)
+        j = math.floor((y - self.y_range[0]) / self.spacing)
+        return 0 <= i < self._full.shape[0] and 0 <= j < self._full.shape[1] and bool(self._full[i, j])
 
     def _cell_distance(self, x: float, y: float) -> np.ndarray:
         dx = np.maximum(0.0, np.maximum(self.cells[:, 0] - x, x - self.cells[:, 0] - self.spacing))
@@ -301,6 +308,8 @@ class Reachability:
 
     def clamp(self, x: float, y: float) -> tuple[float, float, bool]:
         """The nearest point of the reachable workspace to (x, y), and whether it had to be moved."""
+        if self._in_a_cell(x, y):
+            return x, y, False
         distance = self._cell_distance(x, y)
         nearest = int(np.argmin(distance))
         if distance[nearest] <= _ON_EDGE_M:
