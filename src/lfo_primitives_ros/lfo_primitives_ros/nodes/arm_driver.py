@@ -16,12 +16,16 @@ within its limits and back to hold.
 
 The controller is read on a thread of its own (:class:`~lfo_primitives_ros.devices.supervisor.
 LinkSupervisor`) so each STATE frame is answered within a fraction of a millisecond; a lost link is
-an error on ``/diagnostics``, the arm held, and the link is reopened without a restart.
+an error on ``/diagnostics``, the arm held, and the link is reopened without a restart. When the process
+falls behind (a busy machine), a STATE frame with a newer one already waiting is left unanswered
+(counted as ``stale_frames_skipped``): the controller gets set-points for where it is, not for where
+it was a backlog ago.
 """
 
 from __future__ import annotations
 
 import math
+import select
 import sys
 import threading
 
@@ -110,6 +114,8 @@ class ArmDriverNode(Node):
         self._config = config
         self._lock = threading.Lock()
         self._frames = 0
+        self._skipped = 0
+        """STATE frames left unanswered because a newer one was already waiting."""
         self._last_rejection = ''
         self._gaze_seen_s = -math.inf
         bounds = self._core.workspace.reachability.bounds()
@@ -202,6 +208,11 @@ class ArmDriverNode(Node):
         """Answer a STATE frame (the controller sends no other kind), then publish what it measured."""
         if not isinstance(frame, ControllerState):
             return
+        if select.select([self._link.link.fileno()], [], [], 0)[0]:
+            # A newer STATE is already waiting (this process fell behind): answer that one, not one the
+            # controller has moved on from; the core's step spans both periods, within the same limits.
+            self._skipped += 1
+            return
         with self._lock:
             if self._config['gaze_object'] and self._core.time_s - self._gaze_seen_s > self._config['gaze_timeout_s']:
                 self._core.hold_head()
@@ -232,7 +243,8 @@ class ArmDriverNode(Node):
         link = self._link
         decoder = link.decoder
         values = {'address': link.link.name, 'state_frames': link.frames, 'dropped_frames': decoder.dropped,
-                  'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost, 'late_frames': decoder.sequence.late}
+                  'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost, 'late_frames': decoder.sequence.late,
+                  'stale_frames_skipped': self._skipped}
         if not link.up:
             values['reason'] = link.reason
             return Health(level=Level.ERROR, message='link to the joint controller is down: arm held', values=values)
