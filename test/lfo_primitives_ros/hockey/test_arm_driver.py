@@ -192,11 +192,13 @@ def test_enabling_off_the_table_homes_in_joint_space_within_the_limits_then_foll
     assert np.allclose(loop.plant.q[arm], kinematics().rest, atol=1e-3)
     counted = _violations(loop)
     assert counted['velocity'] == counted['acceleration'] == 0
-    # Streamed every 20 ms, as an agent does; each one re-plans, and the paddle swings about the target before it settles.
-    for _ in range(150):
+    paddle = []
+    for _ in range(50):  # streamed every 20 ms, as an agent does (each one re-plans from where the paddle is going)
         loop.core.command(_command(-0.7, 0.05, t=0.3))
         loop.run(0.02)
-    assert np.allclose(loop.core.paddle_state().position[:2], [-0.7, 0.05], atol=2e-3)
+        paddle.append(loop.core.paddle_state().position[:2])
+    assert np.allclose(paddle[-1], [-0.7, 0.05], atol=1e-3)
+    assert np.max(np.array(paddle)[:, 1]) < 0.05 + 1e-3  # and it did not overshoot the target
 
 
 def test_stop_while_homing_decelerates_on_the_line_then_holds() -> None:

@@ -179,11 +179,13 @@ def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target
         room_up = np.maximum(upper - position, 0.0)
         room_down = np.maximum(position - lower, 0.0)
         brake = max_acceleration if braking is None else braking
-        # The fastest v with v dt + v^2 / (2 a) <= room: stop in time even if the next step is still at v.
-        brake_up = brake * (np.sqrt(dt * dt + 2.0 * room_up / brake) - dt)
-        brake_down = brake * (np.sqrt(dt * dt + 2.0 * room_down / brake) - dt)
-        wanted = np.clip(wanted, -brake_down, brake_up)
+        wanted = np.clip(wanted, -_stopping_speed(room_down, brake, dt), _stopping_speed(room_up, brake, dt))
     return position + wanted * dt, wanted
+
+
+def _stopping_speed(room: np.ndarray, braking: np.ndarray | float, dt: float) -> np.ndarray:
+    """The fastest v with v dt + v^2 / (2 a) <= room: it stops in ``room`` even if the next step is still at v."""
+    return braking * (np.sqrt(dt * dt + 2.0 * room / braking) - dt)
 
 
 class _Sampler:
@@ -209,6 +211,11 @@ class _Sampler:
         position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1
         velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
         return position, velocity
+
+    def stop_point(self, time_s: float) -> np.ndarray | None:
+        """Where the command ends at rest, once its last segment has begun (None before)."""
+        t = time_s - self.start_s
+        return self.positions[-1] if len(self.times) < 2 or t >= self.times[-2] else None
 
 
 class ArmDriverCore:
@@ -503,8 +510,10 @@ class ArmDriverCore:
     def _advance(self, dt: float) -> None:
         p = self.params
         posture_gain = p.tracking_posture_gain
+        stop_at = None
         if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
             target, target_velocity = self._sampler.sample(self.time_s)
+            stop_at = self._sampler.stop_point(self.time_s)
         else:
             posture_gain = 0.0  # a stopped arm stands still, spare joints included
             if self.mode is Mode.AGENT and self._sampler is not None:
@@ -518,6 +527,14 @@ class ArmDriverCore:
         candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
                              max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
                              lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
+        if stop_at is not None:
+            # On the command's last segment: no faster towards where it stops than the arm can still stop there,
+            # or a target that brakes harder than the arm (a command re-planned every few periods) is overshot.
+            end = np.array(self.workspace.clamp(float(stop_at[0]), float(stop_at[1]))[:2])
+            towards = np.sign(end - self.reference)
+            rate = (candidate - self.reference) / dt
+            most = _stopping_speed(np.abs(end - self.reference), min(p.max_paddle_acceleration, acceleration), dt)
+            candidate = self.reference + np.where(rate * towards > most, towards * most, rate) * dt
         x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
         solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
