@@ -103,7 +103,7 @@ def test_fuzzed_commands_give_no_violation_on_the_simulated_arm(simulated_fuzz: 
 
 @pytest.mark.xfail(strict=True, reason="known gap of the simulated servos, not of the driver's set-points (whose "
                    "accelerations stay within the limits): HockeyPhysics' PD gains come from each joint's inertia at one "
-                   "posture, so the shoulder's motion pushes the light wrist roll to about 3x its acceleration limit (2x "
+                   "posture, so the shoulder's motion pushes the light wrist roll to 2-3x its acceleration limit (1.5-2x "
                    "over 20 ms) with 15 mrad of tracking error")
 def test_the_simulated_arm_accelerates_within_the_limits(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
     loop, arm = simulated_fuzz
