@@ -205,7 +205,7 @@ class ControllerThread:
     """The emulated joint controller on a UDP port of this machine, on a thread of its own, for a real ``arm_driver``.
 
     ``realtime``: STATE every 2 ms of wall time (what the real controller does; for timing the
-    driver). Otherwise lockstep: each period waits for the driver's answer (at most 50 ms) and then
+    driver), answers read as they arrive. Otherwise lockstep: each period waits for the driver's answer (at most 50 ms) and then
     goes on, so simulated time runs as fast as the driver answers and a busy machine delays the
     loop but never makes it skip. ``peer.received`` is every SETPOINTS frame the controller read.
     """
@@ -238,10 +238,14 @@ class ControllerThread:
         start = time.monotonic()
         while not self._stop.is_set():
             if self.realtime:
-                self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
-                time.sleep(max(0.0, start + self.now_s - time.monotonic()))
                 self.sent_at[round(self.now_s * 1e6)] = time.monotonic()
-                self.controller.step(self.now_s)
+                self.controller.step(self.now_s)  # sends the STATE due now
+                self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
+                while (left := start + self.now_s - time.monotonic()) > 0:
+                    fileno = self.peer.fileno()
+                    if fileno is None or not select.select([fileno], [], [], left)[0]:
+                        break
+                    self.controller.step(self.now_s - STATE_PERIOD_S)  # reads the answer the moment it comes
                 continue
             self.controller.step(self.now_s)
             fileno = self.peer.fileno()
