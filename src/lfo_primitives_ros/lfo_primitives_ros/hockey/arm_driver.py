@@ -21,7 +21,10 @@ and keeps these promises whatever it is sent:
   and could not stop the paddle at the edge as sharply as the reference does in the middle.
 - Bad commands (non-finite, empty, too many points, times not increasing, positions or speeds no
   table has) are rejected and counted; the last valid command stays.
-- Nothing moves until enabled: the driver starts in hold (the controller holds the arm). In agent
+- Nothing moves until enabled: the driver starts in hold (the controller holds the arm). Enabled
+  with the paddle off the table, it first homes: a straight joint-space line (or two, by way of the
+  rest posture lifted) to the rest posture within every joint's limits, refused if the paddle would
+  pass through the table (:meth:`ArmDriverCore.enable`). In agent
   mode no valid command for ``command_timeout_s`` brings the paddle to a stop within the limits;
   ``stop()`` does the same and then returns to hold.
 - A lost link drops to hold; when frames come back the driver stays in hold until enabled again.
@@ -68,17 +71,18 @@ _FLAT_WEIGHT = 30.0
 _TILT_LEVER_M = 0.1
 """A tilt rate (rad/s) counts as the rim of the paddle's handle moving (m/s) at this distance."""
 _SETTLE = 0.001
+"""The weight (m/s per rad/s) of every joint's pull towards rest while braking flat: it only settles the spare joints."""
 _PINV_DAMPING = 1e-8 * np.eye(5)
 _PLANAR = np.eye(5)[:, :2]
 _CAPACITY = 0.6
 """The share of the arm's joint acceleration limits the paddle's reference may ask for in any direction."""
 _MOST_AHEAD = 4.0
+"""How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
 _IN_PLAY_HEIGHT_M = 5e-3
 _IN_PLAY_TILT_RAD = math.radians(2.0)
 """A paddle this near its plane and this close to flat is on the table: tracking can start there without homing."""
 _HOMING_CHECKS = 50
 """Postures along the homing line at which the paddle is checked to stay out of the table."""
-"""How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
 
 
 class Mode(enum.Enum):

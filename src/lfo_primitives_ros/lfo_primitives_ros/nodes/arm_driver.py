@@ -180,8 +180,10 @@ class ArmDriverNode(Node):
     def _on_enable(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         with self._lock:
             reason = self._core.enable()
+            homing = self._core.mode is Mode.HOMING
         response.success = reason is None
-        response.message = reason or 'agent mode: following paddle commands'
+        response.message = reason or ('homing: to the rest posture in joint space, then following paddle commands'
+                                      if homing else 'agent mode: following paddle commands')
         self.get_logger().info(response.message) if reason is None else self.get_logger().warn(response.message)
         return response
 
