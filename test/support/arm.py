@@ -7,18 +7,25 @@ of a socket, so a test steps the whole loop at the controller's 500 Hz in simula
 from __future__ import annotations
 
 import functools
+import math
+import select
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
-from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, Workspace
-from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, PaddleTrajectory, Workspace
+from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, JointSetpoints
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
+from lfo_sim_bridge.device_link import UdpPeer
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
+from lfo_sim_bridge.hockey.physics import HockeyPhysics
 
-__all__ = ['URDF', 'IdealServos', 'Loop', 'MemoryPeer', 'humanoid', 'kinematics', 'reachability']
+__all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'enabled_loop', 'fuzz', 'humanoid',
+           'kinematics', 'reachability']
 
 URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
 
@@ -100,6 +107,27 @@ def rest_configuration() -> np.ndarray:
     return q
 
 
+class SimulatedArm:
+    """HockeyPhysics (MuJoCo, PD servos) as the controller's plant, recording its ground truth after every period."""
+
+    def __init__(self, physics: HockeyPhysics) -> None:
+        self.physics = physics
+        physics.set_joint_positions(rest_configuration())
+        self.samples: list[tuple[float, np.ndarray, np.ndarray, float]] = []
+        """(time, measured q, measured qd, the paddle site's height above the surface) after each step."""
+
+    def set_joint_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self.physics.set_joint_targets(q, qd)
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.physics.joint_state()
+
+    def step(self, duration_s: float) -> None:
+        self.physics.step(duration_s)
+        q, qd = self.physics.joint_state()
+        self.samples.append((self.physics.time_s, q, qd, self.physics.robot_paddle().z))
+
+
 class Loop:
     """Driver core, controller emulator and plant stepped together at the controller's period."""
 
@@ -131,3 +159,134 @@ class Loop:
     def run(self, seconds: float) -> None:
         for _ in range(round(seconds / STATE_PERIOD_S)):
             self.tick()
+
+
+class _RecordingPeer:
+    """A UdpPeer that keeps every SETPOINTS frame the controller reads from it (with the wall time it arrived)."""
+
+    def __init__(self, peer: UdpPeer) -> None:
+        self.peer = peer
+        self.decoder = FrameDecoder(ARM_FORMAT, datagrams=True)
+        self.received: list[tuple[float, JointSetpoints]] = []
+
+    @property
+    def address(self) -> str:
+        return self.peer.address
+
+    @property
+    def connected(self) -> bool:
+        return self.peer.connected
+
+    def plug(self) -> None:
+        self.peer.plug()
+
+    def unplug(self) -> None:
+        self.peer.unplug()
+
+    def fileno(self) -> int | None:
+        return self.peer.fileno()
+
+    def read(self) -> bytes:
+        data = self.peer.read()
+        if data:
+            now = time.monotonic()
+            self.received.extend((now, f) for f in self.decoder.feed(data)
+                                 if isinstance(f, JointSetpoints))
+        return data
+
+    def write(self, data: bytes) -> None:
+        self.peer.write(data)
+
+    def close(self) -> None:
+        self.peer.close()
+
+
+class ControllerThread:
+    """The emulated joint controller on a UDP port of this machine, on a thread of its own, for a real ``arm_driver``.
+
+    ``realtime``: STATE every 2 ms of wall time (what the real controller does; for timing the
+    driver), answers read as they arrive. Otherwise lockstep: each period waits for the driver's answer (at most 50 ms) and then
+    goes on, so simulated time runs as fast as the driver answers and a busy machine delays the
+    loop but never makes it skip. ``peer.received`` is every SETPOINTS frame the controller read.
+    """
+
+    def __init__(self, *, realtime: bool = False) -> None:
+        self.peer = _RecordingPeer(UdpPeer('127.0.0.1', 0))
+        self.plant = IdealServos(rest_configuration())
+        self.controller = JointControllerEmulator(self.peer, self.plant)
+        self.realtime = realtime
+        self.now_s = 0.0
+        self.sent_at: dict[int, float] = {}
+        """time_us of each STATE -> the wall time it was sent (realtime only)."""
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name='joint_controller', daemon=True)
+
+    @property
+    def address(self) -> str:
+        return self.peer.address
+
+    def __enter__(self) -> ControllerThread:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(5.0)
+        self.peer.close()
+
+    def _run(self) -> None:
+        start = time.monotonic()
+        while not self._stop.is_set():
+            if self.realtime:
+                self.sent_at[round(self.now_s * 1e6)] = time.monotonic()
+                self.controller.step(self.now_s)  # sends the STATE due now
+                self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
+                while (left := start + self.now_s - time.monotonic()) > 0:
+                    fileno = self.peer.fileno()
+                    if fileno is None or not select.select([fileno], [], [], left)[0]:
+                        break
+                    self.controller.step(self.now_s - STATE_PERIOD_S)  # reads the answer the moment it comes
+                continue
+            self.controller.step(self.now_s)
+            fileno = self.peer.fileno()
+            if fileno is None:
+                time.sleep(STATE_PERIOD_S)
+            else:
+                select.select([fileno], [], [], 0.05)
+            self.now_s = round(self.now_s + STATE_PERIOD_S, 6)
+
+
+def enabled_loop(plant: IdealServos | SimulatedArm | None = None) -> Loop:
+    loop = Loop(plant)
+    loop.run(0.02)
+    assert loop.core.enable() is None
+    return loop
+
+
+def fuzz(loop: Loop, commands: int, seed: int) -> None:
+    """Random, NaN, huge, out-of-reach, wrong-length commands, some in bursts at 1 kHz, 2-6 ms apart otherwise."""
+    rng = np.random.default_rng(seed)
+    sent = 0
+    while sent < commands:
+        kind = rng.integers(0, 6)
+        n = int(rng.integers(1, 5))
+        times = np.cumsum(rng.uniform(0.005, 0.15, n))
+        positions = rng.uniform([-1.2, -0.7], [0.3, 0.7], (n, 2))
+        velocities = rng.uniform(-4, 4, (n, 2))
+        if kind == 1:
+            positions[rng.integers(0, n)] = [math.nan, 0.0]
+        elif kind == 2:
+            positions *= 1e6
+        elif kind == 3:
+            velocities = velocities[:-1] if n > 1 else np.zeros((0, 2))
+        elif kind == 4:
+            positions = rng.uniform([-0.92, -0.46], [-0.52, 0.33], (n, 2))
+        loop.core.command(PaddleTrajectory(times, positions, velocities))
+        sent += 1
+        if kind == 5:  # a burst at 1 kHz: two commands each controller period
+            loop.core.command(PaddleTrajectory(times, positions, velocities))
+            sent += 1
+            loop.tick()
+        else:
+            loop.run(0.002 * int(rng.integers(1, 4)))
+    loop.run(0.3)

@@ -10,46 +10,49 @@ import math
 import numpy as np
 import pytest
 
-from lfo_primitives_ros.hockey.arm_driver import Mode, PaddleTrajectory
-from support.arm import Loop, kinematics
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, Mode, PaddleTrajectory
+from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
+from lfo_sim_bridge.hockey.physics import HockeyPhysics
+from support.arm import URDF, IdealServos, Loop, SimulatedArm, enabled_loop, fuzz, humanoid, kinematics
+from support.ros_graph import REPO_ROOT
 
 _FLOAT32 = 1e-5
+_NONE = {'position': 0, 'velocity': 0, 'acceleration': 0, 'height': 0, 'tilt': 0, 'workspace': 0}
 
 
 def _command(x: float, y: float, t: float = 0.1, vx: float = 0.0, vy: float = 0.0) -> PaddleTrajectory:
     return PaddleTrajectory(np.array([t]), np.array([[x, y]]), np.array([[vx, vy]]))
 
 
-def _violations(loop: Loop) -> dict[str, int]:
-    """Joint position, velocity, acceleration, paddle height, tilt and workspace violations on what the plant was given."""
-    core, k = loop.core, kinematics()
-    limits = core.limits
-    times = np.array([a[0] for a in loop.applied])
-    q = np.array([a[1] for a in loop.applied])
-    qd = np.array([a[2] for a in loop.applied])
+def _count(core: ArmDriverCore, times: np.ndarray, q: np.ndarray, qd: np.ndarray, heights: np.ndarray | None = None, *,
+           position_rad: float = _FLOAT32, acceleration: float = 1e-3) -> dict[str, int]:
+    """Joint position (95 % range + ``position_rad``), velocity, acceleration (limit x (1 + ``acceleration``)),
+    paddle height (5 mm), tilt (2 degrees) and workspace (1 mm) violations of a joint trajectory; the paddle's
+    pose from the joints (pinocchio) unless ``heights`` are measured."""
+    k, limits = kinematics(), core.limits
     accel = np.diff(qd, axis=0) / np.diff(times)[:, None]
     arm = core.humanoid.index(k.limits.names)
     height = tilt = outside = 0
     x_range, y_range = core.workspace.x_range, core.workspace.y_range
-    for joints in q[::2]:
+    for i, joints in enumerate(q):
         rotation, position = k.paddle_pose(joints[arm])
-        height += abs(position[2]) > 5e-3
+        height += abs(position[2] if heights is None else heights[i]) > 5e-3
         tilt += math.degrees(math.acos(min(1.0, rotation[2, 2]))) > 2.0
         outside += not (x_range[0] - 1e-3 <= position[0] <= x_range[1] + 1e-3
                         and y_range[0] - 1e-3 <= position[1] <= y_range[1] + 1e-3)
     return {
-        'position': int(np.sum((q < limits.lower - _FLOAT32) | (q > limits.upper + _FLOAT32))),
+        'position': int(np.sum((q < limits.lower - position_rad) | (q > limits.upper + position_rad))),
         'velocity': int(np.sum(np.abs(qd) > limits.velocity * (1 + _FLOAT32))),
-        'acceleration': int(np.sum(np.abs(accel) > limits.acceleration * (1 + 1e-3))),
+        'acceleration': int(np.sum(np.abs(accel) > limits.acceleration * (1 + acceleration))),
         'height': int(height), 'tilt': int(tilt), 'workspace': int(outside),
     }
 
 
-def _enabled_loop() -> Loop:
-    loop = Loop()
-    loop.run(0.02)
-    assert loop.core.enable() is None
-    return loop
+def _violations(loop: Loop) -> dict[str, int]:
+    """The violations of what the controller gave the plant (the driver's set-points as received)."""
+    applied = loop.applied
+    return _count(loop.core, np.array([a[0] for a in applied]), np.array([a[1] for a in applied]),
+                  np.array([a[2] for a in applied]))
 
 
 def test_nothing_moves_until_enabled() -> None:
@@ -61,42 +64,56 @@ def test_nothing_moves_until_enabled() -> None:
     assert np.array_equal(loop.plant.q, start)
 
 
-@pytest.mark.xfail(strict=True, reason='known gap: when no scaling of a step keeps every joint acceleration (sharp turns '
-                   'at the edge of the workspace) the arm brakes along its joint velocity and the paddle leaves the '
-                   'table plane by more than 5 mm (48 of about 10,000 sampled periods in this fuzz); joint limits hold')
 def test_ten_thousand_fuzzed_commands_give_no_violation() -> None:
-    loop = _enabled_loop()
-    rng = np.random.default_rng(12)
-    sent = 0
-    while sent < 10_000:
-        kind = rng.integers(0, 6)
-        n = int(rng.integers(1, 5))
-        times = np.cumsum(rng.uniform(0.005, 0.15, n))
-        positions = rng.uniform([-1.2, -0.7], [0.3, 0.7], (n, 2))
-        velocities = rng.uniform(-4, 4, (n, 2))
-        if kind == 1:
-            positions[rng.integers(0, n)] = [math.nan, 0.0]
-        elif kind == 2:
-            positions *= 1e6
-        elif kind == 3:
-            velocities = velocities[:-1] if n > 1 else np.zeros((0, 2))
-        elif kind == 4:
-            positions = rng.uniform([-0.92, -0.46], [-0.52, 0.33], (n, 2))
-        loop.core.command(PaddleTrajectory(times, positions, velocities))
-        sent += 1
-        if kind == 5:  # a burst at 1 kHz: two commands each controller period
-            loop.core.command(PaddleTrajectory(times, positions, velocities))
-            sent += 1
-            loop.tick()
-        else:
-            loop.run(0.002 * int(rng.integers(1, 4)))
-    loop.run(0.3)
-    assert _violations(loop) == {'position': 0, 'velocity': 0, 'acceleration': 0, 'height': 0, 'tilt': 0, 'workspace': 0}
+    loop = enabled_loop()
+    fuzz(loop, 10_000, seed=12)
+    assert _violations(loop) == _NONE
     assert loop.core.rejected_commands > 1000 and loop.core.clamped_targets > 1000
+    assert loop.core.shaping_limited > 0  # the paddle's path did turn more sharply than the joints could follow
+
+
+@pytest.fixture(scope='module')
+def simulated_fuzz() -> tuple[Loop, SimulatedArm]:
+    """A shorter fuzz through MuJoCo's PD servos: what the arm did, not what it was told (the simulator's ground truth)."""
+    arm = SimulatedArm(HockeyPhysics(load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml'), urdf=URDF,
+                                     noise=PhysicsNoise()))
+    loop = enabled_loop(arm)
+    fuzz(loop, 1_000, seed=5)
+    return loop, arm
+
+
+_SERVO_LAG_RAD = 0.025
+"""The servos' position tracking error reaches 15-22 mrad in that fuzz (the light wrist roll, pushed by the shoulder's
+motion): allowed beyond the 95 % range, which leaves at least 0.04 rad to every joint's end stop."""
+_SERVO_OVERSHOOT = 0.15
+"""A critically damped PD servo fed position and velocity overshoots a velocity ramp by up to 13.5 %."""
+
+
+def test_fuzzed_commands_give_no_violation_on_the_simulated_arm(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
+    loop, arm = simulated_fuzz
+    samples = arm.samples
+    times, q, qd = np.array([s[0] for s in samples]), np.array([s[1] for s in samples]), np.array([s[2] for s in samples])
+    limits = loop.core.limits
+    counted = _count(loop.core, times, q, qd, np.array([s[3] for s in samples]), position_rad=_SERVO_LAG_RAD)
+    counted['velocity'] = int(np.sum(np.abs(qd) > limits.velocity * (1 + _SERVO_OVERSHOOT)))
+    del counted['acceleration']  # the next test's
+    assert counted == {key: 0 for key in counted}
+    assert loop.core.rejected_commands > 100 and loop.core.clamped_targets > 100 and len(samples) > 1500
+
+
+@pytest.mark.xfail(strict=True, reason="known gap of the simulated servos, not of the driver's set-points (whose "
+                   "accelerations stay within the limits): HockeyPhysics' PD gains come from each joint's inertia at one "
+                   "posture, so the shoulder's motion pushes the light wrist roll to 2-3x its acceleration limit (1.5-2x "
+                   "over 20 ms) with 15 mrad of tracking error")
+def test_the_simulated_arm_accelerates_within_the_limits(simulated_fuzz: tuple[Loop, SimulatedArm]) -> None:
+    loop, arm = simulated_fuzz
+    times, qd = np.array([s[0] for s in arm.samples]), np.array([s[2] for s in arm.samples])
+    accel = np.diff(qd, axis=0) / np.diff(times)[:, None]
+    assert int(np.sum(np.abs(accel) > loop.core.limits.acceleration * (1 + _SERVO_OVERSHOOT))) == 0
 
 
 def test_no_command_for_100_ms_decelerates_to_a_stop_within_the_limits() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     for _ in range(10):  # streamed every 20 ms, as an agent does
         loop.core.command(PaddleTrajectory(np.array([0.5]), np.array([[-0.6, 0.25]]), np.array([[0.0, 0.0]])))
         loop.run(0.02)
@@ -108,7 +125,7 @@ def test_no_command_for_100_ms_decelerates_to_a_stop_within_the_limits() -> None
 
 
 def test_stop_decelerates_then_holds() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command(_command(-0.6, 0.2, t=0.4))
     loop.run(0.1)
     loop.core.stop()
@@ -118,7 +135,7 @@ def test_stop_decelerates_then_holds() -> None:
 
 
 def test_bad_commands_are_rejected_and_counted() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     core = loop.core
     bad = [PaddleTrajectory(np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2))),
            PaddleTrajectory(np.array([0.1]), np.array([[math.nan, 0.0]]), np.zeros((1, 2))),
@@ -132,7 +149,7 @@ def test_bad_commands_are_rejected_and_counted() -> None:
 
 
 def test_a_lost_link_holds_and_the_driver_waits_to_be_enabled_again() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command(_command(-0.6, 0.2, t=0.4))
     loop.run(0.1)
     loop.peer.unplug()
@@ -148,10 +165,58 @@ def test_a_lost_link_holds_and_the_driver_waits_to_be_enabled_again() -> None:
 
 
 def test_head_set_points_stay_inside_the_head_limits() -> None:
-    loop = _enabled_loop()
+    loop = enabled_loop()
     loop.core.command_head(5.0, -5.0)
     loop.core.command(_command(-0.7, -0.1))
     loop.run(1.0)
     head = loop.core.humanoid.index(['head_pan', 'head_tilt'])
     assert np.allclose(loop.plant.q[head], [loop.core.params.head_pan_limits[1], loop.core.params.head_tilt_limits[0]],
                        atol=1e-6)
+
+
+def _posture(arm_q: np.ndarray) -> np.ndarray:
+    q = np.zeros(len(humanoid().joint_names))
+    q[humanoid().index(kinematics().limits.names)] = arm_q
+    return q
+
+
+def test_enabling_off_the_table_homes_in_joint_space_within_the_limits_then_follows() -> None:
+    limits = kinematics().limits
+    loop = Loop(IdealServos(_posture(limits.lower)))  # folded, the paddle 0.22 m above the table's end
+    loop.run(0.02)
+    assert loop.core.enable() is None and loop.core.mode is Mode.HOMING
+    loop.core.command(_command(-0.6, 0.2))  # not followed while homing
+    loop.run(1.5)
+    assert loop.core.mode is Mode.AGENT
+    arm = loop.core.humanoid.index(limits.names)
+    assert np.allclose(loop.plant.q[arm], kinematics().rest, atol=1e-3)
+    counted = _violations(loop)
+    assert counted['velocity'] == counted['acceleration'] == 0
+    paddle = []
+    for _ in range(50):  # streamed every 20 ms, as an agent does (each one re-plans from where the paddle is going)
+        loop.core.command(_command(-0.7, 0.05, t=0.3))
+        loop.run(0.02)
+        paddle.append(loop.core.paddle_state().position[:2])
+    assert np.allclose(paddle[-1], [-0.7, 0.05], atol=1e-3)
+    assert np.max(np.array(paddle)[:, 1]) < 0.05 + 1e-3  # and it did not overshoot the target
+
+
+def test_stop_while_homing_decelerates_on_the_line_then_holds() -> None:
+    loop = Loop(IdealServos(_posture(kinematics().limits.lower)))
+    loop.run(0.02)
+    assert loop.core.enable() is None
+    loop.run(0.2)
+    loop.core.stop()
+    loop.run(0.5)
+    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking
+    counted = _violations(loop)
+    assert counted['velocity'] == counted['acceleration'] == 0
+
+
+def test_enabling_is_refused_when_homing_would_take_the_paddle_through_the_table() -> None:
+    loop = Loop(IdealServos(np.zeros(len(humanoid().joint_names))))  # hanging below the table's end
+    loop.run(0.02)
+    reason = loop.core.enable()
+    assert reason is not None and 'into the table' in reason
+    loop.run(0.2)
+    assert loop.core.mode is Mode.HOLD and not loop.controller.tracking

@@ -7,14 +7,24 @@ and keeps these promises whatever it is sent:
 - Every joint set-point stays inside 95 % of the joint's position range, and the set-points' velocity
   and acceleration stay inside the joint's limits: each tick the set-point moves towards the inverse
   kinematics of the paddle's reference by at most what those limits allow, braking early enough for
-  the position limits (:func:`track`). A step that would violate them is never sent.
+  the position limits (:func:`track`). A step that would violate them is never sent. Where the
+  path turns more sharply than the joints can follow, the joint rates are chosen within those limits
+  to keep the paddle flat on its plane first and to brake it on the table second (a bounded least
+  squares on the paddle's task Jacobian): the paddle is late on its path, it never lifts or tilts.
+  The reference's acceleration is bounded by what the arm's joints give the paddle where it is
+  (:meth:`ArmDriverCore._paddle_acceleration`), so this happens rarely.
 - The paddle's reference stays in the robot's half, clear of the rims by the paddle's radius, and in
   the part of it the arm reaches with the paddle flat (:class:`~lfo_primitives_ros.hockey.kinematics.
   Reachability`); a target outside is moved to its nearest point and counted. The reference itself
-  moves within a paddle speed and acceleration, so the joints follow it and the paddle stays flat.
+  moves within a paddle speed and acceleration, and towards the reachable workspace's edges only as
+  fast as it can stop there braking gently (``edge_braking``): the arm is folded or stretched there,
+  and could not stop the paddle at the edge as sharply as the reference does in the middle.
 - Bad commands (non-finite, empty, too many points, times not increasing, positions or speeds no
   table has) are rejected and counted; the last valid command stays.
-- Nothing moves until enabled: the driver starts in hold (the controller holds the arm). In agent
+- Nothing moves until enabled: the driver starts in hold (the controller holds the arm). Enabled
+  with the paddle off the table, it first homes: a straight joint-space line (or two, by way of the
+  rest posture lifted) to the rest posture within every joint's limits, refused if the paddle would
+  pass through the table (:meth:`ArmDriverCore.enable`). In agent
   mode no valid command for ``command_timeout_s`` brings the paddle to a stop within the limits;
   ``stop()`` does the same and then returns to hold.
 - A lost link drops to hold; when frames come back the driver stays in hold until enabled again.
@@ -32,6 +42,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from lfo_primitives_ros.hockey.arm_protocol import (
     JOINTS,
@@ -53,12 +64,31 @@ _LARGEST_SPEED = 50.0
 _WIRE_MARGIN = 1e-3
 _AT_REST = 1e-4
 """Joint (rad/s) and paddle (m/s) speeds below which a stopping arm is handed to the controller's hold."""
+_FLAT_GAIN = 0.5
+"""The share of the paddle's height and tilt error a task-space step takes back per controller period."""
+_FLAT_WEIGHT = 30.0
+"""How much more holding the paddle on its plane counts than following its path, when not both can be had."""
+_TILT_LEVER_M = 0.1
+"""A tilt rate (rad/s) counts as the rim of the paddle's handle moving (m/s) at this distance."""
+_SETTLE = 0.001
+"""The weight (m/s per rad/s) of every joint's pull towards rest while braking flat: it only settles the spare joints."""
+_PINV_DAMPING = 1e-8 * np.eye(5)
+_PLANAR = np.eye(5)[:, :2]
+_CAPACITY = 0.6
+"""The share of the arm's joint acceleration limits the paddle's reference may ask for in any direction."""
 _MOST_AHEAD = 4.0
 """How many of its steps the paddle's reference may be carried ahead in one tick while the joints brake."""
+_IN_PLAY_HEIGHT_M = 5e-3
+_IN_PLAY_TILT_RAD = math.radians(2.0)
+"""A paddle this near its plane and this close to flat is on the table: tracking can start there without homing."""
+_HOMING_CHECKS = 50
+"""Postures along the homing line at which the paddle is checked to stay out of the table."""
 
 
 class Mode(enum.Enum):
     HOLD = 'hold'
+    HOMING = 'homing'
+    """Enabled off the table: moving in joint space to the rest posture, then agent."""
     AGENT = 'agent'
     STOPPING = 'stopping'
 
@@ -74,6 +104,9 @@ class ArmDriverParams:
     max_paddle_speed: float = 1.5
     """Of the paddle's reference along each table axis (m/s): what the arm follows within its joint limits."""
     max_paddle_acceleration: float = 8.0
+    edge_braking: float = 3.0
+    """The deceleration (m/s^2, per axis) the paddle's reference keeps in hand towards the reachable workspace's
+    edges: the arm is folded or stretched there, and brakes the paddle less sharply than in the middle."""
     limit_fraction: float = 0.95
     """Joint set-points stay inside this fraction of each position range."""
     tracking_posture_gain: float = 0.0005
@@ -83,8 +116,10 @@ class ArmDriverParams:
     """The latest time_from_start a command may have."""
     reach_spacing_m: float = 0.02
     """The grid on which the reachable workspace is mapped at start-up."""
-    head_pan_limits: tuple[float, float] = (-1.1, 1.1)
-    head_tilt_limits: tuple[float, float] = (-0.25, 1.25)
+    head_pan_limits: tuple[float, float] = (-0.6, 0.6)
+    head_tilt_limits: tuple[float, float] = (0.5, 1.2)
+    """Where at least four of the table's six markers stay in the head camera's view (measured with the camera
+    model; tilt positive looks down, pan positive to the robot's left): the tracker needs four for its homography."""
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -128,13 +163,15 @@ class Workspace:
 
 def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target_velocity: np.ndarray, dt: float, *,
           max_velocity: np.ndarray | float, max_acceleration: np.ndarray | float,
-          lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+          lower: np.ndarray | None = None, upper: np.ndarray | None = None,
+          braking: np.ndarray | float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One step of ``dt`` towards a moving target within velocity and acceleration limits (per component).
 
     The step follows the target exactly when the limits allow it; otherwise it closes on it no faster
     than it can still stop there, so it does not overshoot. With ``lower``/``upper`` the velocity also
     stays below what can still brake to a stop (one step late included) before those bounds, so the
-    position never passes them whatever the target does.
+    position never passes them whatever the target does; ``braking`` (default ``max_acceleration``) is
+    the deceleration that stop assumes.
     """
     error = target - position
     distance = np.abs(error)
@@ -145,11 +182,14 @@ def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target
     if lower is not None and upper is not None:
         room_up = np.maximum(upper - position, 0.0)
         room_down = np.maximum(position - lower, 0.0)
-        # The fastest v with v dt + v^2 / (2 a) <= room: stop in time even if the next step is still at v.
-        brake_up = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_up / max_acceleration) - dt)
-        brake_down = max_acceleration * (np.sqrt(dt * dt + 2.0 * room_down / max_acceleration) - dt)
-        wanted = np.clip(wanted, -brake_down, brake_up)
+        brake = max_acceleration if braking is None else braking
+        wanted = np.clip(wanted, -_stopping_speed(room_down, brake, dt), _stopping_speed(room_up, brake, dt))
     return position + wanted * dt, wanted
+
+
+def _stopping_speed(room: np.ndarray, braking: np.ndarray | float, dt: float) -> np.ndarray:
+    """The fastest v with v dt + v^2 / (2 a) <= room: it stops in ``room`` even if the next step is still at v."""
+    return braking * (np.sqrt(dt * dt + 2.0 * room / braking) - dt)
 
 
 class _Sampler:
@@ -176,6 +216,11 @@ class _Sampler:
         velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
         return position, velocity
 
+    def stop_point(self, time_s: float) -> np.ndarray | None:
+        """Where the command ends at rest, once its last segment has begun (None before)."""
+        t = time_s - self.start_s
+        return self.positions[-1] if len(self.times) < 2 or t >= self.times[-2] else None
+
 
 class ArmDriverCore:
     """Feed it every STATE frame and every command; send what :meth:`on_state` returns to the controller."""
@@ -200,6 +245,8 @@ class ArmDriverCore:
         self._head_lower = np.maximum(head_lower, [p.head_pan_limits[0], p.head_tilt_limits[0]])
         self._head_upper = np.minimum(head_upper, [p.head_pan_limits[1], p.head_tilt_limits[1]])
         self._head_origin = humanoid.frame_poses(humanoid.configuration({}), ['head_pan_link'])['head_pan_link'][1]
+        x_min, x_max, y_min, y_max = self.workspace.reachability.bounds()
+        self._edges = (np.array([x_min, y_min]), np.array([x_max, y_max]))
         self.mode = Mode.HOLD
         self.time_s = 0.0
         self._last_time_us: int | None = None
@@ -218,6 +265,11 @@ class ArmDriverCore:
         self._sampler: _Sampler | None = None
         self._command_time_s = -math.inf
         self._head_target: np.ndarray | None = None
+        self._home_path: list[np.ndarray] = []
+        """The arm postures homing still joins by straight lines, the first the start of the current one."""
+        self._home_s = self._home_rate = 0.0
+        """Where along the current homing line the set-points are (0 its start, 1 its end) and how fast they move."""
+        self._home_stopping = False
         self.stopped_for_timeout = False
         self.link_up = False
         self._enabled_at_us: int | None = None
@@ -229,26 +281,82 @@ class ArmDriverCore:
         self.timeouts = 0
         self.resyncs = 0
         self.shaping_limited = 0
-        """Ticks on which no scaling of the arm's step kept its limits and each joint braked on its own."""
+        """Ticks on which no scaling of the arm's step kept its limits and the paddle was moved flat, off its path."""
         self.last_rejection = ''
 
     # -- requests ---------------------------------------------------------------------------------------
     def enable(self) -> str | None:
-        """Leave hold and follow commands; returns why not, or None."""
+        """Leave hold and follow commands (homing first if the paddle is not flat on the table); returns why not, or None.
+
+        From a posture where the paddle is not flat in the workspace (the arm hanging, lifted, folded)
+        tracking cannot start: the arm first moves in joint space along a straight line to the rest
+        posture, every joint within its velocity and acceleration limits and all of them arriving
+        together, then follows commands. Refused, with the reason, when that line would take the
+        paddle through the table.
+        """
         if not self.link_up:
             return 'cannot enable: the joint controller is not answering'
         if self.flags & _FAULT:
             return 'cannot enable: the joint controller reports a fault'
-        if self.mode is not Mode.AGENT:
-            self._start_from_measured()
+        if self.mode in (Mode.AGENT, Mode.HOMING):
+            return None
+        self._start_from(self.q)
+        if self._in_play(self.q[self._arm]):
             self.mode = Mode.AGENT
+            return None
+        path = self._homing_path()
+        if isinstance(path, str):
+            return f'cannot enable: {path}'
+        self._home_path = path
+        self._home_s = self._home_rate = 0.0
+        self._home_stopping = False
+        self.mode = Mode.HOMING
         return None
+
+    def _in_play(self, arm_q: np.ndarray) -> bool:
+        """Whether tracking can start from these arm joints: inside their 95 % ranges, the paddle flat in the workspace."""
+        rotation, position = self.kinematics.paddle_pose(arm_q)
+        arm = self._arm
+        return bool(np.all(arm_q >= self.limits.lower[arm]) and np.all(arm_q <= self.limits.upper[arm])
+                    and abs(position[2] - self.kinematics.params.height_m) <= _IN_PLAY_HEIGHT_M
+                    and rotation[2, 2] >= math.cos(_IN_PLAY_TILT_RAD)
+                    and not self.workspace.clamp(float(position[0]), float(position[1]))[2])
+
+    def _homing_path(self) -> list[np.ndarray] | str:
+        """Arm postures from where the arm is to the rest posture, joined by straight joint-space lines that keep the
+        paddle out of the table: direct, or by way of the rest posture lifted; or why there is none."""
+        p, arm = self.params, self._arm
+        every = self.humanoid.limits(JOINTS)
+        if np.any(self.q < every.lower) or np.any(self.q > every.upper):
+            return 'a joint is outside its range in the model; check the joint controller\'s calibration'
+        start, rest, lifted = self.q[arm].copy(), self.kinematics.rest, self.kinematics.lifted
+        half_length, half_width = p.table_length_m / 2 + p.paddle_radius_m, p.table_width_m / 2 + p.paddle_radius_m
+
+        def into_table(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+            for s in np.linspace(0.0, 1.0, _HOMING_CHECKS):
+                _, position = self.kinematics.paddle_pose(a + s * (b - a))
+                if abs(position[0]) <= half_length and abs(position[1]) <= half_width \
+                        and position[2] < self.kinematics.params.height_m - _IN_PLAY_HEIGHT_M:
+                    return position
+            return None
+
+        if into_table(start, rest) is None:
+            return [start, rest]
+        position = into_table(start, lifted)
+        if position is None and into_table(lifted, rest) is None:
+            return [start, lifted, rest]
+        position = position if position is not None else into_table(start, rest)
+        return (f'the paddle is not flat on the table, and every way to the rest posture would take it '
+                f'{-position[2] * 1000:.0f} mm into the table at ({position[0]:.2f}, {position[1]:.2f}) m; '
+                'lift the arm above the table (or off its end) and enable again')
 
     def stop(self) -> None:
         """Bring the paddle to a stop within the limits, then hold."""
         if self.mode is Mode.AGENT:
             self.mode = Mode.STOPPING
             self._sampler = None
+        elif self.mode is Mode.HOMING:
+            self._home_stopping = True
 
     def link_lost(self) -> None:
         """The controller stopped answering: its watchdog holds the arm; so does the driver from now on."""
@@ -340,14 +448,19 @@ class ArmDriverCore:
             # The controller held the arm after it had our enabled set-points (its watchdog, a refused
             # frame): go on from where the arm is, with the command as it was.
             self.resyncs += 1
-            self._start_from_measured(keep_command=True)
+            self._start_from(self.q, keep_command=True)
             self._enabled_at_us = None
+            if self.mode is Mode.HOMING:  # its line starts where the arm was: enable again to plan a new one
+                self.mode = Mode.HOLD
         if self.mode is Mode.HOLD or dt <= 0 or not np.all(np.isfinite(self.q)):
-            self._start_from_measured()
+            self._start_from(self.q)
             self._enabled_at_us = None
             enable = False
         else:
-            self._advance(dt)
+            if self.mode is Mode.HOMING:
+                self._home(dt)
+            else:
+                self._advance(dt)
             enable = True
             if self._enabled_at_us is None:
                 self._enabled_at_us = state.time_us
@@ -360,9 +473,33 @@ class ArmDriverCore:
         self._seq = (self._seq + 1) & 0xFFFF
         return data
 
-    def _start_from_measured(self, *, keep_command: bool = False) -> None:
-        """Set-points, reference and IK seed where the arm is now, at rest, so nothing jumps when control resumes."""
-        self.command_q = np.clip(self.q, self.limits.lower, self.limits.upper)
+    def _home(self, dt: float) -> None:
+        """One tick along the homing path's current line: its parameter s within the slowest joint's limits."""
+        arm, path = self._arm, self._home_path
+        span = path[1] - path[0]
+        longest = np.maximum(np.abs(span), 1e-9)
+        target = self._home_s if self._home_stopping else 1.0
+        (s,), (rate,) = track(np.array([self._home_s]), np.array([self._home_rate]), np.array([target]), np.zeros(1),
+                              dt, max_velocity=float(np.min(self._velocity[arm] / longest)),
+                              max_acceleration=float(np.min(self._acceleration[arm] / longest)))
+        self._home_s, self._home_rate = min(float(s), 1.0), float(rate)
+        self.command_q[arm] = path[0] + self._home_s * span
+        self.command_qd[arm] = self._home_rate * span
+        self.command_qd[self._head] = 0.0
+        if abs(self._home_rate) * np.max(longest) >= _AT_REST or not (self._home_stopping or self._home_s >= 1.0):
+            return
+        self.command_qd[arm] = 0.0
+        if self._home_stopping:
+            self.mode = Mode.HOLD
+        elif len(path) > 2:  # at rest at a way point: on to the next line
+            self._home_path, self._home_s = path[1:], 0.0
+        else:
+            self._start_from(self.command_q)
+            self.mode = Mode.AGENT
+
+    def _start_from(self, q: np.ndarray, *, keep_command: bool = False) -> None:
+        """Set-points, reference and IK seed at joints ``q``, at rest, so nothing jumps when control resumes."""
+        self.command_q = np.clip(q, self.limits.lower, self.limits.upper)
         self.command_qd = np.zeros(len(JOINTS))
         arm = self.command_q[self._arm]
         _, position = self.kinematics.paddle_pose(arm)
@@ -377,8 +514,10 @@ class ArmDriverCore:
     def _advance(self, dt: float) -> None:
         p = self.params
         posture_gain = p.tracking_posture_gain
+        stop_at = None
         if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
             target, target_velocity = self._sampler.sample(self.time_s)
+            stop_at = self._sampler.stop_point(self.time_s)
         else:
             posture_gain = 0.0  # a stopped arm stands still, spare joints included
             if self.mode is Mode.AGENT and self._sampler is not None:
@@ -388,15 +527,25 @@ class ArmDriverCore:
             # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
             target, target_velocity = self.reference, np.zeros(2)
         x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
+        acceleration = self._paddle_acceleration(self._ik_q)
         candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
-                             max_velocity=p.max_paddle_speed, max_acceleration=p.max_paddle_acceleration)
+                             max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
+                             lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
+        if stop_at is not None:
+            # On the command's last segment: no faster towards where it stops than the arm can still stop there,
+            # or a target that brakes harder than the arm (a command re-planned every few periods) is overshot.
+            end = np.array(self.workspace.clamp(float(stop_at[0]), float(stop_at[1]))[:2])
+            towards = np.sign(end - self.reference)
+            rate = (candidate - self.reference) / dt
+            most = _stopping_speed(np.abs(end - self.reference), min(p.max_paddle_acceleration, acceleration), dt)
+            candidate = self.reference + np.where(rate * towards > most, towards * most, rate) * dt
         x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
         solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
                                          refine=True)
         if not solution.reached:
             solution = self.kinematics.solve(x, y, self.workspace.reachability.seed(x, y))
-        arm, limits = self._arm, self.limits
+        arm = self._arm
         goal = solution.q if solution.reached else self._ik_q  # never a posture off the table
         if not solution.reached:
             self.ik_failures += 1
@@ -416,15 +565,12 @@ class ArmDriverCore:
             self.reference_velocity = fraction * step / dt
             self._ik_q = new_q if fraction < 1.0 else goal
         else:
-            # No scaling of this step keeps every joint's acceleration: brake along the way the arm is going
-            # (all joints by one factor, each within its acceleration), which stays on the paddle's path longest.
+            # No scaling of this step keeps every joint's limits (the path turns more sharply than the joints can):
+            # brake the paddle on the table, flat, as hard as the joints allow; once they are slow enough, the
+            # inverse kinematics' steps scale again and the paddle goes on to its target.
             self.shaping_limited += 1
-            moving = np.abs(qd) > 1e-9
-            factor = 0.0
-            if np.any(moving):
-                factor = max(0.0, 1.0 - float(np.min(self._acceleration[arm][moving] * dt / np.abs(qd[moving]))))
-            new_qd = qd * factor
-            new_q = np.clip(q + new_qd * dt, limits.lower[arm], limits.upper[arm])
+            low, high = self._rate_bounds(qd, dt)
+            new_q = q + self._flat_brake(q, low, high, dt) * dt
             self.command_q[arm], self.command_qd[arm] = new_q, (new_q - q) / dt
             _, position = self.kinematics.paddle_pose(new_q)
             self.reference_velocity = (position[:2] - self.reference) / dt
@@ -446,16 +592,8 @@ class ArmDriverCore:
         s > 1: they cannot slow down as fast, so the reference is carried on along the same step. None
         when no s does (the path turns more sharply than the joints can).
         """
-        arm = self._arm
         rate = step / dt
-        accel = self._acceleration[arm] * dt
-        lower, upper = self.limits.lower[arm], self.limits.upper[arm]
-        q = self.command_q[arm]
-        most = self._acceleration[arm]
-        brake_up = most * (np.sqrt(dt * dt + 2.0 * np.maximum(upper - q, 0.0) / most) - dt)
-        brake_down = most * (np.sqrt(dt * dt + 2.0 * np.maximum(q - lower, 0.0) / most) - dt)
-        high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + accel)
-        low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - accel)
+        low, high = self._rate_bounds(velocity, dt)
         # low <= s rate <= high for every joint: an interval of s.
         s_low, s_high = 0.0, _MOST_AHEAD
         for r, lo, hi in zip(rate.tolist(), low.tolist(), high.tolist(), strict=True):
@@ -468,4 +606,47 @@ class ArmDriverCore:
         if s_low > s_high:
             return None
         return min(max(1.0, s_low), s_high)
+
+    def _paddle_acceleration(self, arm_q: np.ndarray) -> float:
+        """The paddle acceleration (m/s^2 along each table axis) the arm has at these joints in any direction.
+
+        The joint rates per unit of paddle velocity on the table, with the paddle held flat, are the
+        first two columns of the flat task's pseudo-inverse; each joint's row of them bounds what its
+        acceleration limit allows the paddle (a share of it: the path's curvature and the joints'
+        centripetal terms need the rest). Near the stretched or folded edges of the reach these rows
+        grow, and the reference turns and brakes more gently before the joints would have to. (Speed
+        needs no such bound: a step too fast for the joints is slowed along the path.)
+        """
+        jacobian, _ = self.kinematics.flat_task(arm_q)
+        # J^T (J J^T)^-1 for the table's two axes (a 5 x 5 solve, not an SVD; a hair of damping near singular postures).
+        per_paddle = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + _PINV_DAMPING, _PLANAR)
+        gain = np.maximum(np.sum(np.abs(per_paddle), axis=1), 1e-9)  # a per-axis limit moves both axes at once
+        return _CAPACITY * float(np.min(self._acceleration[self._arm] / gain))
+
+    def _rate_bounds(self, velocity: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The arm joints' rates allowed this tick: within the velocity limits, one tick's acceleration of
+        ``velocity``, and what can still brake before the position limits (one tick late included)."""
+        arm = self._arm
+        most = self._acceleration[arm]
+        q = self.command_q[arm]
+        brake_up = most * (np.sqrt(dt * dt + 2.0 * np.maximum(self.limits.upper[arm] - q, 0.0) / most) - dt)
+        brake_down = most * (np.sqrt(dt * dt + 2.0 * np.maximum(q - self.limits.lower[arm], 0.0) / most) - dt)
+        high = np.minimum(np.minimum(self._velocity[arm], brake_up), velocity + most * dt)
+        low = np.maximum(np.maximum(-self._velocity[arm], -brake_down), velocity - most * dt)
+        # Braking before a limit never needs more than the acceleration allows, so the box is empty only by rounding.
+        return np.minimum(low, high), np.maximum(low, high)
+
+    def _flat_brake(self, q: np.ndarray, low: np.ndarray, high: np.ndarray, dt: float) -> np.ndarray:
+        """Joint rates in [low, high] that hold the paddle flat on its plane first, then stop it on the table.
+
+        A bounded least squares on the flat task's Jacobian: the height and tilt rows weigh far more than
+        the planar ones, so where the limits allow no rate that does both the paddle slides on rather than
+        leave the plane; a faint pull of every joint towards rest settles the spare ones.
+        """
+        jacobian, error = self.kinematics.flat_task(q)
+        wanted = np.concatenate((np.zeros(2), error[2:] * (_FLAT_GAIN / dt)))
+        weights = np.array([1.0, 1.0, _FLAT_WEIGHT, _FLAT_WEIGHT * _TILT_LEVER_M, _FLAT_WEIGHT * _TILT_LEVER_M])
+        rows = np.vstack((jacobian * weights[:, None], _SETTLE * np.eye(len(q))))
+        values = np.concatenate((wanted * weights, np.zeros(len(q))))
+        return lsq_linear(rows, values, bounds=(low, high), method='bvls').x
 

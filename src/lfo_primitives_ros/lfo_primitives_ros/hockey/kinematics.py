@@ -12,8 +12,9 @@ finds the far corners.
 Where the arm can put the paddle flat is a small part of the robot's half: the shoulder is behind the
 goal and the upper arm and forearm are 0.32 and 0.30 m. :class:`Reachability` maps it once from the
 model on a grid (one IK solve per node, each seeded from its neighbour's solution) and keeps the cells
-whose four corners are all reachable; that union of cells is the reachable workspace, because it is
-what the arm has been shown to reach with margin, and a target outside it is moved to its nearest
+whose four corners and their neighbours are all reachable; that union of cells is the reachable
+workspace, because it is what the arm has been shown to reach with margin (a grid step from where the
+arm's reach ends, where it is stretched or folded near a singular posture), and a target outside it is moved to its nearest
 point (:meth:`Reachability.clamp`).
 """
 
@@ -30,6 +31,7 @@ from lfo_primitives_ros.hockey.humanoid import ARM_JOINTS, Humanoid, JointLimits
 
 __all__ = ['ArmKinematics', 'IkParams', 'IkResult', 'PaddleState', 'Reachability']
 
+_LIFT_M = 0.15
 _ON_EDGE_M = 1e-9
 """A point this close to a reachable cell is in it (a clamped point lands on an edge, give or take rounding)."""
 
@@ -101,11 +103,13 @@ class ArmKinematics:
         self._seeds = [self._middle.copy()] + [rng.uniform(self._lower, self._upper) for _ in range(p.restarts - 1)]
         self.rest = self._rest_posture()
         """A posture with the paddle flat in the middle of the reachable area: where a search starts."""
+        self.lifted = self._rest_posture(_LIFT_M)
+        """The rest posture with the paddle lifted flat above its place: the way onto the table from below its edge."""
 
-    def _rest_posture(self) -> np.ndarray:
+    def _rest_posture(self, lift_m: float = 0.0) -> np.ndarray:
         best = None
         for seed in self._seeds:
-            result = self._descend(np.array([-0.75, -0.1, self.params.height_m]), seed, 200, self.params.posture_gain)
+            result = self._descend(np.array([-0.75, -0.1, self.params.height_m + lift_m]), seed, 200, self.params.posture_gain)
             if best is None or result.error_m + result.tilt_rad < best.error_m + best.tilt_rad:
                 best = result
         assert best is not None
@@ -149,6 +153,21 @@ class ArmKinematics:
         twist = pin.getFrameVelocity(model, data, self._paddle, pin.LOCAL_WORLD_ALIGNED)
         return PaddleState(position=placement.translation.copy(), rotation=placement.rotation.copy(),
                            linear_velocity=twist.linear.copy(), angular_velocity=twist.angular.copy())
+
+    def flat_task(self, arm_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The paddle's planar, height and tilt rates per joint rate (5 x 7: vx, vy, vz, wx, wy) and how far it is off.
+
+        The error (5) is what :meth:`solve` drives to zero: (0, 0, height below its plane, the two
+        rotation rates that turn the axis up), so ``jacobian @ qd = error / t`` is a joint rate that
+        takes the paddle back to flat on its plane in ``t`` while moving it along the table as asked.
+        """
+        model, data, frame = self._model, self._data, self._paddle
+        jacobian = pin.computeFrameJacobian(model, data, self._full(np.asarray(arm_q, dtype=float)), frame,
+                                            pin.LOCAL_WORLD_ALIGNED)
+        placement = data.oMf[frame]
+        axis = placement.rotation[:, 2]
+        error = np.array([0.0, 0.0, self.params.height_m - placement.translation[2], axis[1], -axis[0]])
+        return np.vstack((jacobian[:3, self._arm], jacobian[3:5, self._arm])), error
 
     def solve(self, x: float, y: float, seed_q: Sequence[float] | np.ndarray | None = None, *,
               restarts: int | None = None, posture_gain: float | None = None, refine: bool = False) -> IkResult:
@@ -220,7 +239,7 @@ class ArmKinematics:
 
 
 class Reachability:
-    """Where the paddle can be put flat: grid cells of the table whose four corners the IK reached.
+    """Where the paddle can be put flat: grid cells of the table whose four corners the IK reached, with a node's margin.
 
     Made once from the model (:meth:`compute`), over a rectangle of the table (the robot's half less
     the rims' clearance). ``cells`` are the (x0, y0) lower corners of the reachable cells of side
@@ -236,10 +255,18 @@ class Reachability:
         """reached[i, j]: the paddle was put flat at (xs[i], ys[j])."""
         self.postures = postures
         """The joints found at each reached node (a seed near any point of its cells)."""
-        full = reached[:-1, :-1] & reached[1:, :-1] & reached[:-1, 1:] & reached[1:, 1:]
+        # One node in from where the arm's reach ends (not from the rectangle's sides, the rims'): there the arm
+        # is stretched out or folded in, near a singular posture, and cannot follow the paddle's path.
+        padded = np.pad(reached, 1, constant_values=True)
+        inner = reached.copy()
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                inner &= padded[1 + di:padded.shape[0] - 1 + di, 1 + dj:padded.shape[1] - 1 + dj]
+        full = inner[:-1, :-1] & inner[1:, :-1] & inner[:-1, 1:] & inner[1:, 1:]
         i, j = np.nonzero(full)
         self.cells = np.column_stack((self.xs[i], self.ys[j]))
         self._cell_index = np.column_stack((i, j))
+        self._full = full
         if not len(self.cells):
             raise ValueError('the arm reaches no cell of the table with the paddle flat')
 
@@ -266,7 +293,13 @@ class Reachability:
         return cls(x_range, y_range, spacing, reached, postures)
 
     def contains(self, x: float, y: float) -> bool:
-        return bool(np.min(self._cell_distance(x, y)) <= _ON_EDGE_M)
+        return self._in_a_cell(x, y) or bool(np.min(self._cell_distance(x, y)) <= _ON_EDGE_M)
+
+    def _in_a_cell(self, x: float, y: float) -> bool:
+        """Whether (x, y) is inside the reachable cell its grid square is (the common case in play: no search)."""
+        i = math.floor((x - self.x_range[0]) / self.spacing)
+        j = math.floor((y - self.y_range[0]) / self.spacing)
+        return 0 <= i < self._full.shape[0] and 0 <= j < self._full.shape[1] and bool(self._full[i, j])
 
     def _cell_distance(self, x: float, y: float) -> np.ndarray:
         dx = np.maximum(0.0, np.maximum(self.cells[:, 0] - x, x - self.cells[:, 0] - self.spacing))
@@ -275,6 +308,8 @@ class Reachability:
 
     def clamp(self, x: float, y: float) -> tuple[float, float, bool]:
         """The nearest point of the reachable workspace to (x, y), and whether it had to be moved."""
+        if self._in_a_cell(x, y):
+            return x, y, False
         distance = self._cell_distance(x, y)
         nearest = int(np.argmin(distance))
         if distance[nearest] <= _ON_EDGE_M:
