@@ -17,5 +17,6 @@ arm_driver:
     head_pan_limits: [-0.6, 0.6]
     head_tilt_limits: [0.5, 1.2]
     gaze_object: puck
+    gaze_home: [0.0, 0.9]                # where the whole table is in view (hockey_sim starts the head there)
     link_timeout_s: 0.05
     reconnect_period_s: 0.5

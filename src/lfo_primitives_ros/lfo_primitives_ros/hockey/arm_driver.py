@@ -408,10 +408,6 @@ class ArmDriverCore:
         self._head_target = np.clip([pan, tilt], self._head_lower, self._head_upper)
         return None
 
-    def hold_head(self) -> None:
-        """The head stays where it is (its object is lost)."""
-        self._head_target = None
-
     def gaze_angles(self, x: float, y: float, pan_gain: float = 1.0) -> tuple[float, float]:
         """Head pan and tilt that point the camera at (x, y) on the table: bearing and depression from the pan axis.
 

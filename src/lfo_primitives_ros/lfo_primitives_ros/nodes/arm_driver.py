@@ -80,7 +80,11 @@ PARAMS = (
     Param(name='gaze_pan_gain', type=float, default=1.0, low=0.0, high=10.0,
           description='Head pan per radian of bearing to the gaze object.'),
     Param(name='gaze_timeout_s', type=float, default=0.2, low=0.01, high=5.0,
-          description='No sighting of the gaze object for this long: the head holds where it is.'),
+          description='No sighting of the gaze object for this long: the head goes back to gaze_home.'),
+    Param(name='gaze_home', type=list[float], default=[0.0, 0.9], length=2,
+          description=('Head [pan, tilt] (rad) while the gaze object is lost: where the camera sees the whole table, '
+                       'so that the tracker finds its markers and the object again (held where it was lost, a head '
+                       'that lost the markers would never see the object that is to bring it back).')),
     Param(name='link_timeout_s', type=float, default=_LINK.timeout_s, low=0.005, high=10.0,
           description='Wall time without a STATE frame after which the link is lost.'),
     Param(name='reconnect_period_s', type=float, default=_LINK.reconnect_period_s, low=0.05, high=60.0,
@@ -217,7 +221,7 @@ class ArmDriverNode(Node):
             return
         with self._lock:
             if self._config['gaze_object'] and self._core.time_s - self._gaze_seen_s > self._config['gaze_timeout_s']:
-                self._core.hold_head()
+                self._core.command_head(*self._config['gaze_home'])
             reply = self._core.on_state(frame)
             self._frames += 1
             publish = self._frames % self._config['publish_every'] == 0
