@@ -104,6 +104,7 @@ class Humanoid:
         self._acceleration = np.array([acceleration[name] for name in self.joint_names])
         self._visual = pin.buildGeomFromUrdf(self.model, str(urdf), pin.GeometryType.VISUAL)
         self._visual_data = pin.GeometryData(self._visual)
+        self._visual_cache: dict[tuple[str, ...], list[int]] = {}
 
     def index(self, joints: Sequence[str]) -> np.ndarray:
         """Positions of ``joints`` in the model's configuration vector."""
@@ -142,14 +143,10 @@ class Humanoid:
 
     def visuals(self, q: np.ndarray, links: Sequence[str]) -> list[Shape]:
         """The visual shapes of ``links`` for configuration ``q`` (what a camera sees of the robot)."""
-        pin.framesForwardKinematics(self.model, self._data, q)
-        pin.updateGeometryPlacements(self.model, self._data, self._visual, self._visual_data)
         shapes = []
-        for i, item in enumerate(self._visual.geometryObjects):
-            link = self.model.frames[item.parentFrame].name
-            if link not in links:
-                continue
-            placement, geometry = self._visual_data.oMg[i], item.geometry
+        for i, (rotation, translation) in zip(self._visual_indices(links), self.visual_placements(q, links), strict=True):
+            item = self._visual.geometryObjects[i]
+            link, geometry = self.model.frames[item.parentFrame].name, item.geometry
             if hasattr(geometry, 'halfSide'):
                 kind, half = 'box', np.array(geometry.halfSide, dtype=float)
             elif hasattr(geometry, 'halfLength'):
@@ -157,6 +154,24 @@ class Humanoid:
                 kind, half = 'cylinder', np.array([radius, radius, float(geometry.halfLength)])
             else:
                 raise ModelError(f'link {link!r}: only boxes and cylinders are drawn, not {type(geometry).__name__}')
-            shapes.append(Shape(link=link, kind=kind, rotation=placement.rotation.copy(),
-                                translation=placement.translation.copy(), half_extents=half))
+            shapes.append(Shape(link=link, kind=kind, rotation=rotation, translation=translation, half_extents=half))
         return shapes
+
+    def visual_placements(self, q: np.ndarray, links: Sequence[str]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Rotation and translation in ``table`` of each of :meth:`visuals`' shapes, in its order.
+
+        A renderer learns the shapes once and asks only where they are each frame: building the
+        shapes anew is most of the cost.
+        """
+        pin.framesForwardKinematics(self.model, self._data, q)
+        pin.updateGeometryPlacements(self.model, self._data, self._visual, self._visual_data)
+        placements = self._visual_data.oMg
+        return [(placements[i].rotation.copy(), placements[i].translation.copy()) for i in self._visual_indices(links)]
+
+    def _visual_indices(self, links: Sequence[str]) -> list[int]:
+        key = tuple(links)
+        indices = self._visual_cache.get(key)
+        if indices is None:
+            indices = self._visual_cache[key] = [
+                i for i, item in enumerate(self._visual.geometryObjects) if self.model.frames[item.parentFrame].name in key]
+        return indices

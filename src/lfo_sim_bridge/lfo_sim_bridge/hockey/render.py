@@ -9,11 +9,13 @@ is still.
 
 Over it each frame: the puck and both paddles as cylinders (a darker side, the top face in the
 object's colour at its height above the table), nearest last; an object moving during the
-exposure is drawn at several instants across it and averaged, which is motion blur with the
-static scene left sharp. Then the arm (upper arm, forearm, hand and the paddle's handle, from
-the URDF's visual shapes at the frame's joints) as an occluder: a shape's image is the convex
-hull of its projected corners or end circles, exact for convex solids. Last the sensor's noise
-(:class:`lfo_sim_bridge.camera.Sensor`, as the maze's camera).
+exposure is smeared along its image's path and composited over the scene behind it, which is
+motion blur with the static scene left sharp. Then the arm (upper arm, forearm, hand and the
+paddle's handle, from the URDF's visual shapes at the frame's joints) as an occluder: a shape's
+image is the convex hull of its projected corners or end circles, exact for convex solids. Last
+the sensor's noise (:class:`lfo_sim_bridge.camera.Sensor`, as the maze's camera). Each frame
+projects all the scenery's vertices in one call and all the arm's in another: per-shape numpy
+calls, not pixels, were most of the time.
 """
 
 from __future__ import annotations
@@ -37,7 +39,6 @@ _OPTICAL = 'head_camera_optical'
 _SHIFT = 4  # cv2 sub-pixel bits
 _EDGE = 32  # vertices of a projected circle
 _SAME_POSE = 1e-6  # camera moved less than this (m, rad): the cached background still holds (0.0003 px at f 320)
-_MAX_INSTANTS = 12  # motion blur: at most this many instants across the exposure
 _NEAR = 0.01  # m: the near plane; what is closer to the camera is not drawn
 
 
@@ -94,7 +95,7 @@ def _circle(radius: float) -> np.ndarray:
 
 
 def _fixed(pixels: np.ndarray) -> np.ndarray:
-    return np.round(pixels * (1 << _SHIFT)).astype(np.int32)
+    return np.rint(pixels * (1 << _SHIFT)).astype(np.int32)
 
 
 class HeadCamera:
@@ -111,8 +112,21 @@ class HeadCamera:
         self._background_pose: tuple[np.ndarray, np.ndarray] | None = None
         self._sensor = Sensor(shape, noise_std=params.noise_std, blur=False, lighting_gain=1.0,
                               rng=np.random.default_rng(seed))
-        self._disc = {r: _circle(r) for r in (table.puck_radius, table.mallet_radius, params.marker_radius)}
-        self._scenery = self._table_polygons()
+        # Each frame projects every point it needs in one call (per-shape numpy calls, not pixels,
+        # were most of the time): the objects' outlines (bottom and top discs about the centre on
+        # the table, in the order puck, robot paddle, person paddle), their paths' ends, the arm's
+        # shapes' outlines (each padded to the same count so one einsum places them all).
+        t = table
+        self._objects = [(t.puck_radius, t.puck_height, params.puck_bgr), (t.mallet_radius, t.mallet_height,
+                          params.robot_paddle_bgr), (t.mallet_radius, t.mallet_height, params.person_paddle_bgr)]
+        self._object_outlines = np.stack([_cylinder(r, 0.0, h) for r, h, _ in self._objects])
+        self._arm_outlines = np.stack([_outline(shape) for shape in humanoid.visuals(humanoid.configuration({}), ARM_LINKS)])
+        polygons = self._table_polygons()
+        self._scenery = np.vstack([polygon for polygon, _ in polygons])
+        ends = np.cumsum([len(polygon) for polygon, _ in polygons]).tolist()
+        self._scenery_parts = list(zip([0, *ends[:-1]], ends, strict=True))
+        self._scenery_starts = np.array([0, *ends[:-1]])
+        self._scenery_colours = [bgr for _, bgr in polygons]
         self.backgrounds_drawn = 0
 
     def _table_polygons(self) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
@@ -126,8 +140,8 @@ class HeadCamera:
         polygons = [(box(-lx - m, -wy - m, lx + m, wy + m), p.rim_bgr), (box(-lx, -wy, lx, wy), p.surface_bgr),
                     (box(-0.002, -wy, 0.002, wy), p.line_bgr)]
         polygons += [(box(end * lx, -g, end * (lx + m), g), p.goal_bgr) for end in (-1.0, 1.0)]
-        polygons += [(self._disc[p.marker_radius] + marker, p.marker_bgr) for i, marker in enumerate(self.markers)
-                     if i not in p.hidden_markers]
+        marker = _circle(p.marker_radius)
+        polygons += [(marker + centre, p.marker_bgr) for i, centre in enumerate(self.markers) if i not in p.hidden_markers]
         return polygons
 
     def camera_pose(self, joints_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,83 +155,19 @@ class HeadCamera:
 
     def _draw_background(self, rotation_cw: np.ndarray, position: np.ndarray) -> None:
         np.copyto(self._background, self._floor)
-        for polygon, bgr in self._scenery:
-            optical = (polygon - position) @ rotation_cw.T
-            if optical[:, 2].min() <= _NEAR:
-                optical = _clip_near(optical)
-                if len(optical) < 3:
-                    continue
-            self._fill(self._background, self.camera.project_optical(optical), bgr, convex=True)
+        optical = (self._scenery - position) @ rotation_cw.T
+        with np.errstate(divide='ignore', invalid='ignore'):
+            fixed = _fixed(self.camera.project_optical(optical))
+        # Each polygon is filled on its own: cv2.fillPoly of several, even of one colour, is slower.
+        nearest = np.minimum.reduceat(optical[:, 2], self._scenery_starts).tolist()
+        for (start, end), near, bgr in zip(self._scenery_parts, nearest, self._scenery_colours, strict=True):
+            if near > _NEAR:
+                cv2.fillConvexPoly(self._background, fixed[start:end], bgr, cv2.LINE_AA, _SHIFT)
+                continue
+            clipped = _clip_near(optical[start:end])
+            if len(clipped) >= 3:
+                cv2.fillConvexPoly(self._background, _fixed(self.camera.project_optical(clipped)), bgr, cv2.LINE_AA, _SHIFT)
         self.backgrounds_drawn += 1
-
-    @staticmethod
-    def _fill(image: np.ndarray, pixels: np.ndarray, bgr: tuple[int, ...], offset: tuple[int, int] = (0, 0), *,
-              convex: bool = False) -> None:
-        """Fills the convex hull of the pixels (``convex``: they already are a convex polygon's corners, in order)."""
-        if not convex:
-            pixels = cv2.convexHull((pixels - offset).astype(np.float32)).reshape(-1, 2)
-        elif offset != (0, 0):
-            pixels = pixels - offset
-        cv2.fillConvexPoly(image, _fixed(pixels), bgr, cv2.LINE_AA, _SHIFT)
-
-    def _draw_cylinder(self, frame: np.ndarray, pose: tuple[np.ndarray, np.ndarray], centre: np.ndarray,
-                       velocity: np.ndarray, radius: float, height: float, bgr: tuple[int, int, int]) -> None:
-        """An upright cylinder standing at ``centre``, blurred along ``velocity`` over the exposure."""
-        disc = self._disc[radius]
-        side_bgr = tuple(round(c * self.params.side_shade) for c in bgr)
-        top = np.array([0.0, 0.0, height])
-        half_path = velocity * self.params.exposure_s / 2
-        ends, _ = self.camera.project_many(*pose, np.array([centre - half_path, centre + half_path]))
-        instants = max(1, min(_MAX_INSTANTS, math.ceil(float(np.hypot(*(ends[1] - ends[0]))))))
-        steps = [0.0] if instants == 1 else [2 * k / (instants - 1) - 1 for k in range(instants)]
-        at = np.array([centre + half_path * f for f in steps])
-        points = np.concatenate([(disc[None, :, :] + at[:, None, :]), (disc[None, :, :] + at[:, None, :] + top)], axis=1)
-        pixels, depth = self.camera.project_many(*pose, points.reshape(-1, 3))
-        if depth.min() <= _NEAR:
-            return
-        pixels = pixels.reshape(instants, 2 * _EDGE, 2)
-        if instants == 1:
-            self._fill(frame, pixels[0], side_bgr)
-            self._fill(frame, pixels[0, _EDGE:], bgr, convex=True)
-            return
-        # Blur: the window the path covers, drawn at each instant on a copy of the scene behind it, averaged.
-        x0, y0 = np.maximum(np.floor(pixels.reshape(-1, 2).min(axis=0)).astype(int) - 2, 0)
-        x1, y1 = np.minimum(np.ceil(pixels.reshape(-1, 2).max(axis=0)).astype(int) + 3, (frame.shape[1], frame.shape[0]))
-        if x1 <= x0 or y1 <= y0:
-            return
-        window = frame[y0:y1, x0:x1]
-        total = np.zeros(window.shape, np.uint16)
-        for instant in pixels:
-            scene = window.copy()
-            self._fill(scene, instant, side_bgr, (x0, y0))
-            self._fill(scene, instant[_EDGE:], bgr, (x0, y0), convex=True)
-            total += scene
-        window[:] = (total + instants // 2) // instants
-
-    def _draw_arm(self, frame: np.ndarray, pose: tuple[np.ndarray, np.ndarray], shapes: list[Shape]) -> None:
-        corners = []
-        for shape in shapes:
-            hx, hy, hz = shape.half_extents
-            if shape.kind == 'box':
-                local = _BOX_CORNERS * (hx, hy, hz)
-            else:
-                circle = self._circle_of(hx)
-                axis = np.array([0.0, 0.0, hz])
-                local = np.vstack((circle - axis, circle + axis))
-            corners.append(local @ shape.rotation.T + shape.translation)
-        pixels, depth = self.camera.project_many(*pose, np.vstack(corners))
-        start = 0
-        for points in corners:
-            end = start + len(points)
-            if depth[start:end].min() > _NEAR:
-                self._fill(frame, pixels[start:end], self.params.arm_bgr)
-            start = end
-
-    def _circle_of(self, radius: float) -> np.ndarray:
-        circle = self._disc.get(radius)
-        if circle is None:
-            circle = self._disc[radius] = _circle(radius)
-        return circle
 
     def render(self, joints_q: np.ndarray, puck: PuckLike | None, robot_paddle: PaddleLike | None,
                person_paddle: PaddleLike | None, time_s: float = 0.0) -> np.ndarray:
@@ -226,31 +176,116 @@ class HeadCamera:
         The states are the scene at mid-exposure of the frame taken at ``time_s`` (which only names
         the frame: the states carry the motion). The returned array is reused by the next call.
         """
-        p, t = self.params, self.table
-        pose = self.camera_pose(joints_q)
+        rotation_cw, position = pose = self.camera_pose(joints_q)
         cached = self._background_pose
-        if (cached is None or np.abs(cached[0] - pose[0]).max() > _SAME_POSE
-                or np.abs(cached[1] - pose[1]).max() > _SAME_POSE):
-            self._draw_background(*pose)
+        if (cached is None or np.abs(cached[0] - rotation_cw).max() > _SAME_POSE
+                or np.abs(cached[1] - position).max() > _SAME_POSE):
+            self._draw_background(rotation_cw, position)
             self._background_pose = pose
         frame = self._frame
         np.copyto(frame, self._background)
-        objects = []
-        if puck is not None:
-            objects.append((np.array([puck.x, puck.y, 0.0]), np.array([puck.vx, puck.vy, 0.0]), t.puck_radius,
-                            t.puck_height, p.puck_bgr))
-        for paddle, bgr in ((robot_paddle, p.robot_paddle_bgr), (person_paddle, p.person_paddle_bgr)):
-            if paddle is not None:
-                objects.append((np.array([paddle.x, paddle.y, paddle.z]), np.array([paddle.vx, paddle.vy, 0.0]),
-                                t.mallet_radius, t.mallet_height, bgr))
-        rotation_cw, position = pose
-        objects.sort(key=lambda o: -float((rotation_cw @ (o[0] - position))[2]))
-        for centre, velocity, radius, height, bgr in objects:
-            self._draw_cylinder(frame, pose, centre, velocity, radius, height, bgr)
-        self._draw_arm(frame, pose, self.humanoid.visuals(joints_q, ARM_LINKS))
+        states = (puck, robot_paddle, person_paddle)
+        half = self.params.exposure_s / 2
+        motion = np.array([(0.0, 0.0, 0.0, 0.0, 0.0) if s is None else (s.x, s.y, getattr(s, 'z', 0.0), s.vx * half,
+                                                                        s.vy * half) for s in states])
+        centres, half_paths = motion[:, :3], np.column_stack((motion[:, 3:], np.zeros(3)))
+        rotations, translations = zip(*self.humanoid.visual_placements(joints_q, ARM_LINKS), strict=True)
+        arm = np.einsum('sij,spj->spi', np.array(rotations), self._arm_outlines) + np.array(translations)[:, None, :]
+        world = np.concatenate(((self._object_outlines + centres[:, None, :]).reshape(-1, 3), centres - half_paths,
+                                centres + half_paths, arm.reshape(-1, 3)))
+        optical = (world - position) @ rotation_cw.T
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+            pixels = self.camera.project_optical(optical)
+            fixed = _fixed(pixels)
+        outline, objects = 2 * _EDGE, len(states)
+        arm_at = objects * (outline + 2)
+        depth = optical[:, 2]
+        nearest_object = depth[:objects * outline].reshape(objects, outline).min(axis=1).tolist()
+        nearest_arm = depth[arm_at:].reshape(-1, outline).min(axis=1).tolist()
+        ends = pixels[objects * outline:arm_at].tolist()
+        path_depth = depth[objects * outline:arm_at].tolist()
+        # Farthest first, by the depth of each centre (the mean of its path's ends').
+        order = sorted((i for i, s in enumerate(states) if s is not None and nearest_object[i] > _NEAR),
+                       key=lambda i: -(path_depth[i] + path_depth[objects + i]))
+        for i in order:
+            _, _, bgr = self._objects[i]
+            side_bgr = tuple(round(c * self.params.side_shade) for c in bgr)
+            points = fixed[i * outline:(i + 1) * outline]
+            side, top = cv2.convexHull(points), points[_EDGE:]
+            (u0, v0), (u1, v1) = ends[i], ends[objects + i]
+            if math.hypot(u1 - u0, v1 - v0) <= 1.0:  # under a pixel during the exposure: sharp
+                cv2.fillConvexPoly(frame, side, side_bgr, cv2.LINE_AA, _SHIFT)
+                cv2.fillConvexPoly(frame, top, bgr, cv2.LINE_AA, _SHIFT)
+            else:
+                _blurred(frame, side, top, (u1 - u0, v1 - v0), side_bgr, bgr)
+        for i, nearest in enumerate(nearest_arm):
+            if nearest > _NEAR:
+                part = fixed[arm_at + i * outline:arm_at + (i + 1) * outline]
+                cv2.fillConvexPoly(frame, cv2.convexHull(part), self.params.arm_bgr, cv2.LINE_AA, _SHIFT)
         return self._sensor.expose(frame)
 
 
+def _outline(shape: Shape) -> np.ndarray:
+    """2 _EDGE points of an arm shape, in its own frame, whose image's convex hull is the shape's image."""
+    hx, hy, hz = shape.half_extents
+    if shape.kind == 'box':
+        return np.resize(_BOX_CORNERS * (hx, hy, hz), (2 * _EDGE, 3))  # the corners repeated
+    return _cylinder(hx, -hz, hz)
+
+
+def _cylinder(radius: float, bottom: float, top: float) -> np.ndarray:
+    """The end circles of an upright cylinder, bottom then top."""
+    circle = _circle(radius)
+    return np.vstack((circle + np.array([0.0, 0.0, bottom]), circle + np.array([0.0, 0.0, top])))
+
+
+def _blurred(frame: np.ndarray, side: np.ndarray, top: np.ndarray, path: tuple[float, float], side_bgr: tuple[int, ...],
+             bgr: tuple[int, ...]) -> None:
+    """Draws a cylinder's image (side hull and top face in fixed point, at mid-exposure) smeared along ``path`` (px).
+
+    Over a 4 ms exposure the object's image only translates, so the time average of the scene is
+    the sharp object averaged along the path: its colour premultiplied by its coverage, and one
+    minus its coverage (the weight of the scene behind) as a fourth channel, then composited. The
+    object is drawn turned so that the path is horizontal, averaged along rows (a one-dimensional
+    box filter, its ends fractional) and turned back into place: a constant handful of small
+    OpenCV calls whatever the speed, where drawing it at a dozen instants took a copy of the scene
+    each (and a 2-D filter along the path switches to a DFT beyond 7 x 7 pixels).
+    """
+    length = math.hypot(*path)
+    cos, sin = path[0] / length, path[1] / length
+    turn = np.array([[cos, -sin], [sin, cos]])  # row vectors times this: the path along +x
+    turned = np.concatenate((side.reshape(-1, 2), top)) @ turn  # fixed point, about the image's origin
+    (left, upper), (right, lower) = turned.min(axis=0).tolist(), turned.max(axis=0).tolist()
+    one, reach = 1 << _SHIFT, math.ceil(length / 2) + 2
+    x0, y0 = math.floor(left / one) - reach, math.floor(upper / one) - 2  # the canvas's origin, turned pixels
+    width, height = math.ceil(right / one) + reach + 1 - x0, math.ceil(lower / one) + 3 - y0
+    fixed = np.rint(turned - (x0 * one, y0 * one)).astype(np.int32)
+    canvas = np.full((height, width, 4), (0, 0, 0, 255), np.uint8)
+    cv2.fillConvexPoly(canvas, fixed[:len(side)], (*side_bgr, 0), cv2.LINE_AA, _SHIFT)
+    cv2.fillConvexPoly(canvas, fixed[len(side):], (*bgr, 0), cv2.LINE_AA, _SHIFT)
+    half = length / 2
+    box = np.array([max(0.0, min(j + 0.5, half) - max(j - 0.5, -half)) / length for j in range(-reach, reach + 1)],
+                   np.float32)
+    cv2.sepFilter2D(canvas, -1, box, _ONE, dst=canvas, borderType=cv2.BORDER_CONSTANT)
+    # Where the canvas lands in the image: its corners turned back, clipped to the frame.
+    xs, ys = [], []
+    for cx, cy in ((x0, y0), (x0 + width, y0), (x0, y0 + height), (x0 + width, y0 + height)):
+        xs.append(cx * cos - cy * sin)
+        ys.append(cx * sin + cy * cos)
+    u0, v0 = max(math.floor(min(xs)), 0), max(math.floor(min(ys)), 0)
+    u1, v1 = min(math.ceil(max(xs)) + 1, frame.shape[1]), min(math.ceil(max(ys)) + 1, frame.shape[0])
+    if u1 <= u0 or v1 <= v0:
+        return
+    # Image pixel (u, v) is canvas pixel (u, v) @ turn - (x0, y0).
+    to_canvas = np.array([[cos, sin, u0 * cos + v0 * sin - x0], [-sin, cos, -u0 * sin + v0 * cos - y0]])
+    placed = cv2.warpAffine(canvas, to_canvas, (u1 - u0, v1 - v0), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                            borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 255))
+    window = frame[v0:v1, u0:u1]
+    cv2.multiply(window, cv2.cvtColor(placed[:, :, 3], cv2.COLOR_GRAY2BGR), dst=window, scale=1.0 / 255)
+    cv2.add(window, cv2.cvtColor(placed, cv2.COLOR_BGRA2BGR), dst=window)
+
+
+_ONE = np.ones(1, np.float32)
 _BOX_CORNERS = np.array([(sx, sy, sz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
 
 
