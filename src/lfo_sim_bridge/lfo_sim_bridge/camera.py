@@ -124,7 +124,10 @@ class Sensor:
 
     Noise comes from a bank of pre-drawn noise frames (drawing fresh Gaussian noise for 921,600
     values would take longer than the whole frame budget), uniform with the standard deviation
-    asked, added and offset with saturating uint8 arithmetic.
+    asked, added and offset with saturating uint8 arithmetic. A renderer that draws its colours
+    already lowered by the offset (:meth:`lowered`) saves the pass that subtracts it
+    (``expose(frame, lowered=True)``); only channels darker than the offset come out differently
+    (their noise is not clipped at black).
     """
 
     def __init__(self, shape: tuple[int, int, int], *, noise_std: float, blur: bool, lighting_gain: float,
@@ -136,11 +139,17 @@ class Sensor:
         self._gain = lighting_gain
         self._frames = 0
 
-    def expose(self, frame: np.ndarray) -> np.ndarray:
-        """Applies the sensor's effects to ``frame`` in place."""
+    def lowered(self, bgr: tuple[int, int, int]) -> tuple[int, int, int]:
+        """A colour as a renderer draws it for ``expose(frame, lowered=True)``."""
+        b, g, r = (max(0, c - self._noise_offset) if self._noise else c for c in bgr)
+        return b, g, r
+
+    def expose(self, frame: np.ndarray, *, lowered: bool = False) -> np.ndarray:
+        """Applies the sensor's effects to ``frame`` in place (``lowered``: drawn in :meth:`lowered` colours)."""
         if self._noise:
             cv2.add(frame, self._noise[self._frames % len(self._noise)], dst=frame)
-            cv2.subtract(frame, self._noise_offset, dst=frame)
+            if not lowered:
+                cv2.subtract(frame, self._noise_offset, dst=frame)
         if self._blur:
             cv2.GaussianBlur(frame, (3, 3), 0, dst=frame)
         if self._gain != 1.0:

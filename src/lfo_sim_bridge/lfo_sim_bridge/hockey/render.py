@@ -108,25 +108,30 @@ class HeadCamera:
         self._frame = np.empty(shape, np.uint8)
         self._background = np.empty(shape, np.uint8)
         self._floor = np.empty(shape, np.uint8)
-        self._floor[:] = params.floor_bgr  # once: filling with a colour is slow (4 ms), copying is not
         self._background_pose: tuple[np.ndarray, np.ndarray] | None = None
         self._sensor = Sensor(shape, noise_std=params.noise_std, blur=False, lighting_gain=1.0,
                               rng=np.random.default_rng(seed))
+        colour = self._sensor.lowered  # everything is drawn in the colours the sensor's noise then lifts
+        self._floor[:] = colour(params.floor_bgr)  # once: filling with a colour is slow (4 ms), copying is not
+        self._arm_bgr = colour(params.arm_bgr)
         # Each frame projects every point it needs in one call (per-shape numpy calls, not pixels,
         # were most of the time): the objects' outlines (bottom and top discs about the centre on
         # the table, in the order puck, robot paddle, person paddle), their paths' ends, the arm's
         # shapes' outlines (each padded to the same count so one einsum places them all).
         t = table
-        self._objects = [(t.puck_radius, t.puck_height, params.puck_bgr), (t.mallet_radius, t.mallet_height,
-                          params.robot_paddle_bgr), (t.mallet_radius, t.mallet_height, params.person_paddle_bgr)]
-        self._object_outlines = np.stack([_cylinder(r, 0.0, h) for r, h, _ in self._objects])
+        objects = [(t.puck_radius, t.puck_height, params.puck_bgr), (t.mallet_radius, t.mallet_height, params.robot_paddle_bgr),
+                   (t.mallet_radius, t.mallet_height, params.person_paddle_bgr)]
+        self._object_outlines = np.stack([_cylinder(r, 0.0, h) for r, h, _ in objects])
+        self._object_colours = [(colour(bgr), colour(_shaded(bgr, params.side_shade))) for _, _, bgr in objects]
         self._arm_outlines = np.stack([_outline(shape) for shape in humanoid.visuals(humanoid.configuration({}), ARM_LINKS)])
         polygons = self._table_polygons()
         self._scenery = np.vstack([polygon for polygon, _ in polygons])
         ends = np.cumsum([len(polygon) for polygon, _ in polygons]).tolist()
         self._scenery_parts = list(zip([0, *ends[:-1]], ends, strict=True))
         self._scenery_starts = np.array([0, *ends[:-1]])
-        self._scenery_colours = [bgr for _, bgr in polygons]
+        # The rim's box is the one polygon not anti-aliased: the surface covers all of it but its outer
+        # edge, dark on the dark floor, and anti-aliasing its area would cost more than the markers'.
+        self._scenery_colours = [(colour(bgr), cv2.LINE_8 if i == 0 else cv2.LINE_AA) for i, (_, bgr) in enumerate(polygons)]
         self.backgrounds_drawn = 0
 
     def _table_polygons(self) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
@@ -160,13 +165,13 @@ class HeadCamera:
             fixed = _fixed(self.camera.project_optical(optical))
         # Each polygon is filled on its own: cv2.fillPoly of several, even of one colour, is slower.
         nearest = np.minimum.reduceat(optical[:, 2], self._scenery_starts).tolist()
-        for (start, end), near, bgr in zip(self._scenery_parts, nearest, self._scenery_colours, strict=True):
+        for (start, end), near, (bgr, line) in zip(self._scenery_parts, nearest, self._scenery_colours, strict=True):
             if near > _NEAR:
-                cv2.fillConvexPoly(self._background, fixed[start:end], bgr, cv2.LINE_AA, _SHIFT)
+                cv2.fillConvexPoly(self._background, fixed[start:end], bgr, line, _SHIFT)
                 continue
             clipped = _clip_near(optical[start:end])
             if len(clipped) >= 3:
-                cv2.fillConvexPoly(self._background, _fixed(self.camera.project_optical(clipped)), bgr, cv2.LINE_AA, _SHIFT)
+                cv2.fillConvexPoly(self._background, _fixed(self.camera.project_optical(clipped)), bgr, line, _SHIFT)
         self.backgrounds_drawn += 1
 
     def render(self, joints_q: np.ndarray, puck: PuckLike | None, robot_paddle: PaddleLike | None,
@@ -208,8 +213,7 @@ class HeadCamera:
         order = sorted((i for i, s in enumerate(states) if s is not None and nearest_object[i] > _NEAR),
                        key=lambda i: -(path_depth[i] + path_depth[objects + i]))
         for i in order:
-            _, _, bgr = self._objects[i]
-            side_bgr = tuple(round(c * self.params.side_shade) for c in bgr)
+            bgr, side_bgr = self._object_colours[i]
             points = fixed[i * outline:(i + 1) * outline]
             side, top = cv2.convexHull(points), points[_EDGE:]
             (u0, v0), (u1, v1) = ends[i], ends[objects + i]
@@ -221,8 +225,13 @@ class HeadCamera:
         for i, nearest in enumerate(nearest_arm):
             if nearest > _NEAR:
                 part = fixed[arm_at + i * outline:arm_at + (i + 1) * outline]
-                cv2.fillConvexPoly(frame, cv2.convexHull(part), self.params.arm_bgr, cv2.LINE_AA, _SHIFT)
-        return self._sensor.expose(frame)
+                cv2.fillConvexPoly(frame, cv2.convexHull(part), self._arm_bgr, cv2.LINE_AA, _SHIFT)
+        return self._sensor.expose(frame, lowered=True)
+
+
+def _shaded(bgr: tuple[int, int, int], shade: float) -> tuple[int, int, int]:
+    b, g, r = (round(c * shade) for c in bgr)
+    return b, g, r
 
 
 def _outline(shape: Shape) -> np.ndarray:
@@ -244,8 +253,8 @@ def _blurred(frame: np.ndarray, side: np.ndarray, top: np.ndarray, path: tuple[f
     """Draws a cylinder's image (side hull and top face in fixed point, at mid-exposure) smeared along ``path`` (px).
 
     Over a 4 ms exposure the object's image only translates, so the time average of the scene is
-    the sharp object averaged along the path: its colour premultiplied by its coverage, and one
-    minus its coverage (the weight of the scene behind) as a fourth channel, then composited. The
+    the sharp object averaged along the path (its colour premultiplied by its coverage, the
+    coverage as a fourth channel) composited over the scene by one minus that coverage. The
     object is drawn turned so that the path is horizontal, averaged along rows (a one-dimensional
     box filter, its ends fractional) and turned back into place: a constant handful of small
     OpenCV calls whatever the speed, where drawing it at a dozen instants took a copy of the scene
@@ -260,9 +269,9 @@ def _blurred(frame: np.ndarray, side: np.ndarray, top: np.ndarray, path: tuple[f
     x0, y0 = math.floor(left / one) - reach, math.floor(upper / one) - 2  # the canvas's origin, turned pixels
     width, height = math.ceil(right / one) + reach + 1 - x0, math.ceil(lower / one) + 3 - y0
     fixed = np.rint(turned - (x0 * one, y0 * one)).astype(np.int32)
-    canvas = np.full((height, width, 4), (0, 0, 0, 255), np.uint8)
-    cv2.fillConvexPoly(canvas, fixed[:len(side)], (*side_bgr, 0), cv2.LINE_AA, _SHIFT)
-    cv2.fillConvexPoly(canvas, fixed[len(side):], (*bgr, 0), cv2.LINE_AA, _SHIFT)
+    canvas = np.zeros((height, width, 4), np.uint8)
+    cv2.fillConvexPoly(canvas, fixed[:len(side)], (*side_bgr, 255), cv2.LINE_AA, _SHIFT)
+    cv2.fillConvexPoly(canvas, fixed[len(side):], (*bgr, 255), cv2.LINE_AA, _SHIFT)
     half = length / 2
     box = np.array([max(0.0, min(j + 0.5, half) - max(j - 0.5, -half)) / length for j in range(-reach, reach + 1)],
                    np.float32)
@@ -279,9 +288,9 @@ def _blurred(frame: np.ndarray, side: np.ndarray, top: np.ndarray, path: tuple[f
     # Image pixel (u, v) is canvas pixel (u, v) @ turn - (x0, y0).
     to_canvas = np.array([[cos, sin, u0 * cos + v0 * sin - x0], [-sin, cos, -u0 * sin + v0 * cos - y0]])
     placed = cv2.warpAffine(canvas, to_canvas, (u1 - u0, v1 - v0), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
-                            borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 255))
+                            borderMode=cv2.BORDER_CONSTANT)
     window = frame[v0:v1, u0:u1]
-    cv2.multiply(window, cv2.cvtColor(placed[:, :, 3], cv2.COLOR_GRAY2BGR), dst=window, scale=1.0 / 255)
+    cv2.multiply(window, cv2.cvtColor(cv2.bitwise_not(placed[:, :, 3]), cv2.COLOR_GRAY2BGR), dst=window, scale=1.0 / 255)
     cv2.add(window, cv2.cvtColor(placed, cv2.COLOR_BGRA2BGR), dst=window)
 
 
