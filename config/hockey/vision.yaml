@@ -17,11 +17,14 @@ blob_tracker:
     marker_max_area_px: 1200.0
     marker_max_aspect: 4.0
     marker_search_px: 24
+    marker_radius_m: 0.025         # the markers are discs (the simulator draws them this size too)
+    min_visible: 0.9
     objects: [puck, robot_paddle, person_paddle]
     puck:
       hsv_low: [20, 150, 150]      # yellow
       hsv_high: [35, 255, 255]
       radius_m: 0.01               # the puck's top face (table.yaml puck height)
+      disc_radius_m: 0.03165       # and its radius (table.yaml puck_radius)
       min_area_px: 8.0
       max_area_px: 2500.0
       max_aspect: 4.0
@@ -29,6 +32,7 @@ blob_tracker:
       hsv_low: [172, 150, 130]     # red wraps: hue 172-180 and 0-8
       hsv_high: [8, 255, 255]
       radius_m: 0.03               # the paddle's top face (table.yaml mallet height)
+      disc_radius_m: 0.04815       # table.yaml mallet_radius
       min_area_px: 15.0
       max_area_px: 6000.0
       max_aspect: 4.0
@@ -36,6 +40,7 @@ blob_tracker:
       hsv_low: [50, 150, 120]      # green
       hsv_high: [70, 255, 255]
       radius_m: 0.03
+      disc_radius_m: 0.04815
       min_area_px: 15.0
       max_area_px: 6000.0
       max_aspect: 4.0

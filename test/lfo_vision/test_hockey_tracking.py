@@ -31,7 +31,6 @@ def test_puck_accuracy_on_the_far_half_with_the_head_moving(accuracy: Accuracy) 
     assert accuracy.rms('far') <= 0.008
 
 
-@pytest.mark.xfail(strict=True, reason='4.3 mm measured: markers partly under the arm while few are in view')
 def test_puck_accuracy_on_the_robots_half_with_the_head_moving(accuracy: Accuracy) -> None:
     assert accuracy.rms('robot') <= 0.003
 

@@ -18,6 +18,14 @@ Objects do not lie on the surface: a marble's centre is one radius above it, whi
 shifts it by up to two millimetres at the board's edge. With the intrinsics K, H = K [r1 r2 t]
 up to scale, so the plane at height h above the surface maps by K [r1 r2 t + h r3] (r3 = r1 x r2),
 and each object is mapped through the plane at its own centre's height.
+
+Nor is the centroid of a disc's image the image of its centre: seen obliquely, the disc's near
+half is drawn larger than its far half, which moves the centroid towards the camera (up to a
+pixel and a half for a hockey marker seen from the robot's head, a few millimetres on the table).
+Given the discs' radius (``marker_radius`` here, an object's ``disc_radius_m`` in the tracker),
+each centroid is corrected by that shift as the current mapping predicts it, and a blob covering
+less than ``min_visible`` of the area the disc's image should have is a disc partly hidden (under
+an arm, a puck on a marker, the image's edge) whose centroid is biased, so it is not used.
 """
 
 from __future__ import annotations
@@ -31,7 +39,26 @@ import numpy as np
 from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
-__all__ = ['SurfaceCalibration', 'SurfaceCalibrator']
+__all__ = ['SurfaceCalibration', 'SurfaceCalibrator', 'disc_images']
+
+_RIM = 64  # vertices of a projected disc's outline
+_CIRCLE = np.array([np.cos(np.arange(_RIM) * 2 * math.pi / _RIM), np.sin(np.arange(_RIM) * 2 * math.pi / _RIM)])
+_POLYGON_AREA = _RIM / (2 * math.pi) * math.sin(2 * math.pi / _RIM)  # a regular polygon's area over its circle's
+
+
+def disc_images(homography: np.ndarray, centres: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Centroids (K x 2, px) and areas (K, px^2) of the images of K discs of ``radius`` at ``centres`` (K x 2, m).
+
+    Exact for the polygon of the disc's outline (shoelace formula), whose area is scaled up to the disc's.
+    """
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    image = (homography[:, :2] @ (radius * _CIRCLE))[:, None, :] + (homography[:, :2] @ centres.T + homography[:, 2:])[:, :, None]
+    u, v = image[0] / image[2], image[1] / image[2]
+    u_next, v_next = np.roll(u, -1, axis=1), np.roll(v, -1, axis=1)
+    cross = u * v_next - u_next * v
+    doubled = cross.sum(axis=1)
+    centroids = np.column_stack((((u + u_next) * cross).sum(axis=1), ((v + v_next) * cross).sum(axis=1))) / (3 * doubled[:, None])
+    return centroids, np.abs(doubled) / (2 * _POLYGON_AREA)
 
 
 class SurfaceCalibration:
@@ -67,6 +94,11 @@ class SurfaceCalibration:
             mapping = self._inverse[height] = np.linalg.inv(self.forward_at(height))
         return mapping
 
+    def disc_image(self, x: float, y: float, radius: float, *, height: float = 0.0) -> tuple[float, float, float]:
+        """Centroid (u, v) and area (px^2) of the image of a flat disc centred at (x, y), ``height`` above the surface."""
+        (centroid,), (area,) = disc_images(self.forward_at(height), np.array([[x, y]]), radius)
+        return float(centroid[0]), float(centroid[1]), float(area)
+
     def image_to_surface(self, u: float, v: float, *, height: float = 0.0) -> tuple[float, float]:
         x, y, w = self.inverse_at(height) @ np.array([u, v, 1.0])
         return float(x / w), float(y / w)
@@ -81,7 +113,8 @@ class SurfaceCalibrator:
 
     def __init__(self, *, markers: Sequence[tuple[float, float]], colour: ColourRange, lens: Lens,
                  min_area: float, max_area: float, search_px: int = 14, min_markers: int = 3,
-                 hints: Sequence[tuple[float, float]] | None = None, max_aspect: float = MAX_ASPECT) -> None:
+                 hints: Sequence[tuple[float, float]] | None = None, max_aspect: float = MAX_ASPECT,
+                 marker_radius: float = 0.0, min_visible: float = 0.9) -> None:
         if hints is None and len(markers) != 4:
             raise ValueError(f'need 4 markers, one per corner, or the image position of each, got {len(markers)} markers')
         if len(markers) < 4:
@@ -99,6 +132,7 @@ class SurfaceCalibrator:
         self._min_area, self._max_area, self._max_aspect = min_area, max_area, max_aspect
         self._search = search_px
         self._min_markers = min_markers
+        self._radius, self._min_visible = marker_radius, min_visible
         self._full: np.ndarray | None = None
         self.calibration: SurfaceCalibration | None = None
 
@@ -112,6 +146,8 @@ class SurfaceCalibrator:
         if missed:
             found = self._search_whole(bgr, coarse(), found)
         points = [(i, b) for i, b in enumerate(found) if b is not None]
+        if self._radius > 0 and len(points) >= 4:
+            points = self._whole_discs(points)
         if len(points) >= 4:
             surface = self._markers[[i for i, _ in points]].astype(np.float32)
             image = np.array([(b.u, b.v) for _, b in points], dtype=np.float32)
@@ -126,6 +162,32 @@ class SurfaceCalibrator:
         else:
             self.calibration = None
         return self.calibration
+
+    def _whole_discs(self, points: list[tuple[int, Blob]]) -> list[tuple[int, Blob]]:
+        """The markers seen whole, their centroids moved to where their centres appear.
+
+        Which markers are partly hidden is judged against the mapping all of them give (an area is
+        not much changed by one biased marker), the shift of each centroid against the mapping the
+        whole ones give.
+        """
+        surface, homography = self._fit(points)
+        if homography is None:
+            return []
+        _, areas = disc_images(homography, surface, self._radius)
+        points = [(i, b) for (i, b), area in zip(points, areas.tolist(), strict=True) if b.area >= self._min_visible * area]
+        if len(points) < 4:
+            return points
+        surface, homography = self._fit(points)
+        if homography is None:
+            return []
+        centroids, _ = disc_images(homography, surface, self._radius)
+        shifts = (centroids - cv2.perspectiveTransform(surface.reshape(-1, 1, 2), homography).reshape(-1, 2)).tolist()
+        return [(i, Blob(b.u - du, b.v - dv, b.area)) for (i, b), (du, dv) in zip(points, shifts, strict=True)]
+
+    def _fit(self, points: list[tuple[int, Blob]]) -> tuple[np.ndarray, np.ndarray | None]:
+        surface = self._markers[[i for i, _ in points]]
+        homography, _ = cv2.findHomography(surface, np.array([(b.u, b.v) for _, b in points]), 0)
+        return surface, homography
 
     def _least_squares(self, surface: np.ndarray, image: np.ndarray) -> SurfaceCalibration | None:
         """The homography from more than four markers, or None if they do not lie on one plane's image.

@@ -22,8 +22,9 @@ __all__ = ['load_tracker_params', 'tracker_params']
 # Left to the dataclasses' defaults when absent, so the node (which declares them with those
 # defaults) and everything reading a file without them track alike.
 _OPTIONAL = ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise',
-             'min_markers', 'marker_max_aspect', 'marker_search_px', 'marker_min_area_px', 'marker_max_area_px')
-_OBJECT_OPTIONAL = ('min_area_px', 'max_area_px', 'max_aspect')
+             'min_markers', 'marker_max_aspect', 'marker_search_px', 'marker_min_area_px', 'marker_max_area_px',
+             'marker_radius_m', 'min_visible')
+_OBJECT_OPTIONAL = ('min_area_px', 'max_area_px', 'max_aspect', 'disc_radius_m')
 
 
 def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:

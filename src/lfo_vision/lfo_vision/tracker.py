@@ -49,6 +49,10 @@ class ObjectSpec:
     max_area_px: float = 5000.0
     max_aspect: float = MAX_ASPECT
     """Longest blob to width: more than a disc's 1 where the camera sees the object's plane obliquely."""
+    disc_radius_m: float = 0.0
+    """The radius of the disc the camera sees of the object (a puck's top face), if it is one; 0: not
+    known. Known, the blob's centroid is corrected for perspective and a blob smaller than
+    ``min_visible`` of the disc's image is taken for the object partly hidden: no estimate from it."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,6 +70,11 @@ class TrackerParams:
     None: four corner markers, by the image corner they are in (a camera looking straight down)."""
     min_markers: int = 3
     """The fewest markers a mapping is made from: 3 solves the pose from three (P3P) when one of four is hidden."""
+    marker_radius_m: float = 0.0
+    """The markers' radius, if they are discs; 0: not known. Known, their centroids are corrected for
+    perspective and a marker partly hidden is not used (:mod:`lfo_vision.calibration`)."""
+    min_visible: float = 0.9
+    """The least fraction of a disc's image (marker or object of known radius) a blob must cover to be used."""
     objects: tuple[ObjectSpec, ...]
     calibration_period_s: float = 0.05
     lost_after_s: float = 0.1
@@ -103,7 +112,8 @@ class BlobTracker:
         self._calibrator = SurfaceCalibrator(
             markers=params.markers, colour=params.marker_colour, lens=lens,
             min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
-            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px)
+            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px,
+            marker_radius=params.marker_radius_m, min_visible=params.min_visible)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,
@@ -151,14 +161,15 @@ class BlobTracker:
                 if seen is None:
                     full_searches += 1
                     seen = self._search_whole(bgr, coarse_image(), track)
-            if seen is None:
+            position = None if seen is None else self._to_surface(calibration, track.spec, seen)
+            if position is None:
                 unseen_ns = stamp_ns - (track.last_seen_ns or 0)
                 if not track.lost and unseen_ns > self.params.lost_after_s * 1e9:
                     track.lost = True
                     track.filter.reset()
                     lost.append(track.spec.name)
                 continue
-            x, y = self._to_surface(calibration, track.spec, seen)
+            x, y = position
             track_dt = 0.0 if track.last_seen_ns is None else (stamp_ns - track.last_seen_ns) / 1e9
             if track.lost:
                 found.append(track.spec.name)
@@ -174,10 +185,19 @@ class BlobTracker:
                               markers_seen=calibration.markers_seen if calibration else 0,
                               full_frame_searches=full_searches, seconds=time.perf_counter() - started)
 
-    @staticmethod
-    def _to_surface(calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float]:
+    def _to_surface(self, calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float] | None:
+        """The object's position on the surface from its blob; None if the blob is a disc partly hidden."""
         assert calibration is not None
-        return calibration.image_to_surface(blob.u, blob.v, height=spec.radius_m)
+        x, y = calibration.image_to_surface(blob.u, blob.v, height=spec.radius_m)
+        if spec.disc_radius_m <= 0:
+            return x, y
+        # The shift of the disc's centroid from its centre's image barely changes over the few
+        # millimetres it moves the estimate, so it is taken where the uncorrected centroid maps.
+        u, v, area = calibration.disc_image(x, y, spec.disc_radius_m, height=spec.radius_m)
+        if blob.area < self.params.min_visible * area:
+            return None
+        centre_u, centre_v = calibration.surface_to_image(x, y, height=spec.radius_m)
+        return calibration.image_to_surface(blob.u - (u - centre_u), blob.v - (v - centre_v), height=spec.radius_m)
 
     def _search_window(self, bgr: np.ndarray, track: _Track, calibration: SurfaceCalibration, stamp_ns: int) -> Blob | None:
         """The object near where its filter predicts it now, or None."""

@@ -41,9 +41,11 @@ class Cell:
     tracker: TrackerParams
 
     def head_camera(self, params: HeadCameraParams | None = None, seed: int = 0) -> HeadCamera:
-        """The simulated head camera, drawing the markers where the vision configuration says they are."""
-        return HeadCamera(self.table, self.humanoid, self.camera, markers=self.tracker.markers,
-                          params=params or HeadCameraParams(), seed=seed)
+        """The simulated head camera, drawing the markers where and as large as the vision configuration says."""
+        params = params or HeadCameraParams()
+        if self.tracker.marker_radius_m > 0:
+            params = dataclasses.replace(params, marker_radius=self.tracker.marker_radius_m)
+        return HeadCamera(self.table, self.humanoid, self.camera, markers=self.tracker.markers, params=params, seed=seed)
 
     def blob_tracker(self, **changes: object) -> BlobTracker:
         return BlobTracker(dataclasses.replace(self.tracker, **changes), Lens(self.camera.matrix))

@@ -56,6 +56,11 @@ PARAMS = (
           description='Half size of the window a marker is searched in around where it was.'),
     Param(name='marker_max_aspect', type=float, default=TrackerParams.marker_max_aspect, low=1.0, high=20.0,
           description='Longest marker blob to its width (more than 1 where the surface is seen obliquely).'),
+    Param(name='marker_radius_m', type=float, default=TrackerParams.marker_radius_m, low=0.0, high=1.0,
+          description='Radius of the disc markers (m); 0: not known. Known: centroids corrected for perspective, '
+                      'partly hidden markers left out.'),
+    Param(name='min_visible', type=float, default=TrackerParams.min_visible, low=0.0, high=1.0,
+          description='Least fraction of a known disc\'s image (marker or object) a blob must cover to be used.'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
     Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
     Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
@@ -86,6 +91,9 @@ def _object_params(name: str) -> tuple[Param, ...]:
               description='Largest blob area.'),
         Param(name=f'{name}.max_aspect', type=float, default=ObjectSpec.max_aspect, low=1.0, high=20.0,
               description='Longest blob to its width.'),
+        Param(name=f'{name}.disc_radius_m', type=float, default=ObjectSpec.disc_radius_m, low=0.0, high=1.0,
+              description=f'Radius of the disc the camera sees of {name} (m); 0: not known. Known: centroid corrected '
+                          'for perspective, no estimate from a blob of it partly hidden.'),
     )
 
 
