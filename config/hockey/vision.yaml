@@ -2,14 +2,17 @@
 # head camera (config/hockey/camera.yaml) while the head pans and tilts, so the table's homography is
 # recalibrated from its six markers in every image and never made from fewer than four.
 # markers are the table's calibration markers (x, y in the table frame, m); the simulator draws them from
-# this file, so they cannot disagree. marker_pixels: where each appears from the head's nominal pose
+# this file, so they cannot disagree. They lie on the robot's half, where the camera looks from: at least
+# five of them are in view over the whole range the head plays in (pan +-0.6, tilt 0.5-1.2 rad; spread
+# over the table, only two were at some poses), and the robot's half, where the arm must hit the puck, is
+# mapped best (the far half, extrapolated, is measured within its 8 mm too: benchmarks/hockey_vision.py). marker_pixels: where each appears from the head's nominal pose
 # (pan 0, tilt 0.9 rad), to tell them apart at first sight. radius_m is the height of the blob's plane:
 # what the camera sees of the puck and the paddles is their top face (config/hockey/table.yaml).
 blob_tracker:
   ros__parameters:
     frame_id: table
-    markers: [-0.80, 0.42, -0.80, -0.42, 0.0, 0.22, 0.0, -0.22, 0.80, 0.42, 0.80, -0.42]  # no three on a line
-    marker_pixels: [119.0, 374.8, 520.0, 374.8, 259.2, 145.4, 379.8, 145.4, 238.8, 53.1, 400.2, 53.1]
+    markers: [-0.40, 0.10, -0.40, -0.10, -0.60, 0.40, -0.60, -0.40, -0.05, 0.20, -0.05, -0.20]  # no three on a line
+    marker_pixels: [284.7, 229.1, 354.3, 229.1, 158.4, 290.5, 480.6, 290.5, 263.2, 153.9, 375.8, 153.9]
     min_markers: 4
     marker_hsv_low: [100, 120, 100]
     marker_hsv_high: [130, 255, 255]

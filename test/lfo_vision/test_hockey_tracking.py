@@ -6,7 +6,7 @@ import pytest
 
 from lfo_sim_bridge.hockey.physics import PuckState
 from lfo_sim_bridge.hockey.render import HeadCameraParams
-from lfo_sim_bridge.hockey.vision_check import Accuracy, Cell, load_cell, measure, scripted_frames
+from lfo_sim_bridge.hockey.vision_check import Accuracy, Cell, load_cell, measure, played_frames, scripted_frames
 from support.ros_graph import REPO_ROOT
 
 
@@ -33,6 +33,19 @@ def test_puck_accuracy_on_the_far_half_with_the_head_moving(accuracy: Accuracy) 
 
 def test_puck_accuracy_on_the_robots_half_with_the_head_moving(accuracy: Accuracy) -> None:
     assert accuracy.rms('robot') <= 0.003
+
+
+@pytest.fixture(scope='module')
+def played(cell: Cell) -> Accuracy:
+    return measure(cell, list(played_frames(cell, 8.0, seed=1)))
+
+
+def test_puck_accuracy_over_played_physics_with_the_head_following_the_puck(played: Accuracy) -> None:
+    """The person shooting at the idle arm: rim and mallet impacts, the puck under the arm, the head turning to it."""
+    assert len(played.errors['robot']) > 100 and len(played.errors['far']) > 50
+    assert played.rms('robot') <= 0.003
+    assert played.rms('far') <= 0.008
+    assert played.uncalibrated == 0  # at least four markers all the while (and never a mapping from fewer)
 
 
 def test_the_puck_hidden_by_the_arm_is_lost_and_found_again(cell: Cell) -> None:

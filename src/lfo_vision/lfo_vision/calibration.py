@@ -36,7 +36,7 @@ from collections.abc import Callable, Sequence
 import cv2
 import numpy as np
 
-from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, find_blobs, measure
+from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
 __all__ = ['SurfaceCalibration', 'SurfaceCalibrator', 'disc_images']
@@ -53,11 +53,14 @@ def disc_images(homography: np.ndarray, centres: np.ndarray, radius: float) -> t
     """
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
     image = (homography[:, :2] @ (radius * _CIRCLE))[:, None, :] + (homography[:, :2] @ centres.T + homography[:, 2:])[:, :, None]
-    u, v = image[0] / image[2], image[1] / image[2]
+    with np.errstate(divide='ignore', invalid='ignore'):  # a disc behind the camera: NaN, which no check passes
+        u, v = image[0] / image[2], image[1] / image[2]
     u_next, v_next = np.roll(u, -1, axis=1), np.roll(v, -1, axis=1)
     cross = u * v_next - u_next * v
     doubled = cross.sum(axis=1)
-    centroids = np.column_stack((((u + u_next) * cross).sum(axis=1), ((v + v_next) * cross).sum(axis=1))) / (3 * doubled[:, None])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        moments = np.column_stack((((u + u_next) * cross).sum(axis=1), ((v + v_next) * cross).sum(axis=1)))
+        centroids = moments / (3 * doubled[:, None])
     return centroids, np.abs(doubled) / (2 * _POLYGON_AREA)
 
 
@@ -272,23 +275,34 @@ class SurfaceCalibrator:
         return result
 
     def _pattern_shift(self, blobs: list[Blob]) -> np.ndarray:
-        """The shift of the hinted pattern that puts the most markers on blobs (the camera turned since the hints)."""
+        """The shift of the hinted pattern that puts the most markers on blobs (the camera turned since the hints).
+
+        Of shifts that put as many on blobs, the one that puts them closest: markers nearer each other
+        than the tolerance would otherwise be matched one place along.
+        """
         assert self._hints is not None
         points = np.array([(b.u, b.v) for b in blobs]).reshape(-1, 2)
-        best, best_count = np.zeros(2), 0
+        best, best_score = np.zeros(2), (0, 0.0)
         for hint in self._hints:
             for point in points:
                 shift = point - hint
-                distances = np.linalg.norm((self._hints + shift)[:, None, :] - points[None, :, :], axis=2)
-                count = int((distances.min(axis=1) < 4 * self._search).sum())
-                if count > best_count:
-                    best, best_count = shift, count
+                nearest = np.linalg.norm((self._hints + shift)[:, None, :] - points[None, :, :], axis=2).min(axis=1)
+                near = nearest < 4 * self._search
+                score = (int(near.sum()), -float(nearest[near].sum()))
+                if score > best_score:
+                    best, best_score = shift, score
         return best
 
     def _assign(self, bgr: np.ndarray, blobs: list[Blob], expected: np.ndarray, within: float,
                 result: list[Blob | None]) -> None:
-        """Each blob to the marker expected nearest it, if within ``within`` pixels and that marker is not yet found."""
+        """Each blob to the marker expected nearest it, if within ``within`` pixels and that marker is not yet found.
+
+        A blob already taken for a marker (found near where it was) is no other marker.
+        """
+        taken = [(b.u, b.v) for b in result if b is not None]
         for ideal in blobs:
+            if any(math.hypot(ideal.u - u, ideal.v - v) < 2 * COARSE_SCALE for u, v in taken):
+                continue
             distances = [math.hypot(ideal.u - e[0], ideal.v - e[1]) for e in expected]
             i = int(np.argmin(distances))
             if result[i] is None and distances[i] < within:

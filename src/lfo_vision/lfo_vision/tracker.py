@@ -3,7 +3,8 @@
 Per image: refresh the surface calibration from the markers (every ``calibration_period_s``; 0: every
 image, for a camera that moves),
 then for each object search a small window around where its filter predicts it, falling back to
-the whole image (found at a quarter of the resolution, measured in full) when it is not there;
+the whole image (found at a quarter of the resolution, measured in full) when it is not there, in
+which case its filter restarts where it is found rather than average two places;
 map the blob's centroid through the plane at the object's centre height; and fuse it in that
 object's constant-velocity Kalman filter. An
 estimate is only ever produced from the image it is stamped with: an object not seen in a frame
@@ -155,12 +156,13 @@ class BlobTracker:
 
         states, lost, found, full_searches = [], [], [], 0
         for track in self._tracks:
-            seen = None
+            seen, elsewhere = None, False
             if calibration is not None:
                 seen = self._search_window(bgr, track, calibration, stamp_ns)
                 if seen is None:
                     full_searches += 1
                     seen = self._search_whole(bgr, coarse_image(), track)
+                    elsewhere = seen is not None and track.filter.initialised
             position = None if seen is None else self._to_surface(calibration, track.spec, seen)
             if position is None:
                 unseen_ns = stamp_ns - (track.last_seen_ns or 0)
@@ -170,6 +172,8 @@ class BlobTracker:
                     lost.append(track.spec.name)
                 continue
             x, y = position
+            if elsewhere:  # not where its filter had it (put there by hand, knocked away): start again there
+                track.filter.reset()
             track_dt = 0.0 if track.last_seen_ns is None else (stamp_ns - track.last_seen_ns) / 1e9
             if track.lost:
                 found.append(track.spec.name)
@@ -194,7 +198,7 @@ class BlobTracker:
         # The shift of the disc's centroid from its centre's image barely changes over the few
         # millimetres it moves the estimate, so it is taken where the uncorrected centroid maps.
         u, v, area = calibration.disc_image(x, y, spec.disc_radius_m, height=spec.radius_m)
-        if blob.area < self.params.min_visible * area:
+        if not blob.area >= self.params.min_visible * area:  # NaN (a degenerate mapping) is no disc either
             return None
         centre_u, centre_v = calibration.surface_to_image(x, y, height=spec.radius_m)
         return calibration.image_to_surface(blob.u - (u - centre_u), blob.v - (v - centre_v), height=spec.radius_m)
