@@ -19,7 +19,12 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 PROFILE = Path(__file__).resolve().parents[1] / 'config' / 'dds' / 'fastdds_profile.xml'
 WIDTH, HEIGHT, RATE_HZ = 640, 480, 60.0
@@ -52,7 +57,8 @@ def _subscriber() -> None:
     print(json.dumps({'stamps': stamps, 'latencies_ms': latencies}), flush=True)
 
 
-def _publish(seconds: float) -> int:
+def _publish(seconds: float, next_frame: Callable[[], np.ndarray] | None = None) -> int:
+    """Publishes at RATE_HZ for ``seconds``: one fixed image, or each time the one ``next_frame`` makes (a renderer)."""
     import numpy as np
     import rclpy
     from sensor_msgs.msg import Image
@@ -68,11 +74,17 @@ def _publish(seconds: float) -> int:
     while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(0.5)  # let discovery settle on both sides
-    msg = Image(height=HEIGHT, width=WIDTH, encoding='bgr8', step=WIDTH * 3)
-    msg.header.frame_id = 'camera_optical_frame'
-    msg.data.frombytes(np.random.default_rng(0).integers(0, 255, (HEIGHT, WIDTH, 3), dtype=np.uint8).tobytes())
+    def message(frame: np.ndarray) -> Image:
+        msg = Image(height=HEIGHT, width=WIDTH, encoding='bgr8', step=WIDTH * 3)
+        msg.header.frame_id = 'camera_optical_frame'
+        msg.data.frombytes(frame.data)
+        return msg
+
+    msg = message(np.random.default_rng(0).integers(0, 255, (HEIGHT, WIDTH, 3), dtype=np.uint8))
     sent, start = 0, time.monotonic()
     while time.monotonic() - start < seconds:
+        if next_frame is not None:
+            msg = message(next_frame())
         msg.header.stamp = stamp_to_msg(time.time_ns())
         publisher.publish(msg)
         sent += 1
@@ -82,16 +94,17 @@ def _publish(seconds: float) -> int:
     return sent
 
 
-def _run(seconds: float, profile: Path | None) -> dict[str, float]:
+def _run(seconds: float, profile: Path | None, script: str = __file__) -> dict[str, float]:
+    """One publisher and one subscriber process; ``script`` is run as both (``--role``), this file or one reusing it."""
     env = dict(os.environ)
     env.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
     if profile is not None:
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
-    sink = subprocess.Popen([sys.executable, __file__, '--role', 'subscriber'], env=env,
+    sink = subprocess.Popen([sys.executable, script, '--role', 'subscriber'], env=env,
                             stdout=subprocess.PIPE, text=True)
     assert sink.stdout is not None
     sink.stdout.readline()
-    source = subprocess.run([sys.executable, __file__, '--role', 'publisher', '--seconds', str(seconds)],
+    source = subprocess.run([sys.executable, script, '--role', 'publisher', '--seconds', str(seconds)],
                             env=env, capture_output=True, text=True, check=True)
     time.sleep(0.5)
     sink.send_signal(signal.SIGINT)
