@@ -76,9 +76,14 @@ def test_a_fast_puck_is_blurred_along_its_motion_about_its_position(cell: Cell) 
     assert w >= cv2.boundingRect(still_mask)[2] + 3  # smeared sideways: 16 mm in the 4 ms exposure
 
 
-def test_the_background_is_drawn_once_while_the_head_is_still(cell: Cell) -> None:
+def test_the_background_is_not_redrawn_while_the_head_is_still(cell: Cell) -> None:
+    """Drawn for the first frame and kept with the second, which finds the head still; then only copied."""
     camera = cell.head_camera()
     q = cell.humanoid.configuration({'head_tilt': 0.9})
-    for i in range(5):
-        camera.render(q, PuckState(0.01 * i, 0.0, 1.0, 0.0, 0.0), PaddleState(-0.6, 0.0, 0.0, 0.0, 0.0), None)
-    assert camera.backgrounds_drawn == 1
+    drawn = []
+    for i in range(6):
+        image = camera.render(q, PuckState(0.01 * i, 0.0, 1.0, 0.0, 0.0), PaddleState(-0.6, 0.0, 0.0, 0.0, 0.0), None).copy()
+        drawn.append(camera.backgrounds_drawn)
+    assert drawn == [1, 2, 2, 2, 2, 2]
+    moved = camera.render(cell.humanoid.configuration({'head_tilt': 0.95}), None, None, None).copy()
+    assert camera.backgrounds_drawn == 3 and not np.array_equal(moved, image)

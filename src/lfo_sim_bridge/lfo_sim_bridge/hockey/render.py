@@ -4,8 +4,8 @@ The camera's pose comes from the head joints through the humanoid's model (the U
 ``head_camera_optical`` frame), so the view moves as the head pans and tilts. What is static
 for a head pose (the floor, the table's rims, surface, centre line and goals, the six calibration
 markers: flat polygons clipped at the camera's near plane and projected, anti-aliased, which costs
-a fraction of a texture warp of the whole image) is drawn once per pose and reused while the head
-is still.
+a fraction of a texture warp of the whole image) is drawn straight into each frame while the head
+moves, and once into a copy reused while it is still.
 
 Over it each frame: the puck and both paddles as cylinders (a darker side, the top face in the
 object's colour at its height above the table), nearest last; an object moving during the
@@ -28,7 +28,7 @@ from typing import Protocol
 import cv2
 import numpy as np
 
-from lfo_primitives_ros.hockey.humanoid import Humanoid, Shape
+from lfo_primitives_ros.hockey.humanoid import HEAD_JOINTS, Humanoid, Shape
 from lfo_sim_bridge.camera import Pinhole, Sensor
 
 __all__ = ['ARM_LINKS', 'HeadCamera', 'HeadCameraParams']
@@ -38,7 +38,7 @@ ARM_LINKS: tuple[str, ...] = ('r_upper_arm', 'r_forearm', 'r_hand', 'paddle_hand
 _OPTICAL = 'head_camera_optical'
 _SHIFT = 4  # cv2 sub-pixel bits
 _EDGE = 32  # vertices of a projected circle
-_SAME_POSE = 1e-6  # camera moved less than this (m, rad): the cached background still holds (0.0003 px at f 320)
+_SAME_POSE = 1e-6  # head joints moved less than this (rad): the background still holds (0.0003 px at f 320)
 _NEAR = 0.01  # m: the near plane; what is closer to the camera is not drawn
 
 
@@ -108,7 +108,10 @@ class HeadCamera:
         self._frame = np.empty(shape, np.uint8)
         self._background = np.empty(shape, np.uint8)
         self._floor = np.empty(shape, np.uint8)
-        self._background_pose: tuple[np.ndarray, np.ndarray] | None = None
+        # The camera's pose depends on the head's joints only: the scene behind the objects is kept for them.
+        self._head = humanoid.index(HEAD_JOINTS)
+        self._last_head: list[float] | None = None
+        self._cached_head: list[float] | None = None
         self._sensor = Sensor(shape, noise_std=params.noise_std, blur=False, lighting_gain=1.0,
                               rng=np.random.default_rng(seed))
         colour = self._sensor.lowered  # everything is drawn in the colours the sensor's noise then lifts
@@ -117,7 +120,7 @@ class HeadCamera:
         # Each frame projects every point it needs in one call (per-shape numpy calls, not pixels,
         # were most of the time): the objects' outlines (bottom and top discs about the centre on
         # the table, in the order puck, robot paddle, person paddle), their paths' ends, the arm's
-        # shapes' outlines (each padded to the same count so one einsum places them all).
+        # shapes' outlines (each padded to the same count so one batched product places them all).
         t = table
         objects = [(t.puck_radius, t.puck_height, params.puck_bgr), (t.mallet_radius, t.mallet_height, params.robot_paddle_bgr),
                    (t.mallet_radius, t.mallet_height, params.person_paddle_bgr)]
@@ -158,8 +161,8 @@ class HeadCamera:
         """Pixels and depths of table-frame points, seen from the head at these joints."""
         return self.camera.project_many(*self.camera_pose(joints_q), np.asarray(points, dtype=float).reshape(-1, 3))
 
-    def _draw_background(self, rotation_cw: np.ndarray, position: np.ndarray) -> None:
-        np.copyto(self._background, self._floor)
+    def _draw_background(self, image: np.ndarray, rotation_cw: np.ndarray, position: np.ndarray) -> None:
+        np.copyto(image, self._floor)
         optical = (self._scenery - position) @ rotation_cw.T
         with np.errstate(divide='ignore', invalid='ignore'):
             fixed = _fixed(self.camera.project_optical(optical))
@@ -167,11 +170,11 @@ class HeadCamera:
         nearest = np.minimum.reduceat(optical[:, 2], self._scenery_starts).tolist()
         for (start, end), near, (bgr, line) in zip(self._scenery_parts, nearest, self._scenery_colours, strict=True):
             if near > _NEAR:
-                cv2.fillConvexPoly(self._background, fixed[start:end], bgr, line, _SHIFT)
+                cv2.fillConvexPoly(image, fixed[start:end], bgr, line, _SHIFT)
                 continue
             clipped = _clip_near(optical[start:end])
             if len(clipped) >= 3:
-                cv2.fillConvexPoly(self._background, _fixed(self.camera.project_optical(clipped)), bgr, line, _SHIFT)
+                cv2.fillConvexPoly(image, _fixed(self.camera.project_optical(clipped)), bgr, line, _SHIFT)
         self.backgrounds_drawn += 1
 
     def render(self, joints_q: np.ndarray, puck: PuckLike | None, robot_paddle: PaddleLike | None,
@@ -181,21 +184,26 @@ class HeadCamera:
         The states are the scene at mid-exposure of the frame taken at ``time_s`` (which only names
         the frame: the states carry the motion). The returned array is reused by the next call.
         """
-        rotation_cw, position = pose = self.camera_pose(joints_q)
-        cached = self._background_pose
-        if (cached is None or np.abs(cached[0] - rotation_cw).max() > _SAME_POSE
-                or np.abs(cached[1] - position).max() > _SAME_POSE):
-            self._draw_background(rotation_cw, position)
-            self._background_pose = pose
+        rotation_cw, position = self.camera_pose(joints_q)
         frame = self._frame
-        np.copyto(frame, self._background)
+        head = joints_q[self._head].tolist()
+        last, self._last_head = self._last_head, head
+        if last is None or max(abs(a - b) for a, b in zip(head, last, strict=True)) > _SAME_POSE:
+            # Moving: the scene is drawn straight into the frame (a copy less); once the head stops
+            # it is drawn once more, into the cache that the following frames copy.
+            self._draw_background(frame, rotation_cw, position)
+            self._cached_head = None
+        else:
+            if self._cached_head != head:
+                self._draw_background(self._background, rotation_cw, position)
+                self._cached_head = head
+            np.copyto(frame, self._background)
         states = (puck, robot_paddle, person_paddle)
         half = self.params.exposure_s / 2
-        motion = np.array([(0.0, 0.0, 0.0, 0.0, 0.0) if s is None else (s.x, s.y, getattr(s, 'z', 0.0), s.vx * half,
-                                                                        s.vy * half) for s in states])
-        centres, half_paths = motion[:, :3], np.column_stack((motion[:, 3:], np.zeros(3)))
+        centres = np.array([(0.0, 0.0, 0.0) if s is None else (s.x, s.y, getattr(s, 'z', 0.0)) for s in states])
+        half_paths = np.array([(0.0, 0.0, 0.0) if s is None else (s.vx * half, s.vy * half, 0.0) for s in states])
         rotations, translations = zip(*self.humanoid.visual_placements(joints_q, ARM_LINKS), strict=True)
-        arm = np.einsum('sij,spj->spi', np.array(rotations), self._arm_outlines) + np.array(translations)[:, None, :]
+        arm = self._arm_outlines @ np.array(rotations).transpose(0, 2, 1) + np.array(translations)[:, None, :]
         world = np.concatenate(((self._object_outlines + centres[:, None, :]).reshape(-1, 3), centres - half_paths,
                                 centres + half_paths, arm.reshape(-1, 3)))
         optical = (world - position) @ rotation_cw.T
