@@ -135,6 +135,9 @@ class Humanoid:
     def frame_poses(self, q: np.ndarray, frames: Sequence[str]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Rotation and translation of each frame in ``table`` (the URDF's root) for configuration ``q``."""
         pin.framesForwardKinematics(self.model, self._data, q)
+        return self._frame_poses(frames)
+
+    def _frame_poses(self, frames: Sequence[str]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         poses = {}
         for frame in frames:
             placement = self._data.oMf[self.frame_id(frame)]
@@ -144,7 +147,7 @@ class Humanoid:
     def visuals(self, q: np.ndarray, links: Sequence[str]) -> list[Shape]:
         """The visual shapes of ``links`` for configuration ``q`` (what a camera sees of the robot)."""
         shapes = []
-        for i, (rotation, translation) in zip(self._visual_indices(links), self.visual_placements(q, links), strict=True):
+        for i, (rotation, translation) in zip(self._visual_indices(links), self.visual_placements(q, links)[0], strict=True):
             item = self._visual.geometryObjects[i]
             link, geometry = self.model.frames[item.parentFrame].name, item.geometry
             if hasattr(geometry, 'halfSide'):
@@ -157,16 +160,18 @@ class Humanoid:
             shapes.append(Shape(link=link, kind=kind, rotation=rotation, translation=translation, half_extents=half))
         return shapes
 
-    def visual_placements(self, q: np.ndarray, links: Sequence[str]) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Rotation and translation in ``table`` of each of :meth:`visuals`' shapes, in its order.
+    def visual_placements(self, q: np.ndarray, links: Sequence[str], frames: Sequence[str] = ()
+                          ) -> tuple[list[tuple[np.ndarray, np.ndarray]], dict[str, tuple[np.ndarray, np.ndarray]]]:
+        """Rotation and translation in ``table`` of each of :meth:`visuals`' shapes, in its order, and :meth:`frame_poses`.
 
-        A renderer learns the shapes once and asks only where they are each frame: building the
-        shapes anew is most of the cost.
+        A renderer learns the shapes once and asks only where they are each frame (building the
+        shapes anew is most of the cost), and where its camera's frame is, from the same kinematics.
         """
         pin.framesForwardKinematics(self.model, self._data, q)
         pin.updateGeometryPlacements(self.model, self._data, self._visual, self._visual_data)
         placements = self._visual_data.oMg
-        return [(placements[i].rotation.copy(), placements[i].translation.copy()) for i in self._visual_indices(links)]
+        shapes = [(placements[i].rotation.copy(), placements[i].translation.copy()) for i in self._visual_indices(links)]
+        return shapes, self._frame_poses(frames)
 
     def _visual_indices(self, links: Sequence[str]) -> list[int]:
         key = tuple(links)

@@ -184,7 +184,9 @@ class HeadCamera:
         The states are the scene at mid-exposure of the frame taken at ``time_s`` (which only names
         the frame: the states carry the motion). The returned array is reused by the next call.
         """
-        rotation_cw, position = self.camera_pose(joints_q)
+        shapes, frames = self.humanoid.visual_placements(joints_q, ARM_LINKS, (_OPTICAL,))
+        rotation, position = frames[_OPTICAL]
+        rotation_cw = rotation.T
         frame = self._frame
         head = joints_q[self._head].tolist()
         last, self._last_head = self._last_head, head
@@ -202,17 +204,18 @@ class HeadCamera:
         half = self.params.exposure_s / 2
         centres = np.array([(0.0, 0.0, 0.0) if s is None else (s.x, s.y, getattr(s, 'z', 0.0)) for s in states])
         half_paths = np.array([(0.0, 0.0, 0.0) if s is None else (s.vx * half, s.vy * half, 0.0) for s in states])
-        rotations, translations = zip(*self.humanoid.visual_placements(joints_q, ARM_LINKS), strict=True)
+        rotations, translations = zip(*shapes, strict=True)
         arm = self._arm_outlines @ np.array(rotations).transpose(0, 2, 1) + np.array(translations)[:, None, :]
         world = np.concatenate(((self._object_outlines + centres[:, None, :]).reshape(-1, 3), centres - half_paths,
                                 centres + half_paths, arm.reshape(-1, 3)))
         optical = (world - position) @ rotation_cw.T
-        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-            pixels = self.camera.project_optical(optical)
-            fixed = _fixed(pixels)
+        depth = optical[:, 2].copy()
+        # What is nearer than the near plane is not drawn; kept off zero depth, it projects without overflow.
+        np.maximum(optical[:, 2], _NEAR / 2, out=optical[:, 2])
+        pixels = self.camera.project_optical(optical)
+        fixed = _fixed(pixels)
         outline, objects = 2 * _EDGE, len(states)
         arm_at = objects * (outline + 2)
-        depth = optical[:, 2]
         nearest_object = depth[:objects * outline].reshape(objects, outline).min(axis=1).tolist()
         nearest_arm = depth[arm_at:].reshape(-1, outline).min(axis=1).tolist()
         ends = pixels[objects * outline:arm_at].tolist()
