@@ -2,8 +2,9 @@
 # ROS's camera_calibration tools. hockey_sim renders with these intrinsics and publishes them as
 # /camera/camera_info; replace them with the calibration of the real camera.
 # A wide lens (fx 320 px: 90 x 74 degrees): from the head, 0.70 m above the table at its end, the whole
-# table is in view at the head's nominal tilt (0.9 rad), and at least four of its six markers stay in
-# view over the pan/tilt range lfo_sim_bridge.hockey.render documents.
+# table is in view at the head's nominal tilt (0.9 rad), and at least five of its six markers
+# (config/hockey/vision.yaml) stay in view over the head's play range (pan +-0.6, tilt 0.5-1.2 rad:
+# lfo_sim_bridge.hockey.vision_check; benchmarks/hockey_vision.py prints the counts).
 image_width: 640
 image_height: 480
 camera_name: head_camera
