@@ -3,7 +3,8 @@
 Per image: refresh the surface calibration from the markers (every ``calibration_period_s``; 0: every
 image, for a camera that moves),
 then for each object search a small window around where its filter predicts it, falling back to
-the whole image (found at a quarter of the resolution, measured in full) when it is not there;
+the whole image (found at a quarter of the resolution, measured in full) when it is not there, in
+which case its filter restarts where it is found rather than average two places;
 map the blob's centroid through the plane at the object's centre height; and fuse it in that
 object's constant-velocity Kalman filter. An
 estimate is only ever produced from the image it is stamped with: an object not seen in a frame
@@ -49,6 +50,10 @@ class ObjectSpec:
     max_area_px: float = 5000.0
     max_aspect: float = MAX_ASPECT
     """Longest blob to width: more than a disc's 1 where the camera sees the object's plane obliquely."""
+    disc_radius_m: float = 0.0
+    """The radius of the disc the camera sees of the object (a puck's top face), if it is one; 0: not
+    known. Known, the blob's centroid is corrected for perspective and a blob smaller than
+    ``min_visible`` of the disc's image is taken for the object partly hidden: no estimate from it."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,6 +71,11 @@ class TrackerParams:
     None: four corner markers, by the image corner they are in (a camera looking straight down)."""
     min_markers: int = 3
     """The fewest markers a mapping is made from: 3 solves the pose from three (P3P) when one of four is hidden."""
+    marker_radius_m: float = 0.0
+    """The markers' radius, if they are discs; 0: not known. Known, their centroids are corrected for
+    perspective and a marker partly hidden is not used (:mod:`lfo_vision.calibration`)."""
+    min_visible: float = 0.9
+    """The least fraction of a disc's image (marker or object of known radius) a blob must cover to be used."""
     objects: tuple[ObjectSpec, ...]
     calibration_period_s: float = 0.05
     lost_after_s: float = 0.1
@@ -103,7 +113,8 @@ class BlobTracker:
         self._calibrator = SurfaceCalibrator(
             markers=params.markers, colour=params.marker_colour, lens=lens,
             min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
-            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px)
+            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px,
+            marker_radius=params.marker_radius_m, min_visible=params.min_visible)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,
@@ -145,20 +156,24 @@ class BlobTracker:
 
         states, lost, found, full_searches = [], [], [], 0
         for track in self._tracks:
-            seen = None
+            seen, elsewhere = None, False
             if calibration is not None:
                 seen = self._search_window(bgr, track, calibration, stamp_ns)
                 if seen is None:
                     full_searches += 1
                     seen = self._search_whole(bgr, coarse_image(), track)
-            if seen is None:
+                    elsewhere = seen is not None and track.filter.initialised
+            position = None if seen is None else self._to_surface(calibration, track.spec, seen)
+            if position is None:
                 unseen_ns = stamp_ns - (track.last_seen_ns or 0)
                 if not track.lost and unseen_ns > self.params.lost_after_s * 1e9:
                     track.lost = True
                     track.filter.reset()
                     lost.append(track.spec.name)
                 continue
-            x, y = self._to_surface(calibration, track.spec, seen)
+            x, y = position
+            if elsewhere:  # not where its filter had it (put there by hand, knocked away): start again there
+                track.filter.reset()
             track_dt = 0.0 if track.last_seen_ns is None else (stamp_ns - track.last_seen_ns) / 1e9
             if track.lost:
                 found.append(track.spec.name)
@@ -174,10 +189,19 @@ class BlobTracker:
                               markers_seen=calibration.markers_seen if calibration else 0,
                               full_frame_searches=full_searches, seconds=time.perf_counter() - started)
 
-    @staticmethod
-    def _to_surface(calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float]:
+    def _to_surface(self, calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float] | None:
+        """The object's position on the surface from its blob; None if the blob is a disc partly hidden."""
         assert calibration is not None
-        return calibration.image_to_surface(blob.u, blob.v, height=spec.radius_m)
+        x, y = calibration.image_to_surface(blob.u, blob.v, height=spec.radius_m)
+        if spec.disc_radius_m <= 0:
+            return x, y
+        # The shift of the disc's centroid from its centre's image barely changes over the few
+        # millimetres it moves the estimate, so it is taken where the uncorrected centroid maps.
+        u, v, area = calibration.disc_image(x, y, spec.disc_radius_m, height=spec.radius_m)
+        if not blob.area >= self.params.min_visible * area:  # NaN (a degenerate mapping) is no disc either
+            return None
+        centre_u, centre_v = calibration.surface_to_image(x, y, height=spec.radius_m)
+        return calibration.image_to_surface(blob.u - (u - centre_u), blob.v - (v - centre_v), height=spec.radius_m)
 
     def _search_window(self, bgr: np.ndarray, track: _Track, calibration: SurfaceCalibration, stamp_ns: int) -> Blob | None:
         """The object near where its filter predicts it now, or None."""
