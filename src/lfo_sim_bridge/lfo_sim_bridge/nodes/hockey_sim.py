@@ -64,8 +64,9 @@ from lfo_sim_bridge.camera import Pinhole
 from lfo_sim_bridge.device_link import UdpPeer
 from lfo_sim_bridge.hockey.cell import CellParams, SimulatedHockeyCell, Snapshot
 from lfo_sim_bridge.hockey.person import PersonParams
-from lfo_sim_bridge.hockey.render import HeadCamera, HeadCameraParams
+from lfo_sim_bridge.hockey.render import HeadCameraParams
 from lfo_sim_bridge.hockey.rules import PERSON, ROBOT, RulesParams
+from lfo_sim_bridge.hockey.vision_check import Cell
 from lfo_sim_bridge.lockstep import AnswerWait
 from lfo_sim_bridge.pacing import FramePacer
 from lfo_vision.camera_info import CalibrationError, calibration_to_msg, load_calibration
@@ -131,7 +132,7 @@ class HockeySimNode(Node):
             table = load_table(_config_file(config, 'table'))
             urdf = _config_file(config, 'urdf')
             humanoid = Humanoid(urdf)
-            markers = load_tracker_params(_config_file(config, 'vision')).markers
+            tracker = load_tracker_params(_config_file(config, 'vision'))
             calibration = load_calibration(_config_file(config, 'camera_calibration'))
         except (TableError, ModelError, CalibrationError, OSError, ValueError) as error:
             raise ParameterError(str(error)) from None
@@ -139,8 +140,9 @@ class HockeySimNode(Node):
             peer = UdpPeer(*udp_endpoint(config['controller_address']))
         except (ValueError, OSError) as error:
             raise ParameterError(f"parameter 'controller_address': {error}") from None
-        camera = HeadCamera(table, humanoid, Pinhole.from_calibration(calibration), markers=markers,
-                            params=HeadCameraParams(noise_std=config['image_noise']), seed=config['seed'] + 2)
+        # The markers drawn where and as large as the tracker expects them (the vision file says).
+        camera = Cell(table=table, humanoid=humanoid, camera=Pinhole.from_calibration(calibration), tracker=tracker,
+                      urdf=urdf).head_camera(HeadCameraParams(noise_std=config['image_noise']), seed=config['seed'] + 2)
         try:
             params = CellParams(rules=RulesParams(first_server=config['first_server'], serve_delay_s=config['serve_delay_s'],
                                                   side_limit_s=config['side_limit_s']),
