@@ -76,6 +76,16 @@ class LinkSupervisor(Generic[T]):
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
+    def figures(self) -> dict[str, object]:
+        """The link's counts for a driver's diagnostics: where it is, frames received, what was lost on the way."""
+        decoder = self.decoder
+        values: dict[str, object] = {'link': self.link.name, 'frames': self.frames, 'dropped_frames': decoder.dropped,
+                                     'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost,
+                                     'late_frames': decoder.sequence.late}
+        if not self.up:
+            values['reason'] = self.reason
+        return values
+
     def start(self, name: str = 'device_link') -> None:
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()

@@ -247,12 +247,8 @@ class ArmDriverNode(Node):
     # -- health --------------------------------------------------------------------------------------------
     def _link_health(self) -> Health:
         link = self._link
-        decoder = link.decoder
-        values = {'address': link.link.name, 'state_frames': link.frames, 'dropped_frames': decoder.dropped,
-                  'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost, 'late_frames': decoder.sequence.late,
-                  'stale_frames_skipped': self._skipped}
+        values = {**link.figures(), 'stale_frames_skipped': self._skipped}
         if not link.up:
-            values['reason'] = link.reason
             return Health(level=Level.ERROR, message='link to the joint controller is down: arm held', values=values)
         return Health(level=Level.OK, message='joint controller answering', values=values)
 

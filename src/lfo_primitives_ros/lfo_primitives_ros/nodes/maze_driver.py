@@ -222,12 +222,8 @@ class MazeDriverNode(Node):
 
     # -- health ----------------------------------------------------------------------------------------
     def _link_health(self) -> Health:
-        link = self._link
-        decoder = link.decoder
-        values = {'port': link.link.name, 'status_frames': link.frames, 'dropped_frames': decoder.dropped,
-                  'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost, 'late_frames': decoder.sequence.late}
-        if not link.up:
-            values['reason'] = link.reason
+        values = self._link.figures()
+        if not self._link.up:
             return Health(level=Level.ERROR, message='link to the motor board is down: motors off', values=values)
         return Health(level=Level.OK, message='motor board answering', values=values)
 
