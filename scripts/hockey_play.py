@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -25,7 +26,7 @@ from pathlib import Path
 
 import rclpy
 import yaml
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.qos import qos_profile
@@ -128,11 +129,12 @@ def main() -> None:
         try:
             while cell.poll() is None:
                 executor.spin_once(timeout_sec=0.05)
-        except KeyboardInterrupt:
-            cell.terminate()
+        except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C: stop the cell, report what was played
+            cell.send_signal(signal.SIGINT)
             cell.wait()
-        for _ in range(20):  # what is still on its way
-            executor.spin_once(timeout_sec=0.05)
+        else:
+            for _ in range(20):  # what is still on its way
+                executor.spin_once(timeout_sec=0.05)
     print(f'\n{args.minutes:g} simulated minutes, seed {args.seed}, in {time.monotonic() - started:.0f} s of wall time\n')
     print(watcher.report())
     node.destroy_node()
