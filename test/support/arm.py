@@ -6,7 +6,6 @@ of a socket, so a test steps the whole loop at the controller's 500 Hz in simula
 
 from __future__ import annotations
 
-import functools
 import math
 import select
 import threading
@@ -16,13 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from lfo_primitives_ros.devices.framing import FrameDecoder
-from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, PaddleTrajectory, Workspace
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, PaddleTrajectory
 from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, JointSetpoints
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
-from lfo_sim_bridge.device_link import UdpPeer
+from lfo_sim_bridge.device_link import MemoryPeer, UdpPeer
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
+from lfo_sim_bridge.hockey.play import arm_model
 
 __all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'SimulatedArm', 'enabled_loop', 'fuzz', 'humanoid',
            'kinematics', 'reachability']
@@ -30,57 +30,17 @@ __all__ = ['URDF', 'ControllerThread', 'IdealServos', 'Loop', 'MemoryPeer', 'Sim
 URDF = Path(__file__).resolve().parents[2] / 'config' / 'hockey' / 'humanoid.urdf'
 
 
-@functools.cache
 def humanoid() -> Humanoid:
-    return Humanoid(URDF)
+    return arm_model(str(URDF), ArmDriverParams())[0]
 
 
-@functools.cache
 def kinematics() -> ArmKinematics:
-    return ArmKinematics(humanoid())
+    return arm_model(str(URDF), ArmDriverParams())[1]
 
 
-@functools.cache
 def reachability() -> Reachability:
     """The default driver's workspace map, computed once per test process (a few seconds)."""
-    workspace = Workspace(ArmDriverParams(), kinematics(), reachability=_placeholder())
-    return Reachability.compute(kinematics(), workspace.x_range, workspace.y_range, ArmDriverParams().reach_spacing_m)
-
-
-def _placeholder() -> Reachability:
-    return Reachability((0.0, 0.02), (0.0, 0.02), 0.02, np.ones((2, 2), dtype=bool), np.zeros((2, 2, 7)))
-
-
-class MemoryPeer:
-    """The controller's end of a link that is a pair of byte lists; ``unplug`` drops both ways."""
-
-    address = 'memory'
-
-    def __init__(self) -> None:
-        self.to_controller: list[bytes] = []
-        self.to_driver: list[bytes] = []
-        self.connected = True
-
-    def plug(self) -> None:
-        self.connected = True
-
-    def unplug(self) -> None:
-        self.connected = False
-
-    def fileno(self) -> int | None:
-        return None
-
-    def read(self) -> bytes:
-        data = b''.join(self.to_controller)
-        self.to_controller.clear()
-        return data
-
-    def write(self, data: bytes) -> None:
-        if self.connected:
-            self.to_driver.append(data)
-
-    def close(self) -> None:
-        self.connected = False
+    return arm_model(str(URDF), ArmDriverParams())[2]
 
 
 class IdealServos:

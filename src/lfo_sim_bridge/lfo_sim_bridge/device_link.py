@@ -11,6 +11,9 @@ udev gives real devices stable names), so the driver's ``port`` parameter is the
 on the real cell and here. ``unplug`` and ``plug`` emulate a cable pulled and put back: the link
 disappears, the driver's reads fail, and a new device appears at the same path. Writes never
 block: bytes sent while nobody reads are dropped, as on a serial line.
+
+:class:`MemoryPeer` is a link of no transport at all, for a driver core in the same process (tests,
+the in-process games): the bytes are the protocol's, passed as lists of datagrams.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from typing import Protocol
 
 from lfo_primitives_ros.devices.link import udp_endpoint
 
-__all__ = ['EmulatedPeer', 'PtyLink', 'UdpPeer', 'peer_from_address']
+__all__ = ['EmulatedPeer', 'MemoryPeer', 'PtyLink', 'UdpPeer', 'peer_from_address']
 
 
 class EmulatedPeer(Protocol):
@@ -62,6 +65,41 @@ class EmulatedPeer(Protocol):
 
     def close(self) -> None:
         ...
+
+
+class MemoryPeer:
+    """The device's end of a link that is a pair of datagram lists; ``unplug`` drops both ways.
+
+    The driver's side reads ``to_driver`` (and clears it) and appends its answers to ``to_controller``.
+    """
+
+    address = 'memory'
+
+    def __init__(self) -> None:
+        self.to_controller: list[bytes] = []
+        self.to_driver: list[bytes] = []
+        self.connected = True
+
+    def plug(self) -> None:
+        self.connected = True
+
+    def unplug(self) -> None:
+        self.connected = False
+
+    def fileno(self) -> int | None:
+        return None
+
+    def read(self) -> bytes:
+        data = b''.join(self.to_controller)
+        self.to_controller.clear()
+        return data
+
+    def write(self, data: bytes) -> None:
+        if self.connected:
+            self.to_driver.append(data)
+
+    def close(self) -> None:
+        self.connected = False
 
 
 class PtyLink:

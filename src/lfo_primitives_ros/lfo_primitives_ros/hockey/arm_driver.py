@@ -39,11 +39,13 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import lsq_linear
 
+from lfo_msgs_py.values import PaddlePoint
 from lfo_primitives_ros.hockey.arm_protocol import (
     JOINTS,
     ControllerFlags,
@@ -141,6 +143,12 @@ class PaddleTrajectory:
     times: np.ndarray
     positions: np.ndarray
     velocities: np.ndarray
+
+    @classmethod
+    def from_points(cls, points: Sequence[PaddlePoint]) -> PaddleTrajectory:
+        """The command of a player's points (:class:`lfo_msgs_py.values.PaddlePoint`, times from the command's start)."""
+        return cls(np.array([p.time_s for p in points]), np.array([[p.x, p.y] for p in points]),
+                   np.array([[p.vx, p.vy] for p in points]))
 
 
 class Workspace:

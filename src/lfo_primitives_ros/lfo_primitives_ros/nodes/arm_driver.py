@@ -279,9 +279,7 @@ def _trajectory(msg: MultiDOFJointTrajectory) -> PaddleTrajectory:
     decoded = codecs.paddle_trajectory_from_msg(msg)
     if decoded.frame_id != frames.TABLE:
         raise codecs.EncodingError(f"frame {decoded.frame_id!r}: paddle commands are in the '{frames.TABLE}' frame")
-    points = decoded.points
-    return PaddleTrajectory(np.array([p.time_s for p in points]), np.array([[p.x, p.y] for p in points]),
-                            np.array([[p.vx, p.vy] for p in points]))
+    return PaddleTrajectory.from_points(decoded.points)
 
 
 def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
