@@ -122,7 +122,7 @@ class _Puck:
 
 
 def test_the_person_reacts_to_what_they_saw_a_reaction_time_ago(table) -> None:
-    """A puck that starts coming at 2 m/s is defended only after the delay; a fresh person idles till then."""
+    """A puck that starts coming at 3 m/s (too fast to hit) is defended only after the delay; a fresh person idles till then."""
     for seed in range(5):
         person = ScriptedPerson(table, seed=seed)
         person.act(0.0, _Puck(-0.5, 0.0, 0.0, 0.0))
@@ -130,6 +130,6 @@ def test_the_person_reacts_to_what_they_saw_a_reaction_time_ago(table) -> None:
         while person.kind == 'idle':
             t += 0.001
             assert t < 0.5
-            person.act(t, _Puck(-0.5 + 2.0 * (t - 0.01), 0.0, 2.0, 0.0) if t >= 0.01 else _Puck(-0.5, 0.0, 0.0, 0.0))
+            person.act(t, _Puck(-0.5 + 3.0 * (t - 0.01), 0.0, 3.0, 0.0) if t >= 0.01 else _Puck(-0.5, 0.0, 0.0, 0.0))
         assert person.kind == 'defend_goal'
         assert 0.15 <= t - 0.01 <= 0.25 + 1.0 / 60 + 0.002

@@ -2,15 +2,23 @@
 
 It plays with the paper's five primitives, chosen by the situation as it sees it:
 
-- ``straight_shot``: a slow puck in reach, in front of the goal: hit it straight at the robot's goal;
+- ``straight_shot``: hit the puck straight at the robot's goal;
 - ``bank_shot``: the same, off a side rim: the aim is the goal's mirror image in the rim, corrected
   for the rim turning the puck (it keeps more of its speed along the rim than across it), so the
   puck comes off the rim into the goal. Most shots are bank shots, as in the paper (108 of 152);
-- ``defend_goal``: the puck comes fast: stand on the line between where it will arrive and the goal,
-  giving way as it arrives so that it comes off the mallet slowly enough to be played;
+- ``defend_goal``: the puck comes too fast to be hit, or nowhere the hand can meet it: stand on the
+  line between where it will arrive and the goal, giving way as it arrives so that it comes off the
+  mallet slowly enough to be played;
 - ``slow_puck``: a slow puck the person cannot shoot from where it is (against a rim, behind the
   mallet's reach): push it out into the middle of their half, from where the next shot goes;
 - ``idle``: the puck is on the robot's half: wait in front of the own goal.
+
+A shot is played as a person plays it, at a moving puck as well as at one at rest: the person picks
+the earliest moment their hand can be set behind the puck's predicted place in the shot zone (a puck
+coming at them is met, not first stopped), sets there, and drives through the puck just in time to
+meet it. The stroke's line and speed allow for the puck's own motion: the mallet's face is turned so
+that the puck comes off it towards the aim (the bounce off a mallet reflects the puck's speed relative
+to the mallet about the line of centres), at the speed the person meant to give it.
 
 What makes it a person rather than a controller: it sees the puck ``reaction_delay`` late (drawn
 for each look between ``reaction_delay_min_s`` and ``reaction_delay_max_s``) and extrapolates it to
@@ -69,11 +77,18 @@ class PersonParams:
     aim_noise_rad: float = 0.025
     """Standard deviation of the shot's direction about the aim."""
     strike_speed: tuple[float, float] = (1.4, 2.2)
-    """Range of the hand's speed through the puck in a shot (m/s); the puck leaves faster."""
+    """Range of the hand's speed through a puck at rest in a shot (m/s); the puck leaves faster. At a moving
+    puck the hand's speed is what sends the puck off at the same speed as from rest."""
     push_speed: float = 1.0
     """The hand's speed through the puck when pushing a slow puck out (m/s)."""
-    shoot_below_speed: float = 1.0
-    """A puck slower than this on the person's half is played (shot or pushed); faster, it is defended."""
+    shoot_below_speed: float = 2.5
+    """A puck slower than this is shot (or pushed) where the hand can meet it in time; faster, it is defended."""
+    slow_speed: float = 0.5
+    """A puck slower than this that cannot be shot from where it goes is pushed out (m/s)."""
+    mallet_restitution: float = 0.8
+    """The person's feel for how the puck comes off their mallet (normal speed out / in)."""
+    intercept_horizon_s: float = 1.2
+    """How far ahead the person looks for a place to meet the puck (s)."""
     shot_zone_x: tuple[float, float] = (0.15, 0.78)
     """Where on x a puck can be shot from (m, the person's half); elsewhere it is pushed out first."""
     rim_margin: float = 0.06
@@ -134,15 +149,30 @@ class _Strike:
 
     kind: str
     side: int
-    speed: float
+    out_speed: float
+    """The speed the person means the puck to leave the mallet at (m/s)."""
     started_s: float
     aim_y: float
     """Where in the goal the strike is aimed (m)."""
     error_rad: float
     """How far off the aim the person's strike goes, drawn once: a person's error is in the stroke."""
+    meet_s: float = 0.0
+    """When the mallet is to meet the puck (s)."""
     striking_s: float | None = None
+    speed: float = 0.0
+    """The hand's speed through the puck (m/s)."""
     direction: tuple[float, float] = (0.0, 0.0)
     through: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class _Meeting:
+    """How the hand is to meet the puck: where the puck will be, the stroke's line and speed, where the hand sets."""
+
+    puck: PuckBelief
+    direction: tuple[float, float]
+    speed: float
+    setup: tuple[float, float]
 
 
 @dataclass(slots=True)
@@ -164,6 +194,8 @@ class _State:
     kind: str = 'idle'
     step: int = -1
     strike: _Strike | None = None
+    choice: tuple[str, int] | None = None
+    """The shot the person has in mind for the next chance (kind, rim): drawn once, kept until played."""
     goal: tuple[float, float] = (0.0, 0.0)
     goal_velocity: tuple[float, float] = (0.0, 0.0)
     seen: deque[_Seen] = field(default_factory=deque)
@@ -253,13 +285,15 @@ class ScriptedPerson:
             # goal and wait to see where the puck went, still in the stroke they made.
             state.goal, state.goal_velocity = (p.defence_x, 0.0), (0.0, 0.0)
             return
-        if puck is None or (puck.vx <= 0.3 and (puck.x < 0.0 or puck.speed >= p.shoot_below_speed)):
+        if puck is None or (puck.x < 0.0 and puck.vx <= 0.3):
             self._wait(time_s)  # the puck is the robot's, or on its way there
-        elif puck.x < 0.0 or puck.speed >= p.shoot_below_speed:
+            return
+        if puck.speed < p.shoot_below_speed and self._start_strike(time_s, puck):
+            return
+        if puck.vx > 0.0 or puck.x < 0.0 or puck.speed >= p.slow_speed:
             self._defend(time_s, puck)
         else:
-            in_zone = p.shot_zone_x[0] <= puck.x <= p.shot_zone_x[1] and abs(puck.y) <= self.model.half_width - p.rim_margin
-            self._start_strike(time_s, puck, shoot=in_zone)
+            self._wait(time_s)
 
     def _wait(self, time_s: float) -> None:
         self._intend(time_s, 'idle')
@@ -282,26 +316,108 @@ class ScriptedPerson:
             state.goal = (self._x_max, goal_y + (puck.vy / puck.vx) * (self._x_max - p.defence_x))
             state.goal_velocity = (give * puck.vx, give * puck.vy)
 
-    def _start_strike(self, time_s: float, puck: PuckBelief, *, shoot: bool) -> None:
+    def _choose(self, puck: PuckBelief) -> tuple[str, int]:
+        """The shot the person has in mind: straight or bank (off which rim), by where the puck is."""
         p = self.params
-        side = 0
-        if not shoot:
-            kind, speed = 'slow_puck', p.push_speed
-        else:
-            straight = p.straight_share_centre if abs(puck.y) < p.centre_band else p.straight_share_side
-            kind = 'straight_shot' if self._rng.random() < straight else 'bank_shot'
-            if kind == 'bank_shot':
-                near = 1 if puck.y >= 0.0 else -1
-                side = near if self._rng.random() < p.near_rim_bank_share else -near
-            speed = float(self._rng.uniform(*p.strike_speed))
-        self._intend(time_s, kind, new_instance=True)
-        self._state.strike = _Strike(kind=kind, side=side, speed=speed, started_s=time_s,
-                                     aim_y=float(self._rng.uniform(-p.aim_spread, p.aim_spread)),
-                                     error_rad=float(self._rng.normal(0.0, p.aim_noise_rad)))
-        self._continue_strike(time_s, puck, self._state.strike)
+        straight = p.straight_share_centre if abs(puck.y) < p.centre_band else p.straight_share_side
+        if self._rng.random() < straight:
+            return 'straight_shot', 0
+        near = 1 if puck.y >= 0.0 else -1
+        return 'bank_shot', near if self._rng.random() < p.near_rim_bank_share else -near
+
+    def _start_strike(self, time_s: float, puck: PuckBelief) -> bool:
+        """Begin a shot, or a push of a slow puck, if the hand can meet the puck in time; False if it cannot."""
+        p = self.params
+        state = self._state
+        if state.choice is None:
+            state.choice = self._choose(puck)
+        kind, side = state.choice
+        strike = _Strike(kind=kind, side=side, out_speed=self._out_speed(float(self._rng.uniform(*p.strike_speed))),
+                         started_s=time_s, aim_y=float(self._rng.uniform(-p.aim_spread, p.aim_spread)),
+                         error_rad=float(self._rng.normal(0.0, p.aim_noise_rad)))
+        meet_s = self._earliest_meeting(time_s, puck, strike)
+        if meet_s is None and puck.speed < p.slow_speed:
+            strike.kind, strike.side, strike.out_speed = 'slow_puck', 0, self._out_speed(p.push_speed)
+            meet_s = self._earliest_meeting(time_s, puck, strike)
+        if meet_s is None:
+            return False
+        strike.meet_s = meet_s
+        self._intend(time_s, strike.kind, new_instance=True)
+        state.strike = strike
+        self._continue_strike(time_s, puck, strike)
+        return True
+
+    def _out_speed(self, hand_speed: float) -> float:
+        """The puck's speed off a mallet moving at ``hand_speed`` into it at rest."""
+        return (1.0 + self.params.mallet_restitution) * hand_speed
+
+    def _in_zone(self, kind: str, puck: PuckBelief) -> bool:
+        p = self.params
+        if kind == 'slow_puck':
+            return puck.x >= 0.0
+        return p.shot_zone_x[0] <= puck.x <= p.shot_zone_x[1] and abs(puck.y) <= self.model.half_width - p.rim_margin
+
+    def _meeting(self, strike: _Strike, ahead: PuckBelief) -> _Meeting | None:
+        """The stroke that sends the puck, as it will be (``ahead``), off towards the aim; None if the hand cannot set for it.
+
+        The puck leaves a mallet moving at ``s`` along the line of centres ``n`` with
+        ``v + (1 + e) (s - v.n) n``: for it to leave along the aim ``d`` at speed ``w``, ``n`` is
+        ``w d - v`` normalised and ``s = |w d - v| / (1 + e) + v.n``.
+        """
+        p = self.params
+        dx, dy = self._aim(strike, (ahead.x, ahead.y))
+        wx, wy = strike.out_speed * dx - ahead.vx, strike.out_speed * dy - ahead.vy
+        push = math.hypot(wx, wy)
+        nx, ny = wx / push, wy / push
+        speed = push / (1.0 + p.mallet_restitution) + ahead.vx * nx + ahead.vy * ny
+        if speed <= 0.2:
+            return None  # the puck would run into a hand held still
+        speed = min(speed, p.max_speed)
+        back = self._contact + p.wind_up
+        wanted = (ahead.x - nx * back, ahead.y - ny * back)
+        setup = self._inside(wanted)
+        if math.hypot(setup[0] - wanted[0], setup[1] - wanted[1]) > 0.01:
+            if strike.kind != 'slow_puck' or ahead.speed > 0.05:
+                return None  # no room behind the puck (a rim, the end)
+            # A puck at rest against a rim or the end: strike it from where the hand can be.
+            nx, ny = ahead.x - setup[0], ahead.y - setup[1]
+            norm = max(math.hypot(nx, ny), 1e-6)
+            nx, ny = nx / norm, ny / norm
+            setup = self._inside((ahead.x - nx * back, ahead.y - ny * back))
+        return _Meeting(ahead, (nx, ny), speed, setup)
+
+    def _drive_s(self, speed: float) -> float:
+        """The time the hand takes from rest at its set point to the puck, accelerating to ``speed``."""
+        p = self.params
+        a, run = 0.8 * p.max_acceleration, p.wind_up
+        if run <= speed * speed / (2.0 * a):
+            return math.sqrt(2.0 * run / a)
+        return speed / a + (run - speed * speed / (2.0 * a)) / speed
+
+    def _travel_s(self, to: tuple[float, float]) -> float:
+        """A generous guess of the time the hand takes to get to ``to`` and settle there."""
+        p = self.params
+        hand = self._hand
+        distance = math.hypot(to[0] - hand.x, to[1] - hand.y)
+        v, a = p.max_speed, 0.8 * p.max_acceleration
+        moving = 2.0 * math.sqrt(distance / a) if distance <= v * v / a else distance / v + v / a
+        return 1.2 * moving + 0.06 + 0.2 * math.hypot(hand.vx, hand.vy) / a * v
+
+    def _earliest_meeting(self, time_s: float, puck: PuckBelief, strike: _Strike) -> float | None:
+        """The earliest time the hand can be set behind the puck's place in the zone and drive through it."""
+        p = self.params
+        step = 0.02
+        for i in range(1, round(p.intercept_horizon_s / step) + 1):
+            ahead = self.model.predict(puck, i * step)
+            if not self._in_zone(strike.kind, ahead):
+                continue
+            meeting = self._meeting(strike, ahead)
+            if meeting is not None and self._travel_s(meeting.setup) + self._drive_s(meeting.speed) <= i * step:
+                return time_s + i * step
+        return None
 
     def _aim(self, strike: _Strike, puck: tuple[float, float]) -> tuple[float, float]:
-        """The direction to strike a puck at ``puck`` in, with the person's error: the aim is kept as the puck moves."""
+        """The direction to send a puck at ``puck`` in, with the person's error: the aim is kept as the puck moves."""
         p = self.params
         goal = (-self.table.length / 2, strike.aim_y)
         if strike.kind == 'bank_shot':
@@ -317,48 +433,57 @@ class ScriptedPerson:
         return c * ux - s * uy, s * ux + c * uy
 
     def _continue_strike(self, time_s: float, puck: PuckBelief, strike: _Strike) -> bool:
-        """Steer the hand through the strike's phases; False once the strike is over."""
+        """Steer the hand through the strike's phases; False once the strike is over (or given up)."""
         p = self.params
         state = self._state
         hand = self._hand
         if strike.striking_s is None:
-            if time_s - strike.started_s > 1.5 or puck.speed > p.shoot_below_speed * 1.5 or puck.x < 0.0:
+            left_s = strike.meet_s - time_s
+            if time_s - strike.started_s > 2.0 or (puck.x < 0.0 and puck.vx <= 0.0) or left_s < 0.0:
                 return False  # the puck got away before the hand was set: think again
-            # Set behind where the puck will be when the hand gets there, aiming from there.
-            to_go = math.hypot(puck.x - hand.x, puck.y - hand.y)
-            ahead = self.model.predict(puck, 0.1 + to_go / (0.6 * p.max_speed))
-            ux, uy = self._aim(strike, (ahead.x, ahead.y))
-            back = self._contact + p.wind_up
-            setup = self._inside((ahead.x - ux * back, ahead.y - uy * back))
-            if math.hypot(setup[0] - ahead.x, setup[1] - ahead.y) < back - 0.01:
-                # No room behind the puck (a rim, the end): strike it from where the hand can be.
-                ux, uy = ahead.x - setup[0], ahead.y - setup[1]
-                norm = max(math.hypot(ux, uy), 1e-6)
-                ux, uy = ux / norm, uy / norm
-                setup = self._inside((ahead.x - ux * back, ahead.y - uy * back))
+            ahead = self.model.predict(puck, left_s)
+            meeting = self._meeting(strike, ahead) if self._in_zone(strike.kind, ahead) else None
+            if meeting is None:
+                return False
+            setup, (ux, uy) = meeting.setup, meeting.direction
             # A hand on the wrong side of the puck goes round it, not through it.
-            in_front = (hand.x - ahead.x) * ux + (hand.y - ahead.y) * uy > -self._contact
-            blocked = in_front and abs((hand.x - ahead.x) * -uy + (hand.y - ahead.y) * ux) < self._contact + 0.02
+            now = puck
+            in_front = (hand.x - now.x) * ux + (hand.y - now.y) * uy > -self._contact
+            blocked = in_front and abs((hand.x - now.x) * -uy + (hand.y - now.y) * ux) < self._contact + 0.02
             if blocked:
                 nx, ny = -uy, ux
-                if (hand.x - ahead.x) * nx + (hand.y - ahead.y) * ny < 0.0:
+                if (hand.x - now.x) * nx + (hand.y - now.y) * ny < 0.0:
                     nx, ny = -nx, -ny
-                setup = self._inside((ahead.x + nx * (self._contact + 0.05) - ux * 0.02,
-                                      ahead.y + ny * (self._contact + 0.05) - uy * 0.02))
-            state.goal, state.goal_velocity = setup, (puck.vx, puck.vy)
-            steady = math.hypot(hand.vx - puck.vx, hand.vy - puck.vy) < 0.4
-            if not blocked and steady and math.hypot(hand.x - setup[0], hand.y - setup[1]) < 0.02:
-                strike.striking_s = time_s
-                strike.direction = (ux, uy)
-                strike.through = (ahead.x + ux * p.follow_through, ahead.y + uy * p.follow_through)
-                self.shots.append(Shot(time_s=time_s, kind=strike.kind, puck_x=ahead.x, puck_y=ahead.y,
-                                       direction=(ux, uy), side=strike.side))
-            return True
+                setup = self._inside((now.x + nx * (self._contact + 0.05) - ux * 0.02,
+                                      now.y + ny * (self._contact + 0.05) - uy * 0.02))
+            state.goal, state.goal_velocity = setup, (0.0, 0.0)
+            set_there = not blocked and math.hypot(hand.x - setup[0], hand.y - setup[1]) < 0.025
+            drive_s = self._drive_s(meeting.speed)
+            if set_there and puck.speed < 0.3 and left_s > drive_s:
+                strike.meet_s = time_s + drive_s  # a puck at rest: no need to wait for the time planned
+                left_s = drive_s
+            if left_s > drive_s + 0.5 / p.look_rate_hz:
+                return True
+            if not set_there:
+                if puck.speed < 0.3 and not blocked:
+                    strike.meet_s = time_s + self._travel_s(setup) + drive_s  # late for a slow puck: it waits
+                    return True
+                return False  # not set in time for a moving puck: think again
+            strike.striking_s = time_s
+            if strike.kind != 'slow_puck':
+                state.choice = None  # played: the next chance is thought of afresh
+            strike.direction, strike.speed = (ux, uy), meeting.speed
+            strike.through = (ahead.x + ux * p.follow_through, ahead.y + uy * p.follow_through)
+            self.shots.append(Shot(time_s=time_s, kind=strike.kind, puck_x=ahead.x, puck_y=ahead.y,
+                                   direction=(ux, uy), side=strike.side))
         ux, uy = strike.direction
         passed = (hand.x - strike.through[0]) * ux + (hand.y - strike.through[1]) * uy >= 0.0
         if passed or time_s - strike.striking_s > p.strike_timeout_s:
             return False
-        state.goal = self._inside(strike.through)
+        # Along the stroke's line at the stroke's speed: the goal is the hand's foot on the line, so the
+        # hand's speed is the stroke's, not what closing a distance would add.
+        along = (hand.x - strike.through[0]) * ux + (hand.y - strike.through[1]) * uy
+        state.goal = self._inside((strike.through[0] + ux * along, strike.through[1] + uy * along))
         state.goal_velocity = (ux * strike.speed, uy * strike.speed)
         return True
 
