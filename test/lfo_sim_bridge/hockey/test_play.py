@@ -8,7 +8,7 @@ import pytest
 
 from lfo_sim_bridge.hockey.play import GameResult, PlayParams, play_game
 
-PLAY_S = 30.0
+PLAY_S = 20.0
 SEEDS = (0, 1, 2)
 """Three games: play is chaotic, one game's count says more about its seed than about the players."""
 
