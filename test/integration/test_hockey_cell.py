@@ -1,8 +1,10 @@
 """The simulated air hockey cell as separate processes: the person plays the baseline through the live graph.
 
 hockey_sim, arm_driver, blob_tracker and hockey_baseline run as the cell description starts them, in
-synchronous time, so the game is the seed's however busy the machine; the test counts what the graph
-published until the first goal, never how long it took. ``sync_stall_s`` is long: on a loaded machine
+synchronous time, so the game is the seed's however busy the machine. The game is played to time
+(``PLAY_S`` of simulated time, then the final whistle with the score): the test counts what the graph
+published in it, never how long it took. (The baseline blocks most of the person's shots, so waiting for
+a goal could take minutes of play.) ``sync_stall_s`` is long: on a loaded machine
 the tracker may take longer than the default 0.5 s for a frame, which would be given up and change the game.
 """
 
@@ -24,13 +26,14 @@ from support.ros_graph import GraphProbe, ProcessRunner, executable
 pytestmark = pytest.mark.integration
 CELL = executable('lfo_bringup', 'cell')
 SEED = 0
+PLAY_S = 12.0
 
 
-@pytest.mark.timeout(300)
-def test_the_person_plays_the_baseline_through_the_graph_to_a_goal(processes: ProcessRunner, probe: GraphProbe,
-                                                                   tmp_path: Path) -> None:
-    path = hockey_cell(tmp_path, port=free_udp_port(), sim={'time_mode': 'synchronous', 'seed': SEED, 'sync_stall_s': 5.0},
-                       nodes={'arm_driver': {'publish_every': 5}})
+@pytest.mark.timeout(400)
+def test_the_person_plays_the_baseline_through_the_graph_to_the_final_whistle(processes: ProcessRunner, probe: GraphProbe,
+                                                                             tmp_path: Path) -> None:
+    sim = {'time_mode': 'synchronous', 'seed': SEED, 'sync_stall_s': 5.0, 'duration_s': PLAY_S}
+    path = hockey_cell(tmp_path, port=free_udp_port(), sim=sim, nodes={'arm_driver': {'publish_every': 5}})
     events: list[GameEvent] = []
     intents: list[IntentLabel] = []
     puck: list[object] = []
@@ -43,16 +46,20 @@ def test_the_person_plays_the_baseline_through_the_graph_to_a_goal(processes: Pr
             (topics.HOCKEY_PADDLE_STATE, lambda m: paddle.append((m.pose.pose.position.x, m.pose.pose.position.y)))):
         node.create_subscription(spec.msg_class(), spec.name, handle, qos_profile(spec))
     processes.start([CELL, path], name='cell')
-    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 280), events
+    assert probe.spin_until(lambda: any(e.kind is GameEventKind.ENDED for e in events), 360), events
 
     kinds = [e.kind for e in events]
     assert kinds[:2] == [GameEventKind.STARTED, GameEventKind.SERVED]
-    goal = next(e for e in events if e.kind is GameEventKind.GOAL)
-    assert goal.detail.startswith(('person scored: robot 0 - person 1', 'robot scored: robot 1 - person 0')), goal.detail
-    assert abs(goal.x) > 0.97 and abs(goal.y) < 0.125  # through a goal opening (the table's 1.948 x 0.25 m)
+    goals = [e for e in events if e.kind is GameEventKind.GOAL]
+    for goal in goals:  # through a goal opening (the table's 1.948 x 0.25 m)
+        assert abs(goal.x) > 0.97 and abs(goal.y) < 0.125, goal
+    person = sum(g.detail.startswith('person scored') for g in goals)
+    final = events[-1]
+    assert final.kind is GameEventKind.ENDED
+    assert final.detail == f'full time: robot {len(goals) - person} - person {person}', (final.detail, goals)
     shots = Counter(i.kind for i in intents if i.kind in ('straight_shot', 'bank_shot'))
-    assert sum(shots.values()) >= 1, Counter(i.kind for i in intents)
+    assert sum(shots.values()) >= 2, Counter(i.kind for i in intents)
     assert [i.step for i in intents] == list(range(len(intents)))  # none lost, in order
-    assert len(puck) >= 60  # the tracker followed the puck from the head camera, a second of frames at least
+    assert len(puck) >= 5 * 60  # the tracker followed the puck from the head camera, five seconds of frames at least
     xs, ys = zip(*paddle, strict=True)
-    assert math.hypot(max(xs) - min(xs), max(ys) - min(ys)) > 0.02  # the baseline's plans moved the arm
+    assert math.hypot(max(xs) - min(xs), max(ys) - min(ys)) > 0.05  # the baseline's plans moved the arm

@@ -113,7 +113,8 @@ class GameEventKind(enum.Enum):
     """What happened in a game. Play continues after FELL and STUCK, as in the paper.
 
     Air hockey adds SERVED (the puck put in play, at rest, at the event's position: after the start, a
-    goal, a puck gone off the table, or one kept on a side too long, which is STUCK) and OFF_TABLE.
+    goal, a puck gone off the table, or one kept on a side too long, which is STUCK), OFF_TABLE, and
+    ENDED (a game played to time is over; its detail gives the final score).
     """
 
     STARTED = 'started'
@@ -124,6 +125,7 @@ class GameEventKind(enum.Enum):
     ABORTED = 'aborted'
     SERVED = 'served'
     OFF_TABLE = 'off_table'
+    ENDED = 'ended'
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -72,3 +72,12 @@ def test_a_puck_kept_on_one_side_for_more_than_15_s_is_served_by_the_other_side(
     assert 20.0 < t <= 20.5 and 'robot' in event.detail
     served = rules.update(t + 1.0, _at(-0.3, 0.2))
     assert _kinds(served) == [GameEventKind.SERVED] and served[0].x > 0  # the person serves
+
+
+def test_a_game_played_to_time_ends_with_the_final_score() -> None:
+    rules = HockeyRules(TABLE, RulesParams(first_server=ROBOT))
+    rules.update(0.0, _at(0, 0))
+    rules.update(0.5, _at(0.98, 0.05))
+    final = rules.end(60.0)
+    assert final.kind is GameEventKind.ENDED and final.stamp_ns == 60 * 10**9
+    assert final.detail == 'full time: robot 1 - person 0'

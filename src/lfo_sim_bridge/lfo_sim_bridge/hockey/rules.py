@@ -111,6 +111,11 @@ class HockeyRules:
                                                 f'on the {side}\'s half for {self.params.side_limit_s:g} s', other))
         return events
 
+    def end(self, time_s: float) -> GameEvent:
+        """The game played to time is over at ``time_s``: the final score."""
+        return self._event(time_s, GameEventKind.ENDED, 0.0, 0.0,
+                           f'full time: robot {self.score[ROBOT]} - person {self.score[PERSON]}')
+
     def _out_of_play(self, time_s: float, kind: GameEventKind, x: float, y: float, detail: str, server: str) -> GameEvent:
         self._server, self._serve_at_s = server, time_s + self.params.serve_delay_s
         return self._event(time_s, kind, x, y, f'{detail}; {server} serves')

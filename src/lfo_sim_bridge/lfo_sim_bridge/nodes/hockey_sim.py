@@ -29,7 +29,8 @@ counted. Give the driver a ``link_timeout_s`` longer than any pause of the machi
     ros2 run lfo_sim_bridge hockey_sim --ros-args --params-file config/hockey/cell.yaml \\
         --params-file config/hockey/sim.yaml -p time_mode:=synchronous
 
-``duration_s`` ends the run (exit code 0) after that much simulated time, the end of a game played to time.
+``duration_s`` ends the run (exit code 0) after that much simulated time, the end of a game played to time:
+an ``ended`` event on ``/hockey/game_events`` gives the final score.
 """
 
 from __future__ import annotations
@@ -253,6 +254,7 @@ class HockeySimNode(Node):
                 next_progress += progress_period
                 self._log_progress()
             if duration and cell.time_s >= duration - 1e-9:
+                self._on_event(cell.rules.end(cell.time_s))  # the final whistle, with the score
                 self._log_progress()
                 self.get_logger().info(f'{duration:g} s of play simulated; exiting')
                 self._stop.set()
