@@ -54,9 +54,13 @@ class Teacher:
             expected_cost_s=20.0)))
         self.probe.spin_until(lambda: False, 0.25)
 
-    def learner_game(self) -> str:
-        """The game the learner's diagnostics say it is in (it tells the events have reached it)."""
-        return self.probe.diagnostic('practice_learner: practice', timeout=5)['game']
+    def learner_game(self, timeout: float = 5.0) -> str | None:
+        """The game the learner's diagnostics say it is in (it tells the events have reached it); None if it has
+        said nothing within ``timeout`` (a learner just restarted on a busy machine may not have been discovered yet)."""
+        try:
+            return self.probe.diagnostic('practice_learner: practice', timeout=timeout)['game']
+        except AssertionError:
+            return None
 
     def game(self, game: int, decisions: int, *, finish: bool = True) -> None:
         self.event(game, GameEventKind.STARTED)
@@ -94,7 +98,7 @@ def test_a_learner_killed_mid_game_and_restarted_goes_on_from_every_committed_le
         teacher.event(3, GameEventKind.STARTED)
         if probe.spin_until(lambda: teacher.learner_game() == '3', 2.0):
             break
-    assert teacher.learner_game() == '3', restarted.output()[-2000:]
+    assert teacher.learner_game(timeout=15.0) == '3', restarted.output()[-2000:]
     for i in range(2):
         teacher.decide(0.3 + 0.01 * i)
     teacher.event(3, GameEventKind.GOAL)

@@ -19,7 +19,7 @@ from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams,
 from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, JointSetpoints
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
-from lfo_sim_bridge.device_link import MemoryPeer, UdpPeer
+from lfo_sim_bridge.device_link import MemoryPeer, PeerTap, UdpPeer
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
 from lfo_sim_bridge.hockey.play import arm_model
@@ -121,30 +121,13 @@ class Loop:
             self.tick()
 
 
-class _RecordingPeer:
+class _RecordingPeer(PeerTap):
     """A UdpPeer that keeps every SETPOINTS frame the controller reads from it (with the wall time it arrived)."""
 
     def __init__(self, peer: UdpPeer) -> None:
-        self.peer = peer
+        super().__init__(peer)
         self.decoder = FrameDecoder(ARM_FORMAT, datagrams=True)
         self.received: list[tuple[float, JointSetpoints]] = []
-
-    @property
-    def address(self) -> str:
-        return self.peer.address
-
-    @property
-    def connected(self) -> bool:
-        return self.peer.connected
-
-    def plug(self) -> None:
-        self.peer.plug()
-
-    def unplug(self) -> None:
-        self.peer.unplug()
-
-    def fileno(self) -> int | None:
-        return self.peer.fileno()
 
     def read(self) -> bytes:
         data = self.peer.read()
@@ -153,12 +136,6 @@ class _RecordingPeer:
             self.received.extend((now, f) for f in self.decoder.feed(data)
                                  if isinstance(f, JointSetpoints))
         return data
-
-    def write(self, data: bytes) -> None:
-        self.peer.write(data)
-
-    def close(self) -> None:
-        self.peer.close()
 
 
 class ControllerThread:

@@ -30,7 +30,7 @@ from typing import Protocol
 
 from lfo_primitives_ros.devices.link import udp_endpoint
 
-__all__ = ['EmulatedPeer', 'MemoryPeer', 'PtyLink', 'UdpPeer', 'peer_from_address']
+__all__ = ['EmulatedPeer', 'MemoryPeer', 'PeerTap', 'PtyLink', 'UdpPeer', 'peer_from_address']
 
 
 class EmulatedPeer(Protocol):
@@ -65,6 +65,43 @@ class EmulatedPeer(Protocol):
 
     def close(self) -> None:
         ...
+
+
+class PeerTap:
+    """A peer passed through unchanged, for a subclass that watches the frames going by (``read``/``write``).
+
+    The lockstep of a synchronous simulator and a test's record of what a driver sent both need to see the
+    bytes without becoming another device; everything else is the wrapped peer's.
+    """
+
+    def __init__(self, peer: EmulatedPeer) -> None:
+        self.peer = peer
+
+    @property
+    def address(self) -> str:
+        return self.peer.address
+
+    @property
+    def connected(self) -> bool:
+        return self.peer.connected
+
+    def plug(self) -> None:
+        self.peer.plug()
+
+    def unplug(self) -> None:
+        self.peer.unplug()
+
+    def fileno(self) -> int | None:
+        return self.peer.fileno()
+
+    def read(self) -> bytes:
+        return self.peer.read()
+
+    def write(self, data: bytes) -> None:
+        self.peer.write(data)
+
+    def close(self) -> None:
+        self.peer.close()
 
 
 class MemoryPeer:

@@ -32,7 +32,7 @@ from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT, STATE_PERIOD_S, C
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics
 from lfo_primitives_ros.hockey.table import Table
-from lfo_sim_bridge.device_link import EmulatedPeer
+from lfo_sim_bridge.device_link import EmulatedPeer, PeerTap
 from lfo_sim_bridge.hockey.joint_controller import JointControllerEmulator
 from lfo_sim_bridge.hockey.person import PersonParams, ScriptedPerson
 from lfo_sim_bridge.hockey.physics import TIMESTEP_S, Contact, HockeyPhysics, PaddleState, PhysicsNoise, PuckState
@@ -84,7 +84,7 @@ class PlayRecord:
     rim_hits: int = 0
 
 
-class _LockstepPeer:
+class _LockstepPeer(PeerTap):
     """The controller's peer, watched: which STATE frame went out last and which one the driver last answered.
 
     It passes every byte through unchanged; it only reads the frames' fields (the protocol's
@@ -92,7 +92,7 @@ class _LockstepPeer:
     """
 
     def __init__(self, peer: EmulatedPeer) -> None:
-        self.peer = peer
+        super().__init__(peer)
         self._sent = FrameDecoder(ARM_FORMAT, datagrams=True)
         self._received = FrameDecoder(ARM_FORMAT, datagrams=True)
         self.last_state: bytes = b''
@@ -101,23 +101,6 @@ class _LockstepPeer:
         self._pending: list[bytes] = []
         self.enabled = False
         """Whether the driver's last SETPOINTS asked the controller to track (its agent mode)."""
-
-    @property
-    def address(self) -> str:
-        return self.peer.address
-
-    @property
-    def connected(self) -> bool:
-        return self.peer.connected
-
-    def plug(self) -> None:
-        self.peer.plug()
-
-    def unplug(self) -> None:
-        self.peer.unplug()
-
-    def fileno(self) -> int | None:
-        return self.peer.fileno()
 
     def poll(self) -> None:
         """Take what the driver sent, to see what it answered; the controller reads it next."""
@@ -143,9 +126,6 @@ class _LockstepPeer:
         """Send the last STATE frame again (the driver may have opened its link after it went out)."""
         if self.last_state:
             self.peer.write(self.last_state)
-
-    def close(self) -> None:
-        self.peer.close()
 
 
 class SimulatedHockeyCell:
