@@ -12,7 +12,8 @@ import pytest
 
 from lfo_msgs_py.config import resolve_config_path
 from lfo_primitives_ros.hockey.table import load_table
-from lfo_sim_bridge.hockey.person import KINDS, PersonParams, ScriptedPerson
+from lfo_primitives_ros.hockey.task import KINDS
+from lfo_sim_bridge.hockey.person import PersonParams, ScriptedPerson
 from lfo_sim_bridge.hockey.physics import Contact, HockeyPhysics
 
 PLAY_S = 30.0

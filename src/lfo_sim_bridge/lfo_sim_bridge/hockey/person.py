@@ -44,11 +44,7 @@ import numpy as np
 from lfo_msgs_py.values import IntentLabel
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, TableGeometry, bank_direction, crossing
 
-__all__ = ['KINDS', 'HandTarget', 'PersonParams', 'ScriptedPerson', 'Shot']
-
-KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot', 'defend_goal', 'slow_puck', 'idle')
-"""The person's primitives, the paper's five."""
-SHOT_KINDS: tuple[str, ...] = ('straight_shot', 'bank_shot')
+__all__ = ['HandTarget', 'PersonParams', 'ScriptedPerson', 'Shot']
 
 
 class PlanarState(Protocol):
