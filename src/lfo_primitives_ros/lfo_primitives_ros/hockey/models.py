@@ -39,6 +39,7 @@ from lfo_primitives_ros.hockey.table import Table
 
 __all__ = [
     'LEARNING',
+    'MEASURED_RECOIL',
     'Crossing',
     'EnvironmentModels',
     'ExactModels',
@@ -51,8 +52,10 @@ __all__ = [
     'RimHit',
     'ShotAim',
     'aim_shot',
+    'impact_sample',
     'paddle_velocity_for',
     'predict_path',
+    'rim_sample',
 ]
 
 
@@ -79,6 +82,10 @@ def _exact(value: Sequence[float], jacobian: Sequence[Sequence[float]]) -> Predi
                       far=False)
 
 
+MEASURED_RECOIL = 0.047
+"""The paddles' recoil in the simulator, as :class:`ExactModels` measures it (see there)."""
+
+
 @dataclass(frozen=True, slots=True)
 class ExactModels:
     """The simulator's identified dynamics (``lfo_sim_bridge.hockey.physics``), from the table file alone.
@@ -87,17 +94,26 @@ class ExactModels:
     restitution x normal speed in (``mallet.restitution`` or ``rim.restitution``), tangential speed kept off a
     mallet (the contact is frictionless) and scaled by ``rim.tangential_retention`` off a rim; between
     impacts the air cushion damps the speed exponentially at ``puck.decay_per_s``, a deceleration
-    proportional to the speed. The noise of play (``table.noise``) has these as its mean. The one thing
-    this leaves out is the paddle's recoil during the contact (the physics adds the paddle's velocity at the
-    contact's end; this uses the one before), which the learned model sees and this does not.
+    proportional to the speed. The noise of play (``table.noise``) has these as its mean.
+
+    The paddle recoils during the contact: the physics takes the relative normal speed in before the contact
+    and adds the paddle's velocity after it, which MuJoCo's contact and the paddle's servo have slowed. That is
+    not a parameter of the simulator but what its contact does; ``recoil`` is the fraction of the puck's
+    change of normal velocity the paddle loses, 0 (the release law alone) by default. Measured in the
+    simulator over a 90 s game (seed 1, 35 impacts of the robot's paddle, 36 of the person's mallet) it is
+    :data:`MEASURED_RECOIL` for both, 0.14 m/s of paddle speed on an average 2.9 m/s hit, with a spread
+    (the servo) that no constant captures; a learned model sees it in its data.
     """
 
     table: Table
+    recoil: float = 0.0
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
-        e = self.table.mallet_restitution
+        e, rho = self.table.mallet_restitution, self.recoil
         if vn_in < paddle_vn:  # closing: the relative normal speed comes back scaled by the restitution
-            return _exact((paddle_vn + e * (paddle_vn - vn_in), vt_in), ((-e, 0.0, 1.0 + e, 0.0), (0.0, 1.0, 0.0, 0.0)))
+            # vn_out = e (pvn - vn_in) + pvn - rho (vn_out - vn_in), solved for vn_out
+            return _exact((((1 + e) * paddle_vn - (e - rho) * vn_in) / (1 + rho), vt_in),
+                          ((-(e - rho) / (1 + rho), 0.0, (1 + e) / (1 + rho), 0.0), (0.0, 1.0, 0.0, 0.0)))
         return _exact((paddle_vn, vt_in), ((0.0, 0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 0.0)))  # touching only: no push back
 
     def rim(self, speed_in: float, angle_in: float) -> Prediction:
@@ -112,6 +128,38 @@ class ExactModels:
     def deceleration(self, speed: float) -> Prediction:
         decay = self.table.puck_decay_per_s
         return _exact((decay * speed,), ((decay,),))
+
+
+Vector = tuple[float, float]
+
+
+def _unit(vx: float, vy: float, what: str) -> tuple[float, float]:
+    norm = math.hypot(vx, vy)
+    if not (math.isfinite(norm) and norm > 1e-9):
+        raise ValueError(f'{what} ({vx}, {vy}) has no direction')
+    return vx / norm, vy / norm
+
+
+def impact_sample(*, puck_in: Vector, puck_out: Vector, paddle_velocity: Vector, normal: Vector) -> tuple[
+        tuple[float, float, float, float], tuple[float, float]]:
+    """One observed paddle impact as the paddle_impact model's (inputs, outputs): the table-frame velocities in
+    the contact frame of ``normal`` (from the paddle's centre to the puck's). The one definition of that frame
+    for whoever makes samples and whoever queries them."""
+    nx, ny = _unit(*normal, 'the contact normal')
+    def frame(v: Vector) -> Vector:
+        return v[0] * nx + v[1] * ny, -v[0] * ny + v[1] * nx
+    (vn, vt), (pn, pt), out = frame(puck_in), frame(paddle_velocity), frame(puck_out)
+    return (vn, vt, pn, pt), out
+
+
+def rim_sample(*, velocity_in: Vector, velocity_out: Vector, normal: Vector) -> tuple[tuple[float, float], tuple[float, float]]:
+    """One observed rim impact as the rim_impact model's (inputs, outputs): speed and angle to the rim (0 grazing,
+    pi/2 head-on) before and after; ``normal`` is the rim's, into the table (its sign does not matter)."""
+    nx, ny = _unit(*normal, 'the rim normal')
+    def speed_angle(v: Vector) -> Vector:
+        across, along = abs(v[0] * nx + v[1] * ny), abs(-v[0] * ny + v[1] * nx)
+        return math.hypot(across, along), math.atan2(across, along)
+    return speed_angle(velocity_in), speed_angle(velocity_out)
 
 
 class ModelArrays(Protocol):
@@ -138,9 +186,10 @@ class Learning:
 
 
 LEARNING: dict[str, Learning] = {
-    # Velocities within ~0.5 m/s of each other are alike: the impact is linear in them (restitution), so a wide
-    # kernel loses nothing and averages the noise; a 4-input linear fit needs more than 5 points.
-    'paddle_impact': Learning(scales=(0.5, 0.5, 0.5, 0.5), min_support=6.0),
+    # Velocities within ~1 m/s of each other are alike: the impact is linear in them (restitution), so a wide
+    # kernel loses nothing and averages the noise, and four inputs spread a few hundred impacts thinly (at
+    # 0.5 m/s, 40 % of held-out simulated impacts were far); a 4-input linear fit needs more than 5 points.
+    'paddle_impact': Learning(scales=(1.0, 1.0, 1.0, 1.0), min_support=6.0),
     # Linear in the speed, smooth in the angle: 0.2 rad of angle count as much as 0.5 m/s of speed.
     'rim_impact': Learning(scales=(0.5, 0.2), min_support=4.0),
     # One input: the speed within ~0.3 m/s.
@@ -450,13 +499,6 @@ class ImpactSolution:
     error: float
     support: float
     far: bool
-
-
-def _unit(vx: float, vy: float, what: str) -> tuple[float, float]:
-    norm = math.hypot(vx, vy)
-    if not (math.isfinite(norm) and norm > 1e-9):
-        raise ValueError(f'{what} ({vx}, {vy}) has no direction')
-    return vx / norm, vy / norm
 
 
 def paddle_velocity_for(models: EnvironmentModels, *, puck_velocity: tuple[float, float], wanted_out: tuple[float, float],
