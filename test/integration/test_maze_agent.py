@@ -109,7 +109,7 @@ def test_only_the_active_controller_commands_and_it_reports_how_its_primitive_en
 def test_an_empty_database_holds_the_board_level_until_points_arrive(
         processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
     database = tmp_path / 'observed.db'
-    PrimitiveDatabase(database, create=True).close()
+    PrimitiveDatabase(database, create=True, task='maze').close()
     tilts: list[tuple[float, float]] = []
     commands: list[Float64MultiArray] = []
     active: list[ActivePrimitive] = []
@@ -132,11 +132,14 @@ def test_an_empty_database_holds_the_board_level_until_points_arrive(
     assert probe.spin_until(lambda: len(commands) > 10, 10)
 
 
-def test_a_file_that_is_not_a_primitive_database_stops_the_selector_naming_it(processes: ProcessRunner,
-                                                                              tmp_path: Path) -> None:
+def test_a_file_that_is_not_a_maze_primitive_database_stops_the_selector_naming_it(processes: ProcessRunner,
+                                                                                   tmp_path: Path) -> None:
     other = tmp_path / 'other.db'
     sqlite3.connect(other).execute('CREATE TABLE t (x)').connection.commit()
-    for path, reason in ((other, 'not a primitive database'), (tmp_path / 'missing.db', 'no primitive database at')):
+    hockey = tmp_path / 'hockey.db'
+    PrimitiveDatabase(hockey, create=True, task='hockey').close()
+    for path, reason in ((other, 'not a primitive database'), (tmp_path / 'missing.db', 'no primitive database at'),
+                         (hockey, "of the task 'hockey', not of 'maze'")):
         code, output = processes.run([SELECTOR, '--ros-args', '-p', f'database:={path}', '-p',
                                       'weights:=[1.0, 1.0, 0.25, 0.25, 1.0, 1.0]'], name='selector')
         assert code == 2, output

@@ -37,7 +37,7 @@ def recognised(bag: Path) -> BagRecognition:
 
 def write_observed(path: Path) -> int:
     """The shipped demonstrations' instances into a new database at ``path``; how many."""
-    with PrimitiveDatabase(path, create=True) as database:
+    with PrimitiveDatabase(path, create=True, task='maze') as database:
         for bag in BAGS:
             for instance in recognised(bag).instances:
                 database.add(instance)

@@ -110,7 +110,7 @@ def test_decisions_without_values_and_cut_off_games_teach_nothing() -> None:
 
 
 def observed(path: Path) -> PrimitiveDatabase:
-    database = PrimitiveDatabase(path, create=True)
+    database = PrimitiveDatabase(path, create=True, task='maze')
     for i, value in enumerate((30.0, 12.0)):
         database.add(PrimitiveInstance(kind='guide', start_state=(0.0, 0.0), sub_goal={'x': 0.1}, source='demo',
                                        game=1, start_ns=i, end_ns=i + 1), value=value)

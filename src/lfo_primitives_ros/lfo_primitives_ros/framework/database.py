@@ -9,10 +9,22 @@ so an observed game's values are right as soon as the game's last instance is in
 transaction per instance means a crash (even ``kill -9``) loses nothing already reported, and
 readers (the selector) see a consistent snapshot while the recogniser or the learner writes.
 
-The file carries a schema version; a version 1 file (no values) is brought to version 2 in one
-transaction when it is opened, losing nothing. A file of another version, or one that is not a
-primitive database, is refused with :class:`DatabaseError` naming the file and the problem, never
-half-read. ``revision`` changes with every committed write, so a reader knows when to reload.
+Besides the instances, the environment-model samples (paper section 5.1: what action generation
+learns the task's physics from, e.g. a puck's velocity before and after an impact): one row per sample
+of a named model, its input and output vectors, where and when it was observed. The framework knows no
+model; a task names its own (``hockey.task.MODELS``) and :meth:`PrimitiveDatabase.samples` gives one
+model's samples as arrays.
+
+A file belongs to one task (meta ``task``): its states and sub-goals mean nothing to another, so a
+node that opens it for a task (``task=``) is refused a database of another with :class:`DatabaseError`
+naming both, rather than selecting a hockey action from a maze state.
+
+The file carries a schema version; an older file is brought to version 3 in one transaction when it
+is opened, losing nothing: version 1 (no values) gains the value column, and versions 1 and 2 (only
+the maze had them) gain the task ``maze`` and an empty sample table. A file of another version, or one
+that is not a primitive database, is refused with :class:`DatabaseError` naming the file and the
+problem, never half-read. ``revision`` changes with every committed write, so a reader knows when to
+reload.
 """
 
 from __future__ import annotations
@@ -20,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,14 +41,33 @@ from numpy.typing import NDArray
 
 from lfo_msgs_py.values import PrimitiveInstance
 
-__all__ = ['SCHEMA_VERSION', 'DatabaseError', 'PointSet', 'PrimitiveDatabase']
+__all__ = ['ORIGINS', 'SCHEMA_VERSION', 'DatabaseError', 'ModelData', 'ModelSample', 'PointSet', 'PrimitiveDatabase']
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
+ORIGINS = ('observed', 'practice')
 _APPLICATION_ID = 0x4C464F31  # 'LFO1'
+_OLD_TASK = 'maze'
+"""The task of every version 1 and 2 file: only the maze cell existed then."""
 
 _GAME_INDEX = 'CREATE INDEX instances_by_game ON instances (source, game, end_ns);'
-_FROM_VERSION_1 = ("ALTER TABLE instances ADD COLUMN value REAL; UPDATE meta SET value = '2' WHERE key = 'schema_version'; "
-                   + _GAME_INDEX)
+_SAMPLES = """
+CREATE TABLE samples (
+    id INTEGER PRIMARY KEY,
+    model TEXT NOT NULL,
+    inputs BLOB NOT NULL,           -- float64 little-endian, the model's inputs
+    outputs BLOB NOT NULL,          -- float64 little-endian, the model's outputs
+    source TEXT NOT NULL,
+    game INTEGER NOT NULL,
+    stamp_ns INTEGER NOT NULL,
+    origin TEXT NOT NULL CHECK (origin IN ('observed', 'practice'))
+);
+CREATE INDEX samples_by_model ON samples (model, id);
+"""
+_UPGRADES = {
+    '1': "ALTER TABLE instances ADD COLUMN value REAL; " + _GAME_INDEX,
+    '2': _SAMPLES + f"INSERT INTO meta VALUES ('task', '{_OLD_TASK}');",
+}
+"""From each old version to the next; run in order, in one transaction, from a file's version to the current."""
 _VALUE = """COALESCE(value, ((SELECT MAX(g.end_ns) FROM instances g WHERE g.source = instances.source
                                AND g.game = instances.game) - start_ns) / 1e9)"""
 _SCHEMA = """
@@ -53,7 +84,7 @@ CREATE TABLE instances (
     value REAL                      -- cost-to-go (s); NULL: the time its game still took
 );
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-""" + _GAME_INDEX
+""" + _GAME_INDEX + _SAMPLES
 
 
 class DatabaseError(RuntimeError):
@@ -80,8 +111,42 @@ class PointSet:
         return len(self.ids)
 
 
+@dataclass(frozen=True, kw_only=True)
+class ModelSample:
+    """One observation of an environment model: what went in, what came out, where and when it was seen."""
+
+    model: str
+    inputs: tuple[float, ...]
+    outputs: tuple[float, ...]
+    source: str
+    game: int
+    stamp_ns: int
+    origin: str = 'observed'
+    """``observed`` (a person's play, the robot's watched) or ``practice`` (the agent's own)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelData:
+    """One model's samples as arrays, read in one transaction."""
+
+    inputs: NDArray[np.float64]
+    """N x I float64 (N = 0: shape (0, 0), the model has no samples yet)."""
+    outputs: NDArray[np.float64]
+    """N x O float64."""
+    origins: tuple[str, ...]
+    revision: int
+
+    def __len__(self) -> int:
+        return len(self.inputs)
+
+
 class PrimitiveDatabase:
-    def __init__(self, path: str | Path, *, create: bool = False) -> None:
+    def __init__(self, path: str | Path, *, create: bool = False, task: str | None = None) -> None:
+        """Open (``create``: or create) the database at ``path``.
+
+        ``task`` is the task the caller serves: a new file records it (creating needs one), and a file
+        of another task is refused. Without it any task's file opens (tools that only read values).
+        """
         self.path = Path(path)
         if not create and not self.path.exists():
             raise DatabaseError(f'no primitive database at {self.path}')
@@ -94,23 +159,48 @@ class PrimitiveDatabase:
         except sqlite3.DatabaseError as error:
             raise DatabaseError(f'{self.path} is not a primitive database: {error}') from None
         if not tables and create:
+            if task is None:
+                raise DatabaseError(f'creating {self.path} needs the task it is for')
             # One script, one transaction: a crash while creating leaves no half-made schema.
             self._db.executescript(
                 f"BEGIN IMMEDIATE; {_SCHEMA} INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');"
-                f" INSERT INTO meta VALUES ('revision', '0'); PRAGMA application_id={_APPLICATION_ID}; COMMIT;")
+                " INSERT INTO meta VALUES ('revision', '0'); INSERT INTO meta VALUES ('task', " + _quoted(task) + ");"
+                f" PRAGMA application_id={_APPLICATION_ID}; COMMIT;")
             return
         if application_id != _APPLICATION_ID or not {'instances', 'meta'} <= tables:
             raise DatabaseError(f'{self.path} is an SQLite file but not a primitive database')
         version = self._meta('schema_version')
-        if version == '1':
-            try:
-                self._db.executescript(f'BEGIN IMMEDIATE; {_FROM_VERSION_1} COMMIT;')
-            except sqlite3.Error as error:
-                raise DatabaseError(f'{self.path} has schema version 1 and cannot be brought to version 2: {error}') \
-                    from None
+        if version in _UPGRADES:
+            # Refused before it is upgraded: opening another task's file for a task changes nothing in it.
+            self._check_task(_OLD_TASK, task)
+            self._upgrade(version)
             version = self._meta('schema_version')
         if version != str(SCHEMA_VERSION):
             raise DatabaseError(f'{self.path} has schema version {version}; this software reads version {SCHEMA_VERSION}')
+        self._check_task(self.task, task)
+
+    def _upgrade(self, version: str) -> None:
+        steps = [script for old, script in _UPGRADES.items() if int(old) >= int(version)]
+        try:
+            self._db.executescript(f"BEGIN IMMEDIATE; {' '.join(steps)} "
+                                   f"UPDATE meta SET value = '{SCHEMA_VERSION}' WHERE key = 'schema_version'; COMMIT;")
+        except sqlite3.Error as error:
+            if self._db.in_transaction:
+                self._db.execute('ROLLBACK')
+            raise DatabaseError(f'{self.path} has schema version {version} and cannot be brought to version '
+                                f'{SCHEMA_VERSION}: {error}') from None
+
+    def _check_task(self, stored: str, wanted: str | None) -> None:
+        if wanted is not None and stored != wanted:
+            raise DatabaseError(f"{self.path} is a primitive database of the task '{stored}', not of '{wanted}'")
+
+    @property
+    def task(self) -> str:
+        """The task whose primitives and models the file holds."""
+        task = self._meta('task')
+        if task is None:
+            raise DatabaseError(f'{self.path} names no task')
+        return task
 
     def close(self) -> None:
         self._db.close()
@@ -181,6 +271,59 @@ class PrimitiveDatabase:
             self._bump_revision()
         return new_id
 
+    def add_samples(self, samples: Iterable[ModelSample]) -> int:
+        """Store environment-model samples, all in one transaction; returns how many.
+
+        Raises ValueError, storing none of them, for a value that is not finite, an unknown origin, or
+        a sample whose input or output length differs from its model's other samples (stored or in
+        this call): a model's data is one matrix.
+        """
+        rows = []
+        shapes: dict[str, tuple[int, int]] = {}
+        for sample in samples:
+            inputs, outputs = _vector(sample, 'inputs'), _vector(sample, 'outputs')
+            if sample.origin not in ORIGINS:
+                raise ValueError(f'sample origin {sample.origin!r} is not one of {", ".join(ORIGINS)}')
+            shape = shapes.setdefault(sample.model, (len(inputs), len(outputs)))
+            if shape != (len(inputs), len(outputs)):
+                raise ValueError(f'model {sample.model!r}: a sample of {len(inputs)} inputs and {len(outputs)} '
+                                 f'outputs among samples of {shape[0]} and {shape[1]}')
+            rows.append((sample.model, inputs.tobytes(), outputs.tobytes(), sample.source, sample.game,
+                         sample.stamp_ns, sample.origin))
+        if not rows:
+            return 0
+        with self._transaction():
+            for model, (n_in, n_out) in shapes.items():
+                stored = self._db.execute('SELECT length(inputs) / 8, length(outputs) / 8 FROM samples WHERE model = ? '
+                                          'LIMIT 1', (model,)).fetchone()
+                if stored is not None and tuple(stored) != (n_in, n_out):
+                    raise ValueError(f'model {model!r} has samples of {stored[0]} inputs and {stored[1]} outputs, '
+                                     f'not {n_in} and {n_out}')
+            self._db.executemany('INSERT INTO samples (model, inputs, outputs, source, game, stamp_ns, origin) '
+                                 'VALUES (?, ?, ?, ?, ?, ?, ?)', rows)
+            self._bump_revision()
+        return len(rows)
+
+    def samples(self, model: str) -> ModelData:
+        """Every sample of ``model`` in the order stored, read in one transaction."""
+        try:
+            with self._transaction('DEFERRED'):
+                revision = self.revision
+                rows = self._db.execute('SELECT inputs, outputs, origin FROM samples WHERE model = ? ORDER BY id',
+                                        (model,)).fetchall()
+        except sqlite3.Error as error:
+            raise DatabaseError(f'cannot read {self.path}: {error}') from None
+
+        def matrix(column: int) -> NDArray[np.float64]:
+            if not rows:
+                return np.empty((0, 0))
+            return np.frombuffer(b''.join(row[column] for row in rows), dtype='<f8').reshape(len(rows), -1).astype(float)
+        return ModelData(inputs=matrix(0), outputs=matrix(1), origins=tuple(row[2] for row in rows), revision=revision)
+
+    def sample_counts(self) -> dict[str, int]:
+        """How many samples each model has."""
+        return {row[0]: int(row[1]) for row in self._db.execute('SELECT model, COUNT(*) FROM samples GROUP BY model')}
+
     def sources(self, *, origin: str) -> list[str]:
         """Where the points of ``origin`` came from (bag paths, ``live``), in the order first stored."""
         return [row[0] for row in self._db.execute(
@@ -217,6 +360,19 @@ def _state(instance: PrimitiveInstance) -> NDArray[np.float64]:
     if not np.all(np.isfinite(state)):
         raise ValueError(f'instance start state {instance.start_state} is not finite')
     return state
+
+
+def _vector(sample: ModelSample, name: str) -> NDArray[np.float64]:
+    """A sample's inputs or outputs as stored; ValueError for an empty or non-finite one."""
+    vector = np.asarray(getattr(sample, name), dtype='<f8').reshape(-1)
+    if len(vector) == 0 or not np.all(np.isfinite(vector)):
+        raise ValueError(f'{sample.model} sample {name} {getattr(sample, name)} are not finite numbers')
+    return vector
+
+
+def _quoted(text: str) -> str:
+    """An SQL string literal (for the one script that creates a file; parameters cannot go in a script)."""
+    return "'" + text.replace("'", "''") + "'"
 
 
 class _Transaction:

@@ -55,7 +55,7 @@ class PracticeLearnerNode(Node):
         task = declare_task(self)
         config = declare_parameters(self, PARAMS)
         try:
-            database = PrimitiveDatabase(config['database'])
+            database = PrimitiveDatabase(config['database'], task=task.name)
             params = learning_params(config)
         except (DatabaseError, ValueError) as error:
             raise ParameterError(f"parameter 'database': {error}") from None

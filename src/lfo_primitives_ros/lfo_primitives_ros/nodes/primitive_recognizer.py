@@ -49,7 +49,7 @@ class PrimitiveRecognizerNode(Node):
         self._recognition = task.make_recognizer(config, config['follow_games'])
         self._recognition.source = config['source']
         try:
-            self._database = PrimitiveDatabase(config['database'], create=True)
+            self._database = PrimitiveDatabase(config['database'], create=True, task=task.name)
         except DatabaseError as error:
             raise ParameterError(str(error)) from None
         self._stored: Counter[str] = Counter()

@@ -22,8 +22,9 @@ sub-goals weighted by value, and every decision carries what
 
 The database is reread whenever its revision changes (the recogniser or the learner wrote to it),
 in the background, so the cell never pauses; an empty database is reported on ``/diagnostics`` and
-waited for. A file that is not a primitive database, or of another schema version, stops the node
-at start (exit code 2) with the file and the problem named.
+waited for. A file that is not a primitive database, of another schema version, or of another task
+(a hockey database given to a maze selector) stops the node at start (exit code 2) with the file and
+the problem named.
 """
 
 from __future__ import annotations
@@ -85,7 +86,8 @@ class PrimitiveSelectorNode(Node):
         task = declare_task(self)
         config = declare_parameters(self, _params(task))
         try:
-            self._database = PrimitiveDatabase(config['database'])
+            self._database = PrimitiveDatabase(config['database'], task=task.name)
+            self._task = task.name  # the reload thread opens its own connection (one per thread, as sqlite3 wants)
             self._params = selection_params(config)
         except (DatabaseError, ValueError) as error:
             raise ParameterError(f"parameter 'database': {error}") from None
@@ -134,7 +136,7 @@ class PrimitiveSelectorNode(Node):
 
     def _load(self, revision: int) -> None:
         try:
-            with PrimitiveDatabase(self._database.path) as database:
+            with PrimitiveDatabase(self._database.path, task=self._task) as database:
                 points = database.snapshot()
             selector = Selector(points, self._params) if self._practice is None \
                 else ValueSelector(points, self._params, self._practice)

@@ -132,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for suffix in ('', '-wal', '-shm'):
                 Path(f'{args.database}{suffix}').unlink(missing_ok=True)
         args.database.parent.mkdir(parents=True, exist_ok=True)
-        with PrimitiveDatabase(args.database, create=True) as database:
+        with PrimitiveDatabase(args.database, create=True, task=task.name) as database:
             for _, result in results:
                 for instance in result.instances:
                     database.add(instance)

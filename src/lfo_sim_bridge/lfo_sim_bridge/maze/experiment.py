@@ -78,7 +78,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cell = CellParams(marble=MarbleParams(acceleration_noise=args.dynamics_noise))
     try:
         layout = load_layout(resolve_config_path(args.layout))
-        with PrimitiveDatabase(args.database) as database:
+        with PrimitiveDatabase(args.database, task='maze') as database:
             points = database.snapshot()
         agent = maze_agent(points, layout, resolve_config_path(args.agent))
     except (LayoutError, DatabaseError, SelectionError, OSError, ValueError) as error:

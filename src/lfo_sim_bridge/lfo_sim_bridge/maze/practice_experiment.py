@@ -176,7 +176,7 @@ class Job:
 def play_job(job: Job, report: Callable[[str, float], None]) -> list[GameRow]:
     """Play a job's games in this process; ``report(label, simulated_s)`` after each."""
     layout = load_layout(job.layout)
-    with PrimitiveDatabase(job.database) as observed:
+    with PrimitiveDatabase(job.database, task='maze') as observed:
         points = observed.snapshot()
     agent = maze_agent(points, layout, job.agent_file, practising=job.learn_into is not None)
     database = _fresh_copy(job.database, job.learn_into) if job.learn_into is not None else None
@@ -277,7 +277,7 @@ def _fresh_copy(source: Path, target: Path) -> PrimitiveDatabase:
     for suffix in ('', '-wal', '-shm'):
         Path(f'{target}{suffix}').unlink(missing_ok=True)
     shutil.copyfile(source, target)
-    return PrimitiveDatabase(target)
+    return PrimitiveDatabase(target, task='maze')
 
 
 def run(*, database: Path, out_dir: Path, layout: Path, agent_file: Path, demos: Sequence[GameRecord], trials: int,
@@ -285,7 +285,7 @@ def run(*, database: Path, out_dir: Path, layout: Path, agent_file: Path, demos:
         progress: TextIO) -> list[GameRow]:
     """Both experiments; every game's row (also written to ``games.csv``)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    with PrimitiveDatabase(database) as observed:  # a version 1 file is brought up to date once, here
+    with PrimitiveDatabase(database, task='maze') as observed:  # a version 1 file is brought up to date once, here
         observed.snapshot()
     before, practice_n, after = protocol_games
     fig6_games, protocol_seed = trials * GAMES_PER_TRIAL, seed + trials * GAMES_PER_TRIAL
@@ -351,7 +351,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         layout = resolve_config_path(args.layout)
         load_layout(layout)  # a bad layout is named here, not in a worker
-        with PrimitiveDatabase(args.database) as database:
+        with PrimitiveDatabase(args.database, task='maze') as database:
             sources = database.sources(origin='observed')
         bags = args.bags or [Path(source) for source in sources]
         demos = demonstration_records(bags)
