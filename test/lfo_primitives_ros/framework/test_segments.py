@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lfo_primitives_ros.framework.segments import Segment, agreement, labelled_segments
+from lfo_primitives_ros.framework.segments import NONE, Segment, agreement, confusion, labelled_segments
 
 S = 1_000_000_000
 
@@ -26,3 +26,20 @@ def test_a_wrong_kind_an_invented_and_a_missed_instance_all_count_against() -> N
     assert agreement(invented, labels, tolerance_s=0.2).fraction == 2 / 3
     assert agreement([Segment('a', 0, 2 * S)], labels, tolerance_s=0.2).fraction == 0.5
     assert agreement([Segment('a', 0, 2 * S), Segment('a', 0, 2 * S)], labels[:1], tolerance_s=0.2).matched == 1
+
+
+def test_agreement_per_kind_counts_each_kinds_misses_and_inventions() -> None:
+    labels = [Segment('a', 0, 2 * S), Segment('b', 2 * S, 5 * S), Segment('a', 5 * S, 6 * S)]
+    result = agreement([Segment('a', 0, 2 * S), Segment('a', 2 * S, 5 * S), Segment('a', 5 * S, 6 * S)], labels,
+                       tolerance_s=0.2)
+    assert result.by_kind == {'a': (2, 3, 2), 'b': (0, 0, 1)}
+    assert result.kind_fraction('a') == 2 / 3 and result.kind_fraction('b') == 0.0 and result.kind_fraction('c') == 0.0
+
+
+def test_the_confusion_table_says_what_each_label_was_recognised_as() -> None:
+    labels = [Segment('a', 0, 2 * S), Segment('b', 2 * S, 5 * S), Segment('a', 5 * S, 6 * S), Segment('b', 6 * S, 9 * S)]
+    recognised = [Segment('a', 0, 2 * S), Segment('a', 2 * S, 5 * S),  # right; a b taken for an a
+                  Segment('a', int(5.5 * S), 6 * S),  # too late: no label of its span
+                  Segment('b', 6 * S, 9 * S)]
+    assert confusion(recognised, labels, tolerance_s=0.2) == {('a', 'a'): 1, ('a', 'b'): 1, ('b', 'b'): 1,
+                                                              ('a', NONE): 1, (NONE, 'a'): 1}

@@ -102,16 +102,25 @@ def test_the_hand_keeps_a_persons_speed_and_acceleration(plays: list[Play], game
     assert hands[:, 1].min() >= 0.0  # never past the centre line
 
 
-def test_intent_labels_name_the_five_primitives_in_order_and_cover_every_shot(plays: list[Play]) -> None:
+def test_intent_labels_name_the_five_primitives_in_order_and_end_every_struck_shot_at_its_touch(plays: list[Play]) -> None:
     assert {'idle', 'bank_shot', 'straight_shot'} <= {label.kind for play in plays for label in play.person.intents}
+    struck = 0
     for play in plays:
         intents = play.person.intents
         assert {label.kind for label in intents} <= set(KINDS)
         assert [label.step for label in intents] == list(range(len(intents)))
-        assert all(a.stamp_ns <= b.stamp_ns for a, b in itertools.pairwise(intents))
+        assert all(a.stamp_ns < b.stamp_ns for a, b in itertools.pairwise(intents))
         for shot in play.person.shots:
-            label = [i for i in intents if i.stamp_ns <= round(shot.time_s * 1e9)][-1]
-            assert label.kind == shot.kind
+            hit = next((c for c in play.contacts if c.kind == 'person_paddle' and shot.time_s <= c.time_s
+                        <= shot.time_s + 0.6), None)
+            if hit is None:
+                continue  # a stroke that missed ended no instance
+            struck += 1
+            before = [i for i in intents if i.stamp_ns < round((hit.time_s - 0.005) * 1e9)]
+            assert before[-1].kind == shot.kind  # the instance the touch ended is the stroke's kind
+            after = intents[len(before)] if len(before) < len(intents) else None
+            assert after is None or abs(after.stamp_ns / 1e9 - hit.time_s) < 0.005  # and the next one begins there
+    assert struck >= 0.8 * sum(len(play.person.shots) for play in plays)
 
 
 @dataclass(frozen=True)

@@ -23,9 +23,20 @@ to the mallet about the line of centres), at the speed the person meant to give 
 What makes it a person rather than a controller: it sees the puck ``reaction_delay`` late (drawn
 for each look between ``reaction_delay_min_s`` and ``reaction_delay_max_s``) and extrapolates it to
 now with its own model of the puck; its hand has a top speed and acceleration, so it must get there
-first; and its aim is off by a random angle and its strike's speed varies. It logs which primitive
-it intended from when (``intents``, as :class:`lfo_msgs_py.values.IntentLabel`) and each shot it took
-(``shots``): the labels recognition is later checked against.
+first; and its aim is off by a random angle and its strike's speed varies. It logs each shot it took
+(``shots``) and labels its play (``intents``, as :class:`lfo_msgs_py.values.IntentLabel`): the labels
+recognition is later checked against.
+
+The labels are the person's primitive instances as the issue defines them, cut where play shows it
+(:class:`_InstanceLabels`): an instance ends when the person's mallet touches the puck, and the puck
+crossing the centre line (or going out of play, or being put in play) separates the person's half of
+play from idling. Each instance is labelled with what the person did in it: a touch made driving a
+strike is that strike's kind (straight, bank, slow puck), any other touch a defence; from the last
+touch before the puck leaves until it comes back is idle (a puck that passes the half untouched was
+defended, or not). The person's decisions are not labels: a person decides when to shoot at a
+moment no observer can see (a reaction time after what they saw, when their hand can make it), and
+changes their mind; the labels say what was done between events an observer can see, so recognition
+is checked against what it could know. Labelling never changes how the person plays.
 
 Frame: the table frame (REP 103), x towards the person; the person's goal is at ``+length/2``, the
 robot's at ``-length/2``. The person's hand never leaves their half: ``x >= mallet_radius`` (the
@@ -188,13 +199,67 @@ class _Seen:
 @dataclass(slots=True)
 class _State:
     kind: str = 'idle'
-    step: int = -1
     strike: _Strike | None = None
     choice: tuple[str, int] | None = None
     """The shot the person has in mind for the next chance (kind, rim): drawn once, kept until played."""
     goal: tuple[float, float] = (0.0, 0.0)
     goal_velocity: tuple[float, float] = (0.0, 0.0)
     seen: deque[_Seen] = field(default_factory=deque)
+
+
+class _InstanceLabels:
+    """The person's primitive instances, cut at the events an observer of the table can see.
+
+    From the true puck and mallet at every step: a touch (the mallet within ``contact`` of the puck
+    after 0.1 s apart, so that the mallet's pushes on one stroke are one touch), the puck on the
+    person's half (x > 0) or not (on the robot's, or out of play). A label is stamped with its
+    instance's start and given once the instance has ended, when its kind is known: the kind the
+    person's hand gave the touch that ended it; or idle, from the last touch before the puck left the
+    person's half (or from its leaving untouched, a defence that did not touch) until it comes back.
+    """
+
+    _TOUCH_GAP_S = 0.1
+
+    def __init__(self, contact: float) -> None:
+        self._contact = contact + 0.002  # the stiff contact's penetration, and a step of approach
+        self.labels: list[IntentLabel] = []
+        self._start_s = 0.0
+        self._game = 0
+        self._on_half = False
+        self._touched = False
+        """Whether the instance in progress on the person's half began at a touch."""
+        self._touching_s = -math.inf
+
+    def update(self, time_s: float, game: int, puck: PlanarState | None, paddle: PlanarState | None,
+               touch_kind: str) -> None:
+        if game != self._game:  # a new game: what was in progress ends with the old one
+            if self._game:
+                self._label(time_s, 'idle' if not self._on_half or self._touched else 'defend_goal')
+            self._game, self._start_s, self._on_half, self._touched = game, time_s, False, False
+        on_half = puck is not None and puck.x > 0.0
+        touching = (puck is not None and paddle is not None
+                    and math.hypot(puck.x - paddle.x, puck.y - paddle.y) <= self._contact)
+        touch = touching and time_s - self._touching_s > self._TOUCH_GAP_S
+        if touching:
+            self._touching_s = time_s
+        if not self._on_half:
+            if on_half:
+                self._label(time_s, 'idle')
+                self._on_half, self._touched = True, False
+        elif touch:
+            self._label(time_s, touch_kind)
+            self._touched = True
+        elif not on_half:
+            if not self._touched:  # passed untouched: it was defended (or not), never struck
+                self._label(time_s, 'defend_goal')
+            self._on_half = False  # after a touch: idle from the touch on
+
+    def _label(self, time_s: float, kind: str) -> None:
+        if time_s <= self._start_s:
+            return  # nothing happened in it (the puck put down on the person's half as play began)
+        self.labels.append(IntentLabel(stamp_ns=round(self._start_s * 1e9), game=self._game, step=len(self.labels),
+                                       kind=kind))
+        self._start_s = time_s
 
 
 class ScriptedPerson:
@@ -220,7 +285,7 @@ class ScriptedPerson:
         self._struck_s = -math.inf
         self.game = 0
         """The game being played, for the intent labels (the simulator sets it)."""
-        self.intents: list[IntentLabel] = []
+        self._labels = _InstanceLabels(self._contact)
         self.shots: list[Shot] = []
         self.knocked = 0
         """Times the mallet was found over 3 cm from where the hand held it (knocked by the puck): the hand goes on from there."""
@@ -229,6 +294,11 @@ class ScriptedPerson:
     def kind(self) -> str:
         """The primitive the person intends now."""
         return self._state.kind
+
+    @property
+    def intents(self) -> list[IntentLabel]:
+        """The labels of the person's primitive instances so far, in order (each once it has ended)."""
+        return self._labels.labels
 
     def act(self, time_s: float, puck: PlanarState | None, paddle: PlanarState | None = None) -> HandTarget:
         """Where the hand holds the mallet at ``time_s``, given the puck as it is now (None: not on the table).
@@ -241,6 +311,9 @@ class ScriptedPerson:
         state.seen.append(_Seen(time_s, None if puck is None else PuckBelief(puck.x, puck.y, puck.vx, puck.vy)))
         dt = 0.0 if self._last_s is None else min(max(time_s - self._last_s, 0.0), 0.05)
         self._last_s = time_s
+        strike = state.strike
+        self._labels.update(time_s, self.game, puck, paddle,
+                            strike.kind if strike is not None and strike.striking_s is not None else 'defend_goal')
         if paddle is not None and math.hypot(paddle.x - self._hand.x, paddle.y - self._hand.y) > 0.03:
             self._hand = _Hand(paddle.x, paddle.y, paddle.vx, paddle.vy)
             self.knocked += 1
@@ -261,12 +334,8 @@ class ScriptedPerson:
         p = self.params
         return float(self._rng.uniform(p.reaction_delay_min_s, p.reaction_delay_max_s))
 
-    def _intend(self, time_s: float, kind: str, *, new_instance: bool = False) -> None:
-        state = self._state
-        if kind != state.kind or new_instance or state.step < 0:
-            state.kind = kind
-            state.step += 1
-            self.intents.append(IntentLabel(stamp_ns=round(time_s * 1e9), game=self.game, step=state.step, kind=kind))
+    def _intend(self, kind: str) -> None:
+        self._state.kind = kind
 
     def _decide(self, time_s: float, puck: PuckBelief | None, *, seen_s: float) -> None:
         p = self.params
@@ -292,14 +361,14 @@ class ScriptedPerson:
             self._wait(time_s)
 
     def _wait(self, time_s: float) -> None:
-        self._intend(time_s, 'idle')
+        self._intend('idle')
         self._state.goal = (self.params.defence_x, 0.0)
         self._state.goal_velocity = (0.0, 0.0)
 
     def _defend(self, time_s: float, puck: PuckBelief) -> None:
         """Stand between the puck's arrival and the goal; give way along its path as it arrives."""
         p = self.params
-        self._intend(time_s, 'defend_goal')
+        self._intend('defend_goal')
         state = self._state
         arrival = crossing(self.model, puck, p.defence_x) if puck.vx > 0.0 else None
         y = arrival[1].y if arrival is not None else puck.y
@@ -338,7 +407,7 @@ class ScriptedPerson:
         if meet_s is None:
             return False
         strike.meet_s = meet_s
-        self._intend(time_s, strike.kind, new_instance=True)
+        self._intend(strike.kind)
         state.strike = strike
         self._continue_strike(time_s, puck, strike)
         return True
