@@ -43,7 +43,7 @@ def cell_file(directory: Path, *, minutes: float, seed: int, port: int) -> Path:
         'hockey_sim': {'time_mode': 'synchronous', 'seed': seed, 'duration_s': minutes * 60.0,
                        'controller_address': address, 'progress_period_s': 20.0},
         # The simulator waits for the driver's every answer; a busy machine pausing it is not a lost link.
-        'arm_driver': {'address': address, 'link_timeout_s': 10.0, 'publish_every': 5},
+        'arm_driver': {'address': address, 'link_timeout_s': 10.0},
     }
     for node in cell['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}

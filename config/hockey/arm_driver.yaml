@@ -19,4 +19,5 @@ arm_driver:
     gaze_object: puck
     gaze_home: [0.0, 0.9]                # where the whole table is in view (hockey_sim starts the head there)
     link_timeout_s: 0.05
+    state_rate_hz: 100.0                 # /hockey/joint_states and /hockey/paddle_state (the control loop runs at 500 Hz)
     reconnect_period_s: 0.5

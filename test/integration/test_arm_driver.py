@@ -17,7 +17,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from lfo_msgs_py import codecs, frames, topics
-from lfo_msgs_py.ros.endpoints import publisher
+from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.values import PaddlePoint, PaddleTrajectory
 from lfo_primitives_ros.hockey.arm_protocol import JointSetpoints
 from support.arm import ControllerThread, humanoid
@@ -157,3 +157,21 @@ def test_the_arm_driver_holds_until_enabled_keeps_the_limits_under_fuzz_stops_an
         assert response.success, response.message
         _wait(probe, lambda: controller.tracking)
         assert _violations([f for _, f in received]) == {'position': 0, 'velocity': 0, 'acceleration': 0}
+
+
+def test_the_arm_driver_publishes_its_states_at_the_rate_asked_of_the_controllers_clock(
+        processes: ProcessRunner, probe: GraphProbe) -> None:
+    """Not at the controller's 500 Hz: what subscribes (players, bags) needs 100 Hz at most (here 50 Hz asked)."""
+    joints: list[object] = []
+    paddles: list[object] = []
+    subscription(probe.node, topics.HOCKEY_JOINT_STATES, joints.append)
+    subscription(probe.node, topics.HOCKEY_PADDLE_STATE, paddles.append)
+    with ControllerThread() as arm:
+        processes.start([executable('lfo_primitives_ros', 'arm_driver'), '--ros-args', '-p', f'address:={arm.address}',
+                         '-p', 'link_timeout_s:=1.0', '-p', 'state_rate_hz:=50.0'], name='arm_driver')
+        _wait(probe, lambda: len(joints) > 5 and len(paddles) > 5)
+        start_s, start_joints, start_paddles = arm.now_s, len(joints), len(paddles)
+        _wait(probe, lambda: arm.now_s >= start_s + 2.0, timeout=120.0)
+        seconds = arm.now_s - start_s
+    assert len(joints) - start_joints == pytest.approx(50 * seconds, rel=0.1)
+    assert len(paddles) - start_paddles == pytest.approx(50 * seconds, rel=0.1)

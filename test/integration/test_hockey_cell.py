@@ -33,7 +33,7 @@ PLAY_S = 12.0
 def test_the_person_plays_the_baseline_through_the_graph_to_the_final_whistle(processes: ProcessRunner, probe: GraphProbe,
                                                                              tmp_path: Path) -> None:
     sim = {'time_mode': 'synchronous', 'seed': SEED, 'sync_stall_s': 5.0, 'duration_s': PLAY_S}
-    path = hockey_cell(tmp_path, port=free_udp_port(), sim=sim, nodes={'arm_driver': {'publish_every': 5}})
+    path = hockey_cell(tmp_path, port=free_udp_port(), sim=sim)
     events: list[GameEvent] = []
     intents: list[IntentLabel] = []
     puck: list[object] = []

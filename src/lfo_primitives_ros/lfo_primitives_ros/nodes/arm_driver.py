@@ -5,7 +5,9 @@ Takes paddle commands on ``/hockey/paddle_trajectory`` (MultiDOFJointTrajectory,
 flat on the table) and head set-points on ``/hockey/head_controller/commands`` ([pan, tilt]), or
 follows a tracked object with the head (``gaze_object``); publishes the measured joints on
 ``/hockey/joint_states`` and the paddle's pose and velocity (forward kinematics) on
-``/hockey/paddle_state`` at the controller's rate. Every safety rule lives in
+``/hockey/paddle_state`` at ``state_rate_hz`` of the controller's clock (100 Hz, the rate ros2_control's
+controller manager runs joint_state_broadcaster at by default): the 500 Hz control loop is the driver's
+business, and five times the messages would only load the graph and every bag that records the arm. Every safety rule lives in
 :class:`~lfo_primitives_ros.hockey.arm_driver.ArmDriverCore`; this node moves bytes and messages.
 
 The arm holds from start-up until ``~/enable`` (std_srvs/Trigger); ``~/stop`` brings it to a stop
@@ -89,8 +91,9 @@ PARAMS = (
           description='Wall time without a STATE frame after which the link is lost.'),
     Param(name='reconnect_period_s', type=float, default=_LINK.reconnect_period_s, low=0.05, high=60.0,
           description='How often to try reopening a lost link.'),
-    Param(name='publish_every', type=int, default=1, low=1, high=100,
-          description='Publish joint and paddle states on every n-th STATE frame.'),
+    Param(name='state_rate_hz', type=float, default=100.0, low=1.0, high=1000.0,
+          description="Rate of /hockey/joint_states and /hockey/paddle_state, by the controller's clock "
+                      '(at most its own 500 Hz).'),
 )
 
 
@@ -117,7 +120,9 @@ class ArmDriverNode(Node):
             raise ParameterError(f"parameter 'address': {error}") from None
         self._config = config
         self._lock = threading.Lock()
-        self._frames = 0
+        self._state_period_s = 1.0 / config['state_rate_hz']
+        self._state_due_s = 0.0
+        """Controller time at which the joint and paddle states are next published."""
         self._skipped = 0
         """STATE frames left unanswered because a newer one was already waiting."""
         self._last_rejection = ''
@@ -223,8 +228,12 @@ class ArmDriverNode(Node):
             if self._config['gaze_object'] and self._core.time_s - self._gaze_seen_s > self._config['gaze_timeout_s']:
                 self._core.command_head(*self._config['gaze_home'])
             reply = self._core.on_state(frame)
-            self._frames += 1
-            publish = self._frames % self._config['publish_every'] == 0
+            # Due by the controller's clock: the rate holds whatever its period and however many stale frames were skipped.
+            publish = self._core.time_s >= self._state_due_s - 1e-6
+            if publish:
+                self._state_due_s += self._state_period_s
+                if self._state_due_s <= self._core.time_s:  # after a gap in the controller's time: from now on
+                    self._state_due_s = self._core.time_s + self._state_period_s
             q, qd = self._core.q.copy(), self._core.qd.copy()
             paddle = self._core.paddle_state() if publish else None
         send(reply)
