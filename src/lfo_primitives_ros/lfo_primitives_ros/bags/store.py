@@ -3,6 +3,9 @@
 Bags written here are ordinary rosbag2 bags (a folder with ``metadata.yaml`` and an mcap file),
 so ``ros2 bag info`` and ``ros2 bag play`` on a robot PC read them. Their metadata's
 ``custom_data`` says where they came from (``origin``: a person, or the scripted demonstrator).
+A bag may be written with zstd compression of the mcap's chunks (``compression='zstd'``, what
+``ros2 bag record --storage-preset-profile zstd_fast`` writes): every mcap reader, ``ros2 bag play``
+included, reads it as it is, where rosbag2's own file or message compression would need its plugin.
 Opening a bag checks it whole before anything is replayed: a folder without metadata, a truncated
 or corrupt storage file, or a bag of topics nobody asked for gets a :class:`BagError` naming the
 bag and the problem.
@@ -16,12 +19,13 @@ from pathlib import Path
 
 import yaml
 from rosbags.interfaces import Connection
-from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, ReaderError, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
-__all__ = ['BagError', 'BagInfo', 'BagRecorder', 'RecordedMessage', 'open_bag', 'read_messages', 'string_data']
+__all__ = ['COMPRESSIONS', 'BagError', 'BagInfo', 'BagRecorder', 'RecordedMessage', 'open_bag', 'read_messages', 'string_data']
 
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+COMPRESSIONS = ('none', 'zstd')
 
 
 class BagError(RuntimeError):
@@ -48,14 +52,18 @@ class BagInfo:
 
 
 class BagRecorder:
-    """Writes raw CDR messages to a new mcap bag; ``close`` finishes the metadata."""
+    """Writes raw CDR messages to a new mcap bag, its chunks zstd-compressed if asked; ``close`` finishes the metadata."""
 
-    def __init__(self, path: str | Path, *, custom_data: Mapping[str, str] | None = None) -> None:
+    def __init__(self, path: str | Path, *, custom_data: Mapping[str, str] | None = None, compression: str = 'none') -> None:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path} exists already; a recording never overwrites a bag')
+        if compression not in COMPRESSIONS:
+            raise BagError(f"compression {compression!r}: one of {', '.join(COMPRESSIONS)}")
         try:
             self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+            if compression == 'zstd':
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
             for key, value in (custom_data or {}).items():
                 self._writer.set_custom_data(key, value)
             self._writer.open()
@@ -64,11 +72,16 @@ class BagRecorder:
         self._connections: dict[str, Connection] = {}
         self.count = 0
 
-    def write(self, topic: str, msg_type: str, timestamp_ns: int, data: bytes) -> None:
+    def add_topic(self, topic: str, msg_type: str) -> Connection:
+        """Put the topic in the bag, messages or not (as ``ros2 bag record`` does for what it subscribed):
+        a replay asking for a topic that was recorded but stayed silent then gets none, not an error."""
         connection = self._connections.get(topic)
         if connection is None:
             connection = self._connections[topic] = self._writer.add_connection(topic, msg_type, typestore=_TYPESTORE)
-        self._writer.write(connection, timestamp_ns, data)
+        return connection
+
+    def write(self, topic: str, msg_type: str, timestamp_ns: int, data: bytes) -> None:
+        self._writer.write(self.add_topic(topic, msg_type), timestamp_ns, data)
         self.count += 1
 
     def close(self) -> None:

@@ -10,8 +10,11 @@ the game events and ``/scene/markers``, the layout ``scene_markers`` publishes).
 
 Messages are stored as they arrive (raw CDR, no conversion) with the node's clock as their time,
 which is simulated time under ``use_sim_time``. Topics of the graph are subscribed with their own
-QoS and a deep queue, so bursts are not lost; other topics are subscribed once discovered.
+QoS and a deep queue, so bursts are not lost; other topics are subscribed once discovered. A topic
+is in the bag from when it is subscribed, so one that stayed silent is there with no messages.
 The bag's metadata records ``origin`` and ``description``. The bag is finished on SIGINT/SIGTERM.
+``compression:=zstd`` compresses the mcap's chunks (as ``ros2 bag record --storage-preset-profile
+zstd_fast`` does; ``ros2 bag play`` reads it): numeric topics at 60-100 Hz shrink several times.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from lfo_msgs_py import topics
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.ros.runner import run_node
-from lfo_primitives_ros.bags.store import BagError, BagRecorder
+from lfo_primitives_ros.bags.store import COMPRESSIONS, BagError, BagRecorder
 from lfo_primitives_ros.bindings import TaskBinding, declare_task
 
 
@@ -37,6 +40,8 @@ def _params(task: TaskBinding) -> tuple[Param, ...]:
         Param(name='origin', type=str, default='unknown',
               description="Who produced what the bag holds ('person', 'scripted demonstrator (simulation)', ...)."),
         Param(name='description', type=str, default='', description='Free text stored in the metadata.'),
+        Param(name='compression', type=str, default='none', choices=COMPRESSIONS,
+              description="'zstd': compress the mcap's chunks (every mcap reader, ros2 bag play too, reads them)."),
     )
 
 
@@ -50,8 +55,8 @@ class BagRecordNode(Node):
         if not config['topics']:
             raise ParameterError("parameter 'topics': name at least one topic to record")
         try:
-            self._recorder = BagRecorder(config['output'], custom_data={'origin': config['origin'],
-                                                                        'description': config['description']})
+            self._recorder = BagRecorder(config['output'], compression=config['compression'],
+                                         custom_data={'origin': config['origin'], 'description': config['description']})
         except BagError as error:
             raise ParameterError(f"parameter 'output': {error}") from None
         self._pending = set(config['topics'])
@@ -63,6 +68,7 @@ class BagRecordNode(Node):
     def _subscribe(self, name: str, msg_type: str, qos: QoSProfile) -> None:
         package, _, message = msg_type.split('/')
         msg_class = getattr(__import__(f'{package}.msg', fromlist=[message]), message)
+        self._recorder.add_topic(name, msg_type)
         self._subscriptions_by_topic[name] = self.create_subscription(
             msg_class, name, lambda data, n=name, t=msg_type: self._record(n, t, data), qos, raw=True)
         self._pending.discard(name)
