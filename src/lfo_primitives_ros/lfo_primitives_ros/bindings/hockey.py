@@ -30,8 +30,10 @@ BINDING = TaskBinding(
     kinds=task.KINDS,
     state_names=task.STATE_NAMES,
     game_events=topics.HOCKEY_GAME_EVENTS,
+    # The robot's paddle is mostly below the head camera's view: where it was comes from the arm (its joints and
+    # their forward kinematics, /hockey/paddle_state), the tracker's rare sightings of it are kept too.
     demonstration_topics=(PUCK.name, topics.vision_topic('robot_paddle').name, topics.vision_topic('person_paddle').name,
-                          topics.HOCKEY_JOINT_STATES.name, topics.HOCKEY_GAME_EVENTS.name),  # hockey-demos may refine
+                          topics.HOCKEY_JOINT_STATES.name, topics.HOCKEY_PADDLE_STATE.name, topics.HOCKEY_GAME_EVENTS.name),
     observe=_pending('observations'),                      # PENDING hockey-recognition
     command_topic=topics.HOCKEY_PADDLE_TRAJECTORY,
     command_to_msg=codecs.paddle_trajectory_to_msg,
