@@ -75,4 +75,5 @@ def test_a_topic_that_stayed_silent_is_in_the_bag_with_no_messages(tmp_path: Pat
     recorder.close()
     info = open_bag(tmp_path / 'bag')
     assert info.topics == {'/vision/robot_paddle': 'nav_msgs/msg/Odometry', '/chatter': 'std_msgs/msg/String'}
+    assert info.counts == {'/vision/robot_paddle': 0, '/chatter': 1}
     assert list(read_messages(info, topics=['/vision/robot_paddle'])) == []

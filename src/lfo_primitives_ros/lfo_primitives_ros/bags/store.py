@@ -46,6 +46,8 @@ class BagInfo:
     topics: dict[str, str]
     """Topic name to its interface (``sensor_msgs/msg/JointState``)."""
     message_count: int
+    counts: dict[str, int]
+    """Topic name to its number of messages (0 for a topic recorded that stayed silent), as ``ros2 bag info`` lists them."""
     start_ns: int
     end_ns: int
     custom_data: dict[str, str]
@@ -99,6 +101,7 @@ def open_bag(path: str | Path) -> BagInfo:
     try:
         with Reader(path) as reader:
             topics = {name: info.msgtype for name, info in reader.topics.items()}
+            counts = {name: info.msgcount for name, info in reader.topics.items()}
             count, start, end = reader.message_count, reader.start_time, reader.end_time
             for _ in reader.messages():  # read it through once: a truncated file fails here, not mid-replay
                 pass
@@ -108,7 +111,7 @@ def open_bag(path: str | Path) -> BagInfo:
         custom = (yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information'].get('custom_data') or {})
     except (yaml.YAMLError, KeyError, TypeError) as error:
         raise BagError(f'{path}: metadata.yaml is malformed ({error})') from None
-    return BagInfo(path=path, topics=topics, message_count=count, start_ns=start, end_ns=end,
+    return BagInfo(path=path, topics=topics, message_count=count, counts=counts, start_ns=start, end_ns=end,
                    custom_data={str(k): str(v) for k, v in custom.items()})
 
 
