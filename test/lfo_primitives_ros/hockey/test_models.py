@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.models import Prediction
 from lfo_primitives_ros.hockey.models import (
     ExactModels,
@@ -196,6 +198,21 @@ def test_queries_outside_the_datas_range_are_flagged_far(learned: LearnedModels,
 def test_every_model_is_needed_to_learn(samples: dict[str, Samples]) -> None:
     with pytest.raises(ValueError, match='rim_impact'):
         LearnedModels.from_data({'paddle_impact': samples['paddle_impact'], 'free_motion': samples['free_motion']})
+
+
+def test_models_learned_from_the_database_are_those_of_its_samples(samples: dict[str, Samples], learned: LearnedModels,
+                                                                   tmp_path: Path) -> None:
+    database = PrimitiveDatabase(tmp_path / 'hockey.db', create=True, task='hockey')
+    with pytest.raises(ValueError, match='no samples of the paddle_impact model'):
+        LearnedModels.from_database(database)
+    for name, s in samples.items():
+        train = s.split()[0]
+        database.add_samples(ModelSample(model=name, inputs=tuple(x), outputs=tuple(y), source='test', game=0, stamp_ns=k)
+                             for k, (x, y) in enumerate(zip(train.inputs, train.outputs, strict=True)))
+    from_file = LearnedModels.from_database(database)
+    assert from_file.revision == database.revision
+    query = samples['paddle_impact'].split()[1].inputs[0]
+    assert from_file.impact(*query).value == pytest.approx(learned.impact(*query).value, abs=1e-12)
 
 
 def test_a_learned_path_is_the_exact_one_within_centimetres(learned: LearnedModels) -> None:

@@ -97,9 +97,15 @@ class LocalModel:
         self.scales = s
         self.alpha, self.ridge, self.min_support = float(alpha), float(ridge), float(min_support)
         self._k = min(int(neighbours), len(x))
-        self._scaled = x / s
-        self._tree = cKDTree(self._scaled)
+        self._inverse_scales = 1.0 / s
+        scaled = x * self._inverse_scales
+        self._tree = cKDTree(scaled)
+        # Each point's row of the regression, [1, scaled inputs, outputs]: a query takes its neighbours' rows in
+        # one indexing and forms the normal equations' both sides in one product (a query's cost is numpy calls).
+        self._rows = np.column_stack([np.ones(len(x)), scaled, y])
         n_in = x.shape[1]
+        self._fit = slice(0, n_in + 1)
+        self._inputs = slice(1, n_in + 1)
         self._penalty = np.eye(n_in + 1) * self.ridge
         self._penalty[0, 0] = 0.0  # the intercept is the answer: the ridge pulls slopes only
 
@@ -114,20 +120,21 @@ class LocalModel:
     def predict(self, query: ArrayLike) -> Prediction:
         """The fit at ``query`` (I finite values); ValueError for a query of the wrong size or not finite."""
         q = np.asarray(query, dtype=float)
-        if q.shape != self.scales.shape or not np.all(np.isfinite(q)):
+        if q.shape != self.scales.shape or not math.isfinite(float(q.sum())):  # NaN and inf carry into the sum
             raise ValueError(f'query {np.atleast_1d(q).tolist()} is not {len(self.scales)} finite inputs')
-        qs = q / self.scales
+        qs = q * self._inverse_scales
         distances, index = self._tree.query(qs, k=self._k)
-        distances, index = np.atleast_1d(distances), np.atleast_1d(index)
+        if self._k == 1:
+            distances, index = np.array([distances]), np.array([index])
         log_w = -self.alpha * distances * distances
         support = float(np.exp(log_w).sum())
         # Weighted relative to the nearest point: the same fit near the data (the nearest weighs ~1 there),
         # and far from it a fit of the nearest points rather than zeros underflowing into the ridge.
         w = np.exp(log_w - log_w[0])
-        design = np.empty((len(index), len(qs) + 1))
-        design[:, 0] = 1.0
-        design[:, 1:] = self._scaled[index] - qs
-        weighted = design * w[:, None]
-        beta = np.linalg.solve(weighted.T @ design + self._penalty, weighted.T @ self.outputs[index])
-        jacobian = beta[1:].T / self.scales  # slopes were per scaled unit
+        rows = self._rows[index]
+        rows[:, self._inputs] -= qs
+        normal = (rows[:, self._fit] * w[:, None]).T @ rows
+        n = normal.shape[0]
+        beta = np.linalg.solve(normal[:, :n] + self._penalty, normal[:, n:])
+        jacobian = beta[1:].T * self._inverse_scales  # slopes were per scaled unit
         return Prediction(value=beta[0], jacobian=jacobian, support=support, far=support < self.min_support)

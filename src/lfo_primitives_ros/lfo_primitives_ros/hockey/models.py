@@ -32,6 +32,7 @@ from typing import Protocol
 
 import numpy as np
 
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_primitives_ros.framework.models import LocalModel, Prediction
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, TableGeometry
@@ -171,10 +172,6 @@ class ModelArrays(Protocol):
     def outputs(self) -> np.ndarray: ...
 
 
-class _SampleDatabase(Protocol):
-    def samples(self, model: str) -> ModelArrays: ...
-
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Learning:
     """How one model is learned (:class:`~lfo_primitives_ros.framework.models.LocalModel`'s parameters)."""
@@ -201,7 +198,9 @@ LEARNING: dict[str, Learning] = {
 class LearnedModels:
     """The environment models learned from samples by locally weighted regression (:class:`LocalModel`)."""
 
-    def __init__(self, models: Mapping[str, LocalModel]) -> None:
+    def __init__(self, models: Mapping[str, LocalModel], *, revision: int | None = None) -> None:
+        """``revision`` is the database's when the samples were read (None: not from a database): a caller
+        that polls the database relearns when it has changed."""
         missing = [name for name in task.MODELS if name not in models]
         if missing:
             raise ValueError(f'learned models need all of {", ".join(task.MODELS)}: missing {", ".join(missing)}')
@@ -211,10 +210,12 @@ class LearnedModels:
                 raise ValueError(f'{name}: expected {len(spec.inputs)} inputs and {len(spec.outputs)} outputs '
                                  f'({", ".join(spec.inputs)} -> {", ".join(spec.outputs)})')
         self.models = dict(models)
+        self.revision = revision
         self._impact, self._rim, self._free = models['paddle_impact'], models['rim_impact'], models['free_motion']
 
     @classmethod
-    def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
+    def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING, *,
+                  revision: int | None = None) -> LearnedModels:
         """The models of ``task.MODELS`` from each one's samples; ValueError naming a model without samples."""
         models = {}
         for name in task.MODELS:
@@ -224,12 +225,14 @@ class LearnedModels:
             how = learning[name]
             models[name] = LocalModel(arrays.inputs, arrays.outputs, scales=how.scales, alpha=how.alpha,
                                       neighbours=how.neighbours, min_support=how.min_support)
-        return cls(models)
+        return cls(models, revision=revision)
 
     @classmethod
-    def from_database(cls, database: _SampleDatabase, learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
-        """The models from the primitive database's samples (``PrimitiveDatabase.samples``)."""
-        return cls.from_data({name: database.samples(name) for name in task.MODELS}, learning)
+    def from_database(cls, database: PrimitiveDatabase, learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
+        """The models from the primitive database's samples, with the revision they were read at (samples of the
+        three models are read one after another: the oldest revision of the three, so a change between is seen)."""
+        data = {name: database.samples(name) for name in task.MODELS}
+        return cls.from_data(data, learning, revision=min(d.revision for d in data.values()))
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
         return self._impact.predict((vn_in, vt_in, paddle_vn, paddle_vt))
@@ -290,15 +293,16 @@ class PathSegment:
         d, s = self.distance_at(tau), self.speed_at(tau)
         return PuckBelief(self.x + self.ux * d, self.y + self.uy * d, self.ux * s, self.uy * s)
 
-    def stop_time(self) -> float:
-        """When the speed reaches zero (inf if the linearised deceleration never gets it there)."""
-        if self.speed <= 0.0:
+    def time_to_speed(self, speed: float) -> float:
+        """When the puck has slowed to ``speed`` (inf if the linearised deceleration never gets it there)."""
+        lost = self.speed - speed
+        if lost <= 0.0:
             return 0.0
         if self.deceleration <= 0.0:
             return math.inf
-        ratio = self.slope * self.speed / self.deceleration
         if abs(self.slope) < 1e-12:
-            return self.speed / self.deceleration
+            return lost / self.deceleration
+        ratio = self.slope * lost / self.deceleration
         return -math.log1p(-ratio) / self.slope if ratio < 1.0 else math.inf
 
     def time_to(self, distance: float, limit: float) -> float | None:
@@ -409,12 +413,15 @@ _MIN_ANGLE_RAD = 1e-3
 
 
 def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeometry, horizon_s: float,
-                 step_s: float = 0.1, stop_speed: float = 0.02, until_x: float | None = None) -> PuckPath:
+                 step_s: float = 0.25, stop_speed: float = 0.02, until_x: float | None = None) -> PuckPath:
     """The puck's path for ``horizon_s`` from ``puck``: free motion with the models' deceleration, side rims with
     their rim model (for the centre, the rims are ``puck_radius`` inside the table's width).
 
-    The deceleration is re-linearised at least every ``step_s`` (see :class:`PathSegment`): a path costs one
-    deceleration query per step and one rim query per hit. A puck slower than ``stop_speed`` (m/s) is at rest.
+    The deceleration is re-linearised at least every ``step_s`` (see :class:`PathSegment`) and after every rim
+    hit: a path costs one deceleration query per step and two queries per hit, a learned query some 100 us
+    (``benchmarks/environment_models.py``), which a controller pays several times a frame. The air cushion's
+    drag is viscous, linear in the speed, so a linearisation holds far longer than the default 0.25 s; the
+    step is for what curvature learned data show. A puck slower than ``stop_speed`` (m/s) is at rest.
     ``until_x`` ends the path where the centre reaches that line (an aim needs no more of it).
     """
     if not (math.isfinite(horizon_s) and horizon_s > 0 and math.isfinite(step_s) and step_s > 0):
@@ -445,7 +452,8 @@ def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeo
         supports.append(min(hit_support, slowing.support))
         fars.append(hit_far or slowing.far)
         hit_support, hit_far = math.inf, False
-        limit = min(step_s, horizon_s - now, segment.stop_time())
+        stopping = segment.time_to_speed(stop_speed)
+        limit = min(step_s, horizon_s - now, stopping)
         events: list[tuple[float, str]] = []
         if uy != 0.0:
             events.append((((half_width if uy > 0 else -half_width) - y) / uy, 'rim'))
@@ -480,6 +488,8 @@ def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeo
             speed = speed_out
         elif now >= horizon_s - 1e-12:
             break
+        elif duration == stopping:
+            speed = 0.0  # at rest from here: the next turn ends the path there
     return PuckPath(segments=tuple(segments), rim_hits=tuple(hits), end=end, support=min(supports, default=math.inf),
                     far=any(fars), supports=tuple(supports), fars=tuple(fars))
 
