@@ -13,6 +13,7 @@ import pytest
 from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.models import Prediction
 from lfo_primitives_ros.hockey.models import (
+    MEASURED_RECOIL,
     ExactModels,
     LearnedModels,
     aim_shot,
@@ -23,7 +24,7 @@ from lfo_primitives_ros.hockey.models import (
 )
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import PhysicsNoise, load_table
-from lfo_sim_bridge.hockey.physics import HockeyPhysics
+from lfo_sim_bridge.hockey.physics import Contact, HockeyPhysics
 from support.ros_graph import REPO_ROOT
 
 TABLE = load_table(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')
@@ -43,18 +44,13 @@ class Samples:
         return Samples(self.inputs[~held], self.outputs[~held]), Samples(self.inputs[held], self.outputs[held])
 
 
-def _impacts(count: int, seed: int) -> Samples:
-    """Ground-truth impacts of the person's mallet, run at a moving puck from random directions and speeds.
-
-    The paddle's velocity in a sample is the one the physics' impact model uses: the relative normal speed in
-    is taken before the contact, the mallet's velocity added after it (the mallet recoils between), which is
-    ``(e v_before + v_after) / (1 + e)`` along the normal; the tangential speed is kept whatever the mallet's.
-    """
+def _mallet_hits(count: int, seed: int) -> list[Contact]:
+    """Ground-truth impacts of the person's mallet, run at a moving puck from random directions and speeds."""
     physics = HockeyPhysics(TABLE, urdf=None, seed=seed)
     rng = np.random.default_rng(seed)
-    reach, e = TABLE.puck_radius + TABLE.mallet_radius, TABLE.mallet_restitution
-    inputs, outputs = [], []
-    while len(inputs) < count:
+    reach = TABLE.puck_radius + TABLE.mallet_radius
+    found: list[Contact] = []
+    while len(found) < count:
         meet = np.array([rng.uniform(0.1, 0.5), rng.uniform(-0.2, 0.2)])
         puck_v = rng.uniform(-1.5, 1.5, 2)
         heading = rng.uniform(-math.pi, math.pi)
@@ -73,15 +69,15 @@ def _impacts(count: int, seed: int) -> Samples:
         for k in range(1, 31):
             physics.set_person_paddle_target(*(start + mallet_v * k * 0.005), *mallet_v)
             physics.step(0.005)
-        hits = [c for c in physics.contacts_since_last() if c.kind == 'person_paddle']
-        if not hits:
-            continue
-        c = hits[0]
-        paddle = (e * np.array(c.other_velocity) + np.array(c.other_velocity_out)) / (1 + e)
-        x, y = impact_sample(puck_in=c.velocity_in, puck_out=c.velocity_out, paddle_velocity=tuple(paddle), normal=c.normal)
-        inputs.append(x)
-        outputs.append(y)
-    return Samples(np.array(inputs), np.array(outputs))
+        found.extend([c for c in physics.contacts_since_last() if c.kind == 'person_paddle'][:1])
+    return found
+
+
+def _impacts(contacts: list[Contact]) -> Samples:
+    """The paddle_impact samples an observer makes of impacts: the paddle's velocity is the one before the contact."""
+    pairs = [impact_sample(puck_in=c.velocity_in, puck_out=c.velocity_out, paddle_velocity=c.other_velocity,
+                           normal=c.normal) for c in contacts]
+    return Samples(np.array([x for x, _ in pairs]), np.array([y for _, y in pairs]))
 
 
 def _rim_hits(count: int, seed: int) -> Samples:
@@ -127,8 +123,13 @@ def _free_motion(launches: int, seed: int) -> Samples:
 
 
 @pytest.fixture(scope='module')
-def samples() -> dict[str, Samples]:
-    return {'paddle_impact': _impacts(240, seed=1), 'rim_impact': _rim_hits(160, seed=2), 'free_motion': _free_motion(30, seed=3)}
+def mallet_hits() -> list[Contact]:
+    return _mallet_hits(240, seed=1)
+
+
+@pytest.fixture(scope='module')
+def samples(mallet_hits: list[Contact]) -> dict[str, Samples]:
+    return {'paddle_impact': _impacts(mallet_hits), 'rim_impact': _rim_hits(160, seed=2), 'free_motion': _free_motion(30, seed=3)}
 
 
 @pytest.fixture(scope='module')
@@ -150,11 +151,22 @@ def _learned(models: LearnedModels, name: str, query: np.ndarray) -> Prediction:
 
 
 def test_the_exact_models_are_the_simulators_mean_outcome(samples: dict[str, Samples]) -> None:
-    """Every ground-truth sample is the exact model's answer up to the noise of play (2 % restitution, 0.02 rad)."""
+    """Every ground-truth sample is the exact model's answer up to the noise of play (2 % restitution, 0.02 rad,
+    and the spread of the paddle's recoil)."""
     for name, s in samples.items():
         errors = np.array([_exact(name, x) - y for x, y in zip(s.inputs, s.outputs, strict=True)])
         assert np.all(np.abs(errors.mean(axis=0)) < 0.02), (name, errors.mean(axis=0))
-        assert np.all(np.sqrt(np.mean(errors**2, axis=0)) < 0.08), (name, np.sqrt(np.mean(errors**2, axis=0)))
+        assert np.all(np.sqrt(np.mean(errors**2, axis=0)) < 0.1), (name, np.sqrt(np.mean(errors**2, axis=0)))
+
+
+def test_the_measured_recoil_is_the_simulators(mallet_hits: list[Contact]) -> None:
+    """The paddle's loss of normal velocity over the puck's gain, by least squares: what ExactModels assumes."""
+    lost, gained = [], []
+    for c in mallet_hits:
+        n = np.array(c.normal)
+        lost.append((np.array(c.other_velocity) - np.array(c.other_velocity_out)) @ n)
+        gained.append((np.array(c.velocity_out) - np.array(c.velocity_in)) @ n)
+    assert float(np.dot(lost, gained) / np.dot(gained, gained)) == pytest.approx(MEASURED_RECOIL, abs=0.005)
 
 
 def test_the_exact_path_is_where_the_simulated_puck_goes() -> None:

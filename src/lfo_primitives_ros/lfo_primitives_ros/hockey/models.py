@@ -83,8 +83,10 @@ def _exact(value: Sequence[float], jacobian: Sequence[Sequence[float]]) -> Predi
                       far=False)
 
 
-MEASURED_RECOIL = 0.047
-"""The paddles' recoil in the simulator, as :class:`ExactModels` measures it (see there)."""
+MEASURED_RECOIL = 0.048
+"""The paddles' recoil in the simulator: the paddle's loss of normal velocity over the puck's gain, by least squares
+over a 90 s game (seed 1: 35 impacts of the robot's paddle, 0.0485; 36 of the person's mallet, 0.047) and 240 runs of
+the person's mallet at the puck (0.049; ``test_models.py`` checks it)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,15 +101,15 @@ class ExactModels:
 
     The paddle recoils during the contact: the physics takes the relative normal speed in before the contact
     and adds the paddle's velocity after it, which MuJoCo's contact and the paddle's servo have slowed. That is
-    not a parameter of the simulator but what its contact does; ``recoil`` is the fraction of the puck's
-    change of normal velocity the paddle loses, 0 (the release law alone) by default. Measured in the
-    simulator over a 90 s game (seed 1, 35 impacts of the robot's paddle, 36 of the person's mallet) it is
-    :data:`MEASURED_RECOIL` for both, 0.14 m/s of paddle speed on an average 2.9 m/s hit, with a spread
-    (the servo) that no constant captures; a learned model sees it in its data.
+    not a parameter of the simulator but what its contact does, so it is not in the table file: ``recoil`` is
+    the fraction of the puck's change of normal velocity the paddle loses, :data:`MEASURED_RECOIL` by default
+    (0 is the release law alone, exact for the paddle's velocity at the contact's end). Without it the exact
+    models send the puck out 0.14 m/s too fast on an average 2.9 m/s hit; with it the error is the noise's
+    (tested). The spread of the recoil (the servo) no constant captures; a learned model sees it in its data.
     """
 
     table: Table
-    recoil: float = 0.0
+    recoil: float = MEASURED_RECOIL
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
         e, rho = self.table.mallet_restitution, self.recoil
