@@ -115,7 +115,7 @@ class LocalModel:
 
     @property
     def input_count(self) -> int:
-        return self.inputs.shape[1]
+        return int(self.inputs.shape[1])
 
     def predict(self, query: ArrayLike) -> Prediction:
         """The fit at ``query`` (I finite values); ValueError for a query of the wrong size or not finite."""
@@ -123,9 +123,9 @@ class LocalModel:
         if q.shape != self.scales.shape or not math.isfinite(float(q.sum())):  # NaN and inf carry into the sum
             raise ValueError(f'query {np.atleast_1d(q).tolist()} is not {len(self.scales)} finite inputs')
         qs = q * self._inverse_scales
-        distances, index = self._tree.query(qs, k=self._k)
-        if self._k == 1:
-            distances, index = np.array([distances]), np.array([index])
+        found_d, found_i = self._tree.query(qs, k=self._k)
+        distances: NDArray[np.float64] = np.asarray(found_d, dtype=float).reshape(-1)  # k = 1 answers scalars
+        index: NDArray[np.intp] = np.asarray(found_i, dtype=np.intp).reshape(-1)
         log_w = -self.alpha * distances * distances
         support = float(np.exp(log_w).sum())
         # Weighted relative to the nearest point: the same fit near the data (the nearest weighs ~1 there),
