@@ -309,3 +309,13 @@ def test_an_aimed_shot_crosses_the_goal_line_at_the_target_in_the_simulator(rim:
     path = predict_path(EXACT, PuckBelief(*start, *aim.velocity), table=TABLE, horizon_s=2.0)
     crossing = path.crossing(physics.puck().x)
     assert crossing is not None and physics.puck().y == pytest.approx(crossing.y, abs=0.01)
+
+
+@pytest.mark.parametrize('rim', [0, 1, -1])
+def test_the_learned_models_aim_where_the_exact_ones_do(learned: LearnedModels, rim: int) -> None:
+    start, target = (-0.6, 0.15), (TABLE.length / 2, -0.05)
+    exact = aim_shot(EXACT, table=TABLE, start=start, target=target, speed=3.0, rim=rim)
+    guess = aim_shot(learned, table=TABLE, start=start, target=target, speed=3.0, rim=rim)
+    assert guess.error < 1e-3 and not guess.far
+    turn = math.atan2(guess.velocity[1], guess.velocity[0]) - math.atan2(exact.velocity[1], exact.velocity[0])
+    assert abs(turn) < 0.005  # rad: 1.5 cm at the far goal
