@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo_primitives_ros.framework.models import FarQuery, LocalModel
+from lfo_primitives_ros.framework.models import FarQuery, LocalModel, TabulatedModel
 
 
 def _linear(n: int, seed: int = 0, noise: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -93,3 +93,26 @@ def test_bad_queries_and_parameters_are_refused() -> None:
         LocalModel([[0.0, 0.0]], [[0.0]], scales=(1.0, 0.0))
     with pytest.raises(ValueError, match='alpha'):
         LocalModel([[0.0, 0.0]], [[0.0]], scales=(1.0, 1.0), alpha=-1.0)
+
+
+def test_a_tabulated_model_answers_as_the_model_does() -> None:
+    rng = np.random.default_rng(3)
+    x = np.column_stack([rng.uniform(0.4, 4.0, 1000), rng.uniform(0.1, 1.5, 1000)])
+    y = np.column_stack([x[:, 0] * np.cos(x[:, 1]), np.sin(2 * x[:, 1])])
+    model = LocalModel(x, y, scales=(0.5, 0.2), neighbours=128)
+    table = TabulatedModel(model)
+    for query in rng.uniform((0.5, 0.2), (3.9, 1.4), (100, 2)):
+        direct, tabulated = model.predict(query), table.predict(query)
+        assert tabulated.value == pytest.approx(direct.value, abs=5e-3)  # sin(2a) bends 1.2e-3 between nodes
+        assert tabulated.jacobian == pytest.approx(direct.jacobian, abs=0.06)  # of slopes up to 2
+        assert tabulated.support == pytest.approx(direct.support, rel=0.02)
+    outside = table.predict((9.0, 0.7))  # beyond the grid: the model's own answer, far
+    assert outside.far and outside.value == pytest.approx(model.predict((9.0, 0.7)).value)
+    with pytest.raises(ValueError, match='finite inputs'):
+        table.predict((math.nan, 0.5))
+
+
+def test_a_grid_too_large_to_build_is_refused() -> None:
+    x = np.random.default_rng(4).uniform(0.0, 10.0, (100, 4))
+    with pytest.raises(ValueError, match='more than'):
+        TabulatedModel(LocalModel(x, x[:, :1], scales=(0.1,) * 4))

@@ -8,9 +8,12 @@ weighted linear regression (LWR) around it:
 - Distance: ``d^2 = sum_j ((x_j - q_j) / scale_j)^2``. Inputs of different units (m/s, rad) become
   comparable through ``scales``, the change of each input that counts as one unit of distance.
 - Kernel: ``K(d) = exp(-alpha d^2)``, the selection's kernel (:mod:`.selection`), over the ``neighbours``
-  nearest points only (a k-d tree finds them). Points beyond them weigh ``exp(-alpha d_K^2)`` or less;
-  with enough neighbours for the data's density that is nothing, and a query costs tens of microseconds
-  whatever the number of points, which the controllers' 60 Hz loop needs (they query several times a frame).
+  nearest points only (a k-d tree finds them), so that a query costs the same whatever the number of
+  points: the controllers' 60 Hz loop queries several times a frame. Where the data are sparser than
+  ``neighbours`` points within the kernel's width the cut costs nothing (the points beyond weigh next to
+  nothing); where they are denser, the fit takes the nearest ``neighbours`` only, a narrower kernel than
+  asked for: noisier by about ``sqrt(support / neighbours)``, no more biased, and the support saturates near
+  ``neighbours`` (far queries are still flagged: they have fewer points than that within reach).
 - Fit: a linear function of ``x - q`` by weighted least squares with a small ridge on the slopes. The
   intercept is the answer and the slopes are the local Jacobian (d outputs / d inputs), which inverting
   a model (which input gives a wanted output) needs; a physical model that is linear (an impact's
@@ -18,6 +21,9 @@ weighted linear regression (LWR) around it:
   data's edges.
 - Support: ``sum K(d_i)``, the effective number of points behind the answer. Below ``min_support`` the
   query is *far* from the data.
+
+Queried many times, a model of one or two inputs is cheaper tabulated (:class:`TabulatedModel`): its own
+answers on a grid, interpolated, with as many neighbours as its kernel needs paid once when it is built.
 
 Far queries: :meth:`LocalModel.predict` answers them (with the fit of the nearest points, weighted
 relative to the nearest one) and sets :attr:`Prediction.far`; it does not raise. Why a flag: for a
@@ -38,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-__all__ = ['FarQuery', 'LocalModel', 'Prediction']
+__all__ = ['FarQuery', 'LocalModel', 'Prediction', 'TabulatedModel']
 
 
 class FarQuery(RuntimeError):
@@ -117,6 +123,10 @@ class LocalModel:
     def input_count(self) -> int:
         return int(self.inputs.shape[1])
 
+    @property
+    def output_count(self) -> int:
+        return int(self.outputs.shape[1])
+
     def predict(self, query: ArrayLike) -> Prediction:
         """The fit at ``query`` (I finite values); ValueError for a query of the wrong size or not finite."""
         q = np.asarray(query, dtype=float)
@@ -138,3 +148,76 @@ class LocalModel:
         beta = np.linalg.solve(normal[:, :n] + self._penalty, normal[:, n:])
         jacobian = beta[1:].T * self._inverse_scales  # slopes were per scaled unit
         return Prediction(value=beta[0], jacobian=jacobian, support=support, far=support < self.min_support)
+
+
+class TabulatedModel:
+    """A :class:`LocalModel` answered from a grid of its own predictions, interpolated: the same answers for a
+    fraction of the cost, for a model of one or two inputs queried many times (a path's deceleration at every
+    step, every frame).
+
+    The grid spans the data's bounding box at ``nodes_per_scale`` nodes per unit of each input's scale; value,
+    Jacobian and support are interpolated multilinearly between the nodes, which for spacings a quarter of
+    the kernel's width and below differs from the direct fit by what the fit's curvature is over a quarter
+    of its width (tested). A query outside the box is answered by the model itself (such a query is usually
+    far anyway). Building costs one direct prediction per node; ``max_nodes`` bounds it.
+    """
+
+    def __init__(self, model: LocalModel, *, nodes_per_scale: float = 4.0, max_nodes: int = 4096) -> None:
+        self.model = model
+        low, high = model.inputs.min(axis=0), model.inputs.max(axis=0)
+        counts = np.maximum(2, np.ceil((high - low) / model.scales * nodes_per_scale).astype(int) + 1)
+        if int(np.prod(counts)) > max_nodes:
+            raise ValueError(f'a grid of {" x ".join(str(c) for c in counts)} nodes is more than {max_nodes}: '
+                             f'tabulate models of few inputs, or fewer nodes per scale')
+        self._low = low
+        self._step = np.where(high > low, (high - low) / (counts - 1), 1.0)
+        self._last = counts - 1
+        axes = [low[i] + self._step[i] * np.arange(counts[i]) for i in range(len(counts))]
+        nodes = np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, len(counts))
+        answers = [model.predict(node) for node in nodes]
+        # One row per node, [value, Jacobian (row-major), support]: an answer is one weighted sum of a few rows.
+        self._table = np.array([np.concatenate([a.value, a.jacobian.ravel(), [a.support]]) for a in answers])
+        self._outputs = model.output_count
+        self._shape = (self._outputs, len(counts))
+        self._lows, self._steps = low.tolist(), self._step.tolist()
+        self._lasts = [int(c) - 1 for c in counts]
+        self._strides = [int(np.prod(counts[i + 1:])) for i in range(len(counts))]
+        self._corners = [[(corner >> (len(counts) - 1 - i)) & 1 for i in range(len(counts))]
+                         for corner in range(2 ** len(counts))]
+
+    @property
+    def input_count(self) -> int:
+        return self.model.input_count
+
+    @property
+    def output_count(self) -> int:
+        return self.model.output_count
+
+    def predict(self, query: ArrayLike) -> Prediction:
+        """The interpolated answer at ``query``, or the model's own outside the grid (and its error for a bad one)."""
+        q = np.asarray(query, dtype=float)
+        if q.shape != self._low.shape or not math.isfinite(float(q.sum())):
+            return self.model.predict(q)
+        # In Python floats: for two inputs or fewer, a numpy call per step would cost more than the arithmetic.
+        base, fractions = 0, []
+        for value, low, step, last, stride in zip(q.tolist(), self._lows, self._steps, self._lasts, self._strides,
+                                                  strict=True):
+            t = (value - low) / step
+            if t < 0.0 or t > last:
+                return self.model.predict(q)
+            cell = min(int(t), last - 1)
+            base += cell * stride
+            fractions.append(t - cell)
+        indices, weights = [], []
+        for bits in self._corners:
+            weight, index = 1.0, base
+            for bit, fraction, stride in zip(bits, fractions, self._strides, strict=True):
+                weight *= fraction if bit else 1.0 - fraction
+                index += bit * stride
+            indices.append(index)
+            weights.append(weight)
+        row = np.dot(weights, self._table[indices])
+        n_out = self._outputs
+        support = float(row[-1])
+        return Prediction(value=row[:n_out], jacobian=row[n_out:-1].reshape(self._shape), support=support,
+                          far=support < self.model.min_support)

@@ -33,7 +33,7 @@ from typing import Protocol
 import numpy as np
 
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
-from lfo_primitives_ros.framework.models import LocalModel, Prediction
+from lfo_primitives_ros.framework.models import LocalModel, Prediction, TabulatedModel
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, TableGeometry
 from lfo_primitives_ros.hockey.table import Table
@@ -176,23 +176,28 @@ class ModelArrays(Protocol):
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Learning:
-    """How one model is learned (:class:`~lfo_primitives_ros.framework.models.LocalModel`'s parameters)."""
+    """How one model is learned (:class:`~lfo_primitives_ros.framework.models.LocalModel`'s parameters), and whether
+    it is answered from a table of its predictions (:class:`~lfo_primitives_ros.framework.models.TabulatedModel`)."""
 
     scales: tuple[float, ...]
     alpha: float = 0.5
     neighbours: int = 48
     min_support: float = 3.0
+    tabulate: bool = False
 
 
 LEARNING: dict[str, Learning] = {
     # Velocities within ~1 m/s of each other are alike: the impact is linear in them (restitution), so a wide
     # kernel loses nothing and averages the noise, and four inputs spread a few hundred impacts thinly (at
     # 0.5 m/s, 40 % of held-out simulated impacts were far); a 4-input linear fit needs more than 5 points.
+    # Queried a few times per shot planned: directly.
     'paddle_impact': Learning(scales=(1.0, 1.0, 1.0, 1.0), min_support=6.0),
-    # Linear in the speed, smooth in the angle: 0.2 rad of angle count as much as 0.5 m/s of speed.
-    'rim_impact': Learning(scales=(0.5, 0.2), min_support=4.0),
-    # One input: the speed within ~0.3 m/s.
-    'free_motion': Learning(scales=(0.3,), min_support=3.0),
+    # Linear in the speed, smooth in the angle: 0.2 rad of angle count as much as 0.5 m/s of speed. Queried at
+    # every rim hit of every path predicted: tabulated, so its neighbours can fill its kernel.
+    'rim_impact': Learning(scales=(0.5, 0.2), min_support=4.0, neighbours=128, tabulate=True),
+    # The speed within ~0.3 m/s. Every frame between impacts is a sample (thousands), and every step of every
+    # path predicted a query: tabulated, with enough neighbours for its kernel over dense data.
+    'free_motion': Learning(scales=(0.3,), min_support=3.0, neighbours=256, tabulate=True),
 }
 """The default learning of each of ``task.MODELS``."""
 
@@ -200,7 +205,7 @@ LEARNING: dict[str, Learning] = {
 class LearnedModels:
     """The environment models learned from samples by locally weighted regression (:class:`LocalModel`)."""
 
-    def __init__(self, models: Mapping[str, LocalModel], *, revision: int | None = None) -> None:
+    def __init__(self, models: Mapping[str, LocalModel | TabulatedModel], *, revision: int | None = None) -> None:
         """``revision`` is the database's when the samples were read (None: not from a database): a caller
         that polls the database relearns when it has changed."""
         missing = [name for name in task.MODELS if name not in models]
@@ -208,7 +213,7 @@ class LearnedModels:
             raise ValueError(f'learned models need all of {", ".join(task.MODELS)}: missing {", ".join(missing)}')
         for name, spec in task.MODELS.items():
             model = models[name]
-            if model.input_count != len(spec.inputs) or model.outputs.shape[1] != len(spec.outputs):
+            if model.input_count != len(spec.inputs) or model.output_count != len(spec.outputs):
                 raise ValueError(f'{name}: expected {len(spec.inputs)} inputs and {len(spec.outputs)} outputs '
                                  f'({", ".join(spec.inputs)} -> {", ".join(spec.outputs)})')
         self.models = dict(models)
@@ -219,14 +224,15 @@ class LearnedModels:
     def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING, *,
                   revision: int | None = None) -> LearnedModels:
         """The models of ``task.MODELS`` from each one's samples; ValueError naming a model without samples."""
-        models = {}
+        models: dict[str, LocalModel | TabulatedModel] = {}
         for name in task.MODELS:
             arrays = data.get(name)
             if arrays is None or len(arrays.inputs) == 0:
                 raise ValueError(f'no samples of the {name} model to learn it from (recognise some play first)')
             how = learning[name]
-            models[name] = LocalModel(arrays.inputs, arrays.outputs, scales=how.scales, alpha=how.alpha,
-                                      neighbours=how.neighbours, min_support=how.min_support)
+            model = LocalModel(arrays.inputs, arrays.outputs, scales=how.scales, alpha=how.alpha,
+                               neighbours=how.neighbours, min_support=how.min_support)
+            models[name] = TabulatedModel(model) if how.tabulate else model
         return cls(models, revision=revision)
 
     @classmethod
