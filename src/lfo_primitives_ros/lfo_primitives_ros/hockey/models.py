@@ -203,7 +203,12 @@ LEARNING: dict[str, Learning] = {
 
 
 class LearnedModels:
-    """The environment models learned from samples by locally weighted regression (:class:`LocalModel`)."""
+    """The environment models learned from samples by locally weighted regression (:class:`LocalModel`, tabulated
+    for the models every path queries, as ``LEARNING`` says).
+
+    The samples need no turning to the robot's side: each model's inputs and outputs are in a frame of the
+    impact itself (the contact's, the rim's) or speeds, the same for either player's impacts.
+    """
 
     def __init__(self, models: Mapping[str, LocalModel | TabulatedModel], *, revision: int | None = None) -> None:
         """``revision`` is the database's when the samples were read (None: not from a database): a caller
@@ -426,8 +431,9 @@ def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeo
     their rim model (for the centre, the rims are ``puck_radius`` inside the table's width).
 
     The deceleration is re-linearised at least every ``step_s`` (see :class:`PathSegment`) and after every rim
-    hit: a path costs one deceleration query per step and two queries per hit, a learned query some 100 us
-    (``benchmarks/environment_models.py``), which a controller pays several times a frame. The air cushion's
+    hit: a path costs one deceleration query per step and two queries per hit (tens of microseconds each for
+    the tabulated learned models, ``benchmarks/environment_models.py``), which a controller pays several
+    times a frame. The air cushion's
     drag is viscous, linear in the speed, so a linearisation holds far longer than the default 0.25 s; the
     step is for what curvature learned data show. A puck slower than ``stop_speed`` (m/s) is at rest.
     ``until_x`` ends the path where the centre reaches that line (an aim needs no more of it).
