@@ -159,6 +159,16 @@ def test_the_exact_models_are_the_simulators_mean_outcome(samples: dict[str, Sam
         assert np.all(np.sqrt(np.mean(errors**2, axis=0)) < 0.1), (name, np.sqrt(np.mean(errors**2, axis=0)))
 
 
+def test_queries_that_are_not_finite_are_refused(learned: LearnedModels) -> None:
+    for models in (EXACT, learned):
+        with pytest.raises(ValueError, match='finite'):
+            models.impact(math.nan, 0.0, 1.0, 0.0)
+        with pytest.raises(ValueError, match='finite'):
+            models.rim(math.inf, 0.5)
+        with pytest.raises(ValueError, match='finite'):
+            models.deceleration(math.nan)
+
+
 def test_the_measured_recoil_is_the_simulators(mallet_hits: list[Contact]) -> None:
     """The paddle's loss of normal velocity over the puck's gain, by least squares: what ExactModels assumes."""
     lost, gained = [], []

@@ -78,6 +78,11 @@ class EnvironmentModels(Protocol):
         ...
 
 
+def _finite(*inputs: float) -> None:
+    if not math.isfinite(sum(inputs)):  # NaN and inf carry into the sum; the learned models refuse them too
+        raise ValueError(f'model inputs {list(inputs)} are not all finite')
+
+
 def _exact(value: Sequence[float], jacobian: Sequence[Sequence[float]]) -> Prediction:
     return Prediction(value=np.array(value, dtype=float), jacobian=np.array(jacobian, dtype=float), support=math.inf,
                       far=False)
@@ -112,6 +117,7 @@ class ExactModels:
     recoil: float = MEASURED_RECOIL
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
+        _finite(vn_in, vt_in, paddle_vn, paddle_vt)
         e, rho = self.table.mallet_restitution, self.recoil
         if vn_in < paddle_vn:  # closing: the relative normal speed comes back scaled by the restitution
             # vn_out = e (pvn - vn_in) + pvn - rho (vn_out - vn_in), solved for vn_out
@@ -120,6 +126,7 @@ class ExactModels:
         return _exact((paddle_vn, vt_in), ((0.0, 0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 0.0)))  # touching only: no push back
 
     def rim(self, speed_in: float, angle_in: float) -> Prediction:
+        _finite(speed_in, angle_in)
         e, r = self.table.rim_restitution, self.table.rim_tangential_retention
         a = min(max(angle_in, 0.0), math.pi / 2)
         across, along = e * math.sin(a), r * math.cos(a)
@@ -129,6 +136,7 @@ class ExactModels:
         return _exact((speed_in * gain, math.atan2(across, along)), ((gain, d_speed_d_angle), (0.0, e * r / gain_sq)))
 
     def deceleration(self, speed: float) -> Prediction:
+        _finite(speed)
         decay = self.table.puck_decay_per_s
         return _exact((decay * speed,), ((decay,),))
 
