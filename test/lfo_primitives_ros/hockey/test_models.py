@@ -203,11 +203,14 @@ def test_learned_models_agree_with_the_exact_ones_within_the_noise(samples: dict
     held = samples[name].split()[1]
     exact = np.array([_exact(name, x) for x in held.inputs])
     predictions = [_learned(learned, name, x) for x in held.inputs]
-    learned_error = np.sqrt(np.mean((np.array([p.value for p in predictions]) - exact) ** 2, axis=0))
+    values = np.array([p.value for p in predictions])
+    learned_error = np.sqrt(np.mean((values - exact) ** 2, axis=0))
     noise = np.sqrt(np.mean((held.outputs - exact) ** 2, axis=0))
-    print(f'{name}: learned - exact rms {learned_error}, noise rms {noise}, '
-          f'far {sum(p.far for p in predictions)}/{len(predictions)}')
+    learned_miss = np.sqrt(np.mean((values - held.outputs) ** 2, axis=0))
+    print(f'{name}: learned - exact rms {learned_error}, noise (outcome - exact) rms {noise}, '
+          f'outcome - learned rms {learned_miss}, far {sum(p.far for p in predictions)}/{len(predictions)}')
     assert np.all(learned_error < noise), (learned_error, noise)
+    assert np.all(learned_miss < 1.1 * noise)  # the learned model predicts held-out outcomes as well as the exact one
     assert sum(p.far for p in predictions) <= len(predictions) // 10  # the data's range is supported
 
 

@@ -110,7 +110,10 @@ class ExactModels:
     the fraction of the puck's change of normal velocity the paddle loses, :data:`MEASURED_RECOIL` by default
     (0 is the release law alone, exact for the paddle's velocity at the contact's end). Without it the exact
     models send the puck out 0.14 m/s too fast on an average 2.9 m/s hit; with it the error is the noise's
-    (tested). The spread of the recoil (the servo) no constant captures; a learned model sees it in its data.
+    (tested). What no constant captures: the recoil's spread (the servo) and the contact's normal turning
+    during the 2-3 ms contact (the tangential speed out is the puck's along the normal at the contact's end).
+    With the simulator's noise off, these leave the exact impact (0.074, 0.044) m/s RMS (normal, tangential)
+    from the outcomes of 300 mallet hits; a learned model sees them in its data.
     """
 
     table: Table
