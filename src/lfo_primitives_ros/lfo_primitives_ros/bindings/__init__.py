@@ -27,6 +27,7 @@ from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.shapes import Shape
 from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
+from lfo_primitives_ros.framework.database import ModelSample
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
 __all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing', 'TaskBinding',
@@ -71,6 +72,10 @@ class Recognition(Protocol):
 
     def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]: ...
 
+    def take_samples(self) -> list[ModelSample]:
+        """The environment-model samples observed since the last call (a task without models has none)."""
+        ...
+
 
 class SceneDrawing(Protocol):
     """What a person is shown of the task, as shapes in the task's surface frame (``board``, ``table``)."""
@@ -96,6 +101,8 @@ class RecognizerInput:
     topic: TopicSpec
     feed: Callable[[Any, Any], list[PrimitiveInstance]]
     """``feed(recognition, msg)``; raises lfo_msgs_py.codecs.EncodingError for a malformed message."""
+    required: bool = True
+    """False: recognition goes on without it (it adds to what is learned), so a recording lacking it is still read."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -120,6 +127,9 @@ class TaskBinding:
     """``make_recognizer(values, follow_games)`` from the values of ``recognizer_params``; raises ParameterError.
     With ``follow_games=False`` (a cell where nothing referees games) all play is one game."""
     recognizer_inputs: tuple[RecognizerInput, ...]
+    recognition_tolerance_s: float
+    """How far (s) a recognised instance's boundaries may be from a label's and still agree: what the task's
+    events can be dated to from what is observed of them."""
     referee_object: str
     """The object whose vision topic (``/vision/<object>``) the referee judges from."""
     referee_clock: TopicSpec

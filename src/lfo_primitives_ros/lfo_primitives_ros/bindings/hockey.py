@@ -6,16 +6,28 @@ it; nothing marked PENDING may reach main.
 
 from __future__ import annotations
 
+import math
+from collections import Counter
+from collections.abc import Callable, Mapping
 from typing import Any, NoReturn
 
-from lfo_msgs_py import codecs, topics
-from lfo_msgs_py.ros.params import ParameterError
-from lfo_primitives_ros.bindings import TaskBinding
-from lfo_primitives_ros.hockey import task
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
 
-__all__ = ['BINDING']
+from lfo_msgs_py import codecs, frames, topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
+from lfo_msgs_py.ros.endpoints import subscription
+from lfo_msgs_py.ros.params import Param, ParameterError
+from lfo_msgs_py.values import ObjectState
+from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
+from lfo_primitives_ros.hockey import task
+from lfo_primitives_ros.hockey.recognition import HockeyRecognizer
+from lfo_primitives_ros.hockey.table import Table, TableError, load_table
+
+__all__ = ['BINDING', 'HockeyObservations']
 
 PUCK = topics.vision_topic('puck')
+PERSON_PADDLE = topics.vision_topic('person_paddle')
 
 
 def _pending(part: str) -> Any:
@@ -23,6 +35,69 @@ def _pending(part: str) -> Any:
         raise ParameterError(f'the hockey binding has no {part} yet (issue 13 work in progress)')
     return fail
 
+
+_TABLE_PARAM = Param(name='table', type=str, default='hockey/table.yaml',
+                     description='The table file; a relative path is looked up in the installed config directory.')
+
+
+def _table(config: Mapping[str, Any]) -> Table:
+    try:
+        return load_table(resolve_config_path(config['table']))
+    except (TableError, ConfigNotFound) as error:
+        raise ParameterError(f"parameter 'table': {error}") from None
+
+
+class HockeyObservations:
+    """The agent's view: the puck per /vision/puck sighting, paired with its own paddle from /hockey/paddle_state.
+
+    The robot's paddle is the arm driver's forward kinematics of the measured joints (100 Hz): the head
+    camera mostly cannot see it under the hand, and the driver's is what the arm's commands are made
+    against. Until a paddle state has come the paddle is NaN (no state to decide in). A message that does
+    not decode, or in another frame than the table's, is counted and logged once, never acted on.
+    """
+
+    def __init__(self, node: Node, on_observation: Callable[[task.Observation], None]) -> None:
+        self._node = node
+        self._on_observation = on_observation
+        self.rejected: Counter[str] = Counter()
+        self.latest: task.Observation | None = None
+        self._paddle = (math.nan, math.nan)
+        subscription(node, PUCK, self._puck)
+        subscription(node, topics.HOCKEY_PADDLE_STATE, self._paddle_state)
+
+    def _decode(self, topic: str, msg: Odometry) -> ObjectState | None:
+        try:
+            state = codecs.object_state_from_msg(msg)
+            if state.frame_id != frames.TABLE:
+                raise codecs.EncodingError(f"frame {state.frame_id!r} is not the table's ({frames.TABLE!r})")
+        except codecs.EncodingError as error:
+            if not self.rejected[topic]:
+                self._node.get_logger().warn(f'ignoring malformed {topic} messages: {error} (logged once; counted)')
+            self.rejected[topic] += 1
+            return None
+        return state
+
+    def _paddle_state(self, msg: Odometry) -> None:
+        state = self._decode(topics.HOCKEY_PADDLE_STATE.name, msg)
+        if state is not None:
+            self._paddle = (state.x, state.y)
+
+    def _puck(self, msg: Odometry) -> None:
+        puck = self._decode(PUCK.name, msg)
+        if puck is None:
+            return
+        self.latest = obs = task.Observation(stamp_ns=puck.stamp_ns, puck_x=puck.x, puck_y=puck.y, puck_vx=puck.vx,
+                                             puck_vy=puck.vy, paddle_x=self._paddle[0], paddle_y=self._paddle[1])
+        self._on_observation(obs)
+
+
+def _recognizer(config: Mapping[str, Any], follow_games: bool) -> HockeyRecognizer:
+    return HockeyRecognizer(_table(config), follow_games=follow_games)
+
+
+def _robot_paddle(recognizer: HockeyRecognizer, msg: Odometry) -> list[Any]:
+    paddle = codecs.object_state_from_msg(msg)
+    return recognizer.on_robot_paddle(paddle.stamp_ns, paddle.x, paddle.y, paddle.vx, paddle.vy)
 
 
 BINDING = TaskBinding(
@@ -34,14 +109,21 @@ BINDING = TaskBinding(
     # their forward kinematics, /hockey/paddle_state), the tracker's rare sightings of it are kept too.
     demonstration_topics=(PUCK.name, topics.vision_topic('robot_paddle').name, topics.vision_topic('person_paddle').name,
                           topics.HOCKEY_JOINT_STATES.name, topics.HOCKEY_PADDLE_STATE.name, topics.HOCKEY_GAME_EVENTS.name),
-    observe=_pending('observations'),                      # PENDING hockey-recognition
+    observe=lambda node, callback, full_state: HockeyObservations(node, callback),
     command_topic=topics.HOCKEY_PADDLE_TRAJECTORY,
     command_to_msg=codecs.paddle_trajectory_to_msg,
     controller_params=(),                                  # PENDING hockey-agent
     make_controller=_pending('controllers'),               # PENDING hockey-agent
-    recognizer_params=(),                                  # PENDING hockey-recognition
-    make_recognizer=_pending('recogniser'),                # PENDING hockey-recognition
-    recognizer_inputs=(),                                  # PENDING hockey-recognition
+    recognizer_params=(_TABLE_PARAM,),
+    make_recognizer=_recognizer,
+    # The person's play from what the cell sees of it; the robot's paddle (for its impacts' samples) from its arm.
+    recognizer_inputs=(
+        RecognizerInput(topic=PUCK, feed=lambda recognizer, msg: recognizer.on_puck(codecs.object_state_from_msg(msg))),
+        RecognizerInput(topic=PERSON_PADDLE,
+                        feed=lambda recognizer, msg: recognizer.on_person_paddle(codecs.object_state_from_msg(msg))),
+        RecognizerInput(topic=topics.HOCKEY_PADDLE_STATE, feed=_robot_paddle, required=False),
+    ),
+    recognition_tolerance_s=0.1,
     referee_object='puck',
     referee_clock=topics.HOCKEY_JOINT_STATES,              # hockey-cell may choose another
     referee_clock_stamp=_pending('referee clock'),         # PENDING hockey-cell

@@ -128,6 +128,7 @@ BINDING = TaskBinding(
         RecognizerInput(topic=topics.MAZE_JOINT_STATES,
                         feed=lambda observer, msg: observer.on_tilt(codecs.board_tilt_from_msg(msg))),
     ),
+    recognition_tolerance_s=0.2,
     tracked_objects=('marble',),
     scene_params=(_LAYOUT_PARAM,),
     make_scene=lambda config: MazeScene(_layout(config)),

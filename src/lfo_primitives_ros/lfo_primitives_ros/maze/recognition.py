@@ -19,6 +19,7 @@ import dataclasses
 from collections import deque
 
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
+from lfo_primitives_ros.framework.database import ModelSample
 from lfo_primitives_ros.maze.layout import Layout
 from lfo_primitives_ros.maze.task import (
     ContactEvents,
@@ -170,6 +171,10 @@ class PlayObserver:
     @source.setter
     def source(self, source: str) -> None:
         self.recognizer.source = source
+
+    def take_samples(self) -> list[ModelSample]:
+        """The maze learns no environment model from what it observes: none."""
+        return []
 
     def on_tilt(self, tilt: BoardTilt) -> list[PrimitiveInstance]:
         """The board tilt at a stamp, paired with the marble states that follow (it ends no instance)."""

@@ -6,7 +6,8 @@ tilt on ``/maze/joint_states``), and the topic its games are judged on (``/maze/
 Live or from ``bag_play``, play is cut into the task's primitives; every instance is committed to
 the primitive database in its own transaction the moment it ends, then published on
 ``/primitives/instances``; a crash loses nothing already published, and a running selector picks
-the new points up by itself.
+the new points up by itself. The environment-model samples the recogniser observes (the hockey's
+impacts: paddles, rims, the puck's slowing) are committed as they come, one transaction per message.
 
     ros2 run lfo_primitives_ros primitive_recognizer --ros-args -p database:=var/maze/observed.db
     ros2 run lfo_primitives_ros bag_play --ros-args -p bag:=bags/maze/demo_1
@@ -53,6 +54,7 @@ class PrimitiveRecognizerNode(Node):
         except DatabaseError as error:
             raise ParameterError(str(error)) from None
         self._stored: Counter[str] = Counter()
+        self._samples: Counter[str] = Counter()
         self.rejected: Counter[str] = Counter()
         self._problem = ''
         self._instances_pub = publisher(self, topics.PRIMITIVE_INSTANCES)
@@ -72,9 +74,23 @@ class PrimitiveRecognizerNode(Node):
             self.rejected[feed.topic.name] += 1
             return
         self._store(instances)
+        self._store_samples()
 
     def _on_game_event(self, event: GameEvent) -> None:
         self._store(self._recognition.on_game_event(event))
+        self._store_samples()
+
+    def _store_samples(self) -> None:
+        samples = self._recognition.take_samples()
+        if not samples:
+            return
+        try:
+            self._database.add_samples(samples)  # one transaction: a few per impact, so at most a few per frame
+        except (DatabaseError, ValueError, OSError) as error:
+            self._problem = f'cannot store {len(samples)} environment-model samples: {error}'
+            self.get_logger().error(self._problem)
+            return
+        self._samples.update(sample.model for sample in samples)
 
     def _store(self, instances: list[PrimitiveInstance]) -> None:
         for instance in instances:
@@ -94,6 +110,7 @@ class PrimitiveRecognizerNode(Node):
     def _health(self) -> Health:
         values = {'database': str(self._database.path), 'game': self._recognition.game,
                   **{f'stored {kind}': n for kind, n in sorted(self._stored.items())},
+                  **{f'samples {model}': n for model, n in sorted(self._samples.items())},
                   **{f'rejected {topic}': n for topic, n in self.rejected.items()}}
         if self._problem:
             return Health(level=Level.ERROR, message=self._problem, values=values)

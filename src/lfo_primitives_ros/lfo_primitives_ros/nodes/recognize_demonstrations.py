@@ -6,12 +6,14 @@ Task-generic (``--task``, default maze; see :mod:`lfo_primitives_ros.bindings`):
 its recorded order through the same recogniser and the same inputs the ``primitive_recognizer`` node
 runs live, so a bag gives the same instances whether it is replayed into the graph or read here
 (without a graph, in a second). The task's recogniser parameters are options (the maze:
-``--layout``). The database is written once every bag has been read whole (one transaction per
-instance), so a bad bag stores nothing. A recording with no game events (a cell with no referee)
-is read as one game with ``--one-game``.
+``--layout``, the hockey: ``--table``). The database is written once every bag has been read whole
+(one transaction per instance, one per bag's environment-model samples), so a bad bag stores nothing. A
+recording with no game events (a cell with no referee) is read as one game with ``--one-game``.
 A bag holding intent labels (``/sim/demonstrator/intent``, recorded from the
 scripted demonstrator) is also checked: the table printed says how many recognised instances agree
-with what the demonstrator intended, in kind and within ``--tolerance`` seconds at both ends.
+with what the demonstrator intended, in kind and within ``--tolerance`` seconds at both ends (the
+task's own by default: the maze 0.2 s, the hockey 0.1 s), then the agreement per kind and the
+confusion table over all bags (which kind was recognised over each label's span, ``-`` for none).
 
 A bag that cannot be read, or lacks a topic the recogniser needs or (without ``--one-game``) the
 task's game-event topic, stops the command (exit code 2) with the bag and the problem named,
@@ -36,8 +38,8 @@ from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel, PrimitiveInstance
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages
 from lfo_primitives_ros.bindings import TASK_NAMES, Recognition, TaskBinding, load_task
-from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
-from lfo_primitives_ros.framework.segments import Agreement, Segment, agreement, labelled_segments
+from lfo_primitives_ros.framework.database import DatabaseError, ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.segments import NONE, Agreement, Segment, agreement, confusion, labelled_segments
 
 __all__ = ['BagRecognition', 'main', 'recognise_bag']
 
@@ -47,16 +49,21 @@ class BagRecognition:
     instances: list[PrimitiveInstance]
     labelled: list[Segment]
     """The demonstrator's intents as segments (empty for a bag of a real person)."""
+    samples: list[ModelSample]
+    """The environment-model samples observed in the bag."""
+
+    @property
+    def recognised(self) -> list[Segment]:
+        return [Segment(i.kind, i.start_ns, i.end_ns) for i in self.instances]
 
     def agreement(self, *, tolerance_s: float) -> Agreement:
-        recognised = [Segment(i.kind, i.start_ns, i.end_ns) for i in self.instances]
-        return agreement(recognised, self.labelled, tolerance_s=tolerance_s)
+        return agreement(self.recognised, self.labelled, tolerance_s=tolerance_s)
 
 
 def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, one_game: bool = False) -> BagRecognition:
     """Every instance in a bag (and its intent labels); raises BagError naming the bag if it cannot be used."""
     info = open_bag(path)
-    inputs = {feed.topic.name: feed for feed in task.recognizer_inputs}
+    inputs = {feed.topic.name: feed for feed in task.recognizer_inputs if feed.required or feed.topic.name in info.topics}
     needed = [*inputs, *([] if one_game else [task.game_events.name])]
     missing = [name for name in needed if name not in info.topics]
     if missing:
@@ -64,8 +71,12 @@ def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, on
     recognition.source = str(path)
     classes = {name: feed.topic.msg_class() for name, feed in inputs.items()}
     instances: list[PrimitiveInstance] = []
+    samples: list[ModelSample] = []
     labels: dict[int, list[tuple[int, str]]] = {}
-    goals: dict[int, int] = {}
+    given: dict[int, int] = {}
+    """When each game's last label was recorded."""
+    ends: dict[int, int] = {}
+    """When each game that finished did: its goal (the maze), its final whistle (hockey)."""
     for message in read_messages(info, topics=[*needed, topics.SIM_INTENT.name]):
         try:
             if message.topic in inputs:
@@ -74,16 +85,29 @@ def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, on
             elif message.topic == task.game_events.name:
                 event = codecs.envelope_from_msg(deserialize_message(message.data, String), GameEvent)
                 instances += recognition.on_game_event(event)
-                if event.kind is GameEventKind.GOAL:
-                    goals[event.game] = event.stamp_ns
+                if event.kind in (GameEventKind.GOAL, GameEventKind.ENDED):
+                    ends[event.game] = event.stamp_ns
             else:
                 label = codecs.envelope_from_msg(deserialize_message(message.data, String), IntentLabel)
                 labels.setdefault(label.game, []).append((label.stamp_ns, label.kind))
+                given[label.game] = message.timestamp_ns
         except EncodingError as error:
             raise BagError(f'{path}: a {message.topic} message at {message.timestamp_ns} ns is malformed: {error}') from None
-    labelled = [segment for game, changes in sorted(labels.items()) if game in goals
-                for segment in labelled_segments(changes, goals[game])]
-    return BagRecognition(instances=instances, labelled=labelled)
+        samples += recognition.take_samples()
+    labelled = [segment for game, changes in sorted(labels.items()) if game in ends
+                for segment in labelled_segments(changes, _last_label_end(changes[-1][0], given[game], ends[game]))]
+    return BagRecognition(instances=instances, labelled=labelled, samples=samples)
+
+
+def _last_label_end(stamp_ns: int, given_ns: int, game_end_ns: int) -> int:
+    """Where a game's last label ends: the game's end, or, for a label given when its instance ended (the hockey
+    person labels an instance once it knows its kind), when it was given; the instance after it has no label."""
+    return given_ns if stamp_ns + _GIVEN_AT_END_NS < given_ns < game_end_ns else game_end_ns
+
+
+_GIVEN_AT_END_NS = 50_000_000
+"""A label recorded this long after its stamp was given when its instance ended (a label given as it begins
+reaches the bag within a few milliseconds)."""
 
 
 def _table(rows: Sequence[tuple[str, BagRecognition]], tolerance_s: float) -> str:
@@ -97,6 +121,24 @@ def _table(rows: Sequence[tuple[str, BagRecognition]], tolerance_s: float) -> st
         else:
             agree = worst = '-'
         lines.append(f'{name:<24} {len(result.instances):>9}  {text:<58} {agree:>9} {worst:>7}')
+    return '\n'.join(lines)
+
+
+def _by_kind(rows: Sequence[tuple[str, BagRecognition]], kinds: Sequence[str], tolerance_s: float) -> str:
+    """Agreement per kind over all the bags with labels, and the confusion table: recognised (rows) x intended."""
+    recognised = [s for _, r in rows if r.labelled for s in r.recognised]
+    labelled = [s for _, r in rows for s in r.labelled]
+    if not labelled:
+        return ''
+    total = agreement(recognised, labelled, tolerance_s=tolerance_s)
+    table = confusion(recognised, labelled, tolerance_s=tolerance_s)
+    names = [*kinds, NONE]
+    width = max(len(k) for k in names) + 2
+    lines = [f'agreement per kind (within {tolerance_s:g} s): ' + '  '.join(
+        f'{k} {m}/{max(r, n)} ({total.kind_fraction(k):.0%})' for k, (m, r, n) in total.by_kind.items()),
+        f'confusion (rows recognised, columns intended; {NONE}: none within {tolerance_s:g} s)',
+        f'{"":<{width}}' + ''.join(f'{k:>{width}}' for k in names)]
+    lines += [f'{row:<{width}}' + ''.join(f'{table[row, column]:>{width}}' for column in names) for row in names]
     return '\n'.join(lines)
 
 
@@ -117,7 +159,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--task', default='maze', choices=TASK_NAMES, help='the task the bags are recordings of')
     parser.add_argument('--database', type=Path, required=True, help='the primitive database to write')
     parser.add_argument('--replace', action='store_true', help='start the database afresh if it exists')
-    parser.add_argument('--tolerance', type=float, default=0.2, help='boundary tolerance (s) against intent labels')
+    parser.add_argument('--tolerance', type=float, default=task.recognition_tolerance_s,
+                        help=f'boundary tolerance (s) against intent labels (default {task.recognition_tolerance_s:g})')
     parser.add_argument('--one-game', action='store_true',
                         help='read each bag as one game, without game events (a cell with no referee)')
     _add_options(parser, task.recognizer_params)
@@ -136,12 +179,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             for _, result in results:
                 for instance in result.instances:
                     database.add(instance)
-            total = database.count()
+                database.add_samples(result.samples)
+            total, samples = database.count(), database.sample_counts()
     except (BagError, ParameterError, DatabaseError, OSError) as error:
         print(f'recognize_demonstrations: {error}', file=sys.stderr)
         return 2
     print(_table(results, args.tolerance))
-    print(f'{args.database}: {total} instances')
+    by_kind = _by_kind(results, task.kinds, args.tolerance)
+    if by_kind:
+        print(by_kind)
+    models = ''.join(f', {model} {n}' for model, n in sorted(samples.items()))
+    print(f'{args.database}: {total} instances' + (f'; environment-model samples:{models[1:]}' if samples else ''))
     return 0
 
 
