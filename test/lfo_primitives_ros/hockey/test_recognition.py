@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,11 +14,12 @@ from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.ros.params import ParameterError
 from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.bindings import load_task
-from lfo_primitives_ros.framework.database import ModelSample
+from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.segments import Segment, agreement, labelled_segments
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.recognition import HockeyRecognizer
 from lfo_primitives_ros.hockey.table import Table, load_table
+from lfo_primitives_ros.nodes import recognize_demonstrations as recognize
 from lfo_sim_bridge.hockey.person import ScriptedPerson
 from lfo_sim_bridge.hockey.physics import HockeyPhysics
 
@@ -162,3 +164,25 @@ def test_the_binding_makes_the_recogniser_from_the_table_file_and_names_a_bad_on
     assert isinstance(hockey.make_recognizer({'table': 'hockey/table.yaml'}, True), HockeyRecognizer)
     with pytest.raises(ParameterError, match="parameter 'table'"):
         hockey.make_recognizer({'table': 'hockey/no_such_table.yaml'}, True)
+
+
+BAGS = sorted((Path(__file__).resolve().parents[3] / 'bags' / 'hockey').glob('demo_*'))
+
+
+def test_the_command_builds_a_hockey_database_of_instances_and_samples_and_prints_the_confusion(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    database = tmp_path / 'observed.db'
+    assert recognize.main(['--task', 'hockey', *map(str, BAGS), '--database', str(database)]) == 0
+    out = capsys.readouterr().out
+    assert 'agreement per kind (within 0.1 s)' in out and 'confusion (rows recognised, columns intended' in out
+    assert all(bag.name in out for bag in BAGS)
+    with PrimitiveDatabase(database, task='hockey') as db:
+        kinds = {db.snapshot().kind_names[k] for k in db.snapshot().kinds}
+        assert {'idle', 'bank_shot'} <= kinds and db.count() >= 20
+        counts = db.sample_counts()
+    assert set(counts) == set(task.MODELS) and min(counts.values()) >= 10, counts
+    assert f'environment-model samples: free_motion {counts["free_motion"]}' in out
+    # The same file is refused for the maze, naming both tasks, and nothing is added to it.
+    assert recognize.main([str(Path(__file__).resolve().parents[3] / 'bags' / 'maze' / 'demo_1'),
+                           '--database', str(database)]) == 2
+    assert "of the task 'hockey', not of 'maze'" in capsys.readouterr().err

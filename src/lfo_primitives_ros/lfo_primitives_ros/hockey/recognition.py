@@ -126,7 +126,11 @@ class _PaddleTrack:
         self._points.append((t, x, y, vx, vy))
 
     def at(self, t: float, window_s: float = 0.05) -> tuple[float, float, float, float] | None:
-        """Position and velocity at ``t`` (interpolated; the velocity its own if given, else fitted)."""
+        """Position at ``t`` (interpolated) and velocity coming up to it: its own if given, else fitted.
+
+        The velocity is the paddle's before ``t`` (over ``window_s``, at least the last three sightings):
+        at an impact, the paddle's as it met the puck, not its recoil.
+        """
         pts = self._points
         if not pts or t < pts[0][0] - window_s or t > pts[-1][0] + window_s:
             return None
@@ -139,15 +143,18 @@ class _PaddleTrack:
         else:
             nearest = pts[min(i, len(pts) - 1)]
             x, y = nearest[1], nearest[2]
-        near = [p for p in pts if abs(p[0] - t) <= window_s]
-        if math.isfinite(near[0][3]):
-            vx, vy = np.mean([p[3] for p in near]), np.mean([p[4] for p in near])
-        elif len(near) >= 2:
-            _, v = _fit([_Point(p[0], p[1], p[2]) for p in near], t)
-            vx, vy = v
+        upto = int(np.searchsorted(times, t + 1e-6))
+        before = [p for p in list(pts)[max(upto - 12, 0):upto] if p[0] >= t - window_s] or list(pts)[max(upto - 3, 0):upto]
+        if len(before) < 3:
+            before = list(pts)[max(upto - 3, 0):upto]
+        if before and math.isfinite(before[-1][3]):
+            vx, vy = float(np.mean([p[3] for p in before])), float(np.mean([p[4] for p in before]))
+        elif len(before) >= 2:
+            _, v = _fit([_Point(p[0], p[1], p[2]) for p in before], t)
+            vx, vy = float(v[0]), float(v[1])
         else:
             vx = vy = 0.0
-        return float(x), float(y), float(vx), float(vy)
+        return float(x), float(y), vx, vy
 
     def median(self, start_s: float, end_s: float) -> tuple[float, float] | None:
         """Where the paddle mostly was between two moments (the median of its positions)."""
