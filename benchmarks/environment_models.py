@@ -3,7 +3,8 @@
     source scripts/env.sh && python benchmarks/environment_models.py
 
 A controller queries the models several times per 60 Hz frame: a LocalModel query (k-d tree of the 48
-nearest, a weighted linear fit) by number of points and inputs; then, with the hockey models learned from
+nearest, a weighted linear fit) by number of points and inputs, and the same tabulated (one or two
+inputs); then, with the hockey models learned from
 samples of the exact ones plus the simulator's noise (2000 impacts, 1000 rim hits, 2000 free-motion
 points), a 2 s path prediction, the impact's inversion and a bank-shot aim, against the exact models.
 CPU time per call (``time.process_time``, so other processes on the machine count less), median and p99.
@@ -19,7 +20,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lfo_msgs_py.config import resolve_config_path
-from lfo_primitives_ros.framework.models import LocalModel
+from lfo_primitives_ros.framework.models import LocalModel, TabulatedModel
 from lfo_primitives_ros.hockey.models import (
     EnvironmentModels,
     ExactModels,
@@ -63,15 +64,20 @@ def _noisy_samples(exact: ExactModels, rng: np.random.Generator) -> dict[str, _A
 
 def main() -> None:
     rng = np.random.default_rng(0)
-    print('LocalModel.predict, us of CPU per query')
-    print(f"{'points':>7}  {'inputs':>6}  {'median':>7}  {'p99':>7}")
+    print('LocalModel.predict (and TabulatedModel.predict, inputs <= 2), us of CPU per query')
+    print(f"{'points':>7}  {'inputs':>6}  {'median':>7}  {'p99':>7}  {'tabulated':>9}  {'p99':>7}")
     for size in (1000, 3000, 10000):
         for inputs in (1, 2, 4):
             x = rng.uniform(-2, 2, (size, inputs))
             model = LocalModel(x, np.column_stack([x.sum(axis=1), np.sin(x[:, 0])]), scales=(0.5,) * inputs)
             queries = x[rng.integers(0, size, 2000)] + rng.normal(0, 0.05, (2000, inputs))
             median, p99 = _cpu_times_us(lambda k, m=model, q=queries: m.predict(q[k]), len(queries))
-            print(f'{size:>7}  {inputs:>6}  {median:>7.1f}  {p99:>7.1f}')
+            line = f'{size:>7}  {inputs:>6}  {median:>7.1f}  {p99:>7.1f}'
+            if inputs <= 2:
+                table = TabulatedModel(model)
+                median, p99 = _cpu_times_us(lambda k, m=table, q=queries: m.predict(q[k]), len(queries))
+                line += f'  {median:>9.1f}  {p99:>7.1f}'
+            print(line)
 
     table = load_table(resolve_config_path('hockey/table.yaml'))
     exact = ExactModels(table)
