@@ -1,9 +1,15 @@
-"""The live hockey recogniser: a replayed demonstration gives the instances and the samples the command finds in the file."""
+"""The hockey binding live: the recogniser on a replayed demonstration finds what the command finds; the agent's observations."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+from nav_msgs.msg import Odometry
+
+from lfo_msgs_py import codecs, frames, topics
+from lfo_msgs_py.ros.endpoints import publisher
+from lfo_msgs_py.values import ObjectState
 from lfo_primitives_ros.bags.store import open_bag
 from lfo_primitives_ros.bindings import load_task
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
@@ -42,3 +48,26 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
     assert kinds == [i.kind for i in expected.instances]
     assert set(samples) == set(task.MODELS)
     assert sum(samples.values()) == len(expected.samples)
+
+
+def _odometry(frame: str, name: str, stamp_ns: int, x: float, y: float) -> Odometry:
+    return codecs.object_state_to_msg(ObjectState(stamp_ns=stamp_ns, frame_id=frame, object_name=name, x=x, y=y, vx=1.0,
+                                                  vy=0.0))
+
+
+def test_the_agent_sees_each_puck_sighting_with_its_own_paddle_and_ignores_what_does_not_decode(probe: GraphProbe) -> None:
+    seen: list[task.Observation] = []
+    observations = load_task('hockey').observe(probe.node, seen.append, True)
+    puck, paddle = publisher(probe.node, topics.vision_topic('puck')), publisher(probe.node, topics.HOCKEY_PADDLE_STATE)
+    assert probe.spin_until(lambda: puck.get_subscription_count() and paddle.get_subscription_count(), 10)
+    puck.publish(_odometry(frames.TABLE, 'puck', 1_000, 0.1, 0.2))
+    assert probe.spin_until(lambda: len(seen) == 1, 10)
+    assert math.isnan(seen[0].paddle_x)  # its paddle not known yet: no state to decide in
+    paddle.publish(_odometry(frames.TABLE, 'paddle', 2_000, -0.8, 0.05))
+    probe.spin_until(lambda: False, 0.3)
+    for bad in (_odometry('camera', 'puck', 3_000, 0.0, 0.0), _odometry(frames.TABLE, '', 3_000, 0.0, 0.0)):
+        puck.publish(bad)
+    puck.publish(_odometry(frames.TABLE, 'puck', 4_000, -0.3, 0.1))
+    assert probe.spin_until(lambda: len(seen) == 2, 10)
+    assert seen[1].state == (-0.3, 0.1, 1.0, 0.0, -0.8, 0.05) and seen[1].stamp_ns == 4_000
+    assert observations.latest == seen[1] and observations.rejected == {'/vision/puck': 2}

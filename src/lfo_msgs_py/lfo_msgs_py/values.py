@@ -214,7 +214,9 @@ class IntentLabel:
     """From ``stamp_ns`` on, the scripted demonstrator intends a primitive of ``kind``.
 
     Simulation only: the labels primitive recognition is checked against. ``step`` is the index
-    of the manoeuvre in the demonstrator's plan.
+    of the manoeuvre in the demonstrator's plan. The maze's demonstrator gives a label as its
+    manoeuvre begins; the hockey person once its instance has ended (it is labelled with what the
+    person did at the touch that ended it), so a label of theirs arrives up to seconds after its stamp.
     """
 
     SCHEMA: ClassVar[str] = 'lfo/IntentLabel'

@@ -49,19 +49,23 @@ def table() -> Table:
 
 @pytest.fixture(scope='module')
 def play(table: Table) -> Play:
-    """PLAY_S of the person against a robot that does not move; a puck that dies on the robot's half, or
-    goes in, is served again on the person's (a SERVED event, as the rules give it)."""
-    physics = HockeyPhysics(table, urdf=resolve_config_path('hockey/humanoid.urdf'), seed=3)
-    person = ScriptedPerson(table, seed=3)
+    return person_play(table, seed=3, duration_s=PLAY_S)
+
+
+def person_play(table: Table, *, seed: int, duration_s: float) -> Play:
+    """The person against a robot that does not move; a puck that dies on the robot's half, or goes in, is
+    served again on the person's (a SERVED event, as the rules give it)."""
+    physics = HockeyPhysics(table, urdf=resolve_config_path('hockey/humanoid.urdf'), seed=seed)
+    person = ScriptedPerson(table, seed=seed)
     person.game = 1
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     events = [GameEvent(stamp_ns=0, game=1, kind=GameEventKind.STARTED, x=0.0, y=0.0, detail=''),
               GameEvent(stamp_ns=0, game=1, kind=GameEventKind.SERVED, x=0.4, y=0.1, detail='')]
     physics.place_puck(0.4, 0.1)
     frames = []
     next_frame_s = FRAME_S
     labelled_until_ns = 0
-    while physics.time_s < PLAY_S:
+    while physics.time_s < duration_s:
         given = len(person.intents)
         hand = person.act(physics.time_s, physics.puck(), physics.person_paddle())
         if len(person.intents) > given:

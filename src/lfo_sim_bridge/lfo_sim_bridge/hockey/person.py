@@ -30,8 +30,9 @@ recognition is later checked against.
 The labels are the person's primitive instances as the issue defines them, cut where play shows it
 (:class:`_InstanceLabels`): an instance ends when the person's mallet touches the puck, and the puck
 crossing the centre line (or going out of play, or being put in play) separates the person's half of
-play from idling. Each instance is labelled with what the person did in it: a touch made driving a
-strike is that strike's kind (straight, bank, slow puck), any other touch a defence; from the last
+play from idling. Each instance is labelled with what the person did in it: a touch made playing a
+stroke (setting up for it or driving through) is that stroke's kind (straight, bank, slow puck), any
+other touch a defence; from the last
 touch before the puck leaves until it comes back is idle (a puck that passes the half untouched was
 defended, or not). The person's decisions are not labels: a person decides when to shoot at a
 moment no observer can see (a reaction time after what they saw, when their hand can make it), and
@@ -213,8 +214,8 @@ class _InstanceLabels:
     From the true puck and mallet at every step: a touch (the mallet within ``contact`` of the puck
     after 0.1 s apart, so that the mallet's pushes on one stroke are one touch), the puck on the
     person's half (x > 0) or not (on the robot's, or out of play). A label is stamped with its
-    instance's start and given once the instance has ended, when its kind is known: the kind the
-    person's hand gave the touch that ended it; or idle, from the last touch before the puck left the
+    instance's start and given once the instance has ended, when its kind is known: the kind of what the
+    person's hand was doing at the touch that ended it; or idle, from the last touch before the puck left the
     person's half (or from its leaving untouched, a defence that did not touch) until it comes back.
     """
 
@@ -313,7 +314,7 @@ class ScriptedPerson:
         self._last_s = time_s
         strike = state.strike
         self._labels.update(time_s, self.game, puck, paddle,
-                            strike.kind if strike is not None and strike.striking_s is not None else 'defend_goal')
+                            strike.kind if strike is not None else 'defend_goal')
         if paddle is not None and math.hypot(paddle.x - self._hand.x, paddle.y - self._hand.y) > 0.03:
             self._hand = _Hand(paddle.x, paddle.y, paddle.vx, paddle.vy)
             self.knocked += 1
