@@ -530,28 +530,40 @@ class HockeyRecognizer:
 
     def _impact(self, impact: Impact) -> None:
         self._sample(impact)
-        if impact.obstacle == PERSON_PADDLE:
-            self._touch(impact)
+        if impact.obstacle == PERSON_PADDLE and self._touch(impact):
+            return  # more of the same touch: it settles nothing
         for stroke in self._side.strokes:
             self._follow(stroke, impact)
 
-    def _touch(self, impact: Impact) -> None:
+    def _touch(self, impact: Impact) -> bool:
+        """The person's paddle met the puck; True if it was more of the last touch (a push over a few frames)."""
         side = self._side
-        if not side.on_half or impact.time_s - side.last_touch_s <= self.params.touch_gap_s:
+        if impact.time_s - side.last_touch_s <= self.params.touch_gap_s:
             side.last_touch_s = impact.time_s
-            return
+            # The touch sent the puck off as it left the paddle the last time.
+            if side.touched and side.open is not None and side.open.puck is not None:
+                side.open.puck = (*side.open.puck[:2], *impact.velocity_out)
+                for stroke in side.strokes:
+                    if stroke.instance.end_s == side.open.start_s and stroke.instance.kind is None:
+                        stroke.impact = dataclasses.replace(stroke.impact, velocity_out=impact.velocity_out)
+            return True
         side.last_touch_s = impact.time_s
+        if not side.on_half:
+            return False
         assert impact.paddle is not None
         px, py, pvx, pvy = impact.paddle
         nx, ny = impact.x - px, impact.y - py
         norm = math.hypot(nx, ny) or 1.0
-        driven = (pvx * nx + pvy * ny) / norm > self.params.drive_speed
         slow = math.hypot(*impact.velocity_in) < self.params.slow_speed
+        # A stroke drives the paddle into the puck towards the other end, or pushes a slow one off a side rim.
+        off_rim = slow and abs(impact.y) >= self._half_width - self.params.push_rim_m
+        driven = (pvx * nx + pvy * ny) / norm > self.params.drive_speed and (pvx < -self.params.drive_speed or off_rim)
         if side.open is not None:
             side.strokes.append(_Stroke(instance=side.open, impact=impact, driven=driven, slow_before=slow))
             side.open.end_s = impact.time_s
         side.open = _Open(start_s=impact.time_s, puck=(impact.x, impact.y, *impact.velocity_out), paddle=(px, py))
         side.touched = True
+        return False
 
     def _follow(self, stroke: _Stroke, impact: Impact) -> None:
         """What the puck met after a stroke: a side rim is remembered; anything else settles the stroke."""
