@@ -6,12 +6,22 @@ it; nothing marked PENDING may reach main.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Mapping
 from typing import Any, NoReturn
 
 from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.params import ParameterError
 from lfo_primitives_ros.bindings import TaskBinding
+from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
+from lfo_primitives_ros.hockey.controllers import CONTROLLER_PARAMS, HockeyController, controller_maker
+from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.kinematics import ArmKinematics
+from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
+from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 
 __all__ = ['BINDING']
 
@@ -24,6 +34,44 @@ def _pending(part: str) -> Any:
     return fail
 
 
+@functools.cache
+def _table(path: str) -> Table:
+    try:
+        return load_table(resolve_config_path(path))
+    except (TableError, ConfigNotFound) as error:
+        raise ParameterError(f"parameter 'table': {error}") from None
+
+
+@functools.cache
+def _reach(urdf: str, table: Table) -> Workspace:
+    """The arm driver's workspace on this table (mapped by inverse kinematics: seconds, so once per process)."""
+    try:
+        kinematics = ArmKinematics(Humanoid(resolve_config_path(urdf)))
+    except (ConfigNotFound, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'urdf': {error}") from None
+    return Workspace(ArmDriverParams(table_length_m=table.length, table_width_m=table.width,
+                                     paddle_radius_m=table.mallet_radius), kinematics)
+
+
+@functools.cache
+def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
+    if kind == 'exact':
+        return ExactModels(table)
+    try:
+        with PrimitiveDatabase(database) as db:
+            return LearnedModels.from_database(db)
+    except (DatabaseError, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
+
+
+def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
+    table = _table(config['table'])
+    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
+    try:
+        return maker(kind, config)
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
+
 
 BINDING = TaskBinding(
     name='hockey',
@@ -35,8 +83,8 @@ BINDING = TaskBinding(
     observe=_pending('observations'),                      # PENDING hockey-recognition
     command_topic=topics.HOCKEY_PADDLE_TRAJECTORY,
     command_to_msg=codecs.paddle_trajectory_to_msg,
-    controller_params=(),                                  # PENDING hockey-agent
-    make_controller=_pending('controllers'),               # PENDING hockey-agent
+    controller_params=CONTROLLER_PARAMS,
+    make_controller=_controller,
     recognizer_params=(),                                  # PENDING hockey-recognition
     make_recognizer=_pending('recogniser'),                # PENDING hockey-recognition
     recognizer_inputs=(),                                  # PENDING hockey-recognition

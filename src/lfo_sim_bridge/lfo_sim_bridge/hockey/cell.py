@@ -55,6 +55,8 @@ class CellParams:
     """False: the person's hand rests in front of their goal (the robot plays alone)."""
     block_speed: float = 0.2
     """A robot paddle touch of a puck coming at the robot's goal faster than this (m/s) is a block, else a return."""
+    keep_contacts: bool = False
+    """Keep every impact in :attr:`PlayRecord.contacts` (a game's report tallies shots and saves from them)."""
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.camera_rate_hz <= 1.0 / TIMESTEP_S / 2:
@@ -82,6 +84,8 @@ class PlayRecord:
     """``block`` (the puck came at the robot's goal) or ``return`` (a slow puck sent on)."""
     person_touches: int = 0
     rim_hits: int = 0
+    contacts: list[Contact] = field(default_factory=list)
+    """Every impact of the puck, in order (kept only with ``CellParams.keep_contacts``)."""
 
 
 class _LockstepPeer(PeerTap):
@@ -225,6 +229,8 @@ class SimulatedHockeyCell:
 
     def _record(self, contacts: list[Contact]) -> None:
         record = self.record
+        if self.params.keep_contacts:
+            record.contacts.extend(contacts)
         for contact in contacts:
             if contact.kind == 'robot_paddle':
                 coming = -contact.velocity_in[0] > self.params.block_speed
