@@ -32,6 +32,7 @@ from typing import Protocol
 
 import numpy as np
 
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_primitives_ros.framework.models import LocalModel, Prediction
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, TableGeometry
@@ -39,6 +40,7 @@ from lfo_primitives_ros.hockey.table import Table
 
 __all__ = [
     'LEARNING',
+    'MEASURED_RECOIL',
     'Crossing',
     'EnvironmentModels',
     'ExactModels',
@@ -51,8 +53,10 @@ __all__ = [
     'RimHit',
     'ShotAim',
     'aim_shot',
+    'impact_sample',
     'paddle_velocity_for',
     'predict_path',
+    'rim_sample',
 ]
 
 
@@ -79,6 +83,10 @@ def _exact(value: Sequence[float], jacobian: Sequence[Sequence[float]]) -> Predi
                       far=False)
 
 
+MEASURED_RECOIL = 0.047
+"""The paddles' recoil in the simulator, as :class:`ExactModels` measures it (see there)."""
+
+
 @dataclass(frozen=True, slots=True)
 class ExactModels:
     """The simulator's identified dynamics (``lfo_sim_bridge.hockey.physics``), from the table file alone.
@@ -87,17 +95,26 @@ class ExactModels:
     restitution x normal speed in (``mallet.restitution`` or ``rim.restitution``), tangential speed kept off a
     mallet (the contact is frictionless) and scaled by ``rim.tangential_retention`` off a rim; between
     impacts the air cushion damps the speed exponentially at ``puck.decay_per_s``, a deceleration
-    proportional to the speed. The noise of play (``table.noise``) has these as its mean. The one thing
-    this leaves out is the paddle's recoil during the contact (the physics adds the paddle's velocity at the
-    contact's end; this uses the one before), which the learned model sees and this does not.
+    proportional to the speed. The noise of play (``table.noise``) has these as its mean.
+
+    The paddle recoils during the contact: the physics takes the relative normal speed in before the contact
+    and adds the paddle's velocity after it, which MuJoCo's contact and the paddle's servo have slowed. That is
+    not a parameter of the simulator but what its contact does; ``recoil`` is the fraction of the puck's
+    change of normal velocity the paddle loses, 0 (the release law alone) by default. Measured in the
+    simulator over a 90 s game (seed 1, 35 impacts of the robot's paddle, 36 of the person's mallet) it is
+    :data:`MEASURED_RECOIL` for both, 0.14 m/s of paddle speed on an average 2.9 m/s hit, with a spread
+    (the servo) that no constant captures; a learned model sees it in its data.
     """
 
     table: Table
+    recoil: float = 0.0
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
-        e = self.table.mallet_restitution
+        e, rho = self.table.mallet_restitution, self.recoil
         if vn_in < paddle_vn:  # closing: the relative normal speed comes back scaled by the restitution
-            return _exact((paddle_vn + e * (paddle_vn - vn_in), vt_in), ((-e, 0.0, 1.0 + e, 0.0), (0.0, 1.0, 0.0, 0.0)))
+            # vn_out = e (pvn - vn_in) + pvn - rho (vn_out - vn_in), solved for vn_out
+            return _exact((((1 + e) * paddle_vn - (e - rho) * vn_in) / (1 + rho), vt_in),
+                          ((-(e - rho) / (1 + rho), 0.0, (1 + e) / (1 + rho), 0.0), (0.0, 1.0, 0.0, 0.0)))
         return _exact((paddle_vn, vt_in), ((0.0, 0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 0.0)))  # touching only: no push back
 
     def rim(self, speed_in: float, angle_in: float) -> Prediction:
@@ -114,6 +131,38 @@ class ExactModels:
         return _exact((decay * speed,), ((decay,),))
 
 
+Vector = tuple[float, float]
+
+
+def _unit(vx: float, vy: float, what: str) -> tuple[float, float]:
+    norm = math.hypot(vx, vy)
+    if not (math.isfinite(norm) and norm > 1e-9):
+        raise ValueError(f'{what} ({vx}, {vy}) has no direction')
+    return vx / norm, vy / norm
+
+
+def impact_sample(*, puck_in: Vector, puck_out: Vector, paddle_velocity: Vector, normal: Vector) -> tuple[
+        tuple[float, float, float, float], tuple[float, float]]:
+    """One observed paddle impact as the paddle_impact model's (inputs, outputs): the table-frame velocities in
+    the contact frame of ``normal`` (from the paddle's centre to the puck's). The one definition of that frame
+    for whoever makes samples and whoever queries them."""
+    nx, ny = _unit(*normal, 'the contact normal')
+    def frame(v: Vector) -> Vector:
+        return v[0] * nx + v[1] * ny, -v[0] * ny + v[1] * nx
+    (vn, vt), (pn, pt), out = frame(puck_in), frame(paddle_velocity), frame(puck_out)
+    return (vn, vt, pn, pt), out
+
+
+def rim_sample(*, velocity_in: Vector, velocity_out: Vector, normal: Vector) -> tuple[tuple[float, float], tuple[float, float]]:
+    """One observed rim impact as the rim_impact model's (inputs, outputs): speed and angle to the rim (0 grazing,
+    pi/2 head-on) before and after; ``normal`` is the rim's, into the table (its sign does not matter)."""
+    nx, ny = _unit(*normal, 'the rim normal')
+    def speed_angle(v: Vector) -> Vector:
+        across, along = abs(v[0] * nx + v[1] * ny), abs(-v[0] * ny + v[1] * nx)
+        return math.hypot(across, along), math.atan2(across, along)
+    return speed_angle(velocity_in), speed_angle(velocity_out)
+
+
 class ModelArrays(Protocol):
     """A model's samples as arrays, N x I inputs and N x O outputs (the database's ``ModelData`` is one)."""
 
@@ -121,10 +170,6 @@ class ModelArrays(Protocol):
     def inputs(self) -> np.ndarray: ...
     @property
     def outputs(self) -> np.ndarray: ...
-
-
-class _SampleDatabase(Protocol):
-    def samples(self, model: str) -> ModelArrays: ...
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -138,9 +183,10 @@ class Learning:
 
 
 LEARNING: dict[str, Learning] = {
-    # Velocities within ~0.5 m/s of each other are alike: the impact is linear in them (restitution), so a wide
-    # kernel loses nothing and averages the noise; a 4-input linear fit needs more than 5 points.
-    'paddle_impact': Learning(scales=(0.5, 0.5, 0.5, 0.5), min_support=6.0),
+    # Velocities within ~1 m/s of each other are alike: the impact is linear in them (restitution), so a wide
+    # kernel loses nothing and averages the noise, and four inputs spread a few hundred impacts thinly (at
+    # 0.5 m/s, 40 % of held-out simulated impacts were far); a 4-input linear fit needs more than 5 points.
+    'paddle_impact': Learning(scales=(1.0, 1.0, 1.0, 1.0), min_support=6.0),
     # Linear in the speed, smooth in the angle: 0.2 rad of angle count as much as 0.5 m/s of speed.
     'rim_impact': Learning(scales=(0.5, 0.2), min_support=4.0),
     # One input: the speed within ~0.3 m/s.
@@ -152,7 +198,9 @@ LEARNING: dict[str, Learning] = {
 class LearnedModels:
     """The environment models learned from samples by locally weighted regression (:class:`LocalModel`)."""
 
-    def __init__(self, models: Mapping[str, LocalModel]) -> None:
+    def __init__(self, models: Mapping[str, LocalModel], *, revision: int | None = None) -> None:
+        """``revision`` is the database's when the samples were read (None: not from a database): a caller
+        that polls the database relearns when it has changed."""
         missing = [name for name in task.MODELS if name not in models]
         if missing:
             raise ValueError(f'learned models need all of {", ".join(task.MODELS)}: missing {", ".join(missing)}')
@@ -162,10 +210,12 @@ class LearnedModels:
                 raise ValueError(f'{name}: expected {len(spec.inputs)} inputs and {len(spec.outputs)} outputs '
                                  f'({", ".join(spec.inputs)} -> {", ".join(spec.outputs)})')
         self.models = dict(models)
+        self.revision = revision
         self._impact, self._rim, self._free = models['paddle_impact'], models['rim_impact'], models['free_motion']
 
     @classmethod
-    def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
+    def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING, *,
+                  revision: int | None = None) -> LearnedModels:
         """The models of ``task.MODELS`` from each one's samples; ValueError naming a model without samples."""
         models = {}
         for name in task.MODELS:
@@ -175,12 +225,14 @@ class LearnedModels:
             how = learning[name]
             models[name] = LocalModel(arrays.inputs, arrays.outputs, scales=how.scales, alpha=how.alpha,
                                       neighbours=how.neighbours, min_support=how.min_support)
-        return cls(models)
+        return cls(models, revision=revision)
 
     @classmethod
-    def from_database(cls, database: _SampleDatabase, learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
-        """The models from the primitive database's samples (``PrimitiveDatabase.samples``)."""
-        return cls.from_data({name: database.samples(name) for name in task.MODELS}, learning)
+    def from_database(cls, database: PrimitiveDatabase, learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
+        """The models from the primitive database's samples, with the revision they were read at (samples of the
+        three models are read one after another: the oldest revision of the three, so a change between is seen)."""
+        data = {name: database.samples(name) for name in task.MODELS}
+        return cls.from_data(data, learning, revision=min(d.revision for d in data.values()))
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
         return self._impact.predict((vn_in, vt_in, paddle_vn, paddle_vt))
@@ -241,15 +293,16 @@ class PathSegment:
         d, s = self.distance_at(tau), self.speed_at(tau)
         return PuckBelief(self.x + self.ux * d, self.y + self.uy * d, self.ux * s, self.uy * s)
 
-    def stop_time(self) -> float:
-        """When the speed reaches zero (inf if the linearised deceleration never gets it there)."""
-        if self.speed <= 0.0:
+    def time_to_speed(self, speed: float) -> float:
+        """When the puck has slowed to ``speed`` (inf if the linearised deceleration never gets it there)."""
+        lost = self.speed - speed
+        if lost <= 0.0:
             return 0.0
         if self.deceleration <= 0.0:
             return math.inf
-        ratio = self.slope * self.speed / self.deceleration
         if abs(self.slope) < 1e-12:
-            return self.speed / self.deceleration
+            return lost / self.deceleration
+        ratio = self.slope * lost / self.deceleration
         return -math.log1p(-ratio) / self.slope if ratio < 1.0 else math.inf
 
     def time_to(self, distance: float, limit: float) -> float | None:
@@ -360,12 +413,15 @@ _MIN_ANGLE_RAD = 1e-3
 
 
 def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeometry, horizon_s: float,
-                 step_s: float = 0.1, stop_speed: float = 0.02, until_x: float | None = None) -> PuckPath:
+                 step_s: float = 0.25, stop_speed: float = 0.02, until_x: float | None = None) -> PuckPath:
     """The puck's path for ``horizon_s`` from ``puck``: free motion with the models' deceleration, side rims with
     their rim model (for the centre, the rims are ``puck_radius`` inside the table's width).
 
-    The deceleration is re-linearised at least every ``step_s`` (see :class:`PathSegment`): a path costs one
-    deceleration query per step and one rim query per hit. A puck slower than ``stop_speed`` (m/s) is at rest.
+    The deceleration is re-linearised at least every ``step_s`` (see :class:`PathSegment`) and after every rim
+    hit: a path costs one deceleration query per step and two queries per hit, a learned query some 100 us
+    (``benchmarks/environment_models.py``), which a controller pays several times a frame. The air cushion's
+    drag is viscous, linear in the speed, so a linearisation holds far longer than the default 0.25 s; the
+    step is for what curvature learned data show. A puck slower than ``stop_speed`` (m/s) is at rest.
     ``until_x`` ends the path where the centre reaches that line (an aim needs no more of it).
     """
     if not (math.isfinite(horizon_s) and horizon_s > 0 and math.isfinite(step_s) and step_s > 0):
@@ -396,7 +452,8 @@ def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeo
         supports.append(min(hit_support, slowing.support))
         fars.append(hit_far or slowing.far)
         hit_support, hit_far = math.inf, False
-        limit = min(step_s, horizon_s - now, segment.stop_time())
+        stopping = segment.time_to_speed(stop_speed)
+        limit = min(step_s, horizon_s - now, stopping)
         events: list[tuple[float, str]] = []
         if uy != 0.0:
             events.append((((half_width if uy > 0 else -half_width) - y) / uy, 'rim'))
@@ -431,6 +488,8 @@ def predict_path(models: EnvironmentModels, puck: PuckBelief, *, table: TableGeo
             speed = speed_out
         elif now >= horizon_s - 1e-12:
             break
+        elif duration == stopping:
+            speed = 0.0  # at rest from here: the next turn ends the path there
     return PuckPath(segments=tuple(segments), rim_hits=tuple(hits), end=end, support=min(supports, default=math.inf),
                     far=any(fars), supports=tuple(supports), fars=tuple(fars))
 
@@ -450,13 +509,6 @@ class ImpactSolution:
     error: float
     support: float
     far: bool
-
-
-def _unit(vx: float, vy: float, what: str) -> tuple[float, float]:
-    norm = math.hypot(vx, vy)
-    if not (math.isfinite(norm) and norm > 1e-9):
-        raise ValueError(f'{what} ({vx}, {vy}) has no direction')
-    return vx / norm, vy / norm
 
 
 def paddle_velocity_for(models: EnvironmentModels, *, puck_velocity: tuple[float, float], wanted_out: tuple[float, float],
