@@ -41,7 +41,7 @@ practice_learner:
     models: learned                 # the environment models learned from the database's samples ('exact': the simulator's)
     database: var/hockey/observed.db
     max_strike_speed: 1.1
-    strike_acceleration: 4.0
+    strike_acceleration: 2.5
     braking: 3.0
     travel_speed: 0.8
     horizon_s: 1.5

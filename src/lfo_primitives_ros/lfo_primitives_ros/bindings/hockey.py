@@ -58,7 +58,7 @@ def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
     if kind == 'exact':
         return ExactModels(table)
     try:
-        with PrimitiveDatabase(database) as db:
+        with PrimitiveDatabase(database, task='hockey') as db:
             return LearnedModels.from_database(db)
     except (DatabaseError, OSError, ValueError) as error:
         raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None

@@ -516,34 +516,7 @@ class ArmDriverCore:
             self._head_target = None
 
     def _advance(self, dt: float) -> None:
-        p = self.params
-        posture_gain = p.tracking_posture_gain
-        stop_at = None
-        if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
-            target, target_velocity = self._sampler.sample(self.time_s)
-            stop_at = self._sampler.stop_point(self.time_s)
-        else:
-            posture_gain = 0.0  # a stopped arm stands still, spare joints included
-            if self.mode is Mode.AGENT and self._sampler is not None:
-                self.timeouts += 1
-                self.stopped_for_timeout = True
-                self._sampler = None
-            # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
-            target, target_velocity = self.reference, np.zeros(2)
-        x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
-        acceleration = self._paddle_acceleration(self._ik_q)
-        candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
-                             max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
-                             lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
-        if stop_at is not None:
-            # On the command's last segment: no faster towards where it stops than the arm can still stop there,
-            # or a target that brakes harder than the arm (a command re-planned every few periods) is overshot.
-            end = np.array(self.workspace.clamp(float(stop_at[0]), float(stop_at[1]))[:2])
-            towards = np.sign(end - self.reference)
-            rate = (candidate - self.reference) / dt
-            most = _stopping_speed(np.abs(end - self.reference), min(p.max_paddle_acceleration, acceleration), dt)
-            candidate = self.reference + np.where(rate * towards > most, towards * most, rate) * dt
-        x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
+        x, y, posture_gain = self._next_reference(dt)
         # Tracking: the posture drifts to the middle of the ranges slowly, so the joints' motion is the paddle's.
         solution = self.kinematics.solve(x, y, self._ik_q, restarts=0, posture_gain=posture_gain,
                                          refine=True)
@@ -586,6 +559,44 @@ class ArmDriverCore:
             self.command_q[head], self.command_qd[head], head_target, np.zeros(len(head)), dt,
             max_velocity=self._velocity[head], max_acceleration=self._acceleration[head],
             lower=self._head_lower, upper=self._head_upper)
+
+
+    def _next_reference(self, dt: float) -> tuple[float, float, float]:
+        """The paddle's reference one tick on (x, y, inside the workspace) and the posture gain to track it with:
+        the command's target within the paddle's speed and acceleration, braking for the edges and its stop."""
+        p = self.params
+        posture_gain = p.tracking_posture_gain
+        stop_at = None
+        if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
+            target, target_velocity = self._sampler.sample(self.time_s)
+            stop_at = self._sampler.stop_point(self.time_s)
+        else:
+            posture_gain = 0.0  # a stopped arm stands still, spare joints included
+            if self.mode is Mode.AGENT and self._sampler is not None:
+                self.timeouts += 1
+                self.stopped_for_timeout = True
+                self._sampler = None
+            # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
+            target, target_velocity = self.reference, np.zeros(2)
+        x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
+        acceleration = self._reachable_acceleration()
+        candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
+                             max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
+                             lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
+        if stop_at is not None:
+            # On the command's last segment: no faster towards where it stops than the arm can still stop there,
+            # or a target that brakes harder than the arm (a command re-planned every few periods) is overshot.
+            end = np.array(self.workspace.clamp(float(stop_at[0]), float(stop_at[1]))[:2])
+            towards = np.sign(end - self.reference)
+            rate = (candidate - self.reference) / dt
+            most = _stopping_speed(np.abs(end - self.reference), min(p.max_paddle_acceleration, acceleration), dt)
+            candidate = self.reference + np.where(rate * towards > most, towards * most, rate) * dt
+        x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
+        return x, y, posture_gain
+
+    def _reachable_acceleration(self) -> float:
+        """The paddle acceleration the arm has where it is now (:meth:`_paddle_acceleration` at the IK's joints)."""
+        return self._paddle_acceleration(self._ik_q)
 
     def _feasible_fraction(self, step: np.ndarray, velocity: np.ndarray, dt: float) -> float | None:
         """The s nearest 1 in [0, _MOST_AHEAD] for which moving ``s * step`` this tick keeps every arm joint's limits.

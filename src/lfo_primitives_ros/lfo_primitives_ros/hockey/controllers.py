@@ -44,6 +44,9 @@ from lfo_primitives_ros.hockey.task import KINDS, SUB_GOAL_KEYS, Observation
 __all__ = ['CONTROLLER_PARAMS', 'ControllerParams', 'HockeyController', 'Reach', 'controller_maker', 'controller_params']
 
 
+_FRAME_S = 1.0 / 60.0
+"""The camera's frame period: a strike drives from its set point at the last frame before it is due."""
+
 _Step = tuple[PaddleTrajectory | None, OutcomeResult | None, str]
 
 
@@ -59,9 +62,9 @@ class ControllerParams:
     """The fastest the paddle is planned to meet the puck (m/s): what the arm gives within the driver's limits."""
     min_strike_speed: float = 0.15
     """A strike slower than this is no strike (the puck would run into a paddle held still)."""
-    strike_acceleration: float = 4.0
-    """The paddle's acceleration (m/s^2) planned from its set point to the puck: within what the arm gives
-    it at the robot's end of the reach, where strikes start, so the driver follows the stroke as planned."""
+    strike_acceleration: float = 2.5
+    """The paddle's acceleration (m/s^2) planned from its set point to the puck: within what the arm gives it
+    (2 to 4.5 m/s^2 over the reach, by the driver's measure), so the driver follows the stroke as planned."""
     braking: float = 3.0
     """The paddle's deceleration (m/s^2) planned after the puck: the driver's ``edge_braking``, since a stroke
     stops at the reach's edge, and the driver slows a paddle that could not stop there before it arrives."""
@@ -77,6 +80,8 @@ class ControllerParams:
     """The spacing of the meetings considered along it (s)."""
     set_tolerance_m: float = 0.015
     """A paddle further than this from its set point when the drive is due is late (a puck at rest waits for it)."""
+    settled_speed: float = 0.15
+    """... and one moving faster than this (m/s) has not settled there."""
     reach_margin_m: float = 0.01
     """Points are planned this far inside the reach, so the driver never clamps them."""
     max_shot_speed: float = 3.0
@@ -172,6 +177,8 @@ class _Strike:
     """The puck's velocity the impact is to give (m/s)."""
     puck: PuckBelief
     """The puck as it was predicted at the meeting."""
+    driving: bool = False
+    """Whether the paddle has left its set point for the puck (the set point is no longer commanded)."""
 
 
 @dataclass(slots=True)
@@ -202,6 +209,8 @@ class HockeyController:
         self._began_s = 0.0
         self._waiting_s: float | None = None
         self._seen: Observation | None = None
+        self._paddle_velocity = (0.0, 0.0)
+        """The paddle's velocity from its last two observations (m/s)."""
         self._coming = False
 
     # -- the protocol ---------------------------------------------------------------------------------
@@ -216,6 +225,7 @@ class HockeyController:
         self._strike, self._hit, self._waiting_s = None, None, None
         self._began_s = obs.stamp_ns / 1e9
         self._seen = obs if obs.puck_seen else None
+        self._paddle_velocity = (0.0, 0.0)
         self._coming = False
 
     def step(self, obs: Observation) -> _Step:
@@ -227,6 +237,9 @@ class HockeyController:
                 return self._hold(obs), OutcomeResult.FAILED, 'the puck is not seen'
             return self._command(obs, self._last_points(obs)), None, ''
         previous, self._seen = self._seen, obs
+        if previous is not None and obs.stamp_ns > previous.stamp_ns:
+            dt = (obs.stamp_ns - previous.stamp_ns) / 1e9
+            self._paddle_velocity = ((obs.paddle_x - previous.paddle_x) / dt, (obs.paddle_y - previous.paddle_y) / dt)
         if self.kind == 'idle':
             return self._idle(obs)
         if self.kind == 'defend_goal':
@@ -317,16 +330,28 @@ class HockeyController:
         ahead = path.at(max(strike.meet_s - now_s, 0.0))
         if ahead is None:
             return None
-        late = now_s >= strike.set_s - 0.01 and math.hypot(obs.paddle_x - strike.setup[0],
-                                                           obs.paddle_y - strike.setup[1]) > p.set_tolerance_m
-        if late and ahead.vx == 0.0 and ahead.vy == 0.0 and now_s < strike.set_s + 0.05:
-            return _retimed(strike, strike.meet_s + 0.1)
+        at_rest = ahead.vx == 0.0 and ahead.vy == 0.0
+        if not strike.driving and now_s >= strike.set_s - _FRAME_S:
+            # Time to drive: from the set point, or, for a puck at rest, once the paddle has settled there.
+            there = math.hypot(obs.paddle_x - strike.setup[0], obs.paddle_y - strike.setup[1]) <= p.set_tolerance_m
+            if at_rest and not (there and math.hypot(*self._paddle_velocity) <= p.settled_speed):
+                return _retimed(strike, now_s + _FRAME_S + (strike.meet_s - strike.set_s))
+            strike = replace(strike, driving=True)
+        if strike.driving and at_rest:
+            # A puck at rest is met when the paddle gets there accelerating evenly from how it moves now to the
+            # stroke's speed: each frame's command is then the same even stroke, not a new curve.
+            speed = math.hypot(*strike.velocity)
+            ux, uy = strike.velocity[0] / speed, strike.velocity[1] / speed
+            left = (strike.contact[0] - obs.paddle_x) * ux + (strike.contact[1] - obs.paddle_y) * uy
+            along = self._paddle_velocity[0] * ux + self._paddle_velocity[1] * uy
+            if left > 0.005 and along + speed > 0.05:
+                strike = _retimed(strike, now_s + 2.0 * left / (max(along, 0.0) + speed))
         if abs(ahead.x - strike.puck.x) + abs(ahead.y - strike.puck.y) < 0.003 and \
                 abs(ahead.vx - strike.puck.vx) + abs(ahead.vy - strike.puck.vy) < 0.03:
             return strike
-        if now_s >= strike.set_s:
+        if strike.driving:
             followed = self._meeting(ahead, strike.meet_s)
-            return followed if followed is not None else strike
+            return replace(followed, driving=True) if followed is not None else strike
         return self._meeting(ahead, strike.meet_s, lambda s: self._in_time(obs, s))
 
     def _in_time(self, obs: Observation, strike: _Strike) -> bool:
@@ -395,7 +420,7 @@ class HockeyController:
                 return None
             wanted = self._wanted(puck, speed)
             if wanted is None:
-                return None
+                continue
             solution = paddle_velocity_for(self.models, puck_velocity=(puck.vx, puck.vy), wanted_out=wanted)
             if solution.error > p.impact_tolerance or solution.far:
                 continue
@@ -467,8 +492,8 @@ class HockeyController:
             return self._last_points(obs)
         now_s = obs.stamp_ns / 1e9
         points = []
-        if strike.set_s > now_s + 0.005:
-            points.append((strike.set_s, *strike.setup, 0.0, 0.0))
+        if not strike.driving:
+            points.append((max(strike.set_s, now_s + 0.005), *strike.setup, 0.0, 0.0))
         if strike.meet_s > now_s + 0.005:
             points.append((strike.meet_s, *strike.contact, *strike.velocity))
         points.append((max(strike.stop_s, now_s + 0.01), *strike.stop, 0.0, 0.0))

@@ -133,21 +133,28 @@ class _LockstepPeer(PeerTap):
 
 
 class SimulatedHockeyCell:
-    def __init__(self, table: Table, urdf: str | Path, peer: EmulatedPeer, *, camera: HeadCamera | None,
+    """The cell; with ``urdf`` None and no peer, the robot plays with a mallet on planar servos instead of the
+    humanoid's arm (:meth:`HockeyPhysics.set_robot_paddle_target`; the harness's fast, kinematic plant)."""
+
+    def __init__(self, table: Table, urdf: str | Path | None, peer: EmulatedPeer | None, *, camera: HeadCamera | None,
                  params: CellParams | None = None, seed: int = 0) -> None:
+        if (urdf is None) != (peer is None):
+            raise ValueError('the humanoid (urdf) needs its joint controller\'s peer, and a mallet none')
         self.table = table
         self.params = p = params or CellParams()
-        self.physics = HockeyPhysics(table, urdf=urdf, noise=p.noise, seed=seed)
-        self.humanoid: Humanoid = self.physics.humanoid  # type: ignore[assignment]  # urdf given: never None
-        kinematics = ArmKinematics(self.humanoid)
-        q = np.zeros(len(self.humanoid.joint_names))
-        q[self.humanoid.index(kinematics.limits.names)] = kinematics.rest
-        q[self.humanoid.index(('head_pan', 'head_tilt'))] = p.head_start
-        self.physics.set_joint_positions(q)
+        self.physics = HockeyPhysics(table, urdf=urdf, noise=p.noise, seed=seed, robot_mallet=urdf is None)
+        self.controller: JointControllerEmulator | None = None
+        if peer is not None:
+            self.humanoid: Humanoid = self.physics.humanoid  # type: ignore[assignment]  # urdf given: never None
+            kinematics = ArmKinematics(self.humanoid)
+            q = np.zeros(len(self.humanoid.joint_names))
+            q[self.humanoid.index(kinematics.limits.names)] = kinematics.rest
+            q[self.humanoid.index(('head_pan', 'head_tilt'))] = p.head_start
+            self.physics.set_joint_positions(q)
+            self.peer = _LockstepPeer(peer)
+            self.controller = JointControllerEmulator(self.peer, self.physics)
         self.rules = HockeyRules(table, p.rules)
         self.person = ScriptedPerson(table, params=p.person, seed=seed + 1)
-        self.peer = _LockstepPeer(peer)
-        self.controller = JointControllerEmulator(self.peer, self.physics)
         self.camera = camera
         self.period_s = STATE_PERIOD_S
         self._steps_per_period = round(self.period_s / TIMESTEP_S)
@@ -181,7 +188,8 @@ class SimulatedHockeyCell:
         Returns the period's game events and, when a camera frame fell in it, the scene it shows.
         """
         physics = self.physics
-        self.controller.step(physics.time_s)
+        if self.controller is not None:
+            self.controller.step(physics.time_s)
         puck = physics.puck() if self.rules.in_play else None
         if self.params.person_plays:
             hand = self.person.act(physics.time_s, puck, physics.person_paddle())

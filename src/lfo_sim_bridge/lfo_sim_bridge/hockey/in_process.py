@@ -1,10 +1,21 @@
-"""The hockey cell and the real arm driver in one process, wired through the joint controller protocol's bytes.
+"""The hockey cell and the arm driver in one process: the real arm, or a fast kinematic stand-in for it.
 
 Games and drills in one process (``play.py``, ``experiment.py``, tests) run the same objects the node
-graph runs: every STATE frame the simulated joint controller sends is decoded and answered by
-:class:`~lfo_primitives_ros.hockey.arm_driver.ArmDriverCore`, and its SETPOINTS go back to the
-controller emulator, exactly as over UDP. The driver is enabled as soon as the link is up (it homes
-first if it must). Nothing here plays: a player commands the paddle through :meth:`InProcessHockey.command`.
+graph runs. :class:`InProcessHockey`: every STATE frame the simulated joint controller sends is
+decoded and answered by :class:`~lfo_primitives_ros.hockey.arm_driver.ArmDriverCore`, and its
+SETPOINTS go back to the controller emulator, exactly as over UDP; the driver is enabled as soon as
+the link is up (it homes first if it must). That costs about a millisecond of inverse kinematics per
+2 ms period, so it runs near real time.
+
+:class:`KinematicHockey` is the harness's fast path: the same cell, person and puck physics, the same
+driver core taking the same commands and shaping the paddle's reference the same way (workspace,
+speed and acceleration limits, the arm's acceleration where the paddle is, edge braking, braking to a
+command's stop), but no arm: a mallet on stiff planar servos (the arm's servo bandwidth) follows the
+reference. What it leaves out: the joints' own limits (the driver scales a step the joints cannot make
+and brakes flat where the path turns too sharply; counted as ``shaping_limited`` on the real arm), the
+arm's dynamics under its servos, and the arm's mass in an impact (a 0.5 kg mallet instead). The arm's
+acceleration where the paddle is comes from a map of the reach grid's postures (the real driver uses
+its current posture, which the arm's redundancy makes differ a little).
 """
 
 from __future__ import annotations
@@ -13,9 +24,11 @@ import functools
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from lfo_msgs_py.values import GameEvent, PaddlePoint
 from lfo_primitives_ros.devices.framing import FrameDecoder
-from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, PaddleTrajectory, Workspace
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverCore, ArmDriverParams, Mode, PaddleTrajectory, Workspace
 from lfo_primitives_ros.hockey.arm_protocol import ARM_FORMAT
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics, Reachability
@@ -23,7 +36,7 @@ from lfo_primitives_ros.hockey.table import Table
 from lfo_sim_bridge.device_link import MemoryPeer
 from lfo_sim_bridge.hockey.cell import CellParams, SimulatedHockeyCell, Snapshot
 
-__all__ = ['InProcessHockey', 'arm_model']
+__all__ = ['InProcessHockey', 'KinematicArm', 'KinematicHockey', 'arm_model']
 
 
 @functools.cache
@@ -78,4 +91,82 @@ class InProcessHockey:
     @property
     def clamped(self) -> int:
         """Command points the driver had to move into the workspace."""
+        return self.core.clamped_targets
+
+
+class KinematicArm(ArmDriverCore):
+    """The arm driver's paddle reference without the arm: commands taken and shaped as the driver does, no joints."""
+
+    def __init__(self, humanoid: Humanoid, params: ArmDriverParams, kinematics: ArmKinematics,
+                 reachability: Reachability) -> None:
+        super().__init__(humanoid, params, kinematics=kinematics, reachability=reachability)
+        self._capacity = _capacity_map(self)
+
+    def start(self, x: float, y: float) -> None:
+        """At rest at (x, y), following commands (the real arm after enabling)."""
+        cx, cy, _ = self.workspace.clamp(x, y)
+        self.reference, self.reference_velocity = np.array([cx, cy]), np.zeros(2)
+        self.link_up, self.mode = True, Mode.AGENT
+
+    def tick(self, dt: float) -> None:
+        """One controller period of the reference."""
+        self.time_s += dt
+        x, y, _ = self._next_reference(dt)
+        position = np.array([x, y])
+        self.reference_velocity = (position - self.reference) / dt
+        self.reference = position
+
+    def _reachable_acceleration(self) -> float:
+        r = self.workspace.reachability
+        i = int(np.clip(round((self.reference[0] - r.x_range[0]) / r.spacing), 0, len(r.xs) - 1))
+        j = int(np.clip(round((self.reference[1] - r.y_range[0]) / r.spacing), 0, len(r.ys) - 1))
+        return float(self._capacity[i, j])
+
+
+def _capacity_map(arm: ArmDriverCore) -> np.ndarray:
+    """The paddle acceleration the arm has at each node of the reach grid (its mapped posture), the nearest
+    reached node's where it was not reached."""
+    r = arm.workspace.reachability
+    reached = np.argwhere(r.reached)
+    values = np.array([arm._paddle_acceleration(r.postures[i, j]) for i, j in reached])
+    grid = np.indices(r.reached.shape).reshape(2, -1).T
+    nearest = np.argmin(((grid[:, None, :] - reached[None, :, :]) ** 2).sum(axis=2), axis=1)
+    return values[nearest].reshape(r.reached.shape)
+
+
+class KinematicHockey:
+    """The cell with a mallet for the arm, driven by :class:`KinematicArm`: :class:`InProcessHockey`'s interface."""
+
+    def __init__(self, table: Table, urdf: str | Path, *, seed: int, cell: CellParams | None = None,
+                 driver: ArmDriverParams | None = None) -> None:
+        driver = driver or ArmDriverParams()
+        humanoid, kinematics, reachability = arm_model(str(urdf), driver)
+        self.cell = SimulatedHockeyCell(table, None, None, camera=None, params=cell, seed=seed)
+        self.core = KinematicArm(humanoid, driver, kinematics, reachability)
+        _, rest = kinematics.paddle_pose(kinematics.rest)
+        self.core.start(float(rest[0]), float(rest[1]))
+        self.cell.physics.place_robot_paddle(*self.core.reference.tolist())
+        self.enabled = True
+
+    @property
+    def time_s(self) -> float:
+        return self.cell.time_s
+
+    def step(self) -> tuple[list[GameEvent], Snapshot | None]:
+        events, snapshot = self.cell.step()
+        core = self.core
+        core.tick(self.cell.period_s)
+        self.cell.physics.set_robot_paddle_target(*core.reference.tolist(), *core.reference_velocity.tolist())
+        return events, snapshot
+
+    def paddle(self) -> tuple[float, float]:
+        """The mallet's position (what the arm's forward kinematics would say)."""
+        paddle = self.cell.physics.robot_paddle()
+        return paddle.x, paddle.y
+
+    def command(self, points: Sequence[PaddlePoint]) -> str | None:
+        return self.core.command(PaddleTrajectory.from_points(points))
+
+    @property
+    def clamped(self) -> int:
         return self.core.clamped_targets

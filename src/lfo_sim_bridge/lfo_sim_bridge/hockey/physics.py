@@ -74,6 +74,8 @@ _WATCH_MALLET_M = 0.1
 _MALLET_SPEED_BOUND = 10.0
 """m/s no mallet exceeds (the person's hand: 3; the paddle with every joint at its velocity limit: under 10)."""
 _MAX_BULK_STEPS = 20
+_ROBOT_MALLET_MASS_KG = 0.5
+"""The robot's mallet standing in for the arm (``robot_mallet``): about the arm's mass as the puck feels it at the paddle."""
 _CLEARANCE_M = 0.003
 
 
@@ -200,7 +202,11 @@ class HockeyPhysics:
     """The cell's physics, stepped in whole milliseconds, in the table frame and SI units."""
 
     def __init__(self, table: Table, *, urdf: str | Path | None, noise: PhysicsNoise | None = None, seed: int = 0,
-                 servo_bandwidth_rad_s: float = 150.0, person_bandwidth_rad_s: float = 60.0) -> None:
+                 servo_bandwidth_rad_s: float = 150.0, person_bandwidth_rad_s: float = 60.0,
+                 robot_mallet: bool = False) -> None:
+        if robot_mallet and urdf is not None:
+            raise ValueError('the robot plays with the humanoid (urdf) or with a mallet (robot_mallet), not both')
+        self._robot_mallet = robot_mallet
         self.table = table
         self.noise = table.noise if noise is None else noise
         self._rng = np.random.default_rng(seed)
@@ -231,7 +237,14 @@ class HockeyPhysics:
         person = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'person_{axis}_servo') for axis in 'xy']
         self._person_ctrl = self._ctrl[self._run(np.array(person, dtype=int), 'person servos')]
         self._person_lead_s = 2.0 / person_bandwidth_rad_s
-        self._person_gains(person_bandwidth_rad_s)
+        self._mallet_gains('person', self.table.mallet_mass, person_bandwidth_rad_s)
+        if robot_mallet:
+            robot_x = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, 'robot_x')
+            self._robot_position = self._qpos[m.jnt_qposadr[robot_x]:m.jnt_qposadr[robot_x] + 2]
+            self._robot_velocity = self._qvel[m.jnt_dofadr[robot_x]:m.jnt_dofadr[robot_x] + 2]
+            robot = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'robot_{axis}_servo') for axis in 'xy']
+            self._robot_ctrl = self._ctrl[self._run(np.array(robot, dtype=int), 'robot servos')]
+            self._mallet_gains('robot', _ROBOT_MALLET_MASS_KG, servo_bandwidth_rad_s)
         self._paddle_site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, 'paddle') if urdf is not None else -1
         self._puck_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, 'puck')
         self._kind_of_geom = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name): kind for name, kind in
@@ -287,15 +300,11 @@ class HockeyPhysics:
                        damping=t.puck_decay_per_s * spin_inertia)
         puck.add_geom(name='puck', type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.puck_radius, t.puck_height / 2],
                       mass=t.puck_mass, contype=0, conaffinity=0)
-        person = world.add_body(name='person_paddle', pos=[0, 0, 0])
-        for axis_name, axis in (('x', [1, 0, 0]), ('y', [0, 1, 0])):
-            person.add_joint(name=f'person_{axis_name}', type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
-        person.add_geom(name=PERSON_PADDLE, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.mallet_radius, t.mallet_height / 2],
-                        pos=[0, 0, t.mallet_height / 2], mass=t.mallet_mass, contype=0, conaffinity=0)
-        for axis_name in ('x', 'y'):
-            self._add_servo(spec, f'person_{axis_name}')
+        self._add_mallet(spec, 'person', PERSON_PADDLE, t.mallet_mass)
+        if self._robot_mallet:
+            self._add_mallet(spec, 'robot', ROBOT_PADDLE, _ROBOT_MALLET_MASS_KG)
         rims = ['rim_left', 'rim_right'] + [f'rim_{end}_{part}' for end in ('robot', 'person') for part in ('left', 'right')]
-        mallets = [PERSON_PADDLE] + ([ROBOT_PADDLE] if urdf is not None else [])
+        mallets = [PERSON_PADDLE] + ([ROBOT_PADDLE] if urdf is not None or self._robot_mallet else [])
         for other in rims + mallets:
             spec.add_pair(geomname1=other, geomname2='puck', gap=_WATCH_RIM_M if other in rims else _WATCH_MALLET_M, **_CONTACT)
         for rim in ['rim_left', 'rim_right', 'rim_person_left', 'rim_person_right']:
@@ -303,7 +312,21 @@ class HockeyPhysics:
         if urdf is not None:
             for rim in ['rim_left_arm', 'rim_right_arm', 'rim_robot_left', 'rim_robot_right']:
                 spec.add_pair(geomname1=rim, geomname2=ROBOT_PADDLE, **_CONTACT)
+        elif self._robot_mallet:
+            for rim in ['rim_left', 'rim_right', 'rim_robot_left', 'rim_robot_right']:
+                spec.add_pair(geomname1=rim, geomname2=ROBOT_PADDLE, **_CONTACT)
         return spec
+
+    def _add_mallet(self, spec: mujoco.MjSpec, player: str, geom: str, mass: float) -> None:
+        """A mallet sliding in the surface's plane (``<player>_x``, ``<player>_y``), pulled by a PD servo on each axis."""
+        t = self.table
+        body = spec.worldbody.add_body(name=geom, pos=[0, 0, 0])
+        for axis_name, axis in (('x', [1, 0, 0]), ('y', [0, 1, 0])):
+            body.add_joint(name=f'{player}_{axis_name}', type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+        body.add_geom(name=geom, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[t.mallet_radius, t.mallet_height / 2],
+                      pos=[0, 0, t.mallet_height / 2], mass=mass, contype=0, conaffinity=0)
+        for axis_name in ('x', 'y'):
+            self._add_servo(spec, f'{player}_{axis_name}')
 
     def _humanoid_spec(self, urdf: Path) -> mujoco.MjSpec:
         """The URDF with collision geometry off except the paddle's, a servo on every joint (gains set after
@@ -369,10 +392,9 @@ class HockeyPhysics:
             self._set_gains(f'{name}_servo', inertia * bandwidth**2, 2 * inertia * bandwidth)
         self._qpos[self._arm_q] = 0.0
 
-    def _person_gains(self, bandwidth: float) -> None:
-        mass = self.table.mallet_mass
+    def _mallet_gains(self, player: str, mass: float, bandwidth: float) -> None:
         for axis in 'xy':
-            self._set_gains(f'person_{axis}_servo', mass * bandwidth**2, 2 * mass * bandwidth)
+            self._set_gains(f'{player}_{axis}_servo', mass * bandwidth**2, 2 * mass * bandwidth)
 
     # -- commands ----------------------------------------------------------------------------------------------
 
@@ -435,7 +457,27 @@ class HockeyPhysics:
         vx, vy, spin = self._puck_velocity.tolist()
         return PuckState(x, y, vx, vy, spin)
 
+    def set_robot_paddle_target(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        """Where the robot's mallet (``robot_mallet``) should be (m) and how it moves (m/s): its servos track it."""
+        if not self._robot_mallet:
+            raise RuntimeError('the robot plays with the humanoid here: command its joints')
+        if not math.isfinite(x + y + vx + vy):
+            raise ValueError(f'robot paddle target not finite: {(x, y, vx, vy)}')
+        lead = self._servo_lead_s
+        self._robot_ctrl[:] = (x + lead * vx, y + lead * vy)
+
+    def place_robot_paddle(self, x: float, y: float) -> None:
+        """Put the robot's mallet at (x, y) at rest, held there."""
+        self._robot_position[:] = (x, y)
+        self._robot_velocity[:] = 0.0
+        self.set_robot_paddle_target(x, y)
+        mujoco.mj_forward(self.model, self.data)
+
     def robot_paddle(self) -> PaddleState:
+        if self._robot_mallet:
+            x, y = self._robot_position.tolist()
+            vx, vy = self._robot_velocity.tolist()
+            return PaddleState(x, y, 0.0, vx, vy)
         if self._paddle_site < 0:
             raise RuntimeError('no humanoid in this model (urdf=None): it has no robot paddle')
         position = self.data.site_xpos[self._paddle_site]

@@ -38,7 +38,7 @@ from lfo_primitives_ros.hockey.baseline import BaselineParams, BaselinePlayer
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel
 from lfo_primitives_ros.hockey.table import Table, load_table
 from lfo_sim_bridge.hockey.cell import CellParams
-from lfo_sim_bridge.hockey.in_process import InProcessHockey, arm_model
+from lfo_sim_bridge.hockey.in_process import InProcessHockey, KinematicHockey, arm_model
 from lfo_sim_bridge.hockey.rules import PERSON, ROBOT
 from lfo_sim_bridge.hockey.tally import RobotTally, tally_robot
 
@@ -75,6 +75,9 @@ class PlayParams:
     """Standard deviation of the puck's seen position on each axis (m); the velocity is the truth's."""
     puck_timeout_s: float = 0.5
     resend_period_s: float = 0.05
+    plant: str = 'arm'
+    """``arm``: the humanoid's arm through the real driver (near real time); ``kinematic``: the driver's paddle
+    reference on a mallet (:class:`~lfo_sim_bridge.hockey.in_process.KinematicHockey`, several times faster)."""
     tally: bool = False
     """Keep every impact and game event and tally the robot's shots and saves from them (``GameResult.robot``)."""
 
@@ -143,7 +146,8 @@ def play_game(seed: int, params: PlayParams | None = None, *, table: Table | Non
     table = table or load_table(resolve_config_path('hockey/table.yaml'))
     urdf = str(urdf or resolve_config_path('hockey/humanoid.urdf'))
     cell_params = replace(p.cell, keep_contacts=True) if p.tally else p.cell
-    hockey = InProcessHockey(table, urdf, seed=seed, cell=cell_params, driver=p.driver)
+    plant = {'arm': InProcessHockey, 'kinematic': KinematicHockey}[p.plant]
+    hockey = plant(table, urdf, seed=seed, cell=cell_params, driver=p.driver)
     cell = hockey.cell
     player = robot or baseline_robot(table, p.baseline)
     rng = np.random.default_rng(seed + 3)
