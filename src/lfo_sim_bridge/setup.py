@@ -22,6 +22,7 @@ setup(
             'maze_sim = lfo_sim_bridge.nodes.maze_sim:main',
             'hockey_sim = lfo_sim_bridge.nodes.hockey_sim:main',
             'maze_experiment = lfo_sim_bridge.maze.experiment:main',
+            'hockey_experiment = lfo_sim_bridge.hockey.experiment:main',
             'maze_practice = lfo_sim_bridge.maze.practice_experiment:main',
             'maze_referee_agreement = lfo_sim_bridge.maze.referee_agreement:main',
         ],

@@ -22,11 +22,13 @@ from __future__ import annotations
 import argparse
 import bisect
 import math
+import multiprocessing
 import statistics
 import sys
 import time
 from collections import Counter
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -144,7 +146,7 @@ def drills(count: int, *, seed: int) -> list[Drill]:
 
 
 def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str | Path, plant: str = 'kinematic',
-               timeout_s: float = 4.0) -> RobotShot | None:
+               timeout_s: float = 6.0) -> RobotShot | None:
     """Take one drill's shot in the simulated cell; the shot as tallied (None if the controller never struck).
 
     The robot serves (the puck at rest in front of its goal), the puck is moved to the drill's place, the
@@ -229,37 +231,87 @@ def _row(label: str, seed: str, results: Sequence[GameResult]) -> str:
             f'{kinds["defend_goal"]:>7} {kinds["slow_puck"]:>5} {other:>6} {on_target:>10} {saves:>6}')
 
 
-def play_games(robot: str, make_player: type[AgentRobot] | None, agent: Agent | None, *, table: Table, urdf: str | Path,
-               games: int, seed: int, params: PlayParams, out: TextIO) -> list[GameResult]:
-    """``games`` seeded games of one robot player (the agent, or the baseline without one), a row per game and the total."""
-    print(f'{robot} against the person ({params.duration_s:g} s games); shots are the robot\'s, by what it was doing',
-          file=out)
-    print(_HEADER, file=out, flush=True)
-    results = []
-    for i in range(games):
-        player: RobotPlayer | None = None
-        if agent is not None and make_player is not None:
-            agent.loop.reset(0)
-            player = make_player(agent.loop)
-        result = play_game(seed + i, params, table=table, urdf=urdf, robot=player)
-        results.append(result)
-        print(_row(str(i + 1), str(seed + i), [result]) + f'   ({result.wall_s:.1f} s wall)', file=out, flush=True)
-    print(_row('total', '', results) + f'   goal difference {_difference(results):+d}', file=out, flush=True)
-    return results
+@dataclass(frozen=True, kw_only=True)
+class _Setup:
+    """What a worker process needs to build the players and play a game (the agent itself does not pickle)."""
+
+    database: Path
+    agent_file: Path
+    table: Table
+    urdf: Path
+    params: PlayParams
+
+
+_AGENTS: dict[str, Agent] = {}
+"""The agents of this process, by models: built once per worker."""
+
+
+def _agent(setup: _Setup, models: str) -> Agent:
+    if models not in _AGENTS:
+        with PrimitiveDatabase(setup.database, task='hockey') as database:
+            points = database.snapshot()
+            made = LearnedModels.from_database(database) if models == 'learned' else ExactModels(setup.table)
+        _AGENTS[models] = hockey_agent(points, setup.table, setup.agent_file, made, setup.urdf)
+    return _AGENTS[models]
+
+
+def _play(setup: _Setup, player: str, seed: int) -> GameResult:
+    """One game: ``player`` is ``baseline`` or the agent's models (``learned``, ``exact``)."""
+    robot: RobotPlayer | None = None
+    if player != 'baseline':
+        agent = _agent(setup, player)
+        agent.loop.reset(0)
+        robot = AgentRobot(agent.loop)
+    return play_game(seed, setup.params, table=setup.table, urdf=setup.urdf, robot=robot)
+
+
+def play_games(setup: _Setup, players: Sequence[str], *, games: int, seed: int, jobs: int,
+               out: TextIO) -> dict[str, list[GameResult]]:
+    """``games`` seeded games of each player, over ``jobs`` processes; a table per player, a row per game."""
+    work = [(player, seed + i) for player in players for i in range(games)]
+    if jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context('fork')) as pool:
+            results = list(pool.map(_play, [setup] * len(work), *zip(*work, strict=True)))
+    else:
+        results = [_play(setup, player, s) for player, s in work]
+    runs: dict[str, list[GameResult]] = {player: [] for player in players}
+    for (player, _), result in zip(work, results, strict=True):
+        runs[player].append(result)
+    for player, played in runs.items():
+        name = player if player == 'baseline' else f'agent ({player} models)'
+        print(f"{name} against the person ({setup.params.duration_s:g} s games); the robot's shots by what it was doing",
+              file=out)
+        print(_HEADER, file=out)
+        for i, result in enumerate(played):
+            print(_row(str(i + 1), str(result.seed), [result]) + f'   ({result.wall_s:.1f} s wall)', file=out)
+        print(_row('total', '', played) + f'   goal difference {_difference(played):+d}', file=out)
+        print(file=out, flush=True)
+    return runs
 
 
 def _difference(results: Sequence[GameResult]) -> int:
     return sum(r.score['robot'] - r.score['person'] for r in results)
 
 
-def _print_accuracy(runs: dict[str, list[GameResult]], out: TextIO) -> None:
-    print('shot accuracy: |crossing - target| on the person\'s goal line (m)', file=out)
-    print(f"{'models':>8} {'kind':>14} {'shots':>6} {'measured':>9} {'mean':>7} {'median':>7}", file=out)
-    for name, results in runs.items():
-        shots = [s for r in results if r.robot is not None for s in r.robot.shots]
+def drill_shots(agent: Agent, count: int, *, seed: int, table: Table, urdf: str | Path, plant: str) -> list[RobotShot]:
+    """The agent's shot controllers taking the same seeded drills; a shot that was never struck counts as one."""
+    shots = []
+    for drill in drills(count, seed=seed):
+        shot = shot_drill(drill, agent.loop.controllers[drill.kind], table=table, urdf=urdf, plant=plant)
+        shots.append(shot or RobotShot(time_s=0.0, kind=drill.kind, target_y=drill.sub_goal['target_y'], crossed_y=None,
+                                       outcome='not struck', speed=0.0))
+    return shots
+
+
+def _print_accuracy(title: str, runs: dict[str, list[RobotShot]], out: TextIO) -> None:
+    print(f"shot accuracy, {title}: |crossing - target| on the person's goal line (m)", file=out)
+    print(f"{'models':>8} {'kind':>14} {'shots':>6} {'crossed':>8} {'mean':>7} {'median':>7} {'on target':>10}", file=out)
+    for name, shots in runs.items():
         for kind, accuracy in shot_accuracy(shots).items():
-            print(f'{name:>8} {kind:>14} {accuracy.shots:>6} {len(accuracy.errors_m):>9} {accuracy.mean_abs_m:>7.3f} '
-                  f'{accuracy.median_abs_m:>7.3f}', file=out)
+            on_target = sum(s.on_target for s in shots if s.kind == kind)
+            print(f'{name:>8} {kind:>14} {accuracy.shots:>6} {len(accuracy.errors_m):>8} {accuracy.mean_abs_m:>7.3f} '
+                  f'{accuracy.median_abs_m:>7.3f} {on_target:>10}', file=out)
+    print(file=out, flush=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -271,6 +323,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--models', choices=('learned', 'exact', 'both'), default='both',
                         help="the agent's environment models: learned from the database's samples, the simulator's, or both")
     parser.add_argument('--no-baseline', action='store_true', help='do not play the baseline on the same seeds')
+    parser.add_argument('--plant', choices=tuple(PLANTS), default='kinematic',
+                        help="the robot's paddle: the humanoid's arm through the real driver (about 1x real time), or "
+                             "the driver's reference on a mallet (kinematic, several times faster)")
+    parser.add_argument('--jobs', type=int, default=2, help='processes the games are played in')
+    parser.add_argument('--drills', type=int, default=10,
+                        help='straight and bank shots at pucks at rest, each kind, taken with each of the models (0: none)')
     parser.add_argument('--table', default='hockey/table.yaml')
     parser.add_argument('--urdf', default='hockey/humanoid.urdf')
     parser.add_argument('--agent', default='hockey/agent.yaml',
@@ -279,40 +337,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.games < 1 or args.game_s <= 0:
         parser.error('--games must be at least 1 and --game-s positive')
     out = sys.stdout
+    players = ['learned', 'exact'] if args.models == 'both' else [args.models]
     try:
         table = load_table(resolve_config_path(args.table))
-        urdf = resolve_config_path(args.urdf)
-        agent_file = resolve_config_path(args.agent)
-        with PrimitiveDatabase(args.database, task='hockey') as database:
-            points = database.snapshot()
-            learned = LearnedModels.from_database(database) if args.models != 'exact' else None
-        models: dict[str, EnvironmentModels] = {}
-        if learned is not None:
-            models['learned'] = learned
-        if args.models != 'learned':
-            models['exact'] = ExactModels(table)
-        agents = {name: hockey_agent(points, table, agent_file, m, urdf) for name, m in models.items()}
+        setup = _Setup(database=args.database, agent_file=resolve_config_path(args.agent), table=table,
+                       urdf=resolve_config_path(args.urdf),
+                       params=PlayParams(duration_s=args.game_s, tally=True, plant=args.plant))
+        agents = {name: _agent(setup, name) for name in players}  # a bad file is found here, before any game
     except (TableError, DatabaseError, SelectionError, OSError, ValueError) as error:
         print(f'hockey_experiment: {error}', file=sys.stderr)
         return 2
-    params = PlayParams(duration_s=args.game_s, tally=True)
     started = time.perf_counter()
-    runs: dict[str, list[GameResult]] = {}
-    for name, agent in agents.items():
-        runs[name] = play_games(f'agent ({name} models)', AgentRobot, agent, table=table, urdf=urdf, games=args.games,
-                                seed=args.seed, params=params, out=out)
-    baseline = None
-    if not args.no_baseline:
-        baseline = play_games('baseline', None, None, table=table, urdf=urdf, games=args.games, seed=args.seed,
-                              params=params, out=out)
-    _print_accuracy(runs, out)
+    runs = play_games(setup, players + ([] if args.no_baseline else ['baseline']), games=args.games, seed=args.seed,
+                      jobs=args.jobs, out=out)
+    baseline = runs.pop('baseline', None)
+    _print_accuracy('in the games', {name: [s for r in results if r.robot is not None for s in r.robot.shots]
+                                     for name, results in runs.items()}, out)
+    if args.drills > 0:
+        taken = {name: drill_shots(agent, args.drills, seed=args.seed, table=table, urdf=setup.urdf, plant=args.plant)
+                 for name, agent in agents.items()}
+        _print_accuracy(f'drills: {args.drills} of each kind at pucks at rest, the same for both models', taken, out)
     if baseline is not None:
         for name, results in runs.items():
-            print(f'goal difference over the same {args.games} games: agent ({name}) {_difference(results):+d}, '
+            print(f'goal difference over the same {args.games} games: agent ({name} models) {_difference(results):+d}, '
                   f'baseline {_difference(baseline):+d}', file=out)
     wall = time.perf_counter() - started
     simulated = sum(r.duration_s for results in [*runs.values(), baseline or []] for r in results)
-    print(f'{simulated:.0f} s simulated in {wall:.1f} s ({simulated / wall:.1f}x real time)', file=out)
+    print(f'{simulated:.0f} s of games simulated in {wall:.1f} s with the drills, {args.jobs} process(es): '
+          f'{simulated / wall:.1f}x real time', file=out)
     return 0
 
 

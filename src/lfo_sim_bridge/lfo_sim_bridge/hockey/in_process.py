@@ -100,7 +100,7 @@ class KinematicArm(ArmDriverCore):
     def __init__(self, humanoid: Humanoid, params: ArmDriverParams, kinematics: ArmKinematics,
                  reachability: Reachability) -> None:
         super().__init__(humanoid, params, kinematics=kinematics, reachability=reachability)
-        self._capacity = _capacity_map(self)
+        self._capacity: list[list[float]] = _capacity_map(self).tolist()
 
     def start(self, x: float, y: float) -> None:
         """At rest at (x, y), following commands (the real arm after enabling)."""
@@ -118,9 +118,10 @@ class KinematicArm(ArmDriverCore):
 
     def _reachable_acceleration(self) -> float:
         r = self.workspace.reachability
-        i = int(np.clip(round((self.reference[0] - r.x_range[0]) / r.spacing), 0, len(r.xs) - 1))
-        j = int(np.clip(round((self.reference[1] - r.y_range[0]) / r.spacing), 0, len(r.ys) - 1))
-        return float(self._capacity[i, j])
+        x, y = self.reference.tolist()
+        i = min(max(round((x - r.x_range[0]) / r.spacing), 0), len(r.xs) - 1)
+        j = min(max(round((y - r.y_range[0]) / r.spacing), 0), len(r.ys) - 1)
+        return self._capacity[i][j]
 
 
 def _capacity_map(arm: ArmDriverCore) -> np.ndarray:
