@@ -115,6 +115,8 @@ def test_idle_rests_at_its_sub_goal_until_the_puck_comes_over(table: Table, reac
     command, result, _ = c.step(obs(0.0, (0.5, 0.0, 0.3, 0.0)))
     assert result is None and isinstance(command, PaddleTrajectory)
     assert (command.points[-1].x, command.points[-1].y) == pytest.approx((-0.84, -0.05), abs=1e-6)
+    _, result, _ = c.step(obs(0.4, (-0.05, 0.0, 1.0, 0.0)))
+    assert result is None  # on the robot's half but going away: still resting
     _, result, _ = c.step(obs(0.5, (-0.05, 0.0, -1.0, 0.0)))
     assert result is OutcomeResult.COMPLETED
 
@@ -141,3 +143,15 @@ def test_an_unseen_puck_ends_a_shot_and_a_bad_sub_goal_is_refused(table: Table, 
     assert c.step(obs(0.7, gone))[1] is OutcomeResult.FAILED
     with pytest.raises(ValueError, match='not a hockey primitive'):
         controller('guide', table, reach)
+
+
+def test_on_its_way_to_the_set_point_the_paddle_goes_round_the_puck(table: Table, reach: Workspace) -> None:
+    c = controller('straight_shot', table, reach)
+    puck, paddle = (-0.70, -0.05, 0.0, 0.0), (-0.61, -0.05)  # the paddle in front of the puck, the set point behind it
+    c.begin(obs(0.0, puck, paddle), {'target_y': 0.0, 'speed': 1.4})
+    command, _, _ = c.step(obs(0.0, puck, paddle))
+    assert isinstance(command, PaddleTrajectory)
+    first, setup = command.points[0], command.points[1]
+    clear = table.puck_radius + table.mallet_radius + ControllerParams().pass_clearance_m
+    assert math.hypot(first.x - puck[0], first.y - puck[1]) >= clear
+    assert setup.x < puck[0] - table.puck_radius - table.mallet_radius  # then behind it

@@ -22,8 +22,8 @@ the driver's is followed as planned, and the models' prediction of the impact ho
 - *defend_goal* stands on the line of the sub-goal's x between the puck and the goal, where an
   incoming puck's predicted path crosses it; it completes when the puck came off the paddle or turned
   away, and fails when the puck got past.
-- *idle* rests at the sub-goal's position while the puck is on the person's half, and completes as it
-  comes over.
+- *idle* rests at the sub-goal's position while the puck is away, and completes as it comes back to the
+  robot's half (coming at it, or slow there).
 """
 
 from __future__ import annotations
@@ -80,6 +80,8 @@ class ControllerParams:
     """The spacing of the meetings considered along it (s)."""
     set_tolerance_m: float = 0.015
     """A paddle further than this from its set point when the drive is due is late (a puck at rest waits for it)."""
+    pass_clearance_m: float = 0.02
+    """On its way to a set point the paddle passes the puck at least this far from touching it (m)."""
     settled_speed: float = 0.15
     """... and one moving faster than this (m/s) has not settled there."""
     reach_margin_m: float = 0.01
@@ -102,6 +104,8 @@ class ControllerParams:
     """A jump in the puck's velocity within this of the paddle's edge is the paddle's impact."""
     impact_dv: float = 0.25
     """The least change of the puck's velocity between two frames (m/s) that is an impact."""
+    slow_speed: float = 0.3
+    """A puck slower than this on the robot's half is back in play for it (m/s)."""
     guard_x: float = -0.85
     """Where a controller waiting for its chance keeps the paddle (m), between the puck and the goal."""
     cover_m: float = 0.16
@@ -249,14 +253,13 @@ class HockeyController:
     # -- idle and defence -----------------------------------------------------------------------------
     def _idle(self, obs: Observation) -> _Step:
         command = self._travel(obs, self._goal['x'], self._goal['y'])
-        if obs.puck_x < 0.0:
-            return command, OutcomeResult.COMPLETED, "the puck came to the robot's half"
+        # Idle begins as the puck leaves the robot's half; it ends when the puck is back on it, coming or slowing.
+        if obs.puck_x < 0.0 and (obs.puck_vx < -0.05 or obs.puck_speed < self.params.slow_speed):
+            return command, OutcomeResult.COMPLETED, "the puck came back to the robot's half"
         return command, None, ''
 
     def _defend(self, obs: Observation, previous: Observation | None) -> _Step:
-        p = self.params
         line_x = self._inside(self._goal['x'], self._goal['y'])[0]
-        goal_x = -self.table.length / 2
         hit = self._impact(obs, previous)
         if hit is not None:
             return self._hold(obs), OutcomeResult.COMPLETED, f'blocked: the puck left at ({hit[0]:.2f}, {hit[1]:.2f}) m/s'
@@ -267,23 +270,23 @@ class HockeyController:
             return self._hold(obs), OutcomeResult.COMPLETED, 'the puck turned away from the goal'
         if obs.puck_x < line_x - self._contact_distance and coming:
             return self._hold(obs), OutcomeResult.FAILED, 'the puck got past the paddle'
-        y = self._goal['y']
-        if coming and obs.puck_x > line_x:
-            arrival = self._crossing(obs, line_x)
-            if arrival is not None:
-                y = arrival
+        return self._block(obs, line_x, self._goal['y']), None, ''
+
+    def _block(self, obs: Observation, line_x: float, default_y: float) -> PaddleTrajectory:
+        """On the line ``x = line_x``: where the incoming puck's predicted path crosses it, else between the puck
+        and the goal's centre (where a shot from the puck would pass), within ``cover_m`` of the goal's axis."""
+        y = default_y
+        if obs.puck_vx < -0.05 and obs.puck_x > line_x:
+            path = predict_path(self.models, _puck(obs), table=self.table, horizon_s=self.params.horizon_s, until_x=line_x)
+            crossing = path.crossing(line_x)
+            if crossing is not None:
+                y = crossing.y
         else:
-            # Between the puck and the goal's centre, on the line: where a shot from it would pass.
+            goal_x = -self.table.length / 2
             share = (line_x - goal_x) / max(obs.puck_x - goal_x, 1e-3)
             y = obs.puck_y * min(share, 1.0)
-        y = min(max(y, -p.cover_m), p.cover_m)
-        return self._travel(obs, line_x, y), None, ''
-
-    def _crossing(self, obs: Observation, line_x: float) -> float | None:
-        """Where (y) the puck's predicted path crosses ``x = line_x``, or None within the horizon."""
-        path = predict_path(self.models, _puck(obs), table=self.table, horizon_s=self.params.horizon_s, until_x=line_x)
-        crossing = path.crossing(line_x)
-        return None if crossing is None else crossing.y
+        cover = self.params.cover_m
+        return self._travel(obs, line_x, min(max(y, -cover), cover))
 
     # -- strikes ----------------------------------------------------------------------------------------
     def _strike_step(self, obs: Observation, previous: Observation | None) -> _Step:
@@ -493,19 +496,38 @@ class HockeyController:
         now_s = obs.stamp_ns / 1e9
         points = []
         if not strike.driving:
-            points.append((max(strike.set_s, now_s + 0.005), *strike.setup, 0.0, 0.0))
+            set_s = max(strike.set_s, now_s + 0.005)
+            around = self._around(obs, strike.setup)
+            if around is not None:
+                points.append(((now_s + set_s) / 2, *around, 0.0, 0.0))
+            points.append((set_s, *strike.setup, 0.0, 0.0))
         if strike.meet_s > now_s + 0.005:
             points.append((strike.meet_s, *strike.contact, *strike.velocity))
         points.append((max(strike.stop_s, now_s + 0.01), *strike.stop, 0.0, 0.0))
         return points
 
+    def _around(self, obs: Observation, to: tuple[float, float]) -> tuple[float, float] | None:
+        """A point beside the puck to pass by on the way to ``to``, if the straight way would knock it; else None."""
+        px, py = obs.paddle_x, obs.paddle_y
+        dx, dy = to[0] - px, to[1] - py
+        length_sq = dx * dx + dy * dy
+        if length_sq < 1e-6:
+            return None
+        s = min(max(((obs.puck_x - px) * dx + (obs.puck_y - py) * dy) / length_sq, 0.0), 1.0)
+        cx, cy = px + s * dx - obs.puck_x, py + s * dy - obs.puck_y
+        clear = self._contact_distance + self.params.pass_clearance_m
+        if math.hypot(cx, cy) >= clear or s in (0.0, 1.0):
+            return None
+        side = math.hypot(cx, cy)
+        if side < 1e-6:  # straight through the centre: pass on the side away from the nearer rim
+            cx, cy, side = -dy, dx, math.sqrt(length_sq)
+            if (obs.puck_y + cy) * obs.puck_y > 0:
+                cx, cy = -cx, -cy
+        return self._inside(obs.puck_x + cx / side * (clear + 0.02), obs.puck_y + cy / side * (clear + 0.02))
+
     def _guard(self, obs: Observation) -> PaddleTrajectory:
-        """Waiting for a chance to strike: between the puck and the goal, on the guard line."""
-        p = self.params
-        goal_x = -self.table.length / 2
-        share = (p.guard_x - goal_x) / max(obs.puck_x - goal_x, 1e-3)
-        y = min(max(obs.puck_y * min(share, 1.0), -p.cover_m), p.cover_m)
-        return self._travel(obs, p.guard_x, y)
+        """Waiting for a chance to strike: on the guard line, blocking the puck's way to the goal."""
+        return self._block(obs, self.params.guard_x, 0.0)
 
     # -- what every kind shares -------------------------------------------------------------------------
     def _impact(self, obs: Observation, previous: Observation | None) -> tuple[float, float] | None:
