@@ -6,6 +6,7 @@ it; nothing marked PENDING may reach main.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import Counter
 from collections.abc import Callable, Mapping
@@ -20,7 +21,13 @@ from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import ObjectState
 from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
+from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
+from lfo_primitives_ros.hockey.controllers import CONTROLLER_PARAMS, HockeyController, controller_maker
+from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.kinematics import ArmKinematics
+from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
 from lfo_primitives_ros.hockey.recognition import HockeyRecognizer
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 
@@ -95,6 +102,37 @@ def _recognizer(config: Mapping[str, Any], follow_games: bool) -> HockeyRecogniz
     return HockeyRecognizer(_table(config), follow_games=follow_games)
 
 
+@functools.cache
+def _reach(urdf: str, table: Table) -> Workspace:
+    """The arm driver's workspace on this table (mapped by inverse kinematics: seconds, so once per process)."""
+    try:
+        kinematics = ArmKinematics(Humanoid(resolve_config_path(urdf)))
+    except (ConfigNotFound, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'urdf': {error}") from None
+    return Workspace(ArmDriverParams(table_length_m=table.length, table_width_m=table.width,
+                                     paddle_radius_m=table.mallet_radius), kinematics)
+
+
+@functools.cache
+def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
+    if kind == 'exact':
+        return ExactModels(table)
+    try:
+        with PrimitiveDatabase(database, task='hockey') as db:
+            return LearnedModels.from_database(db)
+    except (DatabaseError, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
+
+
+def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
+    table = _table(config)
+    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
+    try:
+        return maker(kind, config)
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
+
+
 def _robot_paddle(recognizer: HockeyRecognizer, msg: Odometry) -> list[Any]:
     paddle = codecs.object_state_from_msg(msg)
     return recognizer.on_robot_paddle(paddle.stamp_ns, paddle.x, paddle.y, paddle.vx, paddle.vy)
@@ -112,8 +150,8 @@ BINDING = TaskBinding(
     observe=lambda node, callback, full_state: HockeyObservations(node, callback),
     command_topic=topics.HOCKEY_PADDLE_TRAJECTORY,
     command_to_msg=codecs.paddle_trajectory_to_msg,
-    controller_params=(),                                  # PENDING hockey-agent
-    make_controller=_pending('controllers'),               # PENDING hockey-agent
+    controller_params=CONTROLLER_PARAMS,
+    make_controller=_controller,
     recognizer_params=(_TABLE_PARAM,),
     make_recognizer=_recognizer,
     # The person's play from what the cell sees of it; the robot's paddle (for its impacts' samples) from its arm.

@@ -55,6 +55,8 @@ class CellParams:
     """False: the person's hand rests in front of their goal (the robot plays alone)."""
     block_speed: float = 0.2
     """A robot paddle touch of a puck coming at the robot's goal faster than this (m/s) is a block, else a return."""
+    keep_contacts: bool = False
+    """Keep every impact in :attr:`PlayRecord.contacts` (a game's report tallies shots and saves from them)."""
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.camera_rate_hz <= 1.0 / TIMESTEP_S / 2:
@@ -82,6 +84,8 @@ class PlayRecord:
     """``block`` (the puck came at the robot's goal) or ``return`` (a slow puck sent on)."""
     person_touches: int = 0
     rim_hits: int = 0
+    contacts: list[Contact] = field(default_factory=list)
+    """Every impact of the puck, in order (kept only with ``CellParams.keep_contacts``)."""
 
 
 class _LockstepPeer(PeerTap):
@@ -129,21 +133,28 @@ class _LockstepPeer(PeerTap):
 
 
 class SimulatedHockeyCell:
-    def __init__(self, table: Table, urdf: str | Path, peer: EmulatedPeer, *, camera: HeadCamera | None,
+    """The cell; with ``urdf`` None and no peer, the robot plays with a mallet on planar servos instead of the
+    humanoid's arm (:meth:`HockeyPhysics.set_robot_paddle_target`; the harness's fast, kinematic plant)."""
+
+    def __init__(self, table: Table, urdf: str | Path | None, peer: EmulatedPeer | None, *, camera: HeadCamera | None,
                  params: CellParams | None = None, seed: int = 0) -> None:
+        if (urdf is None) != (peer is None):
+            raise ValueError('the humanoid (urdf) needs its joint controller\'s peer, and a mallet none')
         self.table = table
         self.params = p = params or CellParams()
-        self.physics = HockeyPhysics(table, urdf=urdf, noise=p.noise, seed=seed)
-        self.humanoid: Humanoid = self.physics.humanoid  # type: ignore[assignment]  # urdf given: never None
-        kinematics = ArmKinematics(self.humanoid)
-        q = np.zeros(len(self.humanoid.joint_names))
-        q[self.humanoid.index(kinematics.limits.names)] = kinematics.rest
-        q[self.humanoid.index(('head_pan', 'head_tilt'))] = p.head_start
-        self.physics.set_joint_positions(q)
+        self.physics = HockeyPhysics(table, urdf=urdf, noise=p.noise, seed=seed, robot_mallet=urdf is None)
+        self.controller: JointControllerEmulator | None = None
+        if peer is not None:
+            self.humanoid: Humanoid = self.physics.humanoid  # type: ignore[assignment]  # urdf given: never None
+            kinematics = ArmKinematics(self.humanoid)
+            q = np.zeros(len(self.humanoid.joint_names))
+            q[self.humanoid.index(kinematics.limits.names)] = kinematics.rest
+            q[self.humanoid.index(('head_pan', 'head_tilt'))] = p.head_start
+            self.physics.set_joint_positions(q)
+            self.peer = _LockstepPeer(peer)
+            self.controller = JointControllerEmulator(self.peer, self.physics)
         self.rules = HockeyRules(table, p.rules)
         self.person = ScriptedPerson(table, params=p.person, seed=seed + 1)
-        self.peer = _LockstepPeer(peer)
-        self.controller = JointControllerEmulator(self.peer, self.physics)
         self.camera = camera
         self.period_s = STATE_PERIOD_S
         self._steps_per_period = round(self.period_s / TIMESTEP_S)
@@ -177,7 +188,8 @@ class SimulatedHockeyCell:
         Returns the period's game events and, when a camera frame fell in it, the scene it shows.
         """
         physics = self.physics
-        self.controller.step(physics.time_s)
+        if self.controller is not None:
+            self.controller.step(physics.time_s)
         puck = physics.puck() if self.rules.in_play else None
         if self.params.person_plays:
             hand = self.person.act(physics.time_s, puck, physics.person_paddle())
@@ -225,6 +237,8 @@ class SimulatedHockeyCell:
 
     def _record(self, contacts: list[Contact]) -> None:
         record = self.record
+        if self.params.keep_contacts:
+            record.contacts.extend(contacts)
         for contact in contacts:
             if contact.kind == 'robot_paddle':
                 coming = -contact.velocity_in[0] > self.params.block_speed
