@@ -51,6 +51,7 @@ from typing import Any
 
 from lfo_msgs_py import frames
 from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState
+from lfo_primitives_ros.framework.dwell import Dwell
 from lfo_primitives_ros.maze.layout import Hole, Layout, ReferencePath
 
 __all__ = ['MazeReferee', 'PathProgress', 'Phase', 'RefereeParams', 'referee_params']
@@ -143,33 +144,6 @@ class Phase(enum.Enum):
     """After a fall or a stuck marble, until a hand has put the marble back."""
 
 
-class _Dwell:
-    """Since when the marble has been seen inside a circle, without a gap in the sightings longer than ``max_gap_ns``.
-
-    The circle is ``radius`` around ``centre``, or around the first of the sightings (where the marble
-    came to rest) when there is no centre. ``after_loss``: that first sighting was the marble's return
-    after it was gone.
-    """
-
-    def __init__(self, radius: float, max_gap_ns: int, centre: tuple[float, float] | None = None) -> None:
-        self.radius, self.max_gap_ns, self.centre = radius, max_gap_ns, centre
-        self.first: ObjectState | None = None
-        self.after_loss = False
-        self._last_ns = 0
-
-    def update(self, state: ObjectState, *, lost: bool) -> None:
-        first, centre = self.first, self.centre
-        goes_on = first is not None and not lost and state.stamp_ns - self._last_ns <= self.max_gap_ns and \
-            math.dist((state.x, state.y), centre or (first.x, first.y)) <= self.radius
-        if not goes_on:
-            inside = centre is None or math.dist((state.x, state.y), centre) <= self.radius
-            self.first, self.after_loss = (state, lost) if inside else (None, False)
-        self._last_ns = state.stamp_ns
-
-    def lasted(self, duration_ns: int) -> bool:
-        return self.first is not None and self._last_ns - self.first.stamp_ns >= duration_ns
-
-
 class MazeReferee:
     """Game events from sightings of the marble (:meth:`on_sighting`) and the passing of time (:meth:`on_time`)."""
 
@@ -188,9 +162,9 @@ class MazeReferee:
         self._rest_ns = round(params.rest_s * _NS)
         self._lost_ns = round(params.lost_after_s * _NS)
         self._vanish_ns = round(params.vanish_s * _NS)
-        self._at_start = _Dwell(params.start_radius_m, self._rest_ns, centre=layout.start)
-        self._still = _Dwell(params.rest_tolerance_m, self._rest_ns)
-        self._seen = _Dwell(math.inf, self._rest_ns)
+        self._at_start = Dwell(params.start_radius_m, self._rest_ns, centre=layout.start)
+        self._still = Dwell(params.rest_tolerance_m, self._rest_ns)
+        self._seen = Dwell(math.inf, self._rest_ns)
         self._vanishing: Hole | None = None
         """The footprint (a hole or the goal) the last sighting was in, while a game is played."""
         self._started_ns = 0
@@ -331,7 +305,7 @@ class MazeReferee:
         self.progress.restart(at.stamp_ns / _NS, 0.0)
         return self._event(at.stamp_ns, GameEventKind.STARTED, at.x, at.y)
 
-    def _resume(self, dwell: _Dwell, now: ObjectState) -> GameEvent:
+    def _resume(self, dwell: Dwell, now: ObjectState) -> GameEvent:
         at = dwell.first
         assert at is not None
         self.phase = Phase.PLAYING
