@@ -76,6 +76,10 @@ def test_every_goal_of_played_games_is_found_with_its_scorer_within_a_few_frames
     assert [e.kind for e in of(judged, K.STARTED)] == [K.STARTED]
 
 
+Motion = Callable[[float], tuple[float, float, float, float]]
+"""The puck's (x, y, vx, vy) at a time."""
+
+
 class Camera:
     """Scripted play: the puck where ``where`` puts it at each 60 Hz frame (None: not seen), the frames the clock."""
 
@@ -88,7 +92,7 @@ class Camera:
     def t(self) -> float:
         return self.frame * FRAME_S
 
-    def run(self, seconds: float, where: Callable[[float], tuple[float, float, float, float]] | tuple[float, float] | None) -> None:
+    def run(self, seconds: float, where: Motion | tuple[float, float] | None) -> None:
         for _ in range(round(seconds * 60)):
             self.frame += 1
             stamp = round(self.t * S)
@@ -107,7 +111,7 @@ class Camera:
         assert self.kinds()[-2:] == [K.STARTED, K.SERVED] or self.kinds()[-1] == K.SERVED
 
 
-def sliding(t0: float, x0: float, y0: float, vx: float, vy: float = 0.0) -> Callable[[float], tuple[float, float, float, float]]:
+def sliding(t0: float, x0: float, y0: float, vx: float, vy: float = 0.0) -> Motion:
     return lambda t: (x0 + vx * (t - t0), y0 + vy * (t - t0), vx, vy)
 
 
