@@ -4,8 +4,9 @@
 
 The cell ``hockey_sim`` runs as separate processes (hockey_sim, arm_driver, blob_tracker, hockey_baseline)
 in synchronous time, so the game is the seed's and as fast as the graph answers, for ``--minutes`` of
-simulated play; its progress lines are printed as they come. At the end a table: the score, the
-person's shots by kind (their intent labels on /sim/demonstrator/intent, and the strikes the simulator
+simulated play; its progress lines are printed as they come. At the end a table: the score (the
+simulator's rules, from ground truth: one game over the whole run; and the referee's games, judged from
+the camera on /hockey/game_events, with their goals), the person's shots by kind (their intent labels on /sim/demonstrator/intent, and the strikes the simulator
 saw them take), the robot's blocks and returns (its paddle's touches of the puck, from the simulator's
 ground truth), and what the tracker saw: its puck estimates on /vision/puck against /sim/puck of the same
 frame, RMS per half of the table, and the frames with the puck in play it gave no estimate for.
@@ -57,17 +58,24 @@ class Watcher:
 
     def __init__(self, node: rclpy.node.Node) -> None:
         self.events: list[GameEvent] = []
+        """The simulator's judgement of play, from ground truth."""
+        self.judged: list[GameEvent] = []
+        """The referee's, from the camera."""
         self.intents: list[IntentLabel] = []
         self.truth: dict[int, tuple[float, float]] = {}
         self.seen: dict[int, tuple[float, float]] = {}
         self.figures: dict[str, str] = {}
-        for spec, handle in ((topics.HOCKEY_GAME_EVENTS, self._event), (topics.SIM_INTENT, self._intent),
+        for spec, handle in ((topics.SIM_HOCKEY_GAME_EVENTS, self._event), (topics.HOCKEY_GAME_EVENTS, self._judged),
+                             (topics.SIM_INTENT, self._intent),
                              (topics.sim_object_topic('puck'), self._truth), (topics.vision_topic('puck'), self._seen),
                              (topics.DIAGNOSTICS, self._diagnostics)):
             node.create_subscription(spec.msg_class(), spec.name, handle, qos_profile(spec))
 
     def _event(self, msg) -> None:
         self.events.append(codecs.envelope_from_msg(msg, GameEvent))
+
+    def _judged(self, msg) -> None:
+        self.judged.append(codecs.envelope_from_msg(msg, GameEvent))
 
     def _intent(self, msg) -> None:
         self.intents.append(codecs.envelope_from_msg(msg, IntentLabel))
@@ -93,6 +101,9 @@ class Watcher:
         f = self.figures
         lines = [f'score                  {score}  ({len(goals)} goals, {served} serves, '
                  f"{sum(e.kind is GameEventKind.STUCK for e in self.events)} re-served after 15 s on one half)",
+                 f"referee (camera)       {sum(e.kind is GameEventKind.STARTED for e in self.judged)} games, "
+                 f"{sum(e.kind is GameEventKind.GOAL for e in self.judged)} goals, "
+                 f"{sum(e.kind is GameEventKind.SERVED for e in self.judged)} serves",
                  f"person's shots         intended: {intents['straight_shot']} straight, {intents['bank_shot']} bank, "
                  f"{intents['slow_puck']} slow-puck pushes, {intents['defend_goal']} defences; "
                  f"struck: {f.get('shots_straight', '?')} straight, {f.get('shots_bank', '?')} bank",

@@ -22,6 +22,12 @@ nodes:
       publish_debug_image: true       # drawn only while someone subscribes: a synchronous hockey_sim, for every frame's answer
     respawn: true
     respawn_delay: 1.0
+  - name: referee                     # the games as the cell sees them (/hockey/game_events), from the camera
+    package: lfo_primitives_ros
+    executable: referee
+    params_files: [hockey/cell.yaml]
+    parameters: {task: hockey}
+    required: true
   - name: hockey_baseline             # the robot's hand-written player, through arm_driver
     package: lfo_primitives_ros
     executable: hockey_baseline

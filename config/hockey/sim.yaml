@@ -14,5 +14,4 @@ hockey_sim:
     person: true
     first_server: person
     serve_delay_s: 1.0
-    side_limit_s: 15.0
     image_noise: 2.0

@@ -1,13 +1,15 @@
 """``hockey_sim``: the simulated air hockey cell, standing in for the table, the servo computer, the head camera and the person.
 
 It publishes what the real cell would: the head camera's images and camera info at 60 Hz (sensor-data
-QoS), the joint controller's STATE frames on an emulated UDP peer at ``controller_address`` that
-``arm_driver`` reaches as it reaches the real servo computer, and the table's game events (its goal
-sensors and scoreboard: serves, goals with the score) on ``/hockey/game_events``, published and logged.
-The scripted person plays the far end (``/sim/demonstrator/intent`` carries their intended primitives).
-Ground truth goes to ``/sim/`` topics only: ``/sim/puck`` (while in play), ``/sim/robot_paddle``,
-``/sim/person_paddle`` and ``/sim/hockey/joint_states`` with each camera frame, stamped as its image,
-and ``/sim/hockey/game_events``. It owns simulated time (``/clock``, with each camera frame, before it).
+QoS), and the joint controller's STATE frames on an emulated UDP peer at ``controller_address`` that
+``arm_driver`` reaches as it reaches the real servo computer. The scripted person plays the far end
+(``/sim/demonstrator/intent`` carries their intended primitives). Ground truth goes to ``/sim/`` topics
+only: ``/sim/puck`` (while in play), ``/sim/robot_paddle``, ``/sim/person_paddle`` and
+``/sim/hockey/joint_states`` with each camera frame, stamped as its image, and the rules' judgement of
+play (serves, goals with the score, re-serves: they decide where the puck is put) on
+``/sim/hockey/game_events``, logged. The cell's games are judged from the camera by the ``referee``
+node (``task:=hockey``) on ``/hockey/game_events``, as on a real table, which has no goal sensors here.
+It owns simulated time (``/clock``, with each camera frame, before it).
 
 Once the driver answers, the simulator's operator enables the arm (``arm_enable_service``, the driver's
 ``~/enable``), so the robot plays; an empty name leaves the arm holding.
@@ -30,7 +32,7 @@ counted. Give the driver a ``link_timeout_s`` longer than any pause of the machi
         --params-file config/hockey/sim.yaml -p time_mode:=synchronous
 
 ``duration_s`` ends the run (exit code 0) after that much simulated time, the end of a game played to time:
-an ``ended`` event on ``/hockey/game_events`` gives the final score.
+an ``ended`` event on ``/sim/hockey/game_events`` gives the final score.
 """
 
 from __future__ import annotations
@@ -164,7 +166,6 @@ class HockeySimNode(Node):
         self._truth_pubs = {name: publisher(self, topics.sim_object_topic(name)) for name in _OBJECTS}
         self._joints_pub = publisher(self, topics.SIM_HOCKEY_JOINTS)
         self._sim_events_pub = publisher(self, topics.SIM_HOCKEY_GAME_EVENTS)
-        self._events_pub = publisher(self, topics.HOCKEY_GAME_EVENTS)
         self._intent_pub = publisher(self, topics.SIM_INTENT)
 
         # What the graph made of the frames: the newest stamp of each estimate and of the paddle plans.
@@ -364,9 +365,7 @@ class HockeySimNode(Node):
 
     # -- publishing --------------------------------------------------------------------------------------
     def _on_event(self, event: GameEvent) -> None:
-        msg = codecs.envelope_to_msg(event)
-        self._sim_events_pub.publish(msg)
-        self._events_pub.publish(msg)
+        self._sim_events_pub.publish(codecs.envelope_to_msg(event))
         if event.kind is GameEventKind.GOAL:
             self._score = dict(self._cell.rules.score)
         text = f'{event.kind.value} at ({event.x:.3f}, {event.y:.3f}) m: {event.detail}'
