@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from lfo_msgs_py.values import GameEvent, GameEventKind
-from lfo_primitives_ros.framework.games import GameTally, format_table
+from lfo_primitives_ros.framework.games import GameTable, GameTally, format_table
 
 S = 1_000_000_000
 
@@ -51,3 +51,16 @@ def test_the_table_has_a_row_per_game_and_the_totals() -> None:
     assert lines[3].split()[:2] == ['total', '50.00'] and lines[3].split()[-1] == '2/2'
     assert lines[4].split()[:2] == ['mean', '25.00']
     assert format_table(tally.records, header=False, rows=False).splitlines()[0].split()[0] == 'total'
+
+
+def test_as_a_cells_report_it_prints_a_row_as_each_game_ends_the_header_first_then_the_totals() -> None:
+    report = GameTable()
+    rows = [report.on_event(e) for e in (_event(1, GameEventKind.STARTED), _event(21, GameEventKind.GOAL),
+                                         _event(30, GameEventKind.STARTED, 2), _event(60, GameEventKind.GOAL, 2))]
+    assert rows[0] is None and rows[2] is None
+    first, second = rows[1], rows[3]
+    assert first is not None and second is not None
+    assert first.splitlines()[0].split()[0] == 'game' and first.splitlines()[1].split()[:2] == ['1', '20.00']
+    assert second.split()[:2] == ['2', '30.00']  # no header again
+    assert report.finished == 2 and report.totals().split()[:2] == ['total', '50.00']
+    assert report.table() == format_table(report.tally.records)

@@ -5,8 +5,8 @@
 parameter and finds here what differs: the primitive kinds and the selection state, the topic the
 task's games are judged on, how the task is observed (topics decoded into observations with a
 ``state`` and a ``stamp_ns``), its recogniser and what it is fed from, its controllers and the
-topic they command, what a demonstration records, and how ``scene_markers`` draws it for a person
-(its surface, its tracked objects, a decision).
+topic they command, what a demonstration records, how ``scene_markers`` draws it for a person
+(its surface, its tracked objects, a decision), and what ``game_report``'s table of games counts.
 
 A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
 ``BINDING``; nodes load it by name through :func:`load_task`, so no node imports a task's modules
@@ -29,8 +29,8 @@ from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
-__all__ = ['TASK_NAMES', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing', 'TaskBinding',
-           'declare_task', 'load_task', 'task_param']
+__all__ = ['TASK_NAMES', 'GameReport', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing',
+           'TaskBinding', 'declare_task', 'load_task', 'task_param']
 
 
 class Observations(Protocol):
@@ -89,6 +89,34 @@ class SceneDrawing(Protocol):
         ...
 
 
+class GameReport(Protocol):
+    """A task's table of the games a cell plays, a row per game as it ends and the totals (``game_report`` prints it)."""
+
+    watches_object: bool
+    """Whether it is fed the sightings of the referee's object (hockey's shots); else events and decisions only."""
+
+    @property
+    def finished(self) -> int:
+        """How many games it has a row of."""
+        ...
+
+    def on_event(self, event: GameEvent) -> str | None:
+        """The row of the game this event ended (the header before the first row), if it ended one."""
+        ...
+
+    def on_decision(self, decision: ActivePrimitive) -> None:
+        """The agent's decision (``/primitives/active``): what it meant to do."""
+        ...
+
+    def on_sighting(self, state: ObjectState) -> None: ...
+
+    def totals(self) -> str: ...
+
+    def table(self) -> str:
+        """Every row and the totals: what was played, when a run is stopped early."""
+        ...
+
+
 @dataclass(frozen=True, kw_only=True)
 class RecognizerInput:
     """One topic the recogniser watches, and how a message of it is fed in (live and from bags alike)."""
@@ -134,6 +162,10 @@ class TaskBinding:
     scene_params: tuple[Param, ...]
     make_scene: Callable[[Mapping[str, Any]], SceneDrawing]
     """The task's drawing from the node's values of ``scene_params``; raises ParameterError."""
+    report_params: tuple[Param, ...]
+    make_report: Callable[[Mapping[str, Any]], GameReport]
+    """The task's table of games (the maze: time, falls, stuck, cost; hockey: goals, shots, saves) from the
+    node's values of ``report_params``; raises ParameterError."""
 
 
 def _task_names() -> tuple[str, ...]:

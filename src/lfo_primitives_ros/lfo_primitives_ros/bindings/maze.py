@@ -24,6 +24,7 @@ from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import BoardTilt
 from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
+from lfo_primitives_ros.framework.games import GameTable
 from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
@@ -162,4 +163,6 @@ BINDING = TaskBinding(
               description='A stuck marble at rest this far from where it stuck was moved on: play resumes.'),
     ),
     make_referee=_referee,
+    report_params=(),
+    make_report=lambda config: GameTable(),
 )

@@ -12,9 +12,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from lfo_msgs_py.values import GameEvent, GameEventKind
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, ObjectState
 
-__all__ = ['PENALTY_S', 'GameRecord', 'GameTally', 'format_table']
+__all__ = ['PENALTY_S', 'GameRecord', 'GameTable', 'GameTally', 'format_table']
 
 PENALTY_S = 10.0
 
@@ -98,3 +98,38 @@ def format_table(records: Sequence[GameRecord], *, header: bool = True, rows: bo
         mean_time, mean_cost = sum(r.time_s for r in records) / n, sum(r.cost_s for r in records) / n
         lines.append(f'{"mean":>5} {mean_time:9.2f} {"":6} {"":6} {"":14} {mean_cost:9.2f}')
     return '\n'.join(lines)
+
+
+class GameTable:
+    """The task criterion's table as a cell's game report (the maze binding's): a row as each game ends.
+
+    It is made from the game events alone, so it reports a person's games, the agent's, or a
+    replayed bag's the same way.
+    """
+
+    watches_object = False
+
+    def __init__(self) -> None:
+        self.tally = GameTally()
+
+    @property
+    def finished(self) -> int:
+        return len(self.tally.records)
+
+    def on_event(self, event: GameEvent) -> str | None:
+        record = self.tally.on_event(event)
+        if record is None:
+            return None
+        return format_table([record], header=self.finished == 1, total=False)
+
+    def on_decision(self, decision: ActivePrimitive) -> None:
+        """The criterion is the games' time and failures, whoever plays them."""
+
+    def on_sighting(self, state: ObjectState) -> None:
+        """Not watched (``watches_object`` is False)."""
+
+    def totals(self) -> str:
+        return format_table(self.tally.records, header=False, rows=False)
+
+    def table(self) -> str:
+        return format_table(self.tally.records)
