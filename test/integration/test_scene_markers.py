@@ -120,7 +120,7 @@ def test_a_recording_of_the_scene_topic_carries_the_layout(processes: ProcessRun
 
 
 @pytest.mark.parametrize(('arguments', 'reason'), [
-    (['-p', 'task:=hockey'], "parameter 'task': 'hockey' is not one of maze"),
+    (['-p', 'task:=pinball'], "parameter 'task': 'pinball' is not one of hockey, maze"),
     (['-p', 'layout:=/no/such/layout.yaml'], "parameter 'layout': cannot read layout /no/such/layout.yaml"),
 ])
 def test_a_bad_task_or_layout_stops_it_naming_the_parameter(processes: ProcessRunner, arguments: list[str],

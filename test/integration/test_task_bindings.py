@@ -1,4 +1,4 @@
-"""Every node the tasks share takes its task from ``task``: it starts for the maze and refuses a task it does not know."""
+"""Every node the tasks share takes its task from ``task``: it starts for each task and refuses a task it does not know."""
 
 from __future__ import annotations
 
@@ -32,14 +32,20 @@ def _arguments(name: str, tmp_path: Path) -> list[str]:
 SHARED = ('primitive_selector', 'primitive_controller', 'primitive_controllers', 'primitive_recognizer',
           'practice_learner', 'game_report', 'bag_record', 'scene_markers', 'referee')
 NODE_NAMES = {'primitive_controllers': 'guide_controller'}
+HOCKEY = ('game_report', 'bag_record', 'scene_markers', 'referee')
+"""The shared nodes the hockey binding serves so far (the selector, controllers, recogniser and learner
+come with the hockey controllers and recogniser of issue 13)."""
 
 
-def test_every_shared_node_starts_for_the_maze_and_stops_cleanly(processes: ProcessRunner, probe: GraphProbe,
-                                                                 tmp_path: Path) -> None:
-    """All at once (each in its own folder), so the suite pays for one start-up, not seven."""
+def test_every_shared_node_starts_for_each_task_and_stops_cleanly(processes: ProcessRunner, probe: GraphProbe,
+                                                                  tmp_path: Path) -> None:
+    """All at once (each in its own folder, the hockey ones renamed), so the suite pays for one start-up, not thirteen."""
     nodes = {name: processes.start([executable(PACKAGE, name), '--ros-args', '-p', 'task:=maze',
                                     *_arguments(name, tmp_path / name)], name=name) for name in SHARED}
-    expected = {NODE_NAMES.get(name, name) for name in SHARED}
+    nodes |= {f'hockey_{name}': processes.start([executable(PACKAGE, name), '--ros-args', '-p', 'task:=hockey',
+                                                 '-r', f'__node:=hockey_{name}', *_arguments(name, tmp_path / f'hockey_{name}')],
+                                                name=f'hockey_{name}') for name in HOCKEY}
+    expected = {NODE_NAMES.get(name, name) for name in SHARED} | {f'hockey_{name}' for name in HOCKEY}
     up = probe.spin_until(lambda: expected <= set(probe.node.get_node_names())
                           or any(node.popen.poll() is not None for node in nodes.values()), 90)
     for name, node in nodes.items():
@@ -56,7 +62,7 @@ def test_every_shared_node_refuses_an_unknown_task_naming_the_known_ones(process
                                     *_arguments(name, tmp_path / name)], name=name) for name in SHARED}
     for name, node in nodes.items():
         assert node.wait(60) == 2, f'{name}:\n{node.output()}'
-        assert "parameter 'task': 'pinball' is not one of maze" in node.output(), name
+        assert "parameter 'task': 'pinball' is not one of hockey, maze" in node.output(), name
         assert 'Traceback' not in node.output(), name
 
 
