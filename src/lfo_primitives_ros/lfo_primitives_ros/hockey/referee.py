@@ -43,12 +43,12 @@ import enum
 import math
 from collections import Counter
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 from lfo_msgs_py import frames
 from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState
-from lfo_primitives_ros.framework.dwell import Dwell
+from lfo_primitives_ros.framework.refereeing import Dwell, check_positive, params_from_values
 from lfo_primitives_ros.hockey.table import Table
 
 __all__ = ['PERSON', 'ROBOT', 'HockeyReferee', 'Phase', 'RefereeParams', 'final_score', 'referee_params', 'scorer_of']
@@ -88,12 +88,7 @@ class RefereeParams:
     """A puck seen this far outside the rims (not in a goal opening) is off the table."""
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name != 'frame_id' and not (math.isfinite(value) and value > 0):
-                raise ValueError(f'{item.name} ({value}) must be a positive number')
-        if not self.frame_id:
-            raise ValueError('frame_id must name a frame')
+        check_positive(self)
         if self.vanish_s > self.out_s:
             raise ValueError(f'vanish_s ({self.vanish_s}) must not exceed out_s ({self.out_s}): '
                              'a puck must be judged in the goal before it counts as taken off the table')
@@ -101,7 +96,7 @@ class RefereeParams:
 
 def referee_params(values: Mapping[str, Any]) -> RefereeParams:
     """The referee's parameters (a node's or a file's values, by field name) as RefereeParams."""
-    return RefereeParams(**{item.name: values[item.name] for item in fields(RefereeParams) if item.name in values})
+    return params_from_values(RefereeParams, values)
 
 
 def scorer_of(goal: GameEvent) -> str:

@@ -46,12 +46,12 @@ import enum
 import math
 from collections import Counter
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 from lfo_msgs_py import frames
 from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState
-from lfo_primitives_ros.framework.dwell import Dwell
+from lfo_primitives_ros.framework.refereeing import Dwell, check_positive, params_from_values
 from lfo_primitives_ros.maze.layout import Hole, Layout, ReferencePath
 
 __all__ = ['MazeReferee', 'PathProgress', 'Phase', 'RefereeParams', 'referee_params']
@@ -89,12 +89,7 @@ class RefereeParams:
     """After a stuck marble, one at rest this far from where it stuck was moved on by a hand."""
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name != 'frame_id' and not (math.isfinite(value) and value > 0):
-                raise ValueError(f'{item.name} ({value}) must be a positive number')
-        if not self.frame_id:
-            raise ValueError('frame_id must name a frame')
+        check_positive(self)
         if self.vanish_s > self.lost_after_s:
             raise ValueError(f'vanish_s ({self.vanish_s}) must not exceed lost_after_s ({self.lost_after_s}): '
                              'a marble must be judged fallen before it counts as taken off the board')
@@ -102,7 +97,7 @@ class RefereeParams:
 
 def referee_params(values: Mapping[str, Any]) -> RefereeParams:
     """The referee's parameters (a node's or a file's values, by field name) as RefereeParams."""
-    return RefereeParams(**{item.name: values[item.name] for item in fields(RefereeParams) if item.name in values})
+    return params_from_values(RefereeParams, values)
 
 
 class PathProgress:
