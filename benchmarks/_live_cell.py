@@ -1,4 +1,4 @@
-"""Run the simulated maze cell as processes and watch it from this one, for the benchmarks.
+"""Run a simulated cell as processes and watch it from this one, for the benchmarks.
 
     with LiveCell(node_name='frame_counter') as live:
         subscription(live.node, topic, callback)
@@ -23,26 +23,34 @@ from rclpy.executors import SingleThreadedExecutor
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 
-from support.cells import maze_cell
+from support.cells import hockey_cell, maze_cell
+from support.devices import free_udp_port
 
 __all__ = ['LiveCell']
 
 
 class LiveCell:
-    """A shipped maze cell (by default maze_sim, the demonstrator playing, real time) on a domain of its own."""
+    """A shipped cell (by default maze_sim, the demonstrator playing, real time) on a domain of its own.
+
+    A hockey cell (``hockey_*``) gets a joint controller port of its own, as the tests give it.
+    """
 
     def __init__(self, *, node_name: str, domain_id: int, sim: dict[str, Any] | None = None, cell: str = 'maze_sim',
                  nodes: dict[str, dict[str, Any]] | None = None) -> None:
         self._node_name = node_name
         self._cell_name = cell
         self._nodes = nodes
-        self._sim = sim or {'player': 'demonstrator'}
+        self._sim = sim if sim is not None else {} if cell.startswith('hockey') else {'player': 'demonstrator'}
         os.environ.setdefault('ROS_DOMAIN_ID', str(domain_id))
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
     def __enter__(self) -> LiveCell:
         self._tmp = tempfile.TemporaryDirectory()
-        path = maze_cell(Path(self._tmp.name), cell=self._cell_name, sim=self._sim, nodes=self._nodes)
+        folder = Path(self._tmp.name)
+        if self._cell_name.startswith('hockey'):
+            path = hockey_cell(folder, port=free_udp_port(), cell=self._cell_name, sim=self._sim, nodes=self._nodes)
+        else:
+            path = maze_cell(folder, cell=self._cell_name, sim=self._sim, nodes=self._nodes)
         self._cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       start_new_session=True)
         rclpy.init()

@@ -1,14 +1,22 @@
-"""End-to-end latency of the observation-only agent in the live graph: camera frame to tilt command.
+"""End-to-end latency of a player in the live graph: camera frame to the command it made of it.
 
     source scripts/env.sh && python benchmarks/agent_latency.py [--seconds 60]
+    source scripts/env.sh && python benchmarks/agent_latency.py --task hockey [--cell hockey_agent] [--seconds 120]
 
-The agent cell runs as processes (sim in real time, driver, vision, selector, controllers), its
-database built from the shipped demonstrations. This process watches three topics: the camera's
-``camera_info`` (published with each image, same stamp), ``/vision/marble`` (stamped with that
-image's stamp) and the tilt commands (unstamped; each answers the newest marble state). For every
-command, the latency is its arrival minus the arrival of the camera frame whose marble state it
-answered; the image-to-marble part (vision) is printed beside it. Arrival times are this process's
-wall clock, so the figures include its own receive delay at both ends.
+The maze: the observation-only agent cell as processes (sim in real time, driver, vision, selector,
+controllers), its database the test support's observed one; the command is the tilt command. Air
+hockey: a hockey cell as processes (by default ``hockey_sim``, the hand-written baseline playing;
+``--cell hockey_agent`` for the agent, with ``--database``), in synchronous time as the cell is run on
+this machine: the simulator sends the next camera frame only once the plan made of the last one has
+come, so no frame waits in a queue and what is measured is the path itself (head camera image ->
+blob_tracker -> player -> ``/hockey/paddle_trajectory``, the arm command ``arm_driver`` follows).
+
+This process watches the camera's ``camera_info`` (published with each image, same stamp), the
+tracked object (``/vision/marble`` or ``/vision/puck``, stamped with that image's stamp) and the
+task's command topic. For every command, the latency is its arrival minus the arrival of the camera
+frame whose object state it answered (the newest one received before it); the image-to-object part
+(vision) is printed beside it. Arrival times are this process's wall clock, so the figures include its
+own receive delay at both ends.
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,6 +34,7 @@ from _live_cell import LiveCell  # noqa: E402
 
 from lfo_msgs_py import codecs, topics  # noqa: E402
 from lfo_msgs_py.ros.endpoints import subscription  # noqa: E402
+from lfo_primitives_ros.bindings import load_task  # noqa: E402
 from support.primitives import write_observed  # noqa: E402
 
 
@@ -36,43 +46,66 @@ def _summary(name: str, values_ms: list[float]) -> str:
     return f'{name}: median {median:.2f} ms, p99 {p99:.2f} ms, max {ordered[-1]:.2f} ms over {len(ordered)}'
 
 
+def _cell(task: str, cell: str | None, database: Path | None, folder: Path) -> tuple[str, dict[str, Any], dict[str, Any]]:
+    """The cell to run, its simulator's overrides and its nodes'."""
+    if task == 'maze':
+        if database is None:
+            database = folder / 'observed.db'
+            write_observed(database)
+        return cell or 'maze_agent', {'games': 0}, {'primitive_selector': {'database': str(database)},
+                                                   'game_report': {'games': 0}}
+    sim = {'time_mode': 'synchronous', 'sync_stall_s': 5.0, 'progress_period_s': 0.0}
+    nodes: dict[str, Any] = {'arm_driver': {'link_timeout_s': 10.0}}
+    if cell == 'hockey_agent':
+        nodes |= {'game_report': {'games': 0}, **({'primitive_selector': {'database': str(database)}} if database else {})}
+    return cell or 'hockey_sim', sim, nodes
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--seconds', type=float, default=60.0)
+    parser.add_argument('--task', choices=('maze', 'hockey'), default='maze')
+    parser.add_argument('--cell', help='the cell to run (maze: maze_agent; hockey: hockey_sim, or hockey_agent)')
+    parser.add_argument('--database', type=Path, help="the agent's primitive database (default: the maze's test one)")
+    parser.add_argument('--seconds', type=float, default=60.0, help='wall seconds to measure for')
     args = parser.parse_args()
+    binding = load_task(args.task)
+    watched = topics.vision_topic(binding.referee_object)
     with tempfile.TemporaryDirectory() as folder:
-        database = Path(folder) / 'observed.db'
-        write_observed(database)
+        cell, sim, nodes = _cell(args.task, args.cell, args.database, Path(folder))
         frames: dict[int, float] = {}
-        marbles: list[tuple[float, int]] = []
-        to_marble: list[float] = []
+        seen: list[tuple[float, int]] = []
+        to_object: list[float] = []
         latency: list[float] = []
 
         def on_info(msg) -> None:
             frames[codecs.stamp_from_msg(msg.header.stamp)] = time.monotonic()
 
-        def on_marble(msg) -> None:
+        def on_object(msg) -> None:
             now, stamp = time.monotonic(), codecs.stamp_from_msg(msg.header.stamp)
-            marbles.append((now, stamp))
+            seen.append((now, stamp))
             if stamp in frames:
-                to_marble.append((now - frames[stamp]) * 1e3)
+                to_object.append((now - frames[stamp]) * 1e3)
+
+        answered = -1
 
         def on_command(msg) -> None:
-            if marbles and marbles[-1][1] in frames:
-                latency.append((time.monotonic() - frames[marbles[-1][1]]) * 1e3)
+            nonlocal answered
+            if seen and seen[-1][1] in frames and seen[-1][1] != answered:  # the first command made of a frame
+                answered = seen[-1][1]
+                latency.append((time.monotonic() - frames[answered]) * 1e3)
 
-        with LiveCell(node_name='agent_latency', domain_id=104, cell='maze_agent', sim={'games': 0},
-                      nodes={'primitive_selector': {'database': str(database)}, 'game_report': {'games': 0}}) as live:
+        with LiveCell(node_name='agent_latency', domain_id=104, cell=cell, sim=sim, nodes=nodes) as live:
             subscription(live.node, topics.CAMERA_INFO, on_info)
-            subscription(live.node, topics.vision_topic('marble'), on_marble)
-            subscription(live.node, topics.MAZE_TILT_COMMANDS, on_command)
-            live.spin_until_seen(lambda: len(latency) > 10, timeout=60)
+            subscription(live.node, watched, on_object)
+            subscription(live.node, binding.command_topic, on_command)
+            live.spin_until_seen(lambda: len(latency) > 10, timeout=120)
             latency.clear()
-            to_marble.clear()
+            to_object.clear()
             elapsed = live.spin(args.seconds)
-    print(f'live agent cell for {elapsed:.0f} s: {len(latency)} tilt commands ({len(latency) / elapsed:.1f}/s)')
-    print(_summary('camera frame -> /vision/marble', to_marble))
-    print(_summary('camera frame -> tilt command (goal: p99 < 5 ms)', latency))
+    print(f'live {cell} cell for {elapsed:.0f} s: {len(latency)} frames answered by a command ({len(latency) / elapsed:.1f}/s)')
+    print(_summary(f'camera frame -> {watched.name}', to_object))
+    print(_summary(f'camera frame -> {binding.command_topic.name}' + (' (goal: p99 < 5 ms)' if args.task == 'maze' else ''),
+                   latency))
 
 
 if __name__ == '__main__':

@@ -32,13 +32,15 @@ def maze_cell(tmp_path: Path, *, cell: str = 'maze_sim', config_dir: Path = REPO
     return _write(tmp_path, document, overrides)
 
 
-def hockey_cell(tmp_path: Path, *, port: int, sim: dict[str, Any] | None = None,
-                nodes: dict[str, dict[str, Any]] | None = None, config_dir: Path = REPO_ROOT / 'config') -> Path:
-    """``config/cells/hockey_sim.yaml`` with the joint controller on a UDP ``port`` of its own.
+def hockey_cell(tmp_path: Path, *, port: int, cell: str = 'hockey_sim', sim: dict[str, Any] | None = None,
+                nodes: dict[str, dict[str, Any]] | None = None, config_dir: Path = REPO_ROOT / 'config',
+                add: list[dict[str, Any]] | None = None) -> Path:
+    """``config/cells/<cell>.yaml`` with the joint controller on a UDP ``port`` of its own, and the nodes ``add`` adds.
 
     On a synchronous simulator the driver's link timeout is the longest there is, as for the maze.
     """
-    document = yaml.safe_load((config_dir / 'cells' / 'hockey_sim.yaml').read_text())
+    document = yaml.safe_load((config_dir / 'cells' / f'{cell}.yaml').read_text())
+    document['nodes'] += add or []
     address = f'udp://127.0.0.1:{port}'
     sim = sim or {}
     lockstep = {'link_timeout_s': SYNCHRONOUS_LINK_TIMEOUT_S} if sim.get('time_mode') == 'synchronous' else {}
