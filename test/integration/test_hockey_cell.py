@@ -36,8 +36,7 @@ GAME_S = PLAY_S - 1.0
 def test_the_person_plays_the_baseline_through_the_graph_to_the_final_whistle(processes: ProcessRunner, probe: GraphProbe,
                                                                              tmp_path: Path) -> None:
     sim = {'time_mode': 'synchronous', 'seed': SEED, 'sync_stall_s': 5.0, 'duration_s': PLAY_S}
-    path = hockey_cell(tmp_path, port=free_udp_port(), sim=sim, nodes={'arm_driver': {'publish_every': 5},
-                                                                       'referee': {'game_s': GAME_S}})
+    path = hockey_cell(tmp_path, port=free_udp_port(), sim=sim, nodes={'referee': {'game_s': GAME_S}})
     events: list[GameEvent] = []
     truth: list[GameEvent] = []
     intents: list[IntentLabel] = []

@@ -6,6 +6,7 @@ it; nothing marked PENDING may reach main.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from typing import Any, NoReturn
 
@@ -13,7 +14,13 @@ from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_primitives_ros.bindings import TaskBinding
+from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
+from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
+from lfo_primitives_ros.hockey.controllers import CONTROLLER_PARAMS, HockeyController, controller_maker
+from lfo_primitives_ros.hockey.humanoid import Humanoid
+from lfo_primitives_ros.hockey.kinematics import ArmKinematics
+from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
 from lfo_primitives_ros.hockey.referee import HockeyReferee, RefereeParams, referee_params
 from lfo_primitives_ros.hockey.report import HockeyReport
 from lfo_primitives_ros.hockey.scene import HockeyScene
@@ -30,19 +37,20 @@ def _pending(part: str) -> Any:
     return fail
 
 
-_TABLE_PARAM = Param(name='table', type=str, default='hockey/table.yaml',
-                     description='The table file; a relative path is looked up in the installed config directory.')
+_TABLE_PARAM = next(param for param in CONTROLLER_PARAMS if param.name == 'table')
+"""The table file, as the controllers take it: the referee, the scene and the report read the same one."""
 
 
-def _table(config: Mapping[str, Any]) -> Table:
+@functools.cache
+def _table(path: str) -> Table:
     try:
-        return load_table(resolve_config_path(config['table']))
+        return load_table(resolve_config_path(path))
     except (TableError, ConfigNotFound) as error:
         raise ParameterError(f"parameter 'table': {error}") from None
 
 
 def _referee(config: Mapping[str, Any]) -> HockeyReferee:
-    table = _table(config)
+    table = _table(config['table'])
     try:
         return HockeyReferee(table, referee_params(config))
     except ValueError as error:
@@ -52,18 +60,51 @@ def _referee(config: Mapping[str, Any]) -> HockeyReferee:
 _REFEREE = RefereeParams()
 
 
+@functools.cache
+def _reach(urdf: str, table: Table) -> Workspace:
+    """The arm driver's workspace on this table (mapped by inverse kinematics: seconds, so once per process)."""
+    try:
+        kinematics = ArmKinematics(Humanoid(resolve_config_path(urdf)))
+    except (ConfigNotFound, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'urdf': {error}") from None
+    return Workspace(ArmDriverParams(table_length_m=table.length, table_width_m=table.width,
+                                     paddle_radius_m=table.mallet_radius), kinematics)
+
+
+@functools.cache
+def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
+    if kind == 'exact':
+        return ExactModels(table)
+    try:
+        with PrimitiveDatabase(database) as db:
+            return LearnedModels.from_database(db)
+    except (DatabaseError, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
+
+
+def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
+    table = _table(config['table'])
+    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
+    try:
+        return maker(kind, config)
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
+
+
 BINDING = TaskBinding(
     name='hockey',
     kinds=task.KINDS,
     state_names=task.STATE_NAMES,
     game_events=topics.HOCKEY_GAME_EVENTS,
+    # The robot's paddle is mostly below the head camera's view: where it was comes from the arm (its joints and
+    # their forward kinematics, /hockey/paddle_state), the tracker's rare sightings of it are kept too.
     demonstration_topics=(PUCK.name, topics.vision_topic('robot_paddle').name, topics.vision_topic('person_paddle').name,
-                          topics.HOCKEY_JOINT_STATES.name, topics.HOCKEY_GAME_EVENTS.name),  # hockey-demos may refine
+                          topics.HOCKEY_JOINT_STATES.name, topics.HOCKEY_PADDLE_STATE.name, topics.HOCKEY_GAME_EVENTS.name),
     observe=_pending('observations'),                      # PENDING hockey-recognition
     command_topic=topics.HOCKEY_PADDLE_TRAJECTORY,
     command_to_msg=codecs.paddle_trajectory_to_msg,
-    controller_params=(),                                  # PENDING hockey-agent
-    make_controller=_pending('controllers'),               # PENDING hockey-agent
+    controller_params=CONTROLLER_PARAMS,
+    make_controller=_controller,
     recognizer_params=(),                                  # PENDING hockey-recognition
     make_recognizer=_pending('recogniser'),                # PENDING hockey-recognition
     recognizer_inputs=(),                                  # PENDING hockey-recognition
@@ -103,7 +144,7 @@ BINDING = TaskBinding(
     make_referee=_referee,
     tracked_objects=('puck', 'robot_paddle', 'person_paddle'),
     scene_params=(_TABLE_PARAM,),
-    make_scene=lambda config: HockeyScene(_table(config)),
+    make_scene=lambda config: HockeyScene(_table(config['table'])),
     report_params=(_TABLE_PARAM,),
-    make_report=lambda config: HockeyReport(_table(config)),
+    make_report=lambda config: HockeyReport(_table(config['table'])),
 )
