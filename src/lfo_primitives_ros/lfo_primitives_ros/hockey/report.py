@@ -101,7 +101,9 @@ class ShotWatch:
         self.table = table
         self.run_speed, self.hit_speed = run_speed, hit_speed
         self._speed = 0.0
-        self.model = PuckModel(half_width=table.width / 2 - table.puck_radius, damping=table.puck_decay_per_s)
+        self.model = PuckModel(half_width=table.width / 2 - table.puck_radius, damping=table.puck_decay_per_s,
+                               restitution_normal=table.rim_restitution,
+                               restitution_tangential=table.rim_tangential_retention)
         self.shots: Counter[str] = Counter()
         self.on_target = 0
         self.saves = 0
