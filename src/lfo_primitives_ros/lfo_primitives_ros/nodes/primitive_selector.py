@@ -156,7 +156,9 @@ class PrimitiveSelectorNode(Node):
 
     # -- deciding --------------------------------------------------------------------------------
     def _on_game_event(self, event: GameEvent) -> None:
-        self._playing = event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED)
+        # Play is on from a start, a resumption (the maze's marble put back) or a serve (hockey's puck put in play)
+        # until any other event: a goal, a failure, the puck out of play, the end of the game.
+        self._playing = event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED, GameEventKind.SERVED)
         self._publish_idle()
         self._report_ended(event.stamp_ns)
 
