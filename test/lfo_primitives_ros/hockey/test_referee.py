@@ -142,6 +142,16 @@ def test_a_puck_through_the_persons_goal_mouth_is_the_robots_goal_stamped_when_i
     assert camera.kinds()[-1] is K.SERVED and camera.events[-1].detail == 'person serves'
 
 
+def test_a_puck_found_again_as_at_rest_by_the_tracker_that_slides_in_is_a_goal_by_how_it_moved() -> None:
+    camera = Camera()
+    camera.served()
+    t0 = camera.t
+    camera.run(0.05, lambda t: (-0.88 - 1.4 * (t - t0), -0.1, 0.0, 0.0))  # the tracker's new track: no velocity yet
+    camera.run(1.0, None)
+    [goal] = of(camera.events, K.GOAL)
+    assert scorer_of(goal) == 'person' and goal.stamp_ns == pytest.approx((t0 + 0.094 / 1.4) * S, abs=0.01 * S)
+
+
 def test_a_puck_hidden_on_its_way_to_the_goal_that_comes_back_is_no_goal() -> None:
     camera = Camera()
     camera.served()

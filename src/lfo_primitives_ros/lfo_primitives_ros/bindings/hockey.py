@@ -204,6 +204,8 @@ BINDING = TaskBinding(
               description='A puck gone for out_s that comes back at rest this far from where it vanished was put in play again.'),
         Param(name='off_margin_m', type=float, default=_REFEREE.off_margin_m, low=0.001, high=0.5,
               description='A puck seen this far outside the rims (not in a goal opening) is off the table.'),
+        Param(name='motion_gap_s', type=float, default=_REFEREE.motion_gap_s, low=0.001, high=1.0,
+              description='Two sightings at most this far apart say how the puck moved between them.'),
     ),
     make_referee=_referee,
     tracked_objects=('puck', 'robot_paddle', 'person_paddle'),

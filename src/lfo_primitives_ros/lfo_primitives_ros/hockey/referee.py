@@ -29,6 +29,10 @@ not) into the same game events as the rules:
 - ENDED: ``game_s`` of time since the game's first serve; its detail gives the final score. A game
   is play to time, as ``hockey_sim``'s ``duration_s`` plays one: the next starts with the next serve.
 
+Where the puck is heading is judged by its sighting's velocity and by the way it moved since the
+sighting before (within ``motion_gap_s``): a tracker that found the puck again after the arm hid it
+reports it at rest for its first frames, which the puck sliding into the goal behind the arm is not.
+
 What is not a goal: a puck unseen anywhere else (under the arm, frames missed) is a dropout and
 nothing is judged; one that comes back within ``vanish_s`` never went in. As in the maze's referee,
 how long the puck has been unseen is counted on the clock from when its last sighting arrived (a
@@ -86,6 +90,8 @@ class RefereeParams:
     """A puck gone for ``out_s`` that comes back at rest this far from where it vanished was put in play again."""
     off_margin_m: float = 0.03
     """A puck seen this far outside the rims (not in a goal opening) is off the table."""
+    motion_gap_s: float = 0.05
+    """Two sightings at most this far apart say how the puck moved between them (3 frames at 60 Hz)."""
 
     def __post_init__(self) -> None:
         check_positive(self)
@@ -160,6 +166,8 @@ class HockeyReferee:
         self._side = ''
         self._side_since_ns = 0
         self._heading: _Crossing | None = None
+        self._moved = (0.0, 0.0)
+        """How the puck moved from the sighting before the last to the last (m/s), if they were close enough in time."""
         self._vanished: ObjectState | None = None
         """The puck's last sighting before it was gone for ``out_s``, while in play."""
 
@@ -211,7 +219,7 @@ class HockeyReferee:
                     math.dist((first.x, first.y), (vanished.x, vanished.y)) < self.params.moved_m:
                 self._vanished = None  # moving on, or back where it went: it was hidden, not taken
             elif at_rest:
-                went_in = self._crossing(vanished, horizon_s=self.params.late_carry_s, horizon_m=0.0)
+                went_in = self._crossing(vanished, self._moved, horizon_s=self.params.late_carry_s, horizon_m=0.0)
                 if went_in is not None:
                     events.append(self._goal(went_in, late=True))
                 return events + self._serve(detail='' if went_in else '; put back in play')
@@ -242,21 +250,30 @@ class HockeyReferee:
             if last is not None and last.x != x and _half(last.x) != side:  # between the sightings either side
                 crossed_ns = round(last.stamp_ns + (state.stamp_ns - last.stamp_ns) * (0.0 - last.x) / (x - last.x))
             self._side, self._side_since_ns = side, crossed_ns
-        self._heading = self._crossing(state, horizon_s=self.params.carry_s, horizon_m=self.params.carry_m)
+        self._moved = (0.0, 0.0)
+        if last is not None and 0 < state.stamp_ns - last.stamp_ns <= self.params.motion_gap_s * _NS:
+            dt = (state.stamp_ns - last.stamp_ns) / _NS
+            self._moved = ((x - last.x) / dt, (y - last.y) / dt)
+        self._heading = self._crossing(state, self._moved, horizon_s=self.params.carry_s, horizon_m=self.params.carry_m)
         return []
 
-    def _crossing(self, state: ObjectState, *, horizon_s: float, horizon_m: float) -> _Crossing | None:
-        """The goal line the puck's way for ``horizon_s`` (or ``horizon_m``) crosses inside the opening, if any."""
-        if state.vx == 0.0:
-            return None
-        line = math.copysign(self.table.length / 2, state.vx)
-        dt = (line - state.x) / state.vx
-        if dt < 0.0 or (dt > horizon_s and abs(line - state.x) > horizon_m):
-            return None
-        y = state.y + state.vy * dt
-        if abs(y) >= self.table.goal_width / 2:
-            return None
-        return _Crossing(_half(line), state.stamp_ns + round(dt * _NS), line, y)
+    def _crossing(self, state: ObjectState, moved: tuple[float, float], *, horizon_s: float,
+                  horizon_m: float) -> _Crossing | None:
+        """The goal line the puck's way for ``horizon_s`` (or ``horizon_m``) crosses inside the opening, if any.
+
+        Its way by its velocity, or else by how it ``moved`` since the sighting before.
+        """
+        for vx, vy in ((state.vx, state.vy), moved):
+            if vx == 0.0:
+                continue
+            line = math.copysign(self.table.length / 2, vx)
+            dt = (line - state.x) / vx
+            if dt < 0.0 or (dt > horizon_s and abs(line - state.x) > horizon_m):
+                continue
+            y = state.y + vy * dt
+            if abs(y) < self.table.goal_width / 2:
+                return _Crossing(_half(line), state.stamp_ns + round(dt * _NS), line, y)
+        return None
 
     def _event(self, stamp_ns: int, kind: GameEventKind, x: float, y: float, detail: str = '') -> GameEvent:
         return GameEvent(stamp_ns=stamp_ns, game=self.game, kind=kind, x=x, y=y, detail=detail)
