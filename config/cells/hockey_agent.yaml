@@ -5,7 +5,8 @@
 # vision; the referee (the games, from the camera); the selector and the controllers (one node per primitive,
 # in one process) bound to the hockey task; the scene for RViz; and the game report, which ends the run after
 # 3 games (a game: 60 s from its first serve, the referee's game_s). Synchronous time, as scripts/hockey_play.py:
-# the graph runs at about 0.3x real time here, and a run is its seed's however busy the machine.
+# the graph runs at about 0.3x real time here, and a run is its seed's however busy the machine, but for the
+# frames between two primitives (no controller plans then): hockey_sim gives those up after sync_plan_wait_s.
 cell: hockey_agent
 description: Simulated air hockey cell played by the observation-only agent (selector and five primitive controllers) against the scripted person.
 use_sim_time: true
@@ -14,7 +15,7 @@ nodes:
     package: lfo_sim_bridge
     executable: hockey_sim
     params_files: [hockey/cell.yaml, hockey/sim.yaml]
-    parameters: {time_mode: synchronous, sync_stall_s: 5.0, progress_period_s: 30.0}
+    parameters: {time_mode: synchronous, sync_stall_s: 5.0, sync_plan_wait_s: 0.25, progress_period_s: 30.0}
     required: true
   - name: arm_driver                  # enabled by hockey_sim's operator once it answers the joint controller
     package: lfo_primitives_ros

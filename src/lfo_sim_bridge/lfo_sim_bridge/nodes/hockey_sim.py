@@ -17,8 +17,9 @@ Once the driver answers, the simulator's operator enables the arm (``arm_enable_
 Time modes: ``real_time`` paces controller periods against the wall clock (times ``real_time_factor``).
 ``synchronous`` moves on only once the graph has answered: each STATE frame by the driver's SETPOINTS,
 each camera frame by the tracker's estimates stamped with it (``sync_on_tracker``) and, when they hold
-the puck, by the next paddle plan (``sync_on_plans``: what a player made of the frame), which must have
-come ``sync_latency_s`` after the frame (the periods in between are simulated while the tracker works: a
+the puck, by the next paddle plan (``sync_on_plans``: what a player made of the frame; given up after
+``sync_plan_wait_s``, as the agent plans only while a primitive runs), which must have come
+``sync_latency_s`` after the frame (the periods in between are simulated while the tracker works: a
 fixed vision-to-command latency, as a real cell has one). So a run is the seed's, and as fast as the
 graph allows, however busy the machine. Before the first period the scene at rest is sent every
 ``sync_stall_s`` until the tracker answers (it is starting), and the first STATE frame until the driver
@@ -38,6 +39,7 @@ an ``ended`` event on ``/sim/hockey/game_events`` gives the final score.
 from __future__ import annotations
 
 import contextlib
+import math
 import select
 import sys
 import threading
@@ -100,6 +102,9 @@ PARAMS = (
                       'annotated image (blob_tracker publish_debug_image: true) when it saw nothing.'),
     Param(name='sync_on_plans', type=bool, default=True,
           description='In synchronous mode, after a frame whose estimates hold the puck, wait for the next paddle plan.'),
+    Param(name='sync_plan_wait_s', type=float, default=5.0, low=0.001, high=60.0,
+          description='In synchronous mode, wall seconds a frame the tracker answered waits for its plan before it is given '
+                      "up (a player that plans only while a primitive runs, the agent's, makes none between them)."),
     Param(name='sync_latency_s', type=float, default=0.008, low=0.0, high=0.1,
           description='In synchronous mode, simulated time after a camera frame by which its answer must have come: '
                       "the vision-to-command latency the robot plays with (the driver's set-points meanwhile overlap "
@@ -188,6 +193,8 @@ class HockeySimNode(Node):
         self._driver_wait = AnswerWait(config['sync_stall_s'])
         self._frame_wait = AnswerWait(config['sync_stall_s'])
         self._frames_published = 0
+        self._plans_missed = 0
+        """Frames the tracker answered with the puck that no plan followed within ``sync_plan_wait_s``."""
         self._waited: Counter[str] = Counter()
         """Wall seconds spent waiting for each side's answers in synchronous time (where the time goes)."""
         self._intents_sent = 0
@@ -308,14 +315,21 @@ class HockeySimNode(Node):
         wait = self._frame_wait
         started = time.monotonic()
         wait.begin(started)
+        plan_wait_s = self._config['sync_plan_wait_s']
+        tracked_at = math.inf  # when the tracker's answer came, and the plan is what is awaited
         with self._answers:
             while not self._stop.is_set() and not self._frame_answered(stamp):
                 now = time.monotonic()
+                if tracked_at == math.inf and max(self._tracked_ns.values()) >= stamp:
+                    tracked_at = now
+                if now - tracked_at >= plan_wait_s:
+                    self._plans_missed += 1
+                    break
                 if wait.overdue(now):
                     if not until_answered:
                         break
                     self._publish_frame(snapshot)
-                self._answers.wait(timeout=wait.remaining(now) + 1e-3)
+                self._answers.wait(timeout=min(wait.remaining(now), plan_wait_s - (now - tracked_at)) + 1e-3)
         wait.end(time.monotonic())
         self._waited['tracker'] += time.monotonic() - started
 
@@ -417,7 +431,8 @@ class HockeySimNode(Node):
                 'shots_bank': shots['bank_shot'], 'pushes': shots['slow_puck'],
                 'robot_blocks': record.robot_touches['block'], 'robot_returns': record.robot_touches['return'],
                 'person_touches': record.person_touches, 'camera_frames': self._frames_published,
-                'frames_unanswered': self._frame_wait.stalls, 'driver_stalls': self._driver_wait.stalls,
+                'frames_unanswered': self._frame_wait.stalls, 'frames_without_plan': self._plans_missed,
+                'driver_stalls': self._driver_wait.stalls,
 'arm_enabled': self.arm_enabled,
                 'waited_driver_s': f"{self._waited['driver']:.1f}", 'waited_tracker_s': f"{self._waited['tracker']:.1f}",
                 'setpoints_applied': cell.controller.setpoints_applied, 'watchdog_tripped': cell.controller.watchdog_tripped}
@@ -430,7 +445,8 @@ class HockeySimNode(Node):
             f'sim time {cell.time_s:.1f} s ({cell.time_s / wall:.2f}x real time), robot {self._score[ROBOT]} - person '
             f"{self._score[PERSON]}, person's shots {shots['straight_shot']} straight {shots['bank_shot']} bank, "
             f"robot blocks {cell.record.robot_touches['block']} returns {cell.record.robot_touches['return']}, "
-            f'frames unanswered {self._frame_wait.stalls}; waited {self._waited["driver"]:.1f} s for the driver, '
+            f'frames unanswered {self._frame_wait.stalls}, without a plan {self._plans_missed}; '
+            f'waited {self._waited["driver"]:.1f} s for the driver, '
             f'{self._waited["tracker"]:.1f} s for vision and plans in {wall:.1f} s')
 
     def _health(self) -> Health:
