@@ -1,13 +1,14 @@
 """The task-generic nodes serve both tasks: one short game of the maze and one of air hockey, from the same executables.
 
-Each cell runs as ``cell`` starts it, in synchronous time (the simulator moves on only when the graph has
-answered, so a game is the seed's however busy the machine), and ends when its ``game_report`` has
-printed the one game it was asked for. The referee, game_report and scene_markers processes of both are
-the same installed executables, told the task by ``task``; what is checked is what they printed and
-published (the game's row and totals, each task's scene in its own frame), never how long it took. The
-maze game is the observation-only agent's, cut short by the referee's ``max_game_s`` (``MAZE_GAME_S``:
-aborted, its row says so; ``test_maze_agent`` plays one to the goal); the hockey game is the scripted
-person against the baseline, to the referee's final whistle after ``HOCKEY_GAME_S`` of play.
+Each agent cell (``maze_agent``, ``hockey_agent``) runs as ``cell`` starts it, in synchronous time (the
+simulator moves on only when the graph has answered, so a game is the seed's however busy the machine),
+and ends when its ``game_report`` has printed the one game it was asked for. The selector, the
+controllers, the referee, game_report and scene_markers processes of both are the same installed
+executables, told the task by ``task``; what is checked is what they printed and published (the game's
+row and totals, the decisions, each task's scene in its own frame), never how long it took. The maze
+game is cut short by the referee's ``max_game_s`` (``MAZE_GAME_S``: aborted, its row says so;
+``test_maze_agent`` plays one to the goal); the hockey agent, its database recognised from the shipped
+demonstration, plays the scripted person to the referee's final whistle after ``HOCKEY_GAME_S``.
 """
 
 from __future__ import annotations
@@ -17,12 +18,15 @@ from pathlib import Path
 import pytest
 from visualization_msgs.msg import MarkerArray
 
-from lfo_msgs_py import frames, topics
+from lfo_msgs_py import codecs, frames, topics
 from lfo_msgs_py.ros.endpoints import subscription
+from lfo_msgs_py.values import ActivePrimitive
+from lfo_primitives_ros.hockey.task import KINDS as HOCKEY_KINDS
+from lfo_primitives_ros.maze.task import KINDS as MAZE_KINDS
 from support.cells import hockey_cell, maze_cell
 from support.devices import free_udp_port
 from support.primitives import write_observed
-from support.ros_graph import GraphProbe, ProcessRunner, executable
+from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
 CELL = executable('lfo_bringup', 'cell')
@@ -45,32 +49,41 @@ def _scene_frames(probe: GraphProbe) -> list[str]:
 def test_one_game_of_each_task_through_the_same_shared_nodes(processes: ProcessRunner, probe: GraphProbe,
                                                              tmp_path: Path) -> None:
     scenes = _scene_frames(probe)
+    decided: list[str] = []
+    subscription(probe.node, topics.PRIMITIVE_ACTIVE, lambda m: decided.append(codecs.envelope_from_msg(m, ActivePrimitive).kind))
     database = tmp_path / 'maze.db'
     write_observed(database)
     maze = maze_cell(tmp_path / 'maze', cell='maze_agent', sim={'games': 1, 'start_delay_s': 2.0, 'time_mode': 'synchronous'},
                      nodes={'primitive_selector': {'database': str(database)}, 'game_report': {'games': 1},
                             'referee': {'max_game_s': MAZE_GAME_S}})
     cell = processes.start([CELL, maze], name='maze')
-    assert cell.wait(240) == 0, cell.output()[-3000:]
+    assert probe.spin_until(lambda: cell.popen.poll() is not None, 240)  # hearing the decisions as they come
+    assert cell.wait() == 0, cell.output()[-3000:]
     header, game, total, _mean = _rows(cell.output())
     assert header[:3] == ['game', 'time', '(s)'] and game[0] == '1' and game[-1] == 'NO', game
     assert abs(float(game[1]) - MAZE_GAME_S) < 0.05, game  # aborted at the referee's limit
     assert total[0] == 'total' and total[-1] == '0/1'
     assert probe.spin_until(lambda: frames.BOARD in scenes, 10), scenes
+    assert {kind for kind in decided if kind} <= set(MAZE_KINDS) and any(decided), decided
 
-    report = {'name': 'game_report', 'package': 'lfo_primitives_ros', 'executable': 'game_report',
-              'params_files': ['hockey/cell.yaml'], 'parameters': {'task': 'hockey', 'games': 1}, 'required': True}
-    scene = {'name': 'scene_markers', 'package': 'lfo_primitives_ros', 'executable': 'scene_markers',
-             'params_files': ['hockey/cell.yaml'], 'parameters': {'task': 'hockey'}}
-    hockey = hockey_cell(tmp_path / 'hockey', port=free_udp_port(), sim={'time_mode': 'synchronous', 'sync_stall_s': 5.0},
-                         nodes={'referee': {'game_s': HOCKEY_GAME_S}}, add=[report, scene])
+    decided.clear()
+    database = tmp_path / 'hockey.db'
+    code, output = processes.run([executable('lfo_primitives_ros', 'recognize_demonstrations'), '--task', 'hockey',
+                                  str(REPO_ROOT / 'bags' / 'hockey' / 'demo_1'), '--database', str(database)], name='recognize')
+    assert code == 0, output
+    agent = {'database': str(database)}
+    hockey = hockey_cell(tmp_path / 'hockey', port=free_udp_port(), cell='hockey_agent',
+                         nodes={'referee': {'game_s': HOCKEY_GAME_S}, 'game_report': {'games': 1},
+                                'primitive_selector': agent, 'primitive_controllers': agent})
     cell = processes.start([CELL, hockey], name='hockey')
-    assert cell.wait(300) == 0, cell.output()[-3000:]
+    assert probe.spin_until(lambda: cell.popen.poll() is not None, 300)
+    assert cell.wait() == 0, cell.output()[-3000:]
     header, game, total = _rows(cell.output())
     assert header == ['game', 'time', '(s)', 'for', 'against', 'straight', 'bank', 'on', 'target', 'saves'], header
     assert game[:2] == ['1', f'{HOCKEY_GAME_S:.2f}'] and total[0] == 'total', (game, total)
     assert total[-3:] == ['in', '1', 'games'] and int(total[-4]) == int(game[2]) - int(game[3])  # the goal difference
     assert probe.spin_until(lambda: frames.TABLE in scenes, 10), scenes
+    assert {kind for kind in decided if kind} <= set(HOCKEY_KINDS) and any(decided), decided
     assert 'Traceback' not in cell.output()
 
 

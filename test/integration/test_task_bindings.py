@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from support.primitives import write_observed
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
@@ -14,17 +15,20 @@ pytestmark = pytest.mark.integration
 PACKAGE = 'lfo_primitives_ros'
 
 
-def _arguments(name: str, tmp_path: Path) -> list[str]:
-    """What each shared node needs besides its task to start."""
+def _arguments(name: str, tmp_path: Path, task: str = 'maze') -> list[str]:
+    """What each shared node needs besides its task to start (a hockey database is an empty one of the task)."""
     tmp_path.mkdir(parents=True, exist_ok=True)
     database = tmp_path / 'observed.db'
     if name in ('primitive_selector', 'practice_learner'):
-        write_observed(database)
+        if task == 'maze':
+            write_observed(database)
+        else:
+            PrimitiveDatabase(database, create=True, task=task).close()
     return {
         'primitive_selector': ['-p', f'database:={database}', '-p', f'weights:={[1.0] * 6}'],
         'practice_learner': ['-p', f'database:={database}'],
         'primitive_recognizer': ['-p', f'database:={database}'],
-        'primitive_controller': ['-p', 'kind:=guide'],
+        'primitive_controller': ['-p', f"kind:={'guide' if task == 'maze' else 'idle'}"],
         'bag_record': ['-p', f'output:={tmp_path / "bag"}'],
     }.get(name, [])
 
@@ -32,20 +36,20 @@ def _arguments(name: str, tmp_path: Path) -> list[str]:
 SHARED = ('primitive_selector', 'primitive_controller', 'primitive_controllers', 'primitive_recognizer',
           'practice_learner', 'game_report', 'bag_record', 'scene_markers', 'referee')
 NODE_NAMES = {'primitive_controllers': 'guide_controller'}
-HOCKEY = ('game_report', 'bag_record', 'scene_markers', 'referee')
-"""The shared nodes the hockey binding serves so far (the selector, controllers, recogniser and learner
-come with the hockey controllers and recogniser of issue 13)."""
 
 
 def test_every_shared_node_starts_for_each_task_and_stops_cleanly(processes: ProcessRunner, probe: GraphProbe,
                                                                   tmp_path: Path) -> None:
-    """All at once (each in its own folder, the hockey ones renamed), so the suite pays for one start-up, not thirteen."""
+    """All at once (each in its own folder, the hockey ones renamed), so the suite pays for one start-up, not eighteen."""
     nodes = {name: processes.start([executable(PACKAGE, name), '--ros-args', '-p', 'task:=maze',
                                     *_arguments(name, tmp_path / name)], name=name) for name in SHARED}
-    nodes |= {f'hockey_{name}': processes.start([executable(PACKAGE, name), '--ros-args', '-p', 'task:=hockey',
-                                                 '-r', f'__node:=hockey_{name}', *_arguments(name, tmp_path / f'hockey_{name}')],
-                                                name=f'hockey_{name}') for name in HOCKEY}
-    expected = {NODE_NAMES.get(name, name) for name in SHARED} | {f'hockey_{name}' for name in HOCKEY}
+    for name in SHARED:  # primitive_controllers' nodes are named by the hockey kinds (<kind>_controller): no clash
+        rename = [] if name == 'primitive_controllers' else ['-r', f'__node:=hockey_{name}']
+        nodes[f'hockey_{name}'] = processes.start([executable(PACKAGE, name), '--ros-args', '-p', 'task:=hockey', *rename,
+                                                  *_arguments(name, tmp_path / f'hockey_{name}', 'hockey')],
+                                                 name=f'hockey_{name}')
+    expected = {NODE_NAMES.get(name, name) for name in SHARED} | {f'hockey_{name}' for name in SHARED} - \
+        {'hockey_primitive_controllers'} | {'straight_shot_controller'}
     up = probe.spin_until(lambda: expected <= set(probe.node.get_node_names())
                           or any(node.popen.poll() is not None for node in nodes.values()), 90)
     for name, node in nodes.items():
