@@ -57,7 +57,8 @@ def _cell(task: str, cell: str | None, database: Path | None, folder: Path) -> t
     sim = {'time_mode': 'synchronous', 'sync_stall_s': 5.0, 'progress_period_s': 0.0}
     nodes: dict[str, Any] = {'arm_driver': {'link_timeout_s': 10.0}}
     if cell == 'hockey_agent':
-        nodes |= {'game_report': {'games': 0}, **({'primitive_selector': {'database': str(database)}} if database else {})}
+        agent = {'primitive_selector': {'database': str(database)}, 'primitive_controllers': {'database': str(database)}}
+        nodes |= {'game_report': {'games': 0}, **(agent if database else {})}
     return cell or 'hockey_sim', sim, nodes
 
 
@@ -98,7 +99,7 @@ def main() -> None:
             subscription(live.node, topics.CAMERA_INFO, on_info)
             subscription(live.node, watched, on_object)
             subscription(live.node, binding.command_topic, on_command)
-            live.spin_until_seen(lambda: len(latency) > 10, timeout=120)
+            live.spin_until_seen(lambda: len(latency) > 10, timeout=300)
             latency.clear()
             to_object.clear()
             elapsed = live.spin(args.seconds)
