@@ -1,7 +1,8 @@
 """The air hockey task's binding: what the framework's shared nodes need to serve the hockey cell.
 
-ISSUE-13 SKELETON (branch h13-base): every field marked PENDING is filled by the helper named beside
-it; nothing marked PENDING may reach main.
+The agent's observations (the puck with its own paddle), the recogniser of the person's play, the
+controllers with their environment models and reach, the referee judging from the camera, the
+drawing of the table and the table of games, each from the table file (``table``) every node reads.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import functools
 import math
 from collections import Counter
 from collections.abc import Callable, Mapping
-from typing import Any, NoReturn
+from typing import Any
 
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -29,6 +30,9 @@ from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics
 from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
 from lfo_primitives_ros.hockey.recognition import HockeyRecognizer
+from lfo_primitives_ros.hockey.referee import HockeyReferee, RefereeParams, referee_params
+from lfo_primitives_ros.hockey.report import HockeyReport
+from lfo_primitives_ros.hockey.scene import HockeyScene
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 
 __all__ = ['BINDING', 'HockeyObservations']
@@ -37,21 +41,58 @@ PUCK = topics.vision_topic('puck')
 PERSON_PADDLE = topics.vision_topic('person_paddle')
 
 
-def _pending(part: str) -> Any:
-    def fail(*_: Any, **__: Any) -> NoReturn:
-        raise ParameterError(f'the hockey binding has no {part} yet (issue 13 work in progress)')
-    return fail
+_TABLE_PARAM = next(param for param in CONTROLLER_PARAMS if param.name == 'table')
+"""The table file, as the controllers take it: the referee, the scene and the report read the same one."""
 
 
-_TABLE_PARAM = Param(name='table', type=str, default='hockey/table.yaml',
-                     description='The table file; a relative path is looked up in the installed config directory.')
-
-
-def _table(config: Mapping[str, Any]) -> Table:
+@functools.cache
+def _table(path: str) -> Table:
     try:
-        return load_table(resolve_config_path(config['table']))
+        return load_table(resolve_config_path(path))
     except (TableError, ConfigNotFound) as error:
         raise ParameterError(f"parameter 'table': {error}") from None
+
+
+def _referee(config: Mapping[str, Any]) -> HockeyReferee:
+    table = _table(config['table'])
+    try:
+        return HockeyReferee(table, referee_params(config))
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
+
+
+_REFEREE = RefereeParams()
+
+
+@functools.cache
+def _reach(urdf: str, table: Table) -> Workspace:
+    """The arm driver's workspace on this table (mapped by inverse kinematics: seconds, so once per process)."""
+    try:
+        kinematics = ArmKinematics(Humanoid(resolve_config_path(urdf)))
+    except (ConfigNotFound, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'urdf': {error}") from None
+    return Workspace(ArmDriverParams(table_length_m=table.length, table_width_m=table.width,
+                                     paddle_radius_m=table.mallet_radius), kinematics)
+
+
+@functools.cache
+def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
+    if kind == 'exact':
+        return ExactModels(table)
+    try:
+        with PrimitiveDatabase(database, task='hockey') as db:
+            return LearnedModels.from_database(db)
+    except (DatabaseError, OSError, ValueError) as error:
+        raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
+
+
+def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
+    table = _table(config['table'])
+    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
+    try:
+        return maker(kind, config)
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
 
 
 class HockeyObservations:
@@ -99,38 +140,7 @@ class HockeyObservations:
 
 
 def _recognizer(config: Mapping[str, Any], follow_games: bool) -> HockeyRecognizer:
-    return HockeyRecognizer(_table(config), follow_games=follow_games)
-
-
-@functools.cache
-def _reach(urdf: str, table: Table) -> Workspace:
-    """The arm driver's workspace on this table (mapped by inverse kinematics: seconds, so once per process)."""
-    try:
-        kinematics = ArmKinematics(Humanoid(resolve_config_path(urdf)))
-    except (ConfigNotFound, OSError, ValueError) as error:
-        raise ParameterError(f"parameter 'urdf': {error}") from None
-    return Workspace(ArmDriverParams(table_length_m=table.length, table_width_m=table.width,
-                                     paddle_radius_m=table.mallet_radius), kinematics)
-
-
-@functools.cache
-def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
-    if kind == 'exact':
-        return ExactModels(table)
-    try:
-        with PrimitiveDatabase(database, task='hockey') as db:
-            return LearnedModels.from_database(db)
-    except (DatabaseError, OSError, ValueError) as error:
-        raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
-
-
-def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
-    table = _table(config)
-    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
-    try:
-        return maker(kind, config)
-    except ValueError as error:
-        raise ParameterError(str(error)) from None
+    return HockeyRecognizer(_table(config['table']), follow_games=follow_games)
 
 
 def _robot_paddle(recognizer: HockeyRecognizer, msg: Odometry) -> list[Any]:
@@ -163,11 +173,44 @@ BINDING = TaskBinding(
     ),
     recognition_tolerance_s=0.1,
     referee_object='puck',
-    referee_clock=topics.HOCKEY_JOINT_STATES,              # hockey-cell may choose another
-    referee_clock_stamp=_pending('referee clock'),         # PENDING hockey-cell
-    referee_params=(),                                     # PENDING hockey-cell
-    make_referee=_pending('referee'),                      # PENDING hockey-cell
+    # The camera's frames: they come whether the puck is seen or not, stamped as the images the sightings
+    # are made from (one clock, no skew), at 60 Hz, from the camera alone (the joint states come at 100-500 Hz
+    # and only while arm_driver runs).
+    referee_clock=topics.CAMERA_INFO,
+    referee_clock_stamp=lambda msg: codecs.stamp_from_msg(msg.header.stamp),
+    referee_params=(
+        _TABLE_PARAM,
+        Param(name='game_s', type=float, default=_REFEREE.game_s, low=1.0, high=86400.0,
+              description="A game is this much time from its first serve; it ends with the score (the 'ended' event)."),
+        Param(name='side_limit_s', type=float, default=_REFEREE.side_limit_s, low=0.5, high=600.0,
+              description='A puck on one half for longer than this is re-served by the other player (the rules).'),
+        Param(name='frame_id', type=str, default=_REFEREE.frame_id,
+              description='The frame puck sightings must be in; others are rejected.'),
+        Param(name='rest_s', type=float, default=_REFEREE.rest_s, low=0.01, high=5.0,
+              description='How long a puck put down must be seen at rest to be served.'),
+        Param(name='rest_tolerance_m', type=float, default=_REFEREE.rest_tolerance_m, low=1e-4, high=0.1,
+              description='How far a puck at rest may seem to move (vision noise).'),
+        Param(name='carry_s', type=float, default=_REFEREE.carry_s, low=0.001, high=1.0,
+              description="A vanished puck's last sighting is carried on by its velocity this long to find the goal it went in."),
+        Param(name='carry_m', type=float, default=_REFEREE.carry_m, low=0.001, high=0.5,
+              description='... or this far: a slow puck last seen just short of the goal line.'),
+        Param(name='late_carry_s', type=float, default=_REFEREE.late_carry_s, low=0.001, high=5.0,
+              description='A puck put back in play went in if its last sighting, carried on this long, crossed a goal mouth.'),
+        Param(name='vanish_s', type=float, default=_REFEREE.vanish_s, low=0.02, high=5.0,
+              description='A puck unseen this long since it was heading through a goal mouth went in.'),
+        Param(name='out_s', type=float, default=_REFEREE.out_s, low=0.02, high=60.0,
+              description='A puck unseen this long was taken off the table: it may be served again.'),
+        Param(name='moved_m', type=float, default=_REFEREE.moved_m, low=0.001, high=2.0,
+              description='A puck gone for out_s that comes back at rest this far from where it vanished was put in play again.'),
+        Param(name='off_margin_m', type=float, default=_REFEREE.off_margin_m, low=0.001, high=0.5,
+              description='A puck seen this far outside the rims (not in a goal opening) is off the table.'),
+        Param(name='motion_gap_s', type=float, default=_REFEREE.motion_gap_s, low=0.001, high=1.0,
+              description='Two sightings at most this far apart say how the puck moved between them.'),
+    ),
+    make_referee=_referee,
     tracked_objects=('puck', 'robot_paddle', 'person_paddle'),
-    scene_params=(),                                       # PENDING hockey-cell
-    make_scene=_pending('scene drawing'),                  # PENDING hockey-cell
+    scene_params=(_TABLE_PARAM,),
+    make_scene=lambda config: HockeyScene(_table(config['table'])),
+    report_params=(_TABLE_PARAM,),
+    make_report=lambda config: HockeyReport(_table(config['table'])),
 )
