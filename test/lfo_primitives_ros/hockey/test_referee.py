@@ -192,6 +192,17 @@ def test_a_puck_seen_outside_the_rims_is_off_the_table_and_the_half_it_left_serv
     assert off.detail == "left the person's half; person serves" and off.y > TABLE.width / 2
 
 
+def test_a_single_sighting_off_the_table_or_in_a_goal_amid_play_is_visions_mistake_not_the_pucks() -> None:
+    camera = Camera()
+    camera.served()
+    for wrong in ((-1.10, 0.53), (-1.0, 0.0)):  # beyond the robot's corner (seen so in a live game), in its goal
+        camera.run(0.5, sliding(camera.t, -0.3, 0.0, -0.2))
+        t0 = camera.t
+        camera.run(1 / 60, lambda t, wrong=wrong: (*wrong, 0.0, 0.0))
+        camera.run(0.5, sliding(t0, -0.3 - 0.2 * (t0 - camera.t), 0.0, -0.2))
+    assert [e.kind for e in camera.events] == [K.STARTED, K.SERVED]
+
+
 def test_a_puck_kept_on_one_half_for_15_s_is_re_served_by_the_other_player() -> None:
     camera = Camera()
     camera.served((-0.624, 0.0))

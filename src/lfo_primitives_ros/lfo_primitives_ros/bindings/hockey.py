@@ -206,6 +206,8 @@ BINDING = TaskBinding(
               description='A puck seen this far outside the rims (not in a goal opening) is off the table.'),
         Param(name='motion_gap_s', type=float, default=_REFEREE.motion_gap_s, low=0.001, high=1.0,
               description='Two sightings at most this far apart say how the puck moved between them.'),
+        Param(name='outside_s', type=float, default=_REFEREE.outside_s, low=0.001, high=5.0,
+              description='A puck seen beyond a goal line or off the table this long (or gone from there) is judged there.'),
     ),
     make_referee=_referee,
     tracked_objects=('puck', 'robot_paddle', 'person_paddle'),

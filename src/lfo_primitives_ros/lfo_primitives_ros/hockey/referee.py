@@ -16,13 +16,15 @@ not) into the same game events as the rules:
   went out; its detail says so). No game running: STARTED comes first, stamped as the serve.
 - GOAL: the puck vanishes while heading through a goal mouth (its last sighting, carried on by its
   velocity for ``carry_s`` or ``carry_m``, crosses a goal line with the centre inside the opening)
-  and stays gone for ``vanish_s``; or it is seen beyond a goal line inside the opening; or, judged
+  and stays gone for ``vanish_s``; or it is seen beyond a goal line inside the opening (for ``outside_s``,
+  or gone from there for ``vanish_s``); or, judged
   late, it is put back in play (above) after vanishing on its way through a goal mouth within
   ``late_carry_s`` (slow, and hidden by the arm over the last centimetres). The scorer is the player
   whose goal it is not. It is stamped with when the puck crossed the line (the carried sighting's
   time there), which the referee knows ``vanish_s`` later.
 - OFF_TABLE: the puck is seen more than ``off_margin_m`` outside the rims, not through a goal
-  opening; the player whose half it left serves.
+  opening, for ``outside_s`` (a single sighting there may be vision's mistake); the player whose half
+  it left serves.
 - STUCK: the puck has been on one half (x < 0 the robot's) for longer than ``side_limit_s`` (the
   rules' 15 s), seen or not; the other player serves. The half's clock starts where the puck
   crossed the centre line, between the sightings either side of it.
@@ -92,6 +94,9 @@ class RefereeParams:
     """A puck seen this far outside the rims (not in a goal opening) is off the table."""
     motion_gap_s: float = 0.05
     """Two sightings at most this far apart say how the puck moved between them (3 frames at 60 Hz)."""
+    outside_s: float = 0.05
+    """A puck seen beyond a goal line or off the table is judged there once seen there this long (or gone from there):
+    a single sighting out there may be vision's mistake (a blob beside the table)."""
 
     def __post_init__(self) -> None:
         check_positive(self)
@@ -168,6 +173,11 @@ class HockeyReferee:
         self._heading: _Crossing | None = None
         self._moved = (0.0, 0.0)
         """How the puck moved from the sighting before the last to the last (m/s), if they were close enough in time."""
+        self._outside: tuple[str, ObjectState] | None = None
+        """Where outside the table (``goal``, ``off``) the puck has been seen since which sighting."""
+        self._outside_last_ns = 0
+        self._outside_ns = round(params.outside_s * _NS)
+        self._gap_ns = round(params.motion_gap_s * _NS)
         self._vanished: ObjectState | None = None
         """The puck's last sighting before it was gone for ``out_s``, while in play."""
 
@@ -238,12 +248,24 @@ class HockeyReferee:
     def _play(self, last: ObjectState | None, state: ObjectState) -> list[GameEvent]:
         t, x, y = self.table, state.x, state.y
         beyond = abs(x) - t.length / 2
-        if beyond > 0 and abs(y) < t.goal_width / 2:
-            goal = _half(x)
-            return [self._goal(_Crossing(goal, state.stamp_ns, math.copysign(t.length / 2, x), y))]
-        if beyond > self.params.off_margin_m or abs(y) - t.width / 2 > self.params.off_margin_m:
-            side = _half(x)
-            return [self._out(state.stamp_ns, GameEventKind.OFF_TABLE, x, y, f"left the {side}'s half", side)]
+        where = 'goal' if beyond > 0 and abs(y) < t.goal_width / 2 else 'off' if \
+            beyond > self.params.off_margin_m or abs(y) - t.width / 2 > self.params.off_margin_m else ''
+        outside = self._outside
+        if not where or outside is None or outside[0] != where or state.stamp_ns - self._outside_last_ns > self._gap_ns:
+            self._outside = outside = (where, state) if where else None
+        self._outside_last_ns = state.stamp_ns
+        if outside is not None:  # one sighting out there may be vision's mistake: seen there a while, or gone from there
+            first = outside[1]
+            if where == 'goal':
+                self._heading = _Crossing(_half(first.x), first.stamp_ns, math.copysign(t.length / 2, first.x), first.y)
+            else:
+                self._heading = None
+            if state.stamp_ns - first.stamp_ns < self._outside_ns:
+                return []
+            if where == 'goal':
+                return [self._goal(self._heading)] if self._heading is not None else []
+            side = _half(first.x)
+            return [self._out(first.stamp_ns, GameEventKind.OFF_TABLE, first.x, first.y, f"left the {side}'s half", side)]
         side = _half(x)
         if side != self._side:
             crossed_ns = state.stamp_ns
@@ -291,6 +313,7 @@ class HockeyReferee:
         self.phase = Phase.PLAYING
         self._may_serve = False
         self._heading = self._vanished = None
+        self._outside = None
         self._side, self._side_since_ns = server, at.stamp_ns
         return [*events, self._event(at.stamp_ns, GameEventKind.SERVED, at.x, at.y, f'{server} serves{detail}')]
 
@@ -304,6 +327,7 @@ class HockeyReferee:
         self.phase = Phase.OUT
         self._may_serve = True
         self._heading = self._vanished = None
+        self._outside = None
         return self._event(stamp_ns, kind, x, y, f'{detail}; {server} serves')
 
     def _end(self, stamp_ns: int) -> GameEvent:
