@@ -88,3 +88,16 @@ def test_totals_sum_the_games_with_the_goal_difference_and_play_before_a_start_i
     assert total.split()[:4] == ['total', f'{sum(r.time_s for r in play.report.records):.2f}', '0', '2']
     assert total.endswith('goal difference -2 in 2 games')
     assert len(play.report.table().splitlines()) == 4  # header, two rows, totals
+
+
+def test_one_decision_makes_one_shot_at_most_and_a_hit_that_stays_on_the_robots_half_is_none() -> None:
+    play = Play()
+    play.event(K.STARTED)
+    play.decide('bank_shot')
+    play.slide(-0.7, 0.0, 0.6, 0.0, 0.2)  # jostled under the paddle: hit on, and on, never leaving the robot's half
+    play.slide(-0.6, 0.0, 1.2, 0.0, 0.1)
+    assert play.report._watch.shots == {}
+    play.slide(-0.5, 0.0, 2.0, 0.5, 0.6)  # away over the centre line: the decision's shot
+    play.slide(0.7, 0.3, 2.5, 0.0, 0.1)  # hit on by nobody the robot commands: still the one shot
+    play.event(K.ENDED)
+    assert play.report.records[0].shots == {'bank_shot': 1}

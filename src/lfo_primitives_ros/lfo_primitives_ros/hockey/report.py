@@ -9,9 +9,10 @@ what the cell sees, as a person keeping the score sheet would:
   ``hit_speed`` between sightings (only a paddle gives it speed), and ends when it turns back, slows
   down, or goes out of play.
 - The robot's *shots* are the runs towards the person that begin on the robot's half while the agent's
-  decision (``/primitives/active``) is a shot (straight_shot or bank_shot), counted by that kind: what
-  the robot meant to do, at the moment the puck left its half of play. A hit while it defends or
-  returns a slow puck is no shot. (A cell with no agent, the baseline's, has no shots by kind.)
+  decision (``/primitives/active``) is a shot (straight_shot or bank_shot) and that reach the person's
+  half (or score), counted by that kind: what the robot meant to do. One decision makes one shot at
+  most (the puck jostled under the paddle is not a volley of them); a hit while it defends or returns a
+  slow puck is no shot. (A cell with no agent, the baseline's, has no shots by kind.)
 - *On target*: a shot whose puck, as the players' model predicts its way (sliding with decay, off the
   side rims: :class:`~lfo_primitives_ros.hockey.puck_model.PuckModel`) from where it is first seen on
   the person's half, crosses the person's goal line inside the opening; or that scored.
@@ -90,8 +91,12 @@ class _Run:
     started: ObjectState
     kind: str
     """The agent's decision when the run began (empty: none)."""
+    sequence: int
+    """That decision's sequence number."""
     on_target: bool | None = None
     """Judged once the puck is first seen on the defender's half."""
+    counted: bool = False
+    """Counted as one of the robot's shots."""
 
 
 class ShotWatch:
@@ -109,21 +114,31 @@ class ShotWatch:
         self.saves = 0
         self._run: _Run | None = None
         self._kind = ''
+        self._sequence = -1
+        self._shot_sequence = -1
+        """The decision the last shot counted was made in."""
 
     def reset(self) -> None:
         self.shots, self.on_target, self.saves = Counter(), 0, 0
         self._run = None
 
     def on_decision(self, decision: ActivePrimitive) -> None:
-        self._kind = decision.kind
+        self._kind, self._sequence = decision.kind, decision.sequence
 
     def on_out_of_play(self, goal: GameEvent | None) -> None:
         """The puck went out of play (a goal, when ``goal`` is given): the run it was on ends there."""
         run = self._run
-        scored = goal is not None and scorer_of(goal) == ROBOT
-        if scored and run is not None and run.towards == PERSON and run.kind in SHOT_KINDS and not run.on_target:
-            self.on_target += 1  # a shot that scored was on target, whatever the prediction said
+        if goal is not None and scorer_of(goal) == ROBOT and run is not None and run.towards == PERSON:
+            self._shot(run)  # a shot that scored was one, and on target, whatever the prediction said
+            if run.counted and not run.on_target:
+                self.on_target += 1
         self._run = None
+
+    def _shot(self, run: _Run) -> None:
+        """Count the run as a shot if it is one and its decision has made none yet."""
+        if run.kind in SHOT_KINDS and not run.counted and run.sequence != self._shot_sequence:
+            self._shot_sequence, run.counted = run.sequence, True
+            self.shots[run.kind] += 1
 
     def on_sighting(self, state: ObjectState) -> None:
         towards = PERSON if state.vx > self.run_speed else ROBOT if state.vx < -self.run_speed else ''
@@ -139,13 +154,13 @@ class ShotWatch:
             return
         if run is None:
             kind = self._kind if towards == PERSON and state.x < 0 else ''
-            self._run = run = _Run(towards=towards, started=state, kind=kind)
-            if kind in SHOT_KINDS:
-                self.shots[kind] += 1
+            self._run = run = _Run(towards=towards, started=state, kind=kind, sequence=self._sequence)
         defending_half = state.x > 0 if run.towards == PERSON else state.x < 0
         if run.on_target is None and defending_half:
+            if run.towards == PERSON:
+                self._shot(run)
             run.on_target = self._on_target(state, run.towards)
-            if run.on_target and run.kind in SHOT_KINDS:
+            if run.on_target and run.counted:
                 self.on_target += 1
 
     def _on_target(self, state: ObjectState, towards: str) -> bool:
