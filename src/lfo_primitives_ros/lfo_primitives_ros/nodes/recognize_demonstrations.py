@@ -125,19 +125,28 @@ def _table(rows: Sequence[tuple[str, BagRecognition]], tolerance_s: float) -> st
 
 
 def _by_kind(rows: Sequence[tuple[str, BagRecognition]], kinds: Sequence[str], tolerance_s: float) -> str:
-    """Agreement per kind over all the bags with labels, and the confusion table: recognised (rows) x intended."""
-    recognised = [s for _, r in rows if r.labelled for s in r.recognised]
-    labelled = [s for _, r in rows for s in r.labelled]
+    """Agreement per kind over all the bags with labels, and the confusion table: recognised (rows) x intended.
+
+    Each bag is paired on its own (their clocks may all start at zero), then the counts are summed.
+    """
+    labelled = [r for _, r in rows if r.labelled]
     if not labelled:
         return ''
-    total = agreement(recognised, labelled, tolerance_s=tolerance_s)
-    table = confusion(recognised, labelled, tolerance_s=tolerance_s)
+    totals: Counter[tuple[str, int]] = Counter()
+    table: Counter[tuple[str, str]] = Counter()
+    for result in labelled:
+        for kind, counts in result.agreement(tolerance_s=tolerance_s).by_kind.items():
+            totals.update({(kind, i): n for i, n in enumerate(counts)})
+        table.update(confusion(result.recognised, result.labelled, tolerance_s=tolerance_s))
     names = [*kinds, NONE]
     width = max(len(k) for k in names) + 2
-    lines = [f'agreement per kind (within {tolerance_s:g} s): ' + '  '.join(
-        f'{k} {m}/{max(r, n)} ({total.kind_fraction(k):.0%})' for k, (m, r, n) in total.by_kind.items()),
-        f'confusion (rows recognised, columns intended; {NONE}: none within {tolerance_s:g} s)',
-        f'{"":<{width}}' + ''.join(f'{k:>{width}}' for k in names)]
+
+    def share(kind: str) -> str:
+        matched, most = totals[kind, 0], max(totals[kind, 1], totals[kind, 2])
+        return f'{kind} {matched}/{most} ({matched / max(most, 1):.0%})'
+    lines = [f'agreement per kind (within {tolerance_s:g} s): ' + '  '.join(share(k) for k in sorted({k for k, _ in totals})),
+             f'confusion (rows recognised, columns intended; {NONE}: none within {tolerance_s:g} s)',
+             f'{"":<{width}}' + ''.join(f'{k:>{width}}' for k in names)]
     lines += [f'{row:<{width}}' + ''.join(f'{table[row, column]:>{width}}' for column in names) for row in names]
     return '\n'.join(lines)
 
