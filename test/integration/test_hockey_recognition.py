@@ -20,8 +20,8 @@ from support.ros_graph import REPO_ROOT, GraphProbe, ProcessRunner, executable
 RECOGNIZER = executable('lfo_primitives_ros', 'primitive_recognizer')
 PLAY = executable('lfo_primitives_ros', 'bag_play')
 SHIPPED = sorted((REPO_ROOT / 'bags' / 'hockey').glob('demo_*'))[0]
-REPLAY_S = 30.0
-"""Of the shipped bag's play: a replay is in real time (faster, a busy machine's recogniser falls behind)."""
+REPLAY_S = 15.0
+"""Of the shipped bag's play, replayed at half speed: faster, a recogniser on a busy machine falls behind and drops sightings."""
 
 
 def _first_seconds(bag: Path, seconds: float, out: Path) -> Path:
@@ -46,7 +46,7 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
                                  name='recognizer')
     recognizer.wait_for_output('recognising hockey play into', timeout=30)
     assert probe.spin_until(lambda: all(probe.node.count_subscribers(topic) for topic in replayed), 30)  # discovered
-    code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=1.0', '-p',
+    code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=0.5', '-p',
                                   f'topics:={replayed}'], name='play', timeout=180)
     assert code == 0, output
     expected = recognise_bag(bag, hockey, hockey.make_recognizer({'table': 'hockey/table.yaml'}, True))

@@ -27,6 +27,8 @@ teach too), the side rims', and the puck's slowing between impacts, taken with :
 from __future__ import annotations
 
 import dataclasses
+import heapq
+import itertools
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -39,6 +41,9 @@ from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.table import Table
 
 __all__ = ['HockeyRecognizer', 'Impact', 'ImpactFinder', 'RecognitionParams']
+
+_CLOCK_RESTARTED_NS = 5_000_000_000
+"""An input this far behind the inputs used is on a clock that started again, not late."""
 
 PERSON_PADDLE = 'person_paddle'
 ROBOT_PADDLE = 'robot_paddle'
@@ -78,6 +83,8 @@ class RecognitionParams:
     """Frames after a kink that fix the puck's new velocity (fewer if the next kink comes first)."""
     free_window_s: float = 0.3
     """Free-motion samples: the puck's slowing measured over windows this long of a run without impacts."""
+    reorder_s: float = 0.35
+    """How long an input is held to be used in stamp order (a referee's events come up to 0.3 s late)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -335,8 +342,13 @@ class HockeyRecognizer:
         self._puck_velocity = (0.0, 0.0)
         self._goal_x = -table.length / 2
         self._half_width = table.width / 2 - table.puck_radius
+        self._held: list[tuple[int, int, int, object]] = []
+        """Inputs not yet used: (stamp, rank within a stamp: paddles, puck, event; arrival, the input)."""
+        self._arrivals = itertools.count()
+        self._newest_ns = -1
+        self._used_ns = -1
         self.rejected = 0
-        """Sightings not after the previous one (a replayed clock gone back), ignored."""
+        """Inputs come later than the reordering waits for, or sightings not after the previous one, ignored."""
 
     @property
     def game(self) -> int:
@@ -348,7 +360,49 @@ class HockeyRecognizer:
         return samples
 
     # -- inputs ------------------------------------------------------------------------------------
+    # Inputs come on separate topics, and a referee's events up to 0.3 s after what they judge: each is held
+    # ``reorder_s`` and then used in the order of its stamp, so that live arrival and a bag's order agree.
     def on_person_paddle(self, state: ObjectState) -> list[PrimitiveInstance]:
+        return self._hold(state.stamp_ns, 0, state)
+
+    def on_robot_paddle(self, stamp_ns: int, x: float, y: float, vx: float, vy: float) -> list[PrimitiveInstance]:
+        """The robot's paddle (m, m/s, table frame), e.g. from the arm's forward kinematics."""
+        return self._hold(stamp_ns, 0, (stamp_ns, x, y, vx, vy))
+
+    def on_puck(self, state: ObjectState) -> list[PrimitiveInstance]:
+        return self._hold(state.stamp_ns, 1, state)
+
+    def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]:
+        found = self._hold(event.stamp_ns, 2, event)
+        if event.kind in (GameEventKind.ENDED, GameEventKind.ABORTED):
+            found += self._use(math.inf)  # nothing of the game comes after its end
+        return found
+
+    def _hold(self, stamp_ns: int, rank: int, item: object) -> list[PrimitiveInstance]:
+        if stamp_ns < self._used_ns - _CLOCK_RESTARTED_NS:  # another bag, or a restarted simulator's clock
+            self._held.clear()
+            self._newest_ns = self._used_ns = -1
+        if stamp_ns <= self._used_ns and rank != 2:
+            self.rejected += 1  # later than the reordering waits for: its moment is past
+            return []
+        heapq.heappush(self._held, (stamp_ns, rank, next(self._arrivals), item))
+        self._newest_ns = max(self._newest_ns, stamp_ns)
+        return self._use(self._newest_ns - self.params.reorder_s * 1e9)
+
+    def _use(self, until_ns: float) -> list[PrimitiveInstance]:
+        found: list[PrimitiveInstance] = []
+        while self._held and self._held[0][0] <= until_ns:
+            stamp_ns, rank, _, item = heapq.heappop(self._held)
+            self._used_ns = max(self._used_ns, stamp_ns)
+            if isinstance(item, GameEvent):
+                found += self._game_event(item)
+            elif isinstance(item, tuple):
+                self._robot.add(item[0] / 1e9, *item[1:])
+            elif isinstance(item, ObjectState):
+                found += self._puck(item) if rank == 1 else self._person_paddle(item)
+        return found
+
+    def _person_paddle(self, state: ObjectState) -> list[PrimitiveInstance]:
         t = state.stamp_ns / 1e9
         self._person.add(t, state.x, state.y)
         for instance in (self._side.open, *self._queue):
@@ -356,12 +410,7 @@ class HockeyRecognizer:
                 instance.paddle = (state.x, state.y)  # a paddle first seen just after the instance began
         return self._flush(state.stamp_ns)
 
-    def on_robot_paddle(self, stamp_ns: int, x: float, y: float, vx: float, vy: float) -> list[PrimitiveInstance]:
-        """The robot's paddle (m, m/s, table frame), e.g. from the arm's forward kinematics."""
-        self._robot.add(stamp_ns / 1e9, x, y, vx, vy)
-        return []
-
-    def on_puck(self, state: ObjectState) -> list[PrimitiveInstance]:
+    def _puck(self, state: ObjectState) -> list[PrimitiveInstance]:
         if state.stamp_ns <= self._last_frame_ns:
             self.rejected += 1
             return []
@@ -369,7 +418,7 @@ class HockeyRecognizer:
         self._pending = _Point(state.stamp_ns / 1e9, state.x, state.y)
         return found
 
-    def on_game_event(self, event: GameEvent) -> list[PrimitiveInstance]:
+    def _game_event(self, event: GameEvent) -> list[PrimitiveInstance]:
         found = self._flush(event.stamp_ns + 1)
         t = event.stamp_ns / 1e9
         if not self._follow_games:
@@ -392,7 +441,6 @@ class HockeyRecognizer:
             found += self._release()
             self._playing = False
         return found
-
 
     # -- games -------------------------------------------------------------------------------------
     def _start(self, game: int, t: float) -> None:
