@@ -185,14 +185,6 @@ class _Strike:
     """Whether the paddle has left its set point for the puck (the set point is no longer commanded)."""
 
 
-@dataclass(slots=True)
-class _Contact:
-    """What the impact watch saw: when the puck was struck and with what it left."""
-
-    at_s: float
-    velocity: tuple[float, float] = (0.0, 0.0)
-
-
 class HockeyController:
     """The policy of one primitive kind; :meth:`begin` it with a sub-goal, then :meth:`step` every observation."""
 
@@ -209,8 +201,8 @@ class HockeyController:
         self._half_width = table.width / 2 - table.puck_radius
         self._goal: dict[str, float] = {}
         self._strike: _Strike | None = None
-        self._hit: _Contact | None = None
-        self._began_s = 0.0
+        self._struck = False
+        """Whether the paddle has struck the puck (the primitive completes once the puck has left it)."""
         self._waiting_s: float | None = None
         self._seen: Observation | None = None
         self._paddle_velocity = (0.0, 0.0)
@@ -226,8 +218,7 @@ class HockeyController:
         if not all(math.isfinite(sub_goal[key]) for key in SUB_GOAL_KEYS[self.kind]):
             raise ValueError(f'{self.kind} sub-goal {sub_goal} is not finite')
         self._goal = dict(sub_goal)
-        self._strike, self._hit, self._waiting_s = None, None, None
-        self._began_s = obs.stamp_ns / 1e9
+        self._strike, self._struck, self._waiting_s = None, False, None
         self._seen = obs if obs.puck_seen else None
         self._paddle_velocity = (0.0, 0.0)
         self._coming = False
@@ -294,11 +285,11 @@ class HockeyController:
         now_s = obs.stamp_ns / 1e9
         out = self._impact(obs, previous)
         strike = self._strike
-        if out is not None and self._hit is None:
+        if out is not None and not self._struck:
             if strike is None or now_s < strike.set_s - 0.05:
                 return self._hold(obs), OutcomeResult.FAILED, 'the puck was knocked before the strike'
-            self._hit = _Contact(at_s=now_s, velocity=out)
-        if self._hit is not None:
+            self._struck = True
+        if self._struck:
             distance = math.hypot(obs.puck_x - obs.paddle_x, obs.puck_y - obs.paddle_y)
             if distance > self._contact_distance + 0.005:
                 vx, vy = obs.puck_vx, obs.puck_vy
