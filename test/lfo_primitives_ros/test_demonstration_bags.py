@@ -1,14 +1,21 @@
-"""The shipped demonstration bags: standard rosbag2, what a real cell records, from the demonstrator."""
+"""The shipped demonstration bags: standard rosbag2, what a real cell records, from the demonstrator.
+
+The maze's: three games. The hockey's: over ten minutes of the scripted person's play in under 30 MB.
+"""
 
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 
 from lfo_msgs_py import codecs
 from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel
-from lfo_primitives_ros.bags.store import open_bag, read_messages
+from lfo_primitives_ros.bags.store import BagInfo, open_bag, read_messages
+from lfo_primitives_ros.bindings import load_task
+from lfo_primitives_ros.hockey import task as hockey
 from support.ros_graph import REPO_ROOT
 
 BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
@@ -41,3 +48,67 @@ def test_a_bag_holds_one_demonstrated_game_and_says_where_it_came_from(bag) -> N
     assert 20.0 <= (events[1].stamp_ns - events[0].stamp_ns) / 1e9 <= 40.0
     intents = [_decode(m, IntentLabel) for m in messages if m.topic == '/sim/demonstrator/intent']
     assert {i.kind for i in intents} == PRIMITIVES
+
+
+HOCKEY_BAGS = sorted((REPO_ROOT / 'bags' / 'hockey').glob('demo_*'))
+INTENT = '/sim/demonstrator/intent'
+
+
+@dataclass(frozen=True)
+class HockeyBag:
+    info: BagInfo
+    size: int
+    events: list[GameEvent]
+    intents: list[IntentLabel]
+
+    @property
+    def duration_s(self) -> float:
+        return (self.info.end_ns - self.info.start_ns) / 1e9
+
+
+def _size(bag: Path) -> int:
+    return sum(f.stat().st_size for f in bag.iterdir())
+
+
+@pytest.fixture(scope='module')
+def hockey_bags() -> list[HockeyBag]:
+    """Each bag checked whole once (open_bag reads every chunk), its events and labels decoded."""
+    bags = []
+    for bag in HOCKEY_BAGS:
+        info = open_bag(bag)
+        messages = list(read_messages(info, topics=['/hockey/game_events', INTENT]))
+        bags.append(HockeyBag(info, _size(bag), [_decode(m, GameEvent) for m in messages if m.topic != INTENT],
+                              [_decode(m, IntentLabel) for m in messages if m.topic == INTENT]))
+    return bags
+
+
+def test_over_ten_minutes_of_hockey_are_shipped_in_under_30_mb(hockey_bags: list[HockeyBag]) -> None:
+    assert [bag.name for bag in HOCKEY_BAGS] == [f'demo_{seed}' for seed in range(1, len(HOCKEY_BAGS) + 1)]
+    assert sum(bag.duration_s for bag in hockey_bags) >= 600.0
+    assert sum(bag.size for bag in hockey_bags) < 30e6
+
+
+def test_each_hockey_bag_is_what_a_real_cell_records_of_the_scripted_person(hockey_bags: list[HockeyBag]) -> None:
+    wanted = {*load_task('hockey').demonstration_topics, INTENT}
+    for bag in hockey_bags:
+        info, seconds = bag.info, bag.duration_s
+        assert info.custom_data['origin'] == 'scripted person (simulation)', info.path
+        assert set(info.topics) == wanted, info.path
+        assert info.counts['/vision/puck'] > 45 * seconds and info.counts['/vision/person_paddle'] > 45 * seconds  # of 60 Hz
+        # The arm's states at arm_driver's 100 Hz, not the controller's 500 Hz (the bags' size).
+        for topic in ('/hockey/joint_states', '/hockey/paddle_state'):
+            assert 95 * seconds <= info.counts[topic] <= 101 * seconds, (info.path, topic)
+        kinds = [event.kind for event in bag.events]
+        assert kinds[0] is GameEventKind.STARTED and kinds[-1] is GameEventKind.ENDED, (info.path, kinds)
+        assert GameEventKind.SERVED in kinds
+
+
+def test_the_hockey_labels_hold_every_primitive_and_the_persons_shots(hockey_bags: list[HockeyBag]) -> None:
+    """Recognition is checked against these: each kind often enough, and (as in the paper) more bank than straight shots."""
+    labels = Counter(label.kind for bag in hockey_bags for label in bag.intents)
+    assert set(labels) == set(hockey.KINDS)
+    assert labels['straight_shot'] >= 20 and labels['bank_shot'] > 2 * labels['straight_shot']
+    assert min(labels.values()) >= 5, labels
+    for bag in hockey_bags:
+        stamps = [label.stamp_ns for label in bag.intents]
+        assert stamps == sorted(stamps) and [label.step for label in bag.intents] == list(range(len(stamps)))
