@@ -9,7 +9,8 @@ simulator's rules, from ground truth: one game over the whole run; and the refer
 the camera on /hockey/game_events, with their goals), the person's shots by kind (their intent labels
 on /sim/demonstrator/intent, and the strikes the simulator saw them take), the robot's blocks and returns
 (its paddle's touches of the puck, from the simulator's ground truth), and what the tracker saw: its puck
-estimates on /vision/puck against /sim/puck of the same frame, RMS per half of the table, and the frames with the puck in play it gave no estimate for.
+estimates on /vision/puck against /sim/puck of the same frame, RMS per half of the table, and the frames
+with the puck in play it gave no estimate for.
 """
 
 from __future__ import annotations
