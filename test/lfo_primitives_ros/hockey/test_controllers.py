@@ -11,7 +11,7 @@ import pytest
 from lfo_msgs_py.values import OutcomeResult, PaddleTrajectory
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
 from lfo_primitives_ros.hockey.controllers import ControllerParams, HockeyController
-from lfo_primitives_ros.hockey.models import ExactModels, predict_path
+from lfo_primitives_ros.hockey.models import ExactModels, paddle_velocity_for, predict_path
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table, load_table
 from lfo_primitives_ros.hockey.task import KINDS, Observation
@@ -80,8 +80,12 @@ def test_a_shot_at_a_puck_at_rest_sets_behind_it_on_the_line_to_its_target(table
     assert math.atan2(puck[1] - setup.y, puck[0] - setup.x) == pytest.approx(to_target, abs=0.01)
     assert math.hypot(puck[0] - contact.x, puck[1] - contact.y) == pytest.approx(table.puck_radius + table.mallet_radius,
                                                                               abs=1e-3)
-    # Through the puck at the speed the frictionless impact needs: out = (1 + e) x in, for a puck at rest.
-    assert math.hypot(contact.vx, contact.vy) == pytest.approx(1.4 / (1 + table.mallet_restitution), rel=0.01)
+    # Through the puck at the speed the impact model asks to send it off at 1.4 m/s (about 1.4 / (1 + e) for a
+    # puck at rest, a little more for the paddle's recoil): the model inverted, not a constant of the controller.
+    wanted = (1.4 * math.cos(to_target), 1.4 * math.sin(to_target))
+    strike = paddle_velocity_for(ExactModels(table), puck_velocity=(0.0, 0.0), wanted_out=wanted)
+    assert math.hypot(contact.vx, contact.vy) == pytest.approx(math.hypot(*strike.paddle_velocity), rel=0.01)
+    assert 1.4 / (1 + table.mallet_restitution) < math.hypot(contact.vx, contact.vy) < 1.4 / table.mallet_restitution
     assert setup.vx == setup.vy == 0.0 and contact.time_s > setup.time_s
 
 

@@ -199,3 +199,22 @@ def test_the_command_builds_a_hockey_database_of_instances_and_samples_and_print
     assert recognize.main([str(Path(__file__).resolve().parents[3] / 'bags' / 'maze' / 'demo_1'),
                            '--database', str(database)]) == 2
     assert "of the task 'hockey', not of 'maze'" in capsys.readouterr().err
+
+
+def test_the_shipped_demonstrations_are_cut_as_the_person_labelled_them() -> None:
+    """The issue's bar on the shipped bags: at least 90 % of each kind played ten times or more, both ends within 0.1 s.
+
+    Defend Goal and Slow Puck are rare in these bags (the baseline seldom shoots, and the person seldom
+    meets a slow puck it cannot shoot): below ten labels a kind's share says little, so it is not held to it.
+    """
+    hockey = load_task('hockey')
+    matched: Counter[str] = Counter()
+    counted: Counter[str] = Counter()
+    for bag in BAGS:
+        result = recognize.recognise_bag(bag, hockey, hockey.make_recognizer({'table': 'hockey/table.yaml'}, True))
+        for kind, (hits, recognised, labelled) in result.agreement(tolerance_s=0.1).by_kind.items():
+            matched[kind] += hits
+            counted[kind] += max(recognised, labelled)
+    frequent = [kind for kind in task.KINDS if counted[kind] >= 10]
+    assert {'straight_shot', 'bank_shot', 'idle'} <= set(frequent), counted
+    assert all(matched[kind] >= 0.9 * counted[kind] for kind in frequent), (matched, counted)

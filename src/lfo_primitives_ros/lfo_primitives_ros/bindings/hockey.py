@@ -25,7 +25,7 @@ from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
-from lfo_primitives_ros.hockey.controllers import CONTROLLER_PARAMS, HockeyController, controller_maker
+from lfo_primitives_ros.hockey.controllers import DESCRIPTIONS, ControllerParams, HockeyController, controller_maker
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics
 from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
@@ -41,7 +41,24 @@ PUCK = topics.vision_topic('puck')
 PERSON_PADDLE = topics.vision_topic('person_paddle')
 
 
-_TABLE_PARAM = next(param for param in CONTROLLER_PARAMS if param.name == 'table')
+_GAINS = ControllerParams()
+CONTROLLER_PARAMS: tuple[Param, ...] = (
+    Param(name='table', type=str, default='hockey/table.yaml',
+          description="The table file (the simulator's too); a relative path is looked up in the installed config directory."),
+    Param(name='urdf', type=str, default='hockey/humanoid.urdf',
+          description="The humanoid's model, the arm driver's: the controllers plan inside the same reach."),
+    Param(name='models', type=str, default='exact', choices=('exact', 'learned'),
+          description="The environment models the controllers plan with: the simulator's exact ones, or learned "
+                      "from the database's samples."),
+    Param(name='database', type=str, default='var/hockey/observed.db',
+          description='The primitive database whose model samples the learned models are made from.'),
+    *(Param(name=name, type=float, default=getattr(_GAINS, name), low=-1.0 if name == 'guard_x' else 0.01,
+            high=0.0 if name == 'guard_x' else 10.0, description=description)
+      for name, description in DESCRIPTIONS.items()),
+)
+"""The controllers' parameters (the agent's parameter file gives them under ``/**``)."""
+
+_TABLE_PARAM = CONTROLLER_PARAMS[0]
 """The table file, as the controllers take it: the referee, the scene and the report read the same one."""
 
 

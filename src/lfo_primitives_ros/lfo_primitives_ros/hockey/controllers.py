@@ -34,14 +34,13 @@ from dataclasses import dataclass, fields, replace
 from typing import Any, Protocol
 
 from lfo_msgs_py import frames
-from lfo_msgs_py.ros.params import Param
 from lfo_msgs_py.values import OutcomeResult, PaddlePoint, PaddleTrajectory
 from lfo_primitives_ros.hockey.models import EnvironmentModels, PuckPath, aim_shot, paddle_velocity_for, predict_path
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table
 from lfo_primitives_ros.hockey.task import KINDS, SUB_GOAL_KEYS, Observation
 
-__all__ = ['CONTROLLER_PARAMS', 'ControllerParams', 'HockeyController', 'Reach', 'controller_maker', 'controller_params']
+__all__ = ['DESCRIPTIONS', 'ControllerParams', 'HockeyController', 'Reach', 'controller_maker', 'controller_params']
 
 
 _FRAME_S = 1.0 / 60.0
@@ -120,8 +119,7 @@ class ControllerParams:
             raise ValueError(f'min_strike_speed {self.min_strike_speed} must be below max_strike_speed {self.max_strike_speed}')
 
 
-_DEFAULTS = ControllerParams()
-_DESCRIPTIONS = {
+DESCRIPTIONS = {
     'max_strike_speed': "The fastest the paddle is planned to meet the puck (m/s); keep it within the driver's max_paddle_speed.",
     'strike_acceleration': "The paddle's acceleration planned into a strike (m/s^2); within what the arm gives there.",
     'braking': "The paddle's deceleration planned after a strike (m/s^2); the driver's edge_braking.",
@@ -130,26 +128,12 @@ _DESCRIPTIONS = {
     'max_shot_speed': 'The fastest a shot is asked to send the puck (m/s).',
     'guard_x': 'Where a waiting controller keeps the paddle along x (m, table frame).',
 }
-CONTROLLER_PARAMS: tuple[Param, ...] = (
-    Param(name='table', type=str, default='hockey/table.yaml',
-          description="The table file (the simulator's too); a relative path is looked up in the installed config directory."),
-    Param(name='urdf', type=str, default='hockey/humanoid.urdf',
-          description="The humanoid's model, the arm driver's: the controllers plan inside the same reach."),
-    Param(name='models', type=str, default='exact', choices=('exact', 'learned'),
-          description="The environment models the controllers plan with: the simulator's exact ones, or learned "
-                      "from the database's samples."),
-    Param(name='database', type=str, default='var/hockey/observed.db',
-          description='The primitive database whose model samples the learned models are made from.'),
-    *(Param(name=name, type=float, default=getattr(_DEFAULTS, name), low=-1.0 if name == 'guard_x' else 0.01,
-            high=0.0 if name == 'guard_x' else 10.0, description=description)
-      for name, description in _DESCRIPTIONS.items()),
-)
-"""The controllers' parameters, for the task binding and the agent's parameter file (``/**``)."""
+"""What each gain of :class:`ControllerParams` means, for the parameters the task binding declares."""
 
 
 def controller_params(values: Mapping[str, Any]) -> ControllerParams:
     """The controllers' gains among a node's (or a file's) values as ControllerParams; the rest keep their defaults."""
-    return ControllerParams(**{name: float(values[name]) for name in _DESCRIPTIONS if name in values})
+    return ControllerParams(**{name: float(values[name]) for name in DESCRIPTIONS if name in values})
 
 
 def controller_maker(table: Table, models: EnvironmentModels,
