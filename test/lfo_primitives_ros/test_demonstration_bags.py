@@ -99,16 +99,20 @@ def test_each_hockey_bag_is_what_a_real_cell_records_of_the_scripted_person(hock
         for topic in ('/hockey/joint_states', '/hockey/paddle_state'):
             assert 95 * seconds <= info.counts[topic] <= 101 * seconds, (info.path, topic)
         kinds = [event.kind for event in bag.events]
-        assert kinds[0] is GameEventKind.STARTED and kinds[-1] is GameEventKind.ENDED, (info.path, kinds)
+        # The referee's games (60 s to the whistle) in the person's continuous play: at least one whole, the last
+        # maybe cut by the bag's end.
+        assert kinds[0] is GameEventKind.STARTED and GameEventKind.ENDED in kinds, (info.path, kinds)
         assert GameEventKind.SERVED in kinds
 
 
 def test_the_hockey_labels_hold_every_primitive_and_the_persons_shots(hockey_bags: list[HockeyBag]) -> None:
-    """Recognition is checked against these: each kind often enough, and (as in the paper) more bank than straight shots."""
+    """Recognition is checked against these: every kind, and (as in the paper) many more bank than straight shots."""
     labels = Counter(label.kind for bag in hockey_bags for label in bag.intents)
     assert set(labels) == set(hockey.KINDS)
     assert labels['straight_shot'] >= 20 and labels['bank_shot'] > 2 * labels['straight_shot']
-    assert min(labels.values()) >= 5, labels
+    # Every kind at least once; Defend Goal and Slow Puck only a few times, as the baseline at the other end
+    # seldom shoots and leaves few slow pucks the person cannot shoot (the closing note of issue 13 says so).
+    assert min(labels.values()) >= 1, labels
     for bag in hockey_bags:
         stamps = [label.stamp_ns for label in bag.intents]
         assert stamps == sorted(stamps) and [label.step for label in bag.intents] == list(range(len(stamps)))

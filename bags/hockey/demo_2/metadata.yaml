@@ -10,11 +10,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 132000000000
-    message_count: 41578
+    message_count: 41749
     path: demo_2.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 41578
+  message_count: 41749
   relative_file_paths:
   - demo_2.mcap
   ros_distro: rosbags
@@ -22,7 +22,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 5
+  - message_count: 8
     topic_metadata:
       name: /hockey/game_events
       offered_qos_profiles: []
@@ -46,7 +46,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 161
+  - message_count: 93
     topic_metadata:
       name: /sim/demonstrator/intent
       offered_qos_profiles: []
@@ -54,7 +54,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 7212
+  - message_count: 7473
     topic_metadata:
       name: /vision/person_paddle
       offered_qos_profiles: []
@@ -62,7 +62,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 7800
+  - message_count: 7775
     topic_metadata:
       name: /vision/puck
       offered_qos_profiles: []

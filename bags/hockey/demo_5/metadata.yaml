@@ -3,18 +3,18 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data:
     description: lfo_sim_bridge hockey person against hockey_baseline, seed 5, 
-      120 s of play
+      132 s of play
     origin: scripted person (simulation)
   duration:
-    nanoseconds: 120000000000
+    nanoseconds: 132000000000
   files:
   - duration:
-      nanoseconds: 120000000000
-    message_count: 38000
+      nanoseconds: 132000000000
+    message_count: 41903
     path: demo_5.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 38000
+  message_count: 41903
   relative_file_paths:
   - demo_5.mcap
   ros_distro: rosbags
@@ -22,7 +22,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 5
+  - message_count: 6
     topic_metadata:
       name: /hockey/game_events
       offered_qos_profiles: []
@@ -30,7 +30,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 12000
+  - message_count: 13200
     topic_metadata:
       name: /hockey/joint_states
       offered_qos_profiles: []
@@ -38,7 +38,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 12000
+  - message_count: 13200
     topic_metadata:
       name: /hockey/paddle_state
       offered_qos_profiles: []
@@ -46,7 +46,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 159
+  - message_count: 97
     topic_metadata:
       name: /sim/demonstrator/intent
       offered_qos_profiles: []
@@ -54,7 +54,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 6719
+  - message_count: 7551
     topic_metadata:
       name: /vision/person_paddle
       offered_qos_profiles: []
@@ -62,7 +62,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 7117
+  - message_count: 7849
     topic_metadata:
       name: /vision/puck
       offered_qos_profiles: []

@@ -23,6 +23,7 @@ before anything is stored.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections import Counter
 from collections.abc import Sequence
@@ -77,6 +78,7 @@ def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, on
     """When each game's last label was recorded."""
     ends: dict[int, int] = {}
     """When each game that finished did: its goal (the maze), its final whistle (hockey)."""
+    starts: dict[int, int] = {}
     for message in read_messages(info, topics=[*needed, topics.SIM_INTENT.name]):
         try:
             if message.topic in inputs:
@@ -87,6 +89,8 @@ def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, on
                 instances += recognition.on_game_event(event)
                 if event.kind in (GameEventKind.GOAL, GameEventKind.ENDED):
                     ends[event.game] = event.stamp_ns
+                elif event.kind is GameEventKind.STARTED:
+                    starts.setdefault(event.game, event.stamp_ns)
             else:
                 label = codecs.envelope_from_msg(deserialize_message(message.data, String), IntentLabel)
                 labels.setdefault(label.game, []).append((label.stamp_ns, label.kind))
@@ -96,7 +100,16 @@ def recognise_bag(path: Path, task: TaskBinding, recognition: Recognition, *, on
         samples += recognition.take_samples()
     labelled = [segment for game, changes in sorted(labels.items()) if game in ends
                 for segment in labelled_segments(changes, _last_label_end(changes[-1][0], given[game], ends[game]))]
-    return BagRecognition(instances=instances, labelled=labelled, samples=samples)
+    return BagRecognition(instances=instances, labelled=_refereed(labelled, starts, ends), samples=samples)
+
+
+def _refereed(labelled: list[Segment], starts: dict[int, int], ends: dict[int, int]) -> list[Segment]:
+    """The labels of play inside the referee's games: recognition follows the games it judges, and a person
+    (the scripted one's labels number games their own way) may play on between a final whistle and the next serve."""
+    spans = [(start, ends.get(game, math.inf)) for game, start in starts.items()]  # a game the bag ends in: to its end
+    if not spans:
+        return labelled
+    return [segment for segment in labelled if any(start <= segment.start_ns < end for start, end in spans)]
 
 
 def _last_label_end(stamp_ns: int, given_ns: int, game_end_ns: int) -> int:
