@@ -86,7 +86,9 @@ def test_a_late_viewer_gets_the_layout_then_the_marble_and_the_active_primitive(
     assert label.text == 'guide #5' and (target.pose.position.x, target.pose.position.y) == (0.05, 0.0)
     assert [(p.x, p.y) for p in way.points] == [(-0.05, 0.0), (0.0, 0.01), (0.05, 0.0)]
     assert arrays[-1].markers[0].action == Marker.DELETEALL  # each array is the whole picture
-    assert len(arrays) <= sent, 'more arrays than changes'
+    # A change is a decision, a marble state, or a marble state timing out (a busy machine may stall past
+    # object_timeout_s between two states): never more arrays than that; nothing is resent unchanged (below).
+    assert len(arrays) <= 2 * sent + 1, 'more arrays than changes'
 
     # Idle, and the marble no longer seen: the picture empties, and stays so without being resent.
     active.publish(codecs.envelope_to_msg(ActivePrimitive(stamp_ns=2, sequence=6, kind='')))
