@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -31,7 +32,7 @@ from lfo_primitives_ros.framework.database import ModelSample
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
 __all__ = ['TASK_NAMES', 'GameReport', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing',
-           'TaskBinding', 'declare_task', 'load_task', 'task_param']
+           'TaskBinding', 'declare_task', 'load_task', 'reject_message', 'task_param']
 
 
 class Observations(Protocol):
@@ -176,6 +177,14 @@ class TaskBinding:
     make_report: Callable[[Mapping[str, Any]], GameReport]
     """The task's table of games (the maze: time, falls, stuck, cost; hockey: goals, shots, saves) from the
     node's values of ``report_params``; raises ParameterError."""
+
+
+def reject_message(node: Node, rejected: Counter[str], topic: str, error: Exception) -> None:
+    """Count a message of ``topic`` that does not decode, logging only the first: a stream of bad messages at
+    camera rate must not flood the log, and the count on ``rejected`` (a task's ``Observations``) tells how many."""
+    if not rejected[topic]:
+        node.get_logger().warn(f'ignoring malformed {topic} messages: {error} (logged once; counted)')
+    rejected[topic] += 1
 
 
 def _task_names() -> tuple[str, ...]:

@@ -21,7 +21,7 @@ from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import ObjectState
-from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
+from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding, reject_message
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
@@ -136,9 +136,7 @@ class HockeyObservations:
             if state.frame_id != frames.TABLE:
                 raise codecs.EncodingError(f"frame {state.frame_id!r} is not the table's ({frames.TABLE!r})")
         except codecs.EncodingError as error:
-            if not self.rejected[topic]:
-                self._node.get_logger().warn(f'ignoring malformed {topic} messages: {error} (logged once; counted)')
-            self.rejected[topic] += 1
+            reject_message(self._node, self.rejected, topic, error)
             return None
         return state
 

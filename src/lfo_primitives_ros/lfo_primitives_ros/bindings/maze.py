@@ -23,7 +23,7 @@ from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
 from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import BoardTilt
-from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding
+from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding, reject_message
 from lfo_primitives_ros.framework.games import GameTable
 from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
@@ -51,16 +51,11 @@ class MazeObservations:
         else:
             self._assembler.on_tilt(BoardTilt(stamp_ns=0, x=math.nan, y=math.nan))
 
-    def _reject(self, topic: str, error: Exception) -> None:
-        if not self.rejected[topic]:
-            self._node.get_logger().warn(f'ignoring malformed {topic} messages: {error} (logged once; counted)')
-        self.rejected[topic] += 1
-
     def _tilt(self, msg: JointState) -> None:
         try:
             tilt = codecs.board_tilt_from_msg(msg)
         except codecs.EncodingError as error:
-            self._reject(topics.MAZE_JOINT_STATES.name, error)
+            reject_message(self._node, self.rejected, topics.MAZE_JOINT_STATES.name, error)
             return
         self._assembler.on_tilt(tilt)
 
@@ -68,7 +63,7 @@ class MazeObservations:
         try:
             marble = codecs.object_state_from_msg(msg)
         except codecs.EncodingError as error:
-            self._reject(MARBLE.name, error)
+            reject_message(self._node, self.rejected, MARBLE.name, error)
             return
         obs = self._assembler.observe(marble)
         if obs is not None:
