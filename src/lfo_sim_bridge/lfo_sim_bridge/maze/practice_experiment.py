@@ -25,9 +25,7 @@ import csv
 import dataclasses
 import multiprocessing
 import os
-import shutil
 import sys
-import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -47,6 +45,7 @@ from lfo_primitives_ros.framework.games import GameRecord, GameTally
 from lfo_primitives_ros.framework.practice import Learner, ValueSelector
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
+from lfo_sim_bridge.harness import Progress, fresh_copy
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.physics import MarbleParams
 from lfo_sim_bridge.maze.play import maze_agent, play_agent
@@ -91,28 +90,6 @@ def demonstration_records(bags: Sequence[Path]) -> list[GameRecord]:
             raise BagError(f'{bag} holds no finished game')
         records.append(tally.records[0])
     return records
-
-
-class Progress:
-    """One line, redrawn as games end: how far, simulated and wall time, and the speed-up."""
-
-    def __init__(self, total: int, out: TextIO) -> None:
-        self.total, self.out = total, out
-        self.done, self.simulated_s = 0, 0.0
-        self.started = time.perf_counter()
-        self._interactive = out.isatty()
-
-    def advance(self, label: str, simulated_s: float) -> None:
-        self.done += 1
-        self.simulated_s += simulated_s
-        wall = time.perf_counter() - self.started
-        filled = round(30 * self.done / self.total)
-        line = (f'[{"#" * filled}{"." * (30 - filled)}] {self.done}/{self.total} games  {label:<28}'
-                f' {self.simulated_s:6.0f} s simulated in {wall:5.1f} s ({self.simulated_s / wall:4.0f}x)')
-        if self._interactive:
-            print('\r' + line, end='' if self.done < self.total else '\n', file=self.out, flush=True)
-        elif self.done % 10 == 0 or self.done == self.total:
-            print(line, file=self.out, flush=True)
 
 
 class Session:
@@ -179,7 +156,7 @@ def play_job(job: Job, report: Callable[[str, float], None]) -> list[GameRow]:
     with PrimitiveDatabase(job.database, task='maze') as observed:
         points = observed.snapshot()
     agent = maze_agent(points, layout, job.agent_file, practising=job.learn_into is not None)
-    database = _fresh_copy(job.database, job.learn_into) if job.learn_into is not None else None
+    database = fresh_copy(job.database, job.learn_into, task='maze') if job.learn_into is not None else None
     session = Session(agent, layout, job.cell, database)
     rows = []
     try:
@@ -270,14 +247,6 @@ def _summary(demos: Sequence[GameRecord], fig6: dict[str, Sequence[GameRow]], pr
                          f' {sum(r.stuck for r in rows):6d} {np.mean([r.time_s for r in rows]):14.2f}'
                          f' {np.mean([r.cost_s for r in rows]):14.2f}')
     return '\n'.join(lines)
-
-
-def _fresh_copy(source: Path, target: Path) -> PrimitiveDatabase:
-    """A copy of the observed database to learn into (the observed file itself is never written)."""
-    for suffix in ('', '-wal', '-shm'):
-        Path(f'{target}{suffix}').unlink(missing_ok=True)
-    shutil.copyfile(source, target)
-    return PrimitiveDatabase(target, task='maze')
 
 
 def run(*, database: Path, out_dir: Path, layout: Path, agent_file: Path, demos: Sequence[GameRecord], trials: int,
