@@ -1,46 +1,19 @@
-"""The hockey agent in one process: shots taken in the simulated cell, and the harness playing a short seeded game."""
+"""The hockey agent in one process: the harness playing a short seeded game."""
 
 from __future__ import annotations
 
-import statistics
 from pathlib import Path
 
 import pytest
 
 from lfo_msgs_py.values import PrimitiveInstance
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
-from lfo_primitives_ros.hockey.controllers import ControllerParams, HockeyController
-from lfo_primitives_ros.hockey.models import ExactModels
 from lfo_primitives_ros.hockey.table import load_table
-from lfo_sim_bridge.hockey.experiment import drills, driver_reach, main, shot_drill
+from lfo_sim_bridge.hockey.experiment import main
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'hockey'
 TABLE = load_table(CONFIG / 'table.yaml')
 URDF = CONFIG / 'humanoid.urdf'
-
-
-def take(plant: str, count: int, kind: str) -> list:
-    shots = []
-    for drill in [d for d in drills(count, seed=5) if d.kind == kind]:
-        controller = HockeyController(kind, TABLE, ExactModels(TABLE), driver_reach(URDF), ControllerParams())
-        shots.append(shot_drill(drill, controller, table=TABLE, urdf=URDF, plant=plant))
-    return shots
-
-
-def test_straight_shots_at_pucks_at_rest_cross_the_goal_line_near_their_targets() -> None:
-    """Exact models, the table's noise, the driver's shaping on the kinematic plant: a few centimetres off."""
-    shots = take('kinematic', 3, 'straight_shot')
-    assert all(shot is not None and shot.error_m is not None for shot in shots), shots
-    errors = [abs(shot.error_m) for shot in shots]
-    assert statistics.fmean(errors) < 0.06 and max(errors) < 0.08, shots
-    assert sum(shot.on_target for shot in shots) >= 2, shots
-
-
-def test_a_straight_shot_through_the_real_arm_driver_goes_where_it_was_aimed() -> None:
-    """The same shot with the humanoid's arm through the real driver (IK, servos, the arm's mass)."""
-    (shot,) = take('arm', 1, 'straight_shot')
-    assert shot is not None and shot.error_m is not None, shot
-    assert abs(shot.error_m) < 0.1, shot
 
 
 @pytest.fixture

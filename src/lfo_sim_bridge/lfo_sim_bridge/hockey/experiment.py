@@ -33,30 +33,25 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-import numpy as np
-
 from lfo_msgs_py.config import resolve_config_path
-from lfo_msgs_py.values import GameEvent, GameEventKind, PaddlePoint, PaddleTrajectory
+from lfo_msgs_py.values import PaddlePoint, PaddleTrajectory
 from lfo_primitives_ros.framework.agent import Agent, agent_from_parameters
 from lfo_primitives_ros.framework.database import DatabaseError, PointSet, PrimitiveDatabase
 from lfo_primitives_ros.framework.selection import SelectionError
-from lfo_primitives_ros.framework.stepping import AgentLoop, Controller
+from lfo_primitives_ros.framework.stepping import AgentLoop
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
 from lfo_primitives_ros.hockey.controllers import controller_maker
 from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 from lfo_primitives_ros.hockey.task import KINDS, SHOT_KINDS, Observation
-from lfo_sim_bridge.hockey.cell import CellParams
-from lfo_sim_bridge.hockey.in_process import InProcessHockey, KinematicHockey, arm_model
+from lfo_sim_bridge.hockey.drills import PLANTS, Drill, drill_shots, drills, shot_drill
+from lfo_sim_bridge.hockey.in_process import arm_model
 from lfo_sim_bridge.hockey.play import GameResult, PlayParams, RobotPlayer, play_game
-from lfo_sim_bridge.hockey.rules import ROBOT, RulesParams
-from lfo_sim_bridge.hockey.tally import RobotShot, tally_robot
+from lfo_sim_bridge.hockey.tally import RobotShot
 
-__all__ = ['Accuracy', 'AgentRobot', 'Drill', 'drills', 'hockey_agent', 'main', 'play_games', 'shot_accuracy', 'shot_drill']
-
-PLANTS = {'arm': InProcessHockey, 'kinematic': KinematicHockey}
-
+__all__ = ['Accuracy', 'AgentRobot', 'Drill', 'drill_shots', 'drills', 'hockey_agent', 'main', 'play_games', 'shot_accuracy',
+           'shot_drill']
 
 class AgentRobot:
     """The agent's loop (selector, executive, controllers) as a robot player: one observation per sighting.
@@ -112,78 +107,6 @@ def hockey_agent(points: PointSet, table: Table, path: Path, models: Environment
     """The hockey agent its parameter file describes, planning with ``models`` inside the driver's reach."""
     maker = controller_maker(table, models, driver_reach(urdf))
     return agent_from_parameters(points, path, kinds=KINDS, make_controller=maker)
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class Drill:
-    """One shot taken alone: the puck put down at rest, the person's mallet out of the way, one controller."""
-
-    kind: str
-    sub_goal: dict[str, float]
-    puck: tuple[float, float]
-    seed: int
-
-
-_PADDLE_AT_REST = (-0.75, -0.1)
-"""Where the paddle is at the arm's rest posture (m): a drill's puck is put down clear of it."""
-
-
-def drills(count: int, *, seed: int) -> list[Drill]:
-    """``count`` straight and ``count`` bank shots at pucks at rest in the reach, at targets across the goal mouth."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for i in range(count):
-        for kind in SHOT_KINDS:
-            puck = (-0.75, -0.1)
-            while math.dist(puck, _PADDLE_AT_REST) < 0.12:  # not on the paddle at rest
-                puck = (float(rng.uniform(-0.72, -0.62)), float(rng.uniform(-0.25, 0.05)))
-            goal = {'target_y': float(rng.uniform(-0.08, 0.08)), 'speed': float(rng.uniform(1.4, 2.0))}
-            if kind == 'bank_shot':
-                side = 1 if i % 2 else -1
-                goal |= {'rim_x': 0.0, 'rim_y': side * 0.48}
-            out.append(Drill(kind=kind, sub_goal=goal, puck=puck, seed=seed + 1000 * i + len(out)))
-    return out
-
-
-def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str | Path, plant: str = 'kinematic',
-               timeout_s: float = 6.0) -> RobotShot | None:
-    """Take one drill's shot in the simulated cell; the shot as tallied (None if the controller never struck).
-
-    The robot serves (the puck at rest in front of its goal), the puck is moved to the drill's place, the
-    person's mallet rests in a corner at their end, out of the shots' way, and from 0.6 s on the controller is stepped at
-    every camera frame from the true puck until it ends; the puck is then followed to the person's end.
-    """
-    cell = CellParams(person_plays=False, keep_contacts=True, rules=RulesParams(first_server=ROBOT))
-    hockey = PLANTS[plant](table, urdf, seed=drill.seed, cell=cell)
-    hockey.cell.physics.set_person_paddle_target(table.length / 2 - 0.1, table.width / 2 - 0.12)  # a corner at their end
-    events: list[GameEvent] = []
-    began = False
-    ended_s: float | None = None
-    while hockey.time_s < timeout_s:
-        happened, snapshot = hockey.step()
-        events.extend(happened)
-        if any(e.kind is GameEventKind.SERVED for e in happened) and not began:
-            hockey.cell.physics.place_puck(*drill.puck)
-        if any(e.kind in (GameEventKind.GOAL, GameEventKind.OFF_TABLE) for e in happened) or \
-                (ended_s is not None and hockey.time_s > ended_s + 2.5):
-            break
-        if snapshot is None or snapshot.puck is None or hockey.time_s < 0.6 or ended_s is not None:
-            continue
-        px, py = hockey.paddle()
-        p = snapshot.puck
-        obs = Observation(stamp_ns=round(hockey.time_s * 1e9), puck_x=p.x, puck_y=p.y, puck_vx=p.vx, puck_vy=p.vy,
-                          paddle_x=px, paddle_y=py)
-        if not began:
-            controller.begin(obs, drill.sub_goal)
-            began = True
-        command, result, _ = controller.step(obs)
-        if isinstance(command, PaddleTrajectory):
-            hockey.command(command.points)
-        if result is not None:
-            ended_s = hockey.time_s
-    tally = tally_robot(table, hockey.cell.record.contacts, events,
-                        kind_at=lambda _: (drill.kind, drill.sub_goal['target_y']))
-    return tally.shots[0] if tally.shots else None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -291,16 +214,6 @@ def play_games(setup: _Setup, players: Sequence[str], *, games: int, seed: int, 
 
 def _difference(results: Sequence[GameResult]) -> int:
     return sum(r.score['robot'] - r.score['person'] for r in results)
-
-
-def drill_shots(agent: Agent, count: int, *, seed: int, table: Table, urdf: str | Path, plant: str) -> list[RobotShot]:
-    """The agent's shot controllers taking the same seeded drills; a shot that was never struck counts as one."""
-    shots = []
-    for drill in drills(count, seed=seed):
-        shot = shot_drill(drill, agent.loop.controllers[drill.kind], table=table, urdf=urdf, plant=plant)
-        shots.append(shot or RobotShot(time_s=0.0, kind=drill.kind, target_y=drill.sub_goal['target_y'], crossed_y=None,
-                                       outcome='not struck', speed=0.0))
-    return shots
 
 
 def _print_accuracy(title: str, runs: dict[str, list[RobotShot]], out: TextIO) -> None:
