@@ -21,14 +21,11 @@ from lfo_primitives_ros.framework.stepping import Controller
 from lfo_primitives_ros.hockey.table import Table
 from lfo_primitives_ros.hockey.task import SHOT_KINDS, Observation
 from lfo_sim_bridge.hockey.cell import CellParams, Snapshot
-from lfo_sim_bridge.hockey.in_process import InProcessHockey, KinematicHockey
+from lfo_sim_bridge.hockey.in_process import PLANTS
 from lfo_sim_bridge.hockey.rules import ROBOT, RulesParams
 from lfo_sim_bridge.hockey.tally import RobotShot, tally_robot
 
-__all__ = ['PLANTS', 'Drill', 'drill_shots', 'drills', 'shot_drill']
-
-PLANTS = {'arm': InProcessHockey, 'kinematic': KinematicHockey}
-
+__all__ = ['Drill', 'drill_shots', 'drills', 'shot_drill']
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Drill:

@@ -45,8 +45,8 @@ from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, Lea
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 from lfo_primitives_ros.hockey.task import KINDS, SHOT_KINDS, Observation
-from lfo_sim_bridge.hockey.drills import PLANTS, Drill, drill_shots, drills, shot_drill
-from lfo_sim_bridge.hockey.in_process import arm_model
+from lfo_sim_bridge.hockey.drills import Drill, drill_shots, drills, shot_drill
+from lfo_sim_bridge.hockey.in_process import PLANTS, arm_model
 from lfo_sim_bridge.hockey.play import GameResult, PlayParams, RobotPlayer, play_game
 from lfo_sim_bridge.hockey.tally import RobotShot
 

@@ -36,7 +36,7 @@ from lfo_primitives_ros.hockey.table import Table
 from lfo_sim_bridge.device_link import MemoryPeer
 from lfo_sim_bridge.hockey.cell import CellParams, SimulatedHockeyCell, Snapshot
 
-__all__ = ['InProcessHockey', 'KinematicArm', 'KinematicHockey', 'arm_model']
+__all__ = ['PLANTS', 'InProcessHockey', 'KinematicArm', 'KinematicHockey', 'arm_model', 'capacity_map']
 
 
 @functools.cache
@@ -95,12 +95,16 @@ class InProcessHockey:
 
 
 class KinematicArm(ArmDriverCore):
-    """The arm driver's paddle reference without the arm: commands taken and shaped as the driver does, no joints."""
+    """The arm driver's paddle reference without the arm: commands taken and shaped as the driver does, no joints.
+
+    ``capacity`` is :func:`capacity_map` of the same model and parameters (computed once per process, as the
+    reach is: 0.15 s, more than a drill's whole simulation).
+    """
 
     def __init__(self, humanoid: Humanoid, params: ArmDriverParams, kinematics: ArmKinematics,
-                 reachability: Reachability) -> None:
+                 reachability: Reachability, capacity: list[list[float]]) -> None:
         super().__init__(humanoid, params, kinematics=kinematics, reachability=reachability)
-        self._capacity: list[list[float]] = _capacity_map(self).tolist()
+        self._capacity = capacity
 
     def start(self, x: float, y: float) -> None:
         """At rest at (x, y), following commands (the real arm after enabling)."""
@@ -124,15 +128,18 @@ class KinematicArm(ArmDriverCore):
         return self._capacity[i][j]
 
 
-def _capacity_map(arm: ArmDriverCore) -> np.ndarray:
+@functools.cache
+def capacity_map(urdf: str, params: ArmDriverParams) -> list[list[float]]:
     """The paddle acceleration the arm has at each node of the reach grid (its mapped posture), the nearest
-    reached node's where it was not reached."""
-    r = arm.workspace.reachability
+    reached node's where it was not reached: [i][j] as the grid's (xs[i], ys[j])."""
+    humanoid, kinematics, reachability = arm_model(urdf, params)
+    arm = ArmDriverCore(humanoid, params, kinematics=kinematics, reachability=reachability)
+    r = reachability
     reached = np.argwhere(r.reached)
     values = np.array([arm._paddle_acceleration(r.postures[i, j]) for i, j in reached])
     grid = np.indices(r.reached.shape).reshape(2, -1).T
     nearest = np.argmin(((grid[:, None, :] - reached[None, :, :]) ** 2).sum(axis=2), axis=1)
-    return values[nearest].reshape(r.reached.shape)
+    return values[nearest].reshape(r.reached.shape).tolist()
 
 
 class KinematicHockey:
@@ -143,7 +150,7 @@ class KinematicHockey:
         driver = driver or ArmDriverParams()
         humanoid, kinematics, reachability = arm_model(str(urdf), driver)
         self.cell = SimulatedHockeyCell(table, None, None, camera=None, params=cell, seed=seed)
-        self.core = KinematicArm(humanoid, driver, kinematics, reachability)
+        self.core = KinematicArm(humanoid, driver, kinematics, reachability, capacity_map(str(urdf), driver))
         _, rest = kinematics.paddle_pose(kinematics.rest)
         self.core.start(float(rest[0]), float(rest[1]))
         self.cell.physics.place_robot_paddle(*self.core.reference.tolist())
@@ -171,3 +178,7 @@ class KinematicHockey:
     @property
     def clamped(self) -> int:
         return self.core.clamped_targets
+
+
+PLANTS: dict[str, type[InProcessHockey] | type[KinematicHockey]] = {'arm': InProcessHockey, 'kinematic': KinematicHockey}
+"""The robot's paddle in one process, by name: the humanoid's arm through the real driver, or the kinematic stand-in."""

@@ -38,7 +38,7 @@ from lfo_primitives_ros.hockey.baseline import BaselineParams, BaselinePlayer
 from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel
 from lfo_primitives_ros.hockey.table import Table, load_table
 from lfo_sim_bridge.hockey.cell import CellParams
-from lfo_sim_bridge.hockey.in_process import InProcessHockey, KinematicHockey, arm_model
+from lfo_sim_bridge.hockey.in_process import PLANTS, arm_model
 from lfo_sim_bridge.hockey.rules import PERSON, ROBOT
 from lfo_sim_bridge.hockey.tally import RobotTally, tally_robot
 
@@ -146,7 +146,7 @@ def play_game(seed: int, params: PlayParams | None = None, *, table: Table | Non
     table = table or load_table(resolve_config_path('hockey/table.yaml'))
     urdf = str(urdf or resolve_config_path('hockey/humanoid.urdf'))
     cell_params = replace(p.cell, keep_contacts=True) if p.tally else p.cell
-    plant = {'arm': InProcessHockey, 'kinematic': KinematicHockey}[p.plant]
+    plant = PLANTS[p.plant]
     hockey = plant(table, urdf, seed=seed, cell=cell_params, driver=p.driver)
     cell = hockey.cell
     player = robot or baseline_robot(table, p.baseline)
