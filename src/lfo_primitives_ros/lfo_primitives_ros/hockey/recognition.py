@@ -40,7 +40,8 @@ from lfo_primitives_ros.framework.database import ModelSample
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.table import Table
 
-__all__ = ['HockeyRecognizer', 'Impact', 'ImpactFinder', 'RecognitionParams']
+__all__ = ['END_RIM', 'PERSON_PADDLE', 'ROBOT_PADDLE', 'SIDE_RIM', 'HockeyRecognizer', 'Impact', 'ImpactFinder',
+           'RecognitionParams']
 
 _CLOCK_RESTARTED_NS = 5_000_000_000
 """An input this far behind the inputs used is on a clock that started again, not late."""
@@ -195,6 +196,12 @@ class ImpactFinder:
         """Runs that ended, for free-motion samples (taken by the recogniser)."""
 
     @property
+    def open_since_s(self) -> float:
+        """The first sighting of the runs not yet ended (inf if none): the free motion before it is all in ``free_runs``."""
+        first = self._before or self.run
+        return first[0].t if first else math.inf
+
+    @property
     def horizon_s(self) -> float:
         """Every impact before this time has been found."""
         if self._before is not None:
@@ -331,7 +338,8 @@ class HockeyRecognizer:
         self._finder = ImpactFinder(table, self.params, self._person, self._robot)
         self._side = _Side()
         self._queue: deque[_Open] = deque()
-        self._samples: list[ModelSample] = []
+        self._samples: list[tuple[str, ModelSample]] = []
+        """Each sample with the obstacle it came from (``''`` for free motion)."""
         self._last_puck: _Point | None = None
         self._events: list[tuple[float, Impact | str, tuple[float, float, float, float] | None]] = []
         """Impacts and centre-line crossings (``enter``, ``leave``, with the puck then) not yet acted on."""
@@ -356,8 +364,38 @@ class HockeyRecognizer:
 
     def take_samples(self) -> list[ModelSample]:
         """The environment-model samples found since the last call."""
+        return [sample for _, sample in self._take()]
+
+    def take_attributed_samples(self) -> list[tuple[str, ModelSample]]:
+        """The samples found since the last call, each with the obstacle it came from: ``person_paddle``,
+        ``robot_paddle``, ``side_rim``, or ``''`` for free motion; with the free motion of every run that ended.
+
+        Learning from one player's impacts needs to know whose they were, and when all of a stretch of the
+        puck's path is in: every sample before :attr:`settled_s` has been given once this returns.
+        """
+        for run in self._finder.free_runs:
+            self._free_motion(run)
+        self._finder.free_runs.clear()
+        return self._take()
+
+    def _take(self) -> list[tuple[str, ModelSample]]:
         samples, self._samples = self._samples, []
         return samples
+
+    @property
+    def settled_s(self) -> float:
+        """Every sample of the puck's path before this moment (s) is found: its runs have ended."""
+        pending = self._pending.t if self._pending is not None else math.inf
+        return min(self._finder.open_since_s, pending, self._used_ns / 1e9)
+
+    def finish(self) -> list[PrimitiveInstance]:
+        """The end of the stream: every input held is used, and what is being measured is dated from what was seen."""
+        found = self._use(math.inf)
+        if self._pending is not None:
+            found += self._flush(round(self._pending.t * 1e9) + 1)
+        if self._playing:
+            self._catch_up()
+        return found + self._release()
 
     # -- inputs ------------------------------------------------------------------------------------
     # Inputs come on separate topics, and a referee's events up to 0.3 s after what they judge: each is held
@@ -706,8 +744,9 @@ class HockeyRecognizer:
 
         def add(model: str, inputs: tuple[float, ...], outputs: tuple[float, ...]) -> None:
             if all(map(math.isfinite, (*inputs, *outputs))):
-                self._samples.append(ModelSample(model=model, inputs=inputs, outputs=outputs, source=self.source,
-                                                 game=self._game, stamp_ns=stamp_ns))
+                sample = ModelSample(model=model, inputs=inputs, outputs=outputs, source=self.source, game=self._game,
+                                     stamp_ns=stamp_ns)
+                self._samples.append((impact.obstacle, sample))
 
         (vx_in, vy_in), (vx_out, vy_out) = impact.velocity_in, impact.velocity_out
         if impact.obstacle in (PERSON_PADDLE, ROBOT_PADDLE) and impact.paddle is not None:
@@ -747,5 +786,5 @@ class HockeyRecognizer:
                 continue
             along = xy @ (velocity / speed)
             c2, c1, _ = np.polyfit(t, along, 2)
-            self._samples.append(ModelSample(model='free_motion', inputs=(float(c1),), outputs=(float(-2.0 * c2),),
-                                             source=self.source, game=self._game, stamp_ns=round(t0 * 1e9)))
+            self._samples.append(('', ModelSample(model='free_motion', inputs=(float(c1),), outputs=(float(-2.0 * c2),),
+                                                  source=self.source, game=self._game, stamp_ns=round(t0 * 1e9))))
