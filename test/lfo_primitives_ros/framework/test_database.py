@@ -106,6 +106,10 @@ def test_model_samples_come_back_as_arrays_per_model(tmp_path: Path) -> None:
                                     stamp_ns=5), sample(3, origin='practice')])
         rims, free = db.samples('rim_impact'), db.samples('free_motion')
         assert db.sample_counts() == {'rim_impact': 4, 'free_motion': 1}
+        assert db.sample_counts(origin='observed') == {'rim_impact': 3, 'free_motion': 1}
+        assert db.sample_counts(origin='practice') == {'rim_impact': 1}
+        with pytest.raises(ValueError, match="origin 'dreamt' is not one of observed, practice"):
+            db.sample_counts(origin='dreamt')
         assert db.samples('paddle_impact').inputs.shape == (0, 0)
     assert rims.inputs.shape == (4, 2) and rims.outputs.shape == (4, 2)
     assert rims.inputs[2] == pytest.approx([3.0, 0.2]) and rims.outputs[3] == pytest.approx([2.4, -0.3])

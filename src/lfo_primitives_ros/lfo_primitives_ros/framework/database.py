@@ -320,9 +320,16 @@ class PrimitiveDatabase:
             return np.frombuffer(b''.join(row[column] for row in rows), dtype='<f8').reshape(len(rows), -1).astype(float)
         return ModelData(inputs=matrix(0), outputs=matrix(1), origins=tuple(row[2] for row in rows), revision=revision)
 
-    def sample_counts(self) -> dict[str, int]:
-        """How many samples each model has."""
-        return {row[0]: int(row[1]) for row in self._db.execute('SELECT model, COUNT(*) FROM samples GROUP BY model')}
+    def sample_counts(self, *, origin: str | None = None) -> dict[str, int]:
+        """How many samples each model has, or only those of ``origin``: what the models know from whom (a model
+        without samples of that origin is left out). ValueError for an origin that is not one of ``ORIGINS``."""
+        if origin is None:
+            rows = self._db.execute('SELECT model, COUNT(*) FROM samples GROUP BY model')
+        elif origin in ORIGINS:
+            rows = self._db.execute('SELECT model, COUNT(*) FROM samples WHERE origin = ? GROUP BY model', (origin,))
+        else:
+            raise ValueError(f'sample origin {origin!r} is not one of {", ".join(ORIGINS)}')
+        return {row[0]: int(row[1]) for row in rows}
 
     def sources(self, *, origin: str) -> list[str]:
         """Where the points of ``origin`` came from (bag paths, ``live``), in the order first stored."""
