@@ -24,6 +24,7 @@ setup(
             'maze_experiment = lfo_sim_bridge.maze.experiment:main',
             'hockey_experiment = lfo_sim_bridge.hockey.experiment:main',
             'maze_practice = lfo_sim_bridge.maze.practice_experiment:main',
+            'hockey_practice = lfo_sim_bridge.hockey.practice_experiment:main',
             'maze_referee_agreement = lfo_sim_bridge.maze.referee_agreement:main',
         ],
     },

@@ -50,8 +50,8 @@ from lfo_sim_bridge.hockey.in_process import PLANTS, arm_model
 from lfo_sim_bridge.hockey.play import GameResult, PlayParams, RobotPlayer, play_game
 from lfo_sim_bridge.hockey.tally import RobotShot
 
-__all__ = ['Accuracy', 'AgentRobot', 'Drill', 'drill_shots', 'drills', 'hockey_agent', 'main', 'play_games', 'shot_accuracy',
-           'shot_drill']
+__all__ = ['Accuracy', 'AgentRobot', 'Drill', 'Setup', 'drill_shots', 'drills', 'hockey_agent', 'main', 'play_games',
+           'shot_accuracy', 'shot_drill']
 
 class AgentRobot:
     """The agent's loop (selector, executive, controllers) as a robot player: one observation per sighting.
@@ -155,7 +155,7 @@ def _row(label: str, seed: str, results: Sequence[GameResult]) -> str:
 
 
 @dataclass(frozen=True, kw_only=True)
-class _Setup:
+class Setup:
     """What a worker process needs to build the players and play a game (the agent itself does not pickle)."""
 
     database: Path
@@ -165,20 +165,21 @@ class _Setup:
     params: PlayParams
 
 
-_AGENTS: dict[str, Agent] = {}
-"""The agents of this process, by models: built once per worker."""
+_AGENTS: dict[tuple[Path, str], Agent] = {}
+"""The agents of this process, by database and models: built once per worker."""
 
 
-def _agent(setup: _Setup, models: str) -> Agent:
-    if models not in _AGENTS:
+def _agent(setup: Setup, models: str) -> Agent:
+    key = (setup.database, models)
+    if key not in _AGENTS:
         with PrimitiveDatabase(setup.database, task='hockey') as database:
             points = database.snapshot()
             made = LearnedModels.from_database(database) if models == 'learned' else ExactModels(setup.table)
-        _AGENTS[models] = hockey_agent(points, setup.table, setup.agent_file, made, setup.urdf)
-    return _AGENTS[models]
+        _AGENTS[key] = hockey_agent(points, setup.table, setup.agent_file, made, setup.urdf)
+    return _AGENTS[key]
 
 
-def _play(setup: _Setup, player: str, seed: int) -> GameResult:
+def _play(setup: Setup, player: str, seed: int) -> GameResult:
     """One game: ``player`` is ``baseline`` or the agent's models (``learned``, ``exact``)."""
     robot: RobotPlayer | None = None
     if player != 'baseline':
@@ -188,7 +189,7 @@ def _play(setup: _Setup, player: str, seed: int) -> GameResult:
     return play_game(seed, setup.params, table=setup.table, urdf=setup.urdf, robot=robot)
 
 
-def play_games(setup: _Setup, players: Sequence[str], *, games: int, seed: int, jobs: int,
+def play_games(setup: Setup, players: Sequence[str], *, games: int, seed: int, jobs: int,
                out: TextIO) -> dict[str, list[GameResult]]:
     """``games`` seeded games of each player, over ``jobs`` processes; a table per player, a row per game."""
     work = [(player, seed + i) for player in players for i in range(games)]
@@ -253,7 +254,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     players = ['learned', 'exact'] if args.models == 'both' else [args.models]
     try:
         table = load_table(resolve_config_path(args.table))
-        setup = _Setup(database=args.database, agent_file=resolve_config_path(args.agent), table=table,
+        setup = Setup(database=args.database, agent_file=resolve_config_path(args.agent), table=table,
                        urdf=resolve_config_path(args.urdf),
                        params=PlayParams(duration_s=args.game_s, tally=True, plant=args.plant))
         agents = {name: _agent(setup, name) for name in players}  # a bad file is found here, before any game
