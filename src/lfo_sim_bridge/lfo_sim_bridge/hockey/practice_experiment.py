@@ -296,7 +296,7 @@ def _plot(path: Path, rows: Sequence[ShotRow], kinds: Sequence[str], observed: i
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    figure, axes = plt.subplots(len(kinds), 1, figsize=(9, 3.6 * len(kinds)), dpi=120, squeeze=False)
+    figure, axes = plt.subplots(len(kinds), 1, figsize=(9, 4.4 * len(kinds)), dpi=120, squeeze=False)
     for ax, kind in zip(axes[:, 0], kinds, strict=True):
         for line, style, label in (('learned', '-', 'agent: observed models, then practising, then practised'),
                                    ('exact', ':', "agent with the simulator's exact models (noise floor)")):
@@ -312,7 +312,7 @@ def _plot(path: Path, rows: Sequence[ShotRow], kinds: Sequence[str], observed: i
         ax.set_ylabel('|error| at the goal line (cm),\nrunning average of 5')
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc='upper right')
+        ax.legend(fontsize=7, loc='upper center', bbox_to_anchor=(0.5, -0.22), ncols=2, frameon=False)
     figure.tight_layout()
     figure.savefig(path)
     plt.close(figure)
