@@ -1,4 +1,4 @@
-"""Speed of the hockey shot drills in one process (one core): drills per second and simulated seconds per wall second.
+"""Speed of the hockey shot drills in one process (one core): drills per second and simulated seconds per second.
 
     source scripts/env.sh && python benchmarks/hockey_drills.py [--drills 10] [--seed 0] [--models exact] [--profile 15]
 
@@ -6,8 +6,9 @@ The agent of ``config/hockey/agent.yaml`` (its shot controllers, with the simula
 or those learned from ``--database``) takes ``--drills`` straight and as many bank shots of
 :func:`~lfo_sim_bridge.hockey.drills.drills` on the kinematic plant, as the practice harness takes its
 thousands. The first drill pays what a process computes once (the arm's model and reach); it is timed
-apart. Then every drill's wall time and simulated time (from t = 0 to the last camera frame) give drills
-per second and simulated seconds per wall second; each kind's mean and median absolute error on the
+apart. Then every drill's time and simulated time (from t = 0 to the last camera frame) give drills
+per second and simulated seconds per second of this process's CPU time (one core: the wall time beside it
+depends on what else the machine runs); each kind's mean and median absolute error on the
 person's goal line say whether a change of speed changed the shots. ``--profile N``: the drills again under
 cProfile, its N most costly functions by own time and by cumulative time.
 """
@@ -43,16 +44,16 @@ def agent(database: Path, models: str) -> Agent:
     return hockey_agent(points, TABLE, CONFIG / 'agent.yaml', made, URDF)
 
 
-def take(agent: Agent, drill: Drill) -> tuple[RobotShot | None, float, float]:
-    """One drill: its shot, wall seconds, simulated seconds."""
+def take(agent: Agent, drill: Drill) -> tuple[RobotShot | None, float, float, float]:
+    """One drill: its shot, CPU seconds of this process, wall seconds, simulated seconds."""
     last: list[float] = [0.0]
 
     def observe(snapshot: Snapshot) -> None:
         last[0] = snapshot.time_s
 
-    start = time.perf_counter()
+    cpu, wall = time.process_time(), time.perf_counter()
     shot = shot_drill(drill, agent.loop.controllers[drill.kind], table=TABLE, urdf=URDF, observer=observe)
-    return shot, time.perf_counter() - start, last[0]
+    return shot, time.process_time() - cpu, time.perf_counter() - wall, last[0]
 
 
 def main() -> None:
@@ -70,17 +71,17 @@ def main() -> None:
     first = take(the_agent, taken[0])
     print(f'first drill, with what a process computes once: {time.perf_counter() - start:.2f} s wall')
     runs = [first] + [take(the_agent, drill) for drill in taken[1:]]
-    walls, simulated = [r[1] for r in runs[1:]], [r[2] for r in runs[1:]]
-    if walls:
-        print(f'{len(walls)} drills after it: {sum(walls):.2f} s wall, {sum(simulated):.1f} s simulated; per drill: '
-              f'median {statistics.median(walls) * 1e3:.1f} ms wall, {statistics.fmean(simulated):.2f} s simulated; '
-              f'{len(walls) / sum(walls):.1f} drills/s, {sum(simulated) / sum(walls):.1f}x real time (one core)')
+    cpus, walls, simulated = ([r[i] for r in runs[1:]] for i in (1, 2, 3))
+    if cpus:
+        print(f'{len(cpus)} drills after it: {sum(cpus):.2f} s CPU ({sum(walls):.2f} s wall), {sum(simulated):.1f} s '
+              f'simulated; per drill: median {statistics.median(cpus) * 1e3:.1f} ms CPU, {statistics.fmean(simulated):.2f} s '
+              f'simulated; per core: {len(cpus) / sum(cpus):.1f} drills/s, {sum(simulated) / sum(cpus):.1f}x real time')
     shots = [r[0] for r in runs]
     if args.each:
-        for drill, (shot, wall, sim) in zip(taken, runs, strict=True):
+        for drill, (shot, cpu, _, sim) in zip(taken, runs, strict=True):
             error = 'not struck' if shot is None else 'no crossing' if shot.error_m is None else f'{shot.error_m * 100:+.2f} cm'
             print(f'  seed {drill.seed:>6} {drill.kind:>14} target {drill.sub_goal["target_y"]:+.3f} m: {error:>11} '
-                  f'({shot.outcome if shot else "-"}), {wall * 1e3:.1f} ms wall, {sim:.2f} s simulated')
+                  f'({shot.outcome if shot else "-"}), {cpu * 1e3:.1f} ms CPU, {sim:.2f} s simulated')
     print(f"shot errors ({args.models} models, seed {args.seed}): |crossing - target| on the person's goal line")
     for kind, accuracy in shot_accuracy([s for s in shots if s is not None]).items():
         print(f'  {kind:>14}: {accuracy.shots} struck of {args.drills}, {len(accuracy.errors_m)} crossed, '

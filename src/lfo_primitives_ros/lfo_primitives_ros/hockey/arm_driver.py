@@ -37,6 +37,7 @@ in a simulation that runs faster or slower than real time.
 
 from __future__ import annotations
 
+import bisect
 import enum
 import math
 from collections.abc import Sequence
@@ -169,62 +170,78 @@ class Workspace:
         return rx, ry, moved or cx != x or cy != y
 
 
-def track(position: np.ndarray, velocity: np.ndarray, target: np.ndarray, target_velocity: np.ndarray, dt: float, *,
-          max_velocity: np.ndarray | float, max_acceleration: np.ndarray | float,
-          lower: np.ndarray | None = None, upper: np.ndarray | None = None,
-          braking: np.ndarray | float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """One step of ``dt`` towards a moving target within velocity and acceleration limits (per component).
+def track(position: float, velocity: float, target: float, target_velocity: float, dt: float, *,
+          max_velocity: float, max_acceleration: float, lower: float | None = None, upper: float | None = None,
+          braking: float | None = None) -> tuple[float, float]:
+    """One step of ``dt`` of one axis towards a moving target within velocity and acceleration limits: (position, velocity).
 
     The step follows the target exactly when the limits allow it; otherwise it closes on it no faster
     than it can still stop there, so it does not overshoot. With ``lower``/``upper`` the velocity also
     stays below what can still brake to a stop (one step late included) before those bounds, so the
     position never passes them whatever the target does; ``braking`` (default ``max_acceleration``) is
-    the deceleration that stop assumes.
+    the deceleration that stop assumes. Plain floats, one axis per call: this runs every axis of the
+    paddle and the head at 500 Hz, where numpy's cost per call on two values is several times the arithmetic.
     """
     error = target - position
-    distance = np.abs(error)
-    approach = np.sign(error) * np.minimum(distance / dt, np.sqrt(2.0 * max_acceleration * distance))
-    wanted = np.clip(target_velocity + approach, -max_velocity, max_velocity)
+    distance = abs(error)
+    approach = math.copysign(min(distance / dt, math.sqrt(2.0 * max_acceleration * distance)), error) if error else 0.0
+    wanted = min(max(target_velocity + approach, -max_velocity), max_velocity)
     step = max_acceleration * dt
-    wanted = np.clip(wanted, velocity - step, velocity + step)
+    wanted = min(max(wanted, velocity - step), velocity + step)
     if lower is not None and upper is not None:
-        room_up = np.maximum(upper - position, 0.0)
-        room_down = np.maximum(position - lower, 0.0)
         brake = max_acceleration if braking is None else braking
-        wanted = np.clip(wanted, -_stopping_speed(room_down, brake, dt), _stopping_speed(room_up, brake, dt))
+        wanted = min(max(wanted, -_stopping_speed(max(position - lower, 0.0), brake, dt)),
+                     _stopping_speed(max(upper - position, 0.0), brake, dt))
     return position + wanted * dt, wanted
 
 
-def _stopping_speed(room: np.ndarray, braking: np.ndarray | float, dt: float) -> np.ndarray:
+def _stopping_speed(room: float, braking: float, dt: float) -> float:
     """The fastest v with v dt + v^2 / (2 a) <= room: it stops in ``room`` even if the next step is still at v."""
-    return braking * (np.sqrt(dt * dt + 2.0 * room / braking) - dt)
+    return braking * (math.sqrt(dt * dt + 2.0 * room / braking) - dt)
+
+
+def _short_of(position: float, candidate: float, end: float, braking: float, dt: float) -> float:
+    """``candidate`` (one axis, one tick on from ``position``), slowed if it would move towards ``end`` faster than
+    it can still stop there."""
+    towards = (end > position) - (end < position)
+    rate = (candidate - position) / dt
+    most = _stopping_speed(abs(end - position), braking, dt)
+    return position + (towards * most if rate * towards > most else rate) * dt
 
 
 class _Sampler:
-    """The target of a paddle command at a time: cubic Hermite through its points, from where the reference was."""
+    """The target of a paddle command at a time: cubic Hermite through its points, from where the reference was.
 
-    def __init__(self, trajectory: PaddleTrajectory, start_s: float, position: np.ndarray, velocity: np.ndarray) -> None:
+    Plain floats (every tick samples it, on two values)."""
+
+    def __init__(self, times: list[float], positions: list[list[float]], velocities: list[list[float]], start_s: float,
+                 position: list[float], velocity: list[float]) -> None:
         self.start_s = start_s
-        first = trajectory.times[0] > 0
-        self.times = np.concatenate(([0.0], trajectory.times)) if first else trajectory.times
-        self.positions = np.vstack((position, trajectory.positions)) if first else trajectory.positions
-        self.velocities = np.vstack((velocity, trajectory.velocities)) if first else trajectory.velocities
+        first = times[0] > 0
+        self.times = [0.0, *times] if first else times
+        self.positions = [position, *positions] if first else positions
+        self.velocities = [velocity, *velocities] if first else velocities
 
-    def sample(self, time_s: float) -> tuple[np.ndarray, np.ndarray]:
+    def sample(self, time_s: float) -> tuple[float, float, float, float]:
+        """Position (x, y) and velocity (vx, vy) of the target."""
         t = time_s - self.start_s
         times = self.times
         if t >= times[-1]:
-            return self.positions[-1], np.zeros(2)
-        i = max(0, int(np.searchsorted(times, t, side='right')) - 1)
+            x, y = self.positions[-1]
+            return x, y, 0.0, 0.0
+        i = max(0, bisect.bisect_right(times, t) - 1)
         h = times[i + 1] - times[i]
         s = (t - times[i]) / h
-        p0, p1, v0, v1 = self.positions[i], self.positions[i + 1], self.velocities[i] * h, self.velocities[i + 1] * h
+        (x0, y0), (x1, y1) = self.positions[i], self.positions[i + 1]
+        (u0, w0), (u1, w1) = self.velocities[i], self.velocities[i + 1]
+        u0, w0, u1, w1 = u0 * h, w0 * h, u1 * h, w1 * h
         s2, s3 = s * s, s * s * s
-        position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1
-        velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
-        return position, velocity
+        a, b, c, d = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2
+        da, db, dc, dd = 6 * s2 - 6 * s, 3 * s2 - 4 * s + 1, -6 * s2 + 6 * s, 3 * s2 - 2 * s
+        return (a * x0 + b * u0 + c * x1 + d * u1, a * y0 + b * w0 + c * y1 + d * w1,
+                (da * x0 + db * u0 + dc * x1 + dd * u1) / h, (da * y0 + db * w0 + dc * y1 + dd * w1) / h)
 
-    def stop_point(self, time_s: float) -> np.ndarray | None:
+    def stop_point(self, time_s: float) -> list[float] | None:
         """Where the command ends at rest, once its last segment has begun (None before)."""
         t = time_s - self.start_s
         return self.positions[-1] if len(self.times) < 2 or t >= self.times[-2] else None
@@ -253,8 +270,8 @@ class ArmDriverCore:
         self._head_lower = np.maximum(head_lower, [p.head_pan_limits[0], p.head_tilt_limits[0]])
         self._head_upper = np.minimum(head_upper, [p.head_pan_limits[1], p.head_tilt_limits[1]])
         self._head_origin = humanoid.frame_poses(humanoid.configuration({}), ['head_pan_link'])['head_pan_link'][1]
-        x_min, x_max, y_min, y_max = self.workspace.reachability.bounds()
-        self._edges = (np.array([x_min, y_min]), np.array([x_max, y_max]))
+        self._edges = self.workspace.reachability.bounds()
+        """x_min, x_max, y_min, y_max of the reach: the paddle's reference brakes for them."""
         self.mode = Mode.HOLD
         self.time_s = 0.0
         self._last_time_us: int | None = None
@@ -395,16 +412,15 @@ class ArmDriverCore:
             return self._reject(f'point times must increase from 0 to at most {p.max_horizon_s} s')
         if np.max(np.abs(positions)) > _LARGEST_POSITION_M or np.max(np.abs(velocities)) > _LARGEST_SPEED:
             return self._reject('the command has positions or speeds far beyond the table')
-        positions, velocities = positions.copy(), velocities.copy()
-        for i in range(n):
-            x, y, moved = self.workspace.clamp(float(positions[i, 0]), float(positions[i, 1]))
+        points, speeds = positions.tolist(), velocities.tolist()
+        for i, (x, y) in enumerate(points):
+            cx, cy, moved = self.workspace.clamp(x, y)
             if moved:
                 self.clamped_targets += 1
-                positions[i] = (x, y)
-                velocities[i] = 0.0
+                points[i], speeds[i] = [cx, cy], [0.0, 0.0]
         if self.mode is Mode.AGENT:
-            self._sampler = _Sampler(PaddleTrajectory(times, positions, velocities), self.time_s, self.reference,
-                                     self.reference_velocity)
+            self._sampler = _Sampler(times.tolist(), points, speeds, self.time_s, self.reference.tolist(),
+                                     self.reference_velocity.tolist())
             self._command_time_s = self.time_s
             self.stopped_for_timeout = False
         return None
@@ -483,10 +499,9 @@ class ArmDriverCore:
         span = path[1] - path[0]
         longest = np.maximum(np.abs(span), 1e-9)
         target = self._home_s if self._home_stopping else 1.0
-        (s,), (rate,) = track(np.array([self._home_s]), np.array([self._home_rate]), np.array([target]), np.zeros(1),
-                              dt, max_velocity=float(np.min(self._velocity[arm] / longest)),
-                              max_acceleration=float(np.min(self._acceleration[arm] / longest)))
-        self._home_s, self._home_rate = min(float(s), 1.0), float(rate)
+        s, rate = track(self._home_s, self._home_rate, target, 0.0, dt, max_velocity=float(np.min(self._velocity[arm] / longest)),
+                        max_acceleration=float(np.min(self._acceleration[arm] / longest)))
+        self._home_s, self._home_rate = min(s, 1.0), rate
         self.command_q[arm] = path[0] + self._home_s * span
         self.command_qd[arm] = self._home_rate * span
         self.command_qd[self._head] = 0.0
@@ -555,10 +570,12 @@ class ArmDriverCore:
             self._ik_q = new_q
         head = self._head
         head_target = self._head_target if self._head_target is not None else self.command_q[head]
-        self.command_q[head], self.command_qd[head] = track(
-            self.command_q[head], self.command_qd[head], head_target, np.zeros(len(head)), dt,
-            max_velocity=self._velocity[head], max_acceleration=self._acceleration[head],
-            lower=self._head_lower, upper=self._head_upper)
+        self.command_q[head], self.command_qd[head] = zip(*(
+            track(q, qd, target, 0.0, dt, max_velocity=most_v, max_acceleration=most_a, lower=low, upper=high)
+            for q, qd, target, most_v, most_a, low, high in zip(
+                self.command_q[head].tolist(), self.command_qd[head].tolist(), head_target.tolist(),
+                self._velocity[head].tolist(), self._acceleration[head].tolist(), self._head_lower.tolist(),
+                self._head_upper.tolist(), strict=True)), strict=True)
 
 
     def _next_reference(self, dt: float) -> tuple[float, float, float]:
@@ -567,31 +584,36 @@ class ArmDriverCore:
         p = self.params
         posture_gain = p.tracking_posture_gain
         stop_at = None
-        if self.mode is Mode.AGENT and self._sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
-            target, target_velocity = self._sampler.sample(self.time_s)
-            stop_at = self._sampler.stop_point(self.time_s)
+        reference_x, reference_y = self.reference.tolist()
+        sampler = self._sampler
+        if self.mode is Mode.AGENT and sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
+            target_x, target_y, target_vx, target_vy = sampler.sample(self.time_s)
+            stop_at = sampler.stop_point(self.time_s)
         else:
             posture_gain = 0.0  # a stopped arm stands still, spare joints included
-            if self.mode is Mode.AGENT and self._sampler is not None:
+            if self.mode is Mode.AGENT and sampler is not None:
                 self.timeouts += 1
                 self.stopped_for_timeout = True
                 self._sampler = None
             # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
-            target, target_velocity = self.reference, np.zeros(2)
-        x, y, _ = self.workspace.clamp(float(target[0]), float(target[1]))
+            target_x, target_y, target_vx, target_vy = reference_x, reference_y, 0.0, 0.0
+        x, y, _ = self.workspace.clamp(target_x, target_y)
         acceleration = self._reachable_acceleration()
-        candidate, _ = track(self.reference, self.reference_velocity, np.array([x, y]), target_velocity, dt,
-                             max_velocity=p.max_paddle_speed, max_acceleration=min(p.max_paddle_acceleration, acceleration),
-                             lower=self._edges[0], upper=self._edges[1], braking=min(p.edge_braking, acceleration))
+        most = min(p.max_paddle_acceleration, acceleration)
+        braking = min(p.edge_braking, acceleration)
+        x_min, x_max, y_min, y_max = self._edges
+        velocity_x, velocity_y = self.reference_velocity.tolist()
+        candidate_x, _ = track(reference_x, velocity_x, x, target_vx, dt, max_velocity=p.max_paddle_speed,
+                               max_acceleration=most, lower=x_min, upper=x_max, braking=braking)
+        candidate_y, _ = track(reference_y, velocity_y, y, target_vy, dt, max_velocity=p.max_paddle_speed,
+                               max_acceleration=most, lower=y_min, upper=y_max, braking=braking)
         if stop_at is not None:
             # On the command's last segment: no faster towards where it stops than the arm can still stop there,
             # or a target that brakes harder than the arm (a command re-planned every few periods) is overshot.
-            end = np.array(self.workspace.clamp(float(stop_at[0]), float(stop_at[1]))[:2])
-            towards = np.sign(end - self.reference)
-            rate = (candidate - self.reference) / dt
-            most = _stopping_speed(np.abs(end - self.reference), min(p.max_paddle_acceleration, acceleration), dt)
-            candidate = self.reference + np.where(rate * towards > most, towards * most, rate) * dt
-        x, y, _ = self.workspace.clamp(float(candidate[0]), float(candidate[1]))
+            end_x, end_y, _ = self.workspace.clamp(*stop_at)
+            candidate_x = _short_of(reference_x, candidate_x, end_x, most, dt)
+            candidate_y = _short_of(reference_y, candidate_y, end_y, most, dt)
+        x, y, _ = self.workspace.clamp(candidate_x, candidate_y)
         return x, y, posture_gain
 
     def _reachable_acceleration(self) -> float:

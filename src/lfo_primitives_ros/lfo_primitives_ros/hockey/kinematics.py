@@ -266,7 +266,8 @@ class Reachability:
         i, j = np.nonzero(full)
         self.cells = np.column_stack((self.xs[i], self.ys[j]))
         self._cell_index = np.column_stack((i, j))
-        self._full = full
+        self._full: list[list[bool]] = full.tolist()
+        """Whether each grid square is a reachable cell, as lists: :meth:`clamp` looks one up every driver tick."""
         if not len(self.cells):
             raise ValueError('the arm reaches no cell of the table with the paddle flat')
 
@@ -299,7 +300,7 @@ class Reachability:
         """Whether (x, y) is inside the reachable cell its grid square is (the common case in play: no search)."""
         i = math.floor((x - self.x_range[0]) / self.spacing)
         j = math.floor((y - self.y_range[0]) / self.spacing)
-        return 0 <= i < self._full.shape[0] and 0 <= j < self._full.shape[1] and bool(self._full[i, j])
+        return 0 <= i < len(self._full) and 0 <= j < len(self._full[0]) and self._full[i][j]
 
     def _cell_distance(self, x: float, y: float) -> np.ndarray:
         dx = np.maximum(0.0, np.maximum(self.cells[:, 0] - x, x - self.cells[:, 0] - self.spacing))

@@ -23,7 +23,7 @@ from lfo_primitives_ros.hockey.task import SHOT_KINDS, Observation
 from lfo_sim_bridge.hockey.cell import CellParams, Snapshot
 from lfo_sim_bridge.hockey.in_process import PLANTS
 from lfo_sim_bridge.hockey.rules import ROBOT, RulesParams
-from lfo_sim_bridge.hockey.tally import RobotShot, tally_robot
+from lfo_sim_bridge.hockey.tally import RobotShot, first_shot_settled, tally_robot
 
 __all__ = ['Drill', 'drill_shots', 'drills', 'shot_drill']
 
@@ -72,15 +72,18 @@ def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str 
 
     The robot serves (the puck at rest in front of its goal), the puck is moved to the drill's place, the
     person's mallet rests in a corner at their end, out of the shots' way, and from 0.6 s on the controller is stepped at
-    every camera frame from the true puck until it ends; the puck is then followed to the person's end.
-    ``observer`` is given the true scene at every camera frame from the puck put down until the drill ends.
+    every camera frame from the true puck until it ends; the puck is then followed until the shot is settled (it
+    reached the person's end, or was touched again) or for 2.5 s at most. ``observer`` is given the true scene at
+    every camera frame from the puck put down until the drill ends.
     """
     cell = CellParams(person_plays=False, keep_contacts=True, rules=RulesParams(first_server=ROBOT))
     hockey = PLANTS[plant](table, urdf, seed=drill.seed, cell=cell)
     hockey.cell.physics.set_person_paddle_target(table.length / 2 - 0.1, table.width / 2 - 0.12)  # a corner at their end
     events: list[GameEvent] = []
+    contacts = hockey.cell.record.contacts
     placed = began = False
     ended_s: float | None = None
+    judged = 0
     while hockey.time_s < timeout_s:
         happened, snapshot = hockey.step()
         events.extend(happened)
@@ -92,6 +95,10 @@ def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str 
         if any(e.kind in (GameEventKind.GOAL, GameEventKind.OFF_TABLE) for e in happened) or \
                 (ended_s is not None and hockey.time_s > ended_s + 2.5):
             break
+        if len(contacts) > judged and not hockey.cell.physics.touching:
+            judged = len(contacts)
+            if first_shot_settled(table, contacts, events):
+                break  # the shot's crossing is known: the rest of the puck's way changes nothing
         if snapshot is None or snapshot.puck is None or hockey.time_s < 0.6 or ended_s is not None:
             continue
         px, py = hockey.paddle()

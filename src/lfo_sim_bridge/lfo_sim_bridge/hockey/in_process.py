@@ -116,15 +116,15 @@ class KinematicArm(ArmDriverCore):
         """One controller period of the reference."""
         self.time_s += dt
         x, y, _ = self._next_reference(dt)
-        position = np.array([x, y])
-        self.reference_velocity = (position - self.reference) / dt
-        self.reference = position
+        reference_x, reference_y = self.reference.tolist()
+        self.reference_velocity = np.array([(x - reference_x) / dt, (y - reference_y) / dt])
+        self.reference = np.array([x, y])
 
     def _reachable_acceleration(self) -> float:
         r = self.workspace.reachability
         x, y = self.reference.tolist()
-        i = min(max(round((x - r.x_range[0]) / r.spacing), 0), len(r.xs) - 1)
-        j = min(max(round((y - r.y_range[0]) / r.spacing), 0), len(r.ys) - 1)
+        i = min(max(round((x - r.x_range[0]) / r.spacing), 0), len(self._capacity) - 1)
+        j = min(max(round((y - r.y_range[0]) / r.spacing), 0), len(self._capacity[0]) - 1)
         return self._capacity[i][j]
 
 

@@ -490,6 +490,11 @@ class HockeyPhysics:
         vx, vy = self._person_velocity.tolist()
         return PaddleState(x, y, 0.0, vx, vy)
 
+    @property
+    def touching(self) -> bool:
+        """Whether an impact of the puck is going on (it is handed on as a :class:`Contact` once it ends)."""
+        return bool(self._touching)
+
     def contacts_since_last(self) -> list[Contact]:
         """The impacts that ended since the last call, oldest first."""
         contacts, self._contacts = self._contacts, []

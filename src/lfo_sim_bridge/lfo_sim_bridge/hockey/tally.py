@@ -29,7 +29,7 @@ from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, crossing
 from lfo_primitives_ros.hockey.table import Table
 from lfo_sim_bridge.hockey.physics import PERSON_PADDLE, RIM, ROBOT_PADDLE, Contact
 
-__all__ = ['RobotShot', 'RobotTally', 'tally_robot']
+__all__ = ['RobotShot', 'RobotTally', 'first_shot_settled', 'tally_robot']
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -73,15 +73,9 @@ class RobotTally:
 def tally_robot(table: Table, contacts: Sequence[Contact], events: Sequence[GameEvent], *,
                 kind_at: Callable[[float], tuple[str, float | None]], shot_speed: float = 0.3) -> RobotTally:
     """The robot's figures of one game; ``kind_at(t)`` is (what the robot was doing at t, where it aimed or None)."""
-    model = PuckModel(half_width=table.width / 2 - table.puck_radius, damping=table.puck_decay_per_s,
-                      restitution_normal=table.rim_restitution, restitution_tangential=table.rim_tangential_retention)
-    mouth = table.goal_width / 2 - table.puck_radius
-    end_x = table.length / 2 - table.puck_radius - 0.01
+    rules = _Rules.of(table)
     goals = [e for e in events if e.kind is GameEventKind.GOAL]
-    timeline: list[tuple[float, int, Contact | GameEvent]] = [(c.time_s, 0, c) for c in contacts]
-    timeline += [(e.stamp_ns / 1e9, 1, e) for e in events if e.kind in (GameEventKind.GOAL, GameEventKind.OFF_TABLE,
-                                                                             GameEventKind.STUCK)]
-    timeline.sort(key=lambda item: (item[0], item[1]))
+    timeline = _timeline(contacts, events)
     shots: list[RobotShot] = []
     saves = 0
     for i, (time_s, _, item) in enumerate(timeline):
@@ -89,36 +83,77 @@ def tally_robot(table: Table, contacts: Sequence[Contact], events: Sequence[Game
             continue
         incoming = PuckBelief(item.x, item.y, *item.velocity_in)
         if incoming.vx < -0.2:
-            arrival = crossing(model, incoming, -table.length / 2, horizon_s=3.0)
-            if arrival is not None and abs(arrival[1].y) <= mouth:
+            arrival = crossing(rules.model, incoming, -table.length / 2, horizon_s=3.0)
+            if arrival is not None and abs(arrival[1].y) <= rules.mouth:
                 saves += 1
         if item.velocity_out[0] < shot_speed:
             continue
         kind, target = kind_at(time_s)
-        crossed, outcome = _follow(timeline[i + 1:], model, table, mouth, end_x)
+        crossed, outcome = _follow(timeline[i + 1:], rules) or (None, 'short')
         shots.append(RobotShot(time_s=time_s, kind=kind, target_y=target, crossed_y=crossed, outcome=outcome,
                                speed=math.hypot(*item.velocity_out)))
     return RobotTally(goals_for=sum(1 for g in goals if g.x > 0), goals_against=sum(1 for g in goals if g.x < 0),
                       shots=tuple(shots), saves=saves, kinds=Counter(shot.kind for shot in shots))
 
 
-def _follow(after: Sequence[tuple[float, int, Contact | GameEvent]], model: PuckModel, table: Table, mouth: float,
-            end_x: float) -> tuple[float | None, str]:
-    """Where a shot crossed the person's goal line and how it ended, from what happened after it."""
+def first_shot_settled(table: Table, contacts: Sequence[Contact], events: Sequence[GameEvent], *,
+                       shot_speed: float = 0.3) -> bool:
+    """Whether the first shot among these impacts is settled by what came after it (a goal, the person's end rim, a
+    touch of either paddle, the puck out of play): no more play changes how :func:`tally_robot` counts it.
+
+    A drill can end there instead of following a puck that no longer matters. Every impact that has begun must
+    be among ``contacts`` (none still going on), or one that began before the settling one is missing.
+    """
+    timeline = _timeline(contacts, events)
+    for i, (_, _, item) in enumerate(timeline):
+        if isinstance(item, Contact) and item.kind == ROBOT_PADDLE and item.velocity_out[0] >= shot_speed:
+            return _follow(timeline[i + 1:], _Rules.of(table)) is not None
+    return False
+
+
+@dataclass(frozen=True, slots=True)
+class _Rules:
+    """What following a shot needs of the table: the exact puck model, the goal's mouth, the person's goal line and end."""
+
+    model: PuckModel
+    mouth: float
+    goal_x: float
+    end_x: float
+
+    @classmethod
+    def of(cls, table: Table) -> _Rules:
+        model = PuckModel(half_width=table.width / 2 - table.puck_radius, damping=table.puck_decay_per_s,
+                          restitution_normal=table.rim_restitution, restitution_tangential=table.rim_tangential_retention)
+        return cls(model=model, mouth=table.goal_width / 2 - table.puck_radius, goal_x=table.length / 2,
+                   end_x=table.length / 2 - table.puck_radius - 0.01)
+
+
+def _timeline(contacts: Sequence[Contact], events: Sequence[GameEvent]) -> list[tuple[float, int, Contact | GameEvent]]:
+    """Impacts (by when they began) and the events that take the puck out of play, in order."""
+    timeline: list[tuple[float, int, Contact | GameEvent]] = [(c.time_s, 0, c) for c in contacts]
+    timeline += [(e.stamp_ns / 1e9, 1, e) for e in events if e.kind in (GameEventKind.GOAL, GameEventKind.OFF_TABLE,
+                                                                             GameEventKind.STUCK)]
+    timeline.sort(key=lambda item: (item[0], item[1]))
+    return timeline
+
+
+def _follow(after: Sequence[tuple[float, int, Contact | GameEvent]], rules: _Rules) -> tuple[float | None, str] | None:
+    """Where a shot crossed the person's goal line and how it ended, from what happened after it; None if nothing
+    after it settles that yet (a shot that nothing settles by the end of play is ``short``)."""
     for _, _, item in after:
         if isinstance(item, GameEvent):
             if item.kind is GameEventKind.GOAL and item.x > 0:
                 return item.y, 'goal'
             return None, 'short'
         if item.kind == RIM:
-            if item.x >= end_x and item.normal[0] < -0.5:
+            if item.x >= rules.end_x and item.normal[0] < -0.5:
                 return item.y, 'wide'
             continue
         if item.kind == PERSON_PADDLE:
-            arrival = crossing(model, PuckBelief(item.x, item.y, *item.velocity_in), table.length / 2, horizon_s=3.0)
+            arrival = crossing(rules.model, PuckBelief(item.x, item.y, *item.velocity_in), rules.goal_x, horizon_s=3.0)
             if arrival is None:
                 return None, 'short'
             y = arrival[1].y
-            return y, 'saved' if abs(y) <= mouth else 'intercepted'
+            return y, 'saved' if abs(y) <= rules.mouth else 'intercepted'
         return None, 'short'
-    return None, 'short'
+    return None
