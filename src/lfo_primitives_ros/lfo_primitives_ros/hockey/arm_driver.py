@@ -581,23 +581,31 @@ class ArmDriverCore:
     def _next_reference(self, dt: float) -> tuple[float, float, float]:
         """The paddle's reference one tick on (x, y, inside the workspace) and the posture gain to track it with:
         the command's target within the paddle's speed and acceleration, braking for the edges and its stop."""
+        return self._shape(dt, *self._target())
+
+    def _target(self) -> tuple[float, float, float, float, list[float] | None, float]:
+        """Where the reference heads now, inside the workspace (x, y, vx, vy), where the command stops once on its last
+        segment (None before), and the posture gain: a command's target, or the reference at rest without one."""
         p = self.params
-        posture_gain = p.tracking_posture_gain
-        stop_at = None
-        reference_x, reference_y = self.reference.tolist()
         sampler = self._sampler
         if self.mode is Mode.AGENT and sampler is not None and self.time_s - self._command_time_s <= p.command_timeout_s:
             target_x, target_y, target_vx, target_vy = sampler.sample(self.time_s)
-            stop_at = sampler.stop_point(self.time_s)
-        else:
-            posture_gain = 0.0  # a stopped arm stands still, spare joints included
-            if self.mode is Mode.AGENT and sampler is not None:
-                self.timeouts += 1
-                self.stopped_for_timeout = True
-                self._sampler = None
-            # Stop: the target is where the reference is, at rest; the tracker decelerates onto it.
-            target_x, target_y, target_vx, target_vy = reference_x, reference_y, 0.0, 0.0
-        x, y, _ = self.workspace.clamp(target_x, target_y)
+            x, y, _ = self.workspace.clamp(target_x, target_y)
+            return x, y, target_vx, target_vy, sampler.stop_point(self.time_s), p.tracking_posture_gain
+        if self.mode is Mode.AGENT and sampler is not None:
+            self.timeouts += 1
+            self.stopped_for_timeout = True
+            self._sampler = None
+        # Stop: the target is where the reference is, at rest; the tracker decelerates onto it. A stopped arm stands
+        # still, spare joints included.
+        x, y = self.reference.tolist()
+        return x, y, 0.0, 0.0, None, 0.0
+
+    def _shape(self, dt: float, x: float, y: float, target_vx: float, target_vy: float, stop_at: list[float] | None,
+               posture_gain: float) -> tuple[float, float, float]:
+        """:meth:`_next_reference` towards a target (:meth:`_target`)."""
+        p = self.params
+        reference_x, reference_y = self.reference.tolist()
         acceleration = self._reachable_acceleration()
         most = min(p.max_paddle_acceleration, acceleration)
         braking = min(p.edge_braking, acceleration)

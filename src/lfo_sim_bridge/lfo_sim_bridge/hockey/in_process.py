@@ -112,13 +112,19 @@ class KinematicArm(ArmDriverCore):
         self.reference, self.reference_velocity = np.array([cx, cy]), np.zeros(2)
         self.link_up, self.mode = True, Mode.AGENT
 
-    def tick(self, dt: float) -> None:
-        """One controller period of the reference."""
+    def tick(self, dt: float) -> bool:
+        """One controller period of the reference; whether it moved (at rest where its target is, it cannot: a tick
+        there would find the same point, so none is computed)."""
         self.time_s += dt
-        x, y, _ = self._next_reference(dt)
+        target = self._target()
         reference_x, reference_y = self.reference.tolist()
+        if target[0] == reference_x and target[1] == reference_y and target[2] == target[3] == 0.0 \
+                and not self.reference_velocity.any():
+            return False
+        x, y, _ = self._shape(dt, *target)
         self.reference_velocity = np.array([(x - reference_x) / dt, (y - reference_y) / dt])
         self.reference = np.array([x, y])
+        return True
 
     def _reachable_acceleration(self) -> float:
         r = self.workspace.reachability
@@ -163,8 +169,8 @@ class KinematicHockey:
     def step(self) -> tuple[list[GameEvent], Snapshot | None]:
         events, snapshot = self.cell.step()
         core = self.core
-        core.tick(self.cell.period_s)
-        self.cell.physics.set_robot_paddle_target(*core.reference.tolist(), *core.reference_velocity.tolist())
+        if core.tick(self.cell.period_s):
+            self.cell.physics.set_robot_paddle_target(*core.reference.tolist(), *core.reference_velocity.tolist())
         return events, snapshot
 
     def paddle(self) -> tuple[float, float]:
