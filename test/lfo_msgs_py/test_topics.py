@@ -35,6 +35,7 @@ def test_the_fixed_names_and_types() -> None:
         '/sim/demonstrator/intent': 'std_msgs/msg/String',
         '/sim/hockey/joint_states': 'sensor_msgs/msg/JointState',
         '/sim/hockey/game_events': 'std_msgs/msg/String',
+        '/sim/hockey/put_puck': 'geometry_msgs/msg/PointStamped',
     }
 
 

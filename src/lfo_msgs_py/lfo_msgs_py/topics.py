@@ -40,6 +40,7 @@ __all__ = [
     'SIM_GAME_EVENTS',
     'SIM_HOCKEY_GAME_EVENTS',
     'SIM_HOCKEY_JOINTS',
+    'SIM_HOCKEY_PUT_PUCK',
     'SIM_INTENT',
     'VISION_DEBUG_IMAGE',
     'QosKind',
@@ -302,6 +303,15 @@ SIM_GAME_EVENTS = TopicSpec(
                  "the referee's /maze/game_events are measured against; never exists on a real cell."),
     simulation_only=True,
 )
+SIM_HOCKEY_PUT_PUCK = TopicSpec(
+    name='/sim/hockey/put_puck',
+    msg_type='geometry_msgs/msg/PointStamped',
+    qos=QosKind.COMMAND,
+    description=("Where the hockey simulator's drill scene puts the puck down at rest (table frame, m; z unused): "
+                 'a SERVED event on /sim/hockey/game_events says it was, a warning and /diagnostics why not; '
+                 'never exists on a real cell.'),
+    simulation_only=True,
+)
 SIM_INTENT = TopicSpec(
     name='/sim/demonstrator/intent',
     msg_type='std_msgs/msg/String',
@@ -335,5 +345,6 @@ ALL_TOPICS: tuple[TopicSpec, ...] = (
     SIM_INTENT,
     SIM_HOCKEY_JOINTS,
     SIM_HOCKEY_GAME_EVENTS,
+    SIM_HOCKEY_PUT_PUCK,
 )
 """The fixed topics; per-object topics come from :func:`vision_topic` and :func:`sim_object_topic`."""

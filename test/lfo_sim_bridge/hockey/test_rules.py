@@ -81,3 +81,15 @@ def test_a_game_played_to_time_ends_with_the_final_score() -> None:
     final = rules.end(60.0)
     assert final.kind is GameEventKind.ENDED and final.stamp_ns == 60 * 10**9
     assert final.detail == 'full time: robot 1 - person 0'
+
+
+def test_in_drills_nobody_serves_the_puck_is_in_play_from_each_put_until_it_goes_out() -> None:
+    rules = HockeyRules(TABLE, RulesParams(serves=False))
+    assert _kinds(rules.update(0.0, _at(0.0, 0.0))) == [GameEventKind.STARTED]
+    assert rules.update(30.0, _at(0.0, 0.0)) == [] and not rules.in_play  # no serve, however long
+    put = rules.put(31.0, -0.7, -0.1)
+    assert _kinds(put) == [GameEventKind.SERVED] and (put[0].x, put[0].y) == (-0.7, -0.1) and rules.in_play
+    goal = rules.update(32.0, _at(TABLE.length / 2 + 0.01, 0.0))
+    assert _kinds(goal) == [GameEventKind.GOAL] and rules.score == {ROBOT: 1, PERSON: 0}
+    assert rules.update(40.0, _at(0.0, 0.0)) == [] and not rules.in_play  # out of play until the next put
+    assert _kinds(rules.put(41.0, -0.65, 0.0)) == [GameEventKind.SERVED] and rules.in_play

@@ -13,6 +13,9 @@ beside the table at rest, not in the images and not seen by the person, and the 
 put down where the SERVED event says. Ground truth is kept for tests and reports: the person's
 shots, the robot paddle's touches (blocks of pucks coming at its goal, returns of slow ones).
 
+Drills (``RulesParams(serves=False)``): :meth:`SimulatedHockeyCell.put_puck` puts the puck down at rest where
+asked, or refuses a place it cannot be (not finite, off the table or into a rim, under a paddle), saying why.
+
 Lockstep: :meth:`SimulatedHockeyCell.answered` says whether the driver has answered the last STATE
 frame (its SETPOINTS carry that frame's time); a synchronous simulator steps only once it has, so a
 run is the seed's however busy the machine. Nothing here knows about ROS or wall time.
@@ -20,6 +23,7 @@ run is the seed's however busy the machine. Nothing here knows about ROS or wall
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,7 +43,7 @@ from lfo_sim_bridge.hockey.physics import TIMESTEP_S, Contact, HockeyPhysics, Pa
 from lfo_sim_bridge.hockey.render import HeadCamera
 from lfo_sim_bridge.hockey.rules import HockeyRules, RulesParams
 
-__all__ = ['CellParams', 'PlayRecord', 'SimulatedHockeyCell', 'Snapshot']
+__all__ = ['CellParams', 'PlayRecord', 'SimulatedHockeyCell', 'Snapshot', 'hand_aside']
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,7 +56,9 @@ class CellParams:
     head_start: tuple[float, float] = (0.0, 0.9)
     """Head pan and tilt at power-up (rad): the camera's nominal pose, all six markers in view."""
     person_plays: bool = True
-    """False: the person's hand rests in front of their goal (the robot plays alone)."""
+    """False: the person's hand rests (``person_hand``; the robot plays alone)."""
+    person_hand: tuple[float, float] | None = None
+    """Where the resting hand holds the person's mallet (m); None: in front of their goal."""
     block_speed: float = 0.2
     """A robot paddle touch of a puck coming at the robot's goal faster than this (m/s) is a block, else a return."""
     keep_contacts: bool = False
@@ -61,6 +67,11 @@ class CellParams:
     def __post_init__(self) -> None:
         if not 1.0 <= self.camera_rate_hz <= 1.0 / TIMESTEP_S / 2:
             raise ValueError(f'camera_rate_hz must be in [1, {1.0 / TIMESTEP_S / 2:g}] Hz, not {self.camera_rate_hz}')
+
+
+def hand_aside(table: Table) -> tuple[float, float]:
+    """Where a resting person's mallet is out of the way of shots at their goal (drills): a corner at their end."""
+    return table.length / 2 - 0.1, table.width / 2 - 0.12
 
 
 @dataclass(frozen=True, slots=True)
@@ -153,6 +164,8 @@ class SimulatedHockeyCell:
             self.physics.set_joint_positions(q)
             self.peer = _LockstepPeer(peer)
             self.controller = JointControllerEmulator(self.peer, self.physics)
+        if not p.person_plays and p.person_hand is not None:
+            self.physics.set_person_paddle_target(*p.person_hand)
         self.rules = HockeyRules(table, p.rules)
         self.person = ScriptedPerson(table, params=p.person, seed=seed + 1)
         self.camera = camera
@@ -215,6 +228,31 @@ class SimulatedHockeyCell:
         return Snapshot(time_s=physics.time_s, joints_q=q, joints_qd=qd,
                         puck=physics.puck() if self.rules.in_play else None,
                         robot_paddle=physics.robot_paddle(), person_paddle=physics.person_paddle())
+
+    def put_puck(self, x: float, y: float) -> list[GameEvent]:
+        """A drill's puck put down at rest at (x, y) now, in play (its SERVED event); ValueError saying why not.
+
+        Refused: a game's serves are the rules' (only ``serves=False`` puts), a place that is not finite, one
+        where the puck would be off the table or in a rim, or under either paddle (the contact would
+        throw it off at once).
+        """
+        table = self.table
+        if self.rules.params.serves:
+            raise ValueError('the puck is put down only in drills (nobody serves); in a game the rules serve it')
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f'the place ({x}, {y}) is not finite')
+        r = table.puck_radius
+        if abs(x) > table.length / 2 - r or abs(y) > table.width / 2 - r:
+            raise ValueError(f'({x:.3f}, {y:.3f}) m is not on the table clear of the rims '
+                             f'(|x| <= {table.length / 2 - r:.3f}, |y| <= {table.width / 2 - r:.3f} m)')
+        for name, paddle in (('robot', self.physics.robot_paddle()), ('person', self.physics.person_paddle())):
+            if math.hypot(x - paddle.x, y - paddle.y) < r + table.mallet_radius:
+                raise ValueError(f"({x:.3f}, {y:.3f}) m is under the {name}'s paddle at ({paddle.x:.3f}, {paddle.y:.3f}) m")
+        events = self.rules.put(self.time_s, x, y)
+        self.physics.place_puck(x, y)
+        for event in events:
+            self.record.events[event.kind.value] += 1
+        return events
 
     def render(self, snapshot: Snapshot) -> np.ndarray:
         """The head camera's image of a snapshot (bgr8; the array is reused by the next call)."""

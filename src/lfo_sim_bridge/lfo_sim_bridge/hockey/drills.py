@@ -20,7 +20,7 @@ from lfo_primitives_ros.framework.agent import Agent
 from lfo_primitives_ros.framework.stepping import Controller
 from lfo_primitives_ros.hockey.table import Table
 from lfo_primitives_ros.hockey.task import SHOT_KINDS, Observation
-from lfo_sim_bridge.hockey.cell import CellParams, Snapshot
+from lfo_sim_bridge.hockey.cell import CellParams, Snapshot, hand_aside
 from lfo_sim_bridge.hockey.in_process import InProcessHockey, KinematicHockey
 from lfo_sim_bridge.hockey.rules import ROBOT, RulesParams
 from lfo_sim_bridge.hockey.tally import RobotShot, tally_robot
@@ -80,7 +80,7 @@ def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str 
     """
     cell = CellParams(person_plays=False, keep_contacts=True, rules=RulesParams(first_server=ROBOT))
     hockey = PLANTS[plant](table, urdf, seed=drill.seed, cell=cell)
-    hockey.cell.physics.set_person_paddle_target(table.length / 2 - 0.1, table.width / 2 - 0.12)  # a corner at their end
+    hockey.cell.physics.set_person_paddle_target(*hand_aside(table))
     events: list[GameEvent] = []
     placed = began = False
     ended_s: float | None = None

@@ -15,6 +15,10 @@ puck's state (anything with ``x`` and ``y``) at each physics tick and returns :c
 After a goal, OFF_TABLE or STUCK the puck is out of play for ``serve_delay_s``, then a SERVED event says
 where the server's puck is put, at rest: ``serve_from_goal_m`` in front of the server's goal, on the centre
 line. The caller places the puck there (``HockeyPhysics.place_puck``); nothing else is judged meanwhile.
+
+Drills (``serves=False``): nobody serves. The puck stays out of play until :meth:`HockeyRules.put` puts it
+down where a drill wants it (a SERVED event by the robot there), and goes out of play again after a goal,
+off the table or kept on one half, until the next put; the score is kept as in a game.
 """
 
 from __future__ import annotations
@@ -38,6 +42,8 @@ class RulesParams:
     serve_from_goal_m: float = 0.35
     """The serve point's distance from the server's goal line (the robot's arm reaches 0.35 m in front of its goal)."""
     first_server: str = PERSON
+    serves: bool = True
+    """False (drills): the puck is out of play until :meth:`HockeyRules.put` puts it down."""
 
     def __post_init__(self) -> None:
         if self.first_server not in (ROBOT, PERSON):
@@ -83,12 +89,9 @@ class HockeyRules:
     def update(self, time_s: float, puck: PuckPosition) -> list[GameEvent]:
         """The events the puck makes at ``time_s`` (non-decreasing)."""
         x, y = puck.x, puck.y
-        events = []
-        if not self._started:
-            self._started = True
-            events.append(self._event(time_s, GameEventKind.STARTED, x, y, f'{self._server} serves first'))
+        events = self._start(time_s, x, y)
         if self._server is not None:
-            if time_s >= self._serve_at_s:
+            if self.params.serves and time_s >= self._serve_at_s:
                 events.append(self._serve(time_s))
             return events
         t = self.table
@@ -110,6 +113,24 @@ class HockeyRules:
                 events.append(self._out_of_play(time_s, GameEventKind.STUCK, x, y,
                                                 f'on the {side}\'s half for {self.params.side_limit_s:g} s', other))
         return events
+
+    def put(self, time_s: float, x: float, y: float) -> list[GameEvent]:
+        """The puck put down at rest at (x, y) for a drill, in play from now (whether it was or not): the robot's serve.
+
+        The caller has checked the place (on the table, clear of the rims and the paddles) and puts the puck there.
+        """
+        events = self._start(time_s, x, y)
+        self._server = None
+        self._side, self._side_since_s = ROBOT if x < 0 else PERSON, time_s
+        events.append(self._event(time_s, GameEventKind.SERVED, x, y, 'put down at rest for a drill; robot serves'))
+        return events
+
+    def _start(self, time_s: float, x: float, y: float) -> list[GameEvent]:
+        if self._started:
+            return []
+        self._started = True
+        detail = f'{self._server} serves first' if self.params.serves else 'drills: the puck is put down for each'
+        return [self._event(time_s, GameEventKind.STARTED, x, y, detail)]
 
     def end(self, time_s: float) -> GameEvent:
         """The game played to time is over at ``time_s``: the final score."""

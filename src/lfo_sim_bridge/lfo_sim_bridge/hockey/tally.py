@@ -15,6 +15,10 @@ and the baseline are counted alike:
 - *On target*: a goal or a shot the person saved.
 - A robot *save*: a robot paddle impact with a puck whose path (exact model, from its incoming
   velocity) would have crossed the robot's goal line inside the mouth.
+
+Through the node graph the impacts stay inside the simulator; what it publishes is the true puck at every
+camera frame and its goals. :class:`EndCrossing` finds a shot's crossing from those the way the tally does
+from impacts, so a shot through the live graph is measured as the same shot in one process.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from lfo_primitives_ros.hockey.puck_model import PuckBelief, PuckModel, crossing
 from lfo_primitives_ros.hockey.table import Table
 from lfo_sim_bridge.hockey.physics import PERSON_PADDLE, RIM, ROBOT_PADDLE, Contact
 
-__all__ = ['RobotShot', 'RobotTally', 'tally_robot']
+__all__ = ['EndCrossing', 'RobotShot', 'RobotTally', 'tally_robot']
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -122,3 +126,32 @@ def _follow(after: Sequence[tuple[float, int, Contact | GameEvent]], model: Puck
             return y, 'saved' if abs(y) <= mouth else 'intercepted'
         return None, 'short'
     return None, 'short'
+
+
+class EndCrossing:
+    """Where a shot met the person's end rim beside the goal, from the true puck at each camera frame.
+
+    A goal's crossing is its GOAL event's y, as the tally's. A shot that meets the end rim (beside the mouth,
+    or a post) has an impact between two frames, the first of them just short of the rim: its crossing is where
+    that frame's path, carried on straight, meets the rim (the puck's centre at ``length/2 - radius``), which is
+    where the tally's rim contact is (within 2 mm: between impacts the puck slows by 0.5 % a frame; a post's
+    corner is met a few millimetres before the rim's line).
+    """
+
+    IMPACT = 0.1
+    """A change of velocity between two frames larger than this (m/s) is an impact (decay and noise: < 0.01)."""
+
+    def __init__(self, table: Table, *, frame_s: float = 1.0 / 60.0) -> None:
+        self._rim_x = table.length / 2 - table.puck_radius
+        self._frame_s = frame_s
+        self._last: tuple[float, float, float, float] | None = None
+
+    def update(self, x: float, y: float, vx: float, vy: float) -> float | None:
+        """The next frame's true puck (m, m/s); the crossing's y if it met the end rim since the last frame."""
+        last, self._last = self._last, (x, y, vx, vy)
+        if last is None or last[2] <= 0.0 or math.hypot(vx - last[2], vy - last[3]) <= self.IMPACT:
+            return None
+        lx, ly, lvx, lvy = last
+        if (self._rim_x - lx) / lvx > 2.0 * self._frame_s:  # an impact short of the end: a side rim, a paddle
+            return None
+        return ly + lvy * (self._rim_x - lx) / lvx

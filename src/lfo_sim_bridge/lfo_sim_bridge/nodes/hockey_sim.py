@@ -32,6 +32,15 @@ counted. Give the driver a ``link_timeout_s`` longer than any pause of the machi
     ros2 run lfo_sim_bridge hockey_sim --ros-args --params-file config/hockey/cell.yaml \\
         --params-file config/hockey/sim.yaml -p time_mode:=synchronous
 
+The drill scene (``drills:=true``, simulation only): nobody serves, the person rests with their mallet in a
+corner at their end (out of the way of shots at their goal), and the puck waits beside the table until put down
+at rest where ``/sim/hockey/put_puck`` (geometry_msgs/PointStamped, ``table`` frame, m) says, wherever it was;
+a SERVED event on ``/sim/hockey/game_events`` at that place says it is down. After a goal (or off the table,
+or 15 s on one half) it waits off the table again. A place that cannot be (not finite, another frame, off the
+table or into a rim, under a paddle; or any put outside the drill scene) is refused: a warning saying why,
+counted on ``/diagnostics``, and nothing moves. ``scripts/hockey_live_drills.py`` takes the harness's shot
+drills through the live graph with it.
+
 ``duration_s`` ends the run (exit code 0) after that much simulated time, the end of a game played to time:
 an ``ended`` event on ``/sim/hockey/game_events`` gives the final score.
 """
@@ -47,6 +56,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.task import Future
@@ -67,7 +77,7 @@ from lfo_primitives_ros.hockey.humanoid import Humanoid, ModelError
 from lfo_primitives_ros.hockey.table import TableError, load_table
 from lfo_sim_bridge.camera import Pinhole
 from lfo_sim_bridge.device_link import UdpPeer
-from lfo_sim_bridge.hockey.cell import CellParams, SimulatedHockeyCell, Snapshot
+from lfo_sim_bridge.hockey.cell import CellParams, SimulatedHockeyCell, Snapshot, hand_aside
 from lfo_sim_bridge.hockey.person import PersonParams
 from lfo_sim_bridge.hockey.render import HeadCameraParams
 from lfo_sim_bridge.hockey.rules import PERSON, ROBOT, RulesParams
@@ -118,6 +128,9 @@ PARAMS = (
     Param(name='image_noise', type=float, default=HeadCameraParams().noise_std, low=0.0, high=50.0,
           description='Camera sensor noise (grey levels, standard deviation).'),
     Param(name='person', type=bool, default=True, description='The scripted person plays the far end (false: idle hand).'),
+    Param(name='drills', type=bool, default=False,
+          description='The drill scene: nobody serves, the person rests in a corner at their end, the puck is put down '
+                      'where /sim/hockey/put_puck says.'),
     Param(name='first_server', type=str, default=_RULES.first_server, choices=(ROBOT, PERSON),
           description='Who serves first.'),
     Param(name='serve_delay_s', type=float, default=_RULES.serve_delay_s, low=0.0, high=60.0,
@@ -151,10 +164,12 @@ class HockeySimNode(Node):
         # The markers drawn where and as large as the tracker expects them (the vision file says).
         camera = Cell(table=table, humanoid=humanoid, camera=Pinhole.from_calibration(calibration), tracker=tracker,
                       urdf=urdf).head_camera(HeadCameraParams(noise_std=config['image_noise']), seed=config['seed'] + 2)
+        drills = config['drills']
         try:
             params = CellParams(rules=RulesParams(first_server=config['first_server'], serve_delay_s=config['serve_delay_s'],
-                                                  side_limit_s=config['side_limit_s']),
-                                person=PersonParams(), camera_rate_hz=config['camera_rate_hz'], person_plays=config['person'])
+                                                  side_limit_s=config['side_limit_s'], serves=not drills),
+                                person=PersonParams(), camera_rate_hz=config['camera_rate_hz'],
+                                person_plays=config['person'] and not drills, person_hand=hand_aside(table) if drills else None)
             self._cell = SimulatedHockeyCell(table, urdf, peer, camera=camera, params=params, seed=config['seed'])
         except ValueError as error:
             raise ParameterError(str(error)) from None
@@ -199,13 +214,20 @@ class HockeySimNode(Node):
         """Wall seconds spent waiting for each side's answers in synchronous time (where the time goes)."""
         self._intents_sent = 0
         self._score = {ROBOT: 0, PERSON: 0}
+        self._puts_lock = threading.Lock()
+        self._puts: list[tuple[float, float]] = []
+        """Places asked for on /sim/hockey/put_puck, applied by the simulation thread at its next period."""
+        self._put_counts: Counter[str] = Counter()
+        self._last_refusal = ''
+        subscription(self, topics.SIM_HOCKEY_PUT_PUCK, self._on_put)
         self._stop = threading.Event()
         self.finished = False
         self._wall_start = time.monotonic()
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='simulation', tasks={'simulation': self._health})
         self._thread = threading.Thread(target=self._run, name='hockey_sim', daemon=True)
         self.get_logger().info(f"table '{table.name}', joint controller on {peer.address}, {config['time_mode']} time, "
-                               f"person {'playing' if config['person'] else 'idle'}")
+                               f"person {'playing' if config['person'] and not drills else 'idle'}"
+                               + ('; drill scene: the puck is put down on /sim/hockey/put_puck' if drills else ''))
         self._thread.start()
 
     def destroy_node(self) -> None:
@@ -230,6 +252,18 @@ class HockeySimNode(Node):
             self._plans += 1
             self._plan_ns = max(self._plan_ns, stamp)
             self._answers.notify_all()
+
+    def _on_put(self, msg: PointStamped) -> None:
+        if msg.header.frame_id != frames.TABLE:
+            self._refuse(f"frame {msg.header.frame_id!r} is not the table's ({frames.TABLE!r})")
+            return
+        with self._puts_lock:
+            self._puts.append((msg.point.x, msg.point.y))
+
+    def _refuse(self, why: str) -> None:
+        self._put_counts['refused'] += 1
+        self._last_refusal = why
+        self.get_logger().warn(f'puck not put down: {why}')
 
     # -- the simulation loop (its own thread, so pacing does not depend on the executor) -----------------
     def _run(self) -> None:
@@ -269,6 +303,17 @@ class HockeySimNode(Node):
                 self.finished = True
 
     def _period(self) -> None:
+        with self._puts_lock:
+            puts, self._puts = self._puts, []
+        for x, y in puts:
+            try:
+                put = self._cell.put_puck(x, y)
+            except ValueError as error:
+                self._refuse(str(error))
+                continue
+            self._put_counts['put'] += 1
+            for event in put:
+                self._on_event(event)
         events, snapshot = self._cell.step()
         for event in events:
             self._on_event(event)
@@ -432,8 +477,9 @@ class HockeySimNode(Node):
                 'robot_blocks': record.robot_touches['block'], 'robot_returns': record.robot_touches['return'],
                 'person_touches': record.person_touches, 'camera_frames': self._frames_published,
                 'frames_unanswered': self._frame_wait.stalls, 'frames_without_plan': self._plans_missed,
-                'driver_stalls': self._driver_wait.stalls,
-'arm_enabled': self.arm_enabled,
+                'driver_stalls': self._driver_wait.stalls, 'arm_enabled': self.arm_enabled,
+                'pucks_put': self._put_counts['put'], 'puts_refused': self._put_counts['refused'],
+                'last_refusal': self._last_refusal or '-',
                 'waited_driver_s': f"{self._waited['driver']:.1f}", 'waited_tracker_s': f"{self._waited['tracker']:.1f}",
                 'setpoints_applied': cell.controller.setpoints_applied, 'watchdog_tripped': cell.controller.watchdog_tripped}
 
