@@ -91,5 +91,6 @@ def test_in_drills_nobody_serves_the_puck_is_in_play_from_each_put_until_it_goes
     assert _kinds(put) == [GameEventKind.SERVED] and (put[0].x, put[0].y) == (-0.7, -0.1) and rules.in_play
     goal = rules.update(32.0, _at(TABLE.length / 2 + 0.01, 0.0))
     assert _kinds(goal) == [GameEventKind.GOAL] and rules.score == {ROBOT: 1, PERSON: 0}
+    assert goal[0].detail.endswith('off the table until put down again')
     assert rules.update(40.0, _at(0.0, 0.0)) == [] and not rules.in_play  # out of play until the next put
     assert _kinds(rules.put(41.0, -0.65, 0.0)) == [GameEventKind.SERVED] and rules.in_play

@@ -139,7 +139,8 @@ class HockeyRules:
 
     def _out_of_play(self, time_s: float, kind: GameEventKind, x: float, y: float, detail: str, server: str) -> GameEvent:
         self._server, self._serve_at_s = server, time_s + self.params.serve_delay_s
-        return self._event(time_s, kind, x, y, f'{detail}; {server} serves')
+        then = f'{server} serves' if self.params.serves else 'off the table until put down again'
+        return self._event(time_s, kind, x, y, f'{detail}; {then}')
 
     def _serve(self, time_s: float) -> GameEvent:
         server, self._server = self._server, None
