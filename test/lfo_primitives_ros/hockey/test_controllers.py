@@ -10,7 +10,7 @@ import pytest
 
 from lfo_msgs_py.values import OutcomeResult, PaddleTrajectory
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
-from lfo_primitives_ros.hockey.controllers import ControllerParams, HockeyController
+from lfo_primitives_ros.hockey.controllers import ControllerParams, HockeyController, controller_maker
 from lfo_primitives_ros.hockey.models import ExactModels, paddle_velocity_for, predict_path
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table, load_table
@@ -87,6 +87,29 @@ def test_a_shot_at_a_puck_at_rest_sets_behind_it_on_the_line_to_its_target(table
     assert math.hypot(contact.vx, contact.vy) == pytest.approx(math.hypot(*strike.paddle_velocity), rel=0.01)
     assert 1.4 / (1 + table.mallet_restitution) < math.hypot(contact.vx, contact.vy) < 1.4 / table.mallet_restitution
     assert setup.vx == setup.vy == 0.0 and contact.time_s > setup.time_s
+
+
+def test_models_that_learn_are_taken_up_as_a_primitive_begins_never_during_a_strike(table: Table, reach: Workspace) -> None:
+    """A paddle that recoils less needs a slower strike for the same shot: the strike planned goes on at the speed
+    of the models it began with, the next one is planned with the newest."""
+    newest = [ExactModels(table)]
+    c = controller_maker(table, newest[0], reach, follow=lambda: newest[0])('straight_shot', {})
+    puck = (-0.66, -0.02, 0.0, 0.0)
+    goal = {'target_y': 0.03, 'speed': 1.4}
+
+    def strike_speed(t: float) -> float:
+        command, result, _ = c.step(obs(t, puck))
+        assert result is None and isinstance(command, PaddleTrajectory)
+        return math.hypot(command.points[1].vx, command.points[1].vy)
+
+    began_with = newest[0]
+    c.begin(obs(0.0, puck), goal)
+    planned = strike_speed(0.0)
+    newest[0] = ExactModels(table, recoil=0.0)  # relearnt meanwhile
+    assert strike_speed(1 / 60) == pytest.approx(planned, rel=1e-6) and c.models is began_with
+    assert c.describe() == {'models': 'exact'}
+    c.begin(obs(0.5, puck), goal)
+    assert strike_speed(0.5) < planned * 0.99
 
 
 def test_defend_stands_where_the_incoming_puck_will_cross_its_line(table: Table, reach: Workspace) -> None:

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState
-from lfo_primitives_ros.hockey.practice import ShotLearning, ShotSamples
+from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.hockey.models import ExactModels, describe_models
+from lfo_primitives_ros.hockey.practice import FollowedModels, ShotLearning, ShotSamples
 from lfo_primitives_ros.hockey.table import Table, load_table
 
 FRAME_S = 1.0 / 60.0
@@ -179,3 +183,60 @@ def test_in_a_game_a_goal_ends_the_flight_and_the_shot_carries_the_game(table: T
     shot = out[0][1]
     assert {s.game for s in shot.samples} == {4}
     assert all(s.stamp_ns / 1e9 <= arrival + FRAME_S for s in shot.samples)
+
+
+def _samples(table: Table, n: int, *, origin: str, recoil: float, seed: int) -> list[ModelSample]:
+    """Samples of the three models from the exact ones (a paddle recoiling by ``recoil``), over the range shots use."""
+    exact = ExactModels(table, recoil=recoil)
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n):
+        impact = (float(rng.uniform(-1.0, 0.5)), float(rng.uniform(-0.5, 0.5)), float(rng.uniform(0.3, 2.5)),
+                  float(rng.uniform(-0.5, 0.5)))
+        rim = (float(rng.uniform(0.5, 3.5)), float(rng.uniform(0.1, 1.4)))
+        speed = (float(rng.uniform(0.2, 3.5)),)
+        for model, inputs, outputs in (('paddle_impact', impact, exact.impact(*impact).value),
+                                       ('rim_impact', rim, exact.rim(*rim).value),
+                                       ('free_motion', speed, exact.deceleration(*speed).value)):
+            out.append(ModelSample(model=model, inputs=inputs, outputs=tuple(float(v) for v in outputs), source='test',
+                                   game=0, stamp_ns=k, origin=origin))
+    return out
+
+
+def test_the_followed_models_learn_the_robots_own_impacts_when_the_database_changes(table: Table, tmp_path: Path) -> None:
+    path = tmp_path / 'practice.db'
+    with PrimitiveDatabase(path, create=True, task='hockey') as db:
+        db.add_samples(_samples(table, 150, origin='observed', recoil=0.0, seed=1))  # the person's hand does not give
+        followed = FollowedModels(path, period_s=None)
+        query = (-0.2, 0.0, 1.5, 0.0)
+        before = followed.current.impact(*query).value[0]
+        assert describe_models(followed.current) == {'models': f'learned at revision {db.revision}',
+                                                     'paddle_impact': 'observed 150', 'rim_impact': 'observed 150',
+                                                     'free_motion': 'observed 150'}
+        assert not followed.refresh(db) and followed.relearnt == 0
+        robot = ExactModels(table)  # the robot's arm recoils: its shots come off slower
+        db.add_samples(_samples(table, 300, origin='practice', recoil=robot.recoil, seed=2))
+        assert followed.refresh(db) and followed.relearnt == 1
+        after = followed.current.impact(*query).value[0]
+        truth = robot.impact(*query).value[0]
+        assert abs(after - truth) < 0.5 * abs(before - truth)
+        assert describe_models(followed.current)['paddle_impact'] == 'observed 150, practice 300'
+
+
+def test_in_the_background_the_models_follow_the_database_while_the_old_ones_are_used(table: Table, tmp_path: Path) -> None:
+    path = tmp_path / 'practice.db'
+    with PrimitiveDatabase(path, create=True, task='hockey') as db:
+        db.add_samples(_samples(table, 60, origin='observed', recoil=0.0, seed=1))
+        followed = FollowedModels(path, period_s=0.05)
+        first = followed.current
+        db.add_samples(_samples(table, 20, origin='practice', recoil=0.0, seed=3))
+        revision = db.revision
+    try:
+        for _ in range(600):  # until the thread has relearnt (a busy machine may take a while: no time is asserted)
+            if followed.current.revision == revision:
+                break
+            time.sleep(0.05)
+        assert followed.current.revision == revision and followed.current is not first and followed.problem == ''
+        assert first.revision == revision - 1  # the models handed out before are whole, and stay as they were
+    finally:
+        followed.close()

@@ -5,7 +5,8 @@
 parameter and finds here what differs: the primitive kinds and the selection state, the topic the
 task's games are judged on, how the task is observed (topics decoded into observations with a
 ``state`` and a ``stamp_ns``), its recogniser and what it is fed from, its controllers and the
-topic they command, what a demonstration records, how ``scene_markers`` draws it for a person
+topic they command, how it learns from the agent's own play (what it watches, what a lesson is), what a
+demonstration records, how ``scene_markers`` draws it for a person
 (its surface, its tracked objects, a decision), and what ``game_report``'s table of games counts.
 
 A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
@@ -24,15 +25,16 @@ from typing import Any, Protocol
 
 from rclpy.node import Node
 
+from lfo_msgs_py.ros.diagnostics import Health
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.shapes import Shape
 from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
-from lfo_primitives_ros.framework.database import ModelSample
+from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
-__all__ = ['TASK_NAMES', 'GameReport', 'Observations', 'Recognition', 'RecognizerInput', 'Referee', 'SceneDrawing',
-           'TaskBinding', 'declare_task', 'load_task', 'reject_message', 'task_param']
+__all__ = ['TASK_NAMES', 'GameReport', 'Observations', 'Practice', 'Recognition', 'RecognizerInput', 'Referee',
+           'SceneDrawing', 'TaskBinding', 'declare_task', 'load_task', 'reject_message', 'task_param']
 
 
 class Observations(Protocol):
@@ -75,6 +77,28 @@ class Recognition(Protocol):
 
     def take_samples(self) -> list[ModelSample]:
         """The environment-model samples observed since the last call (a task without models has none)."""
+        ...
+
+
+class Practice(Protocol):
+    """A task's learning from the agent's own play (``practice_learner``): subscribed to what it learns from, it
+    holds each lesson until :meth:`commit` stores it, one transaction per lesson, so a ``kill -9`` loses none
+    that was stored and leaves no lesson half-written."""
+
+    lessons: int
+    """Lessons stored so far."""
+
+    def commit(self, now_ns: int) -> int:
+        """Store the lessons complete by ``now_ns`` (the node's clock); how many. Raises DatabaseError, ValueError
+        or OSError for one that cannot be stored: that one is lost, the others are stored or kept for the next call."""
+        ...
+
+    def flush(self) -> int:
+        """Store every lesson held, complete or not as far as it was seen: the node is stopping."""
+        ...
+
+    def health(self) -> Health:
+        """What it has learned and seen, for ``/diagnostics`` (the node reports a failed store above it)."""
         ...
 
 
@@ -177,6 +201,12 @@ class TaskBinding:
     make_report: Callable[[Mapping[str, Any]], GameReport]
     """The task's table of games (the maze: time, falls, stuck, cost; hockey: goals, shots, saves) from the
     node's values of ``report_params``; raises ParameterError."""
+    practice_params: tuple[Param, ...]
+    make_practice: Callable[[Node, PrimitiveDatabase, Mapping[str, Any]], Practice]
+    """``make_practice(node, database, values)``: the task's learning from practice into ``database``, subscribed on
+    ``node``, from the node's values of ``practice_params`` (the maze: the values of the points a decision was made
+    from, from decisions and games; hockey: the environment models, from the robot's own shots); raises
+    ParameterError."""
 
 
 def reject_message(node: Node, rejected: Counter[str], topic: str, error: Exception) -> None:

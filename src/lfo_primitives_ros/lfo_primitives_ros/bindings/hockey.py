@@ -1,8 +1,9 @@
 """The air hockey task's binding: what the framework's shared nodes need to serve the hockey cell.
 
 The agent's observations (the puck with its own paddle), the recogniser of the person's play, the
-controllers with their environment models and reach, the referee judging from the camera, the
-drawing of the table and the table of games, each from the table file (``table``) every node reads.
+controllers with their environment models and reach, the learning from the robot's own shots, the
+referee judging from the camera, the drawing of the table and the table of games, each from the table
+file (``table``) every node reads.
 """
 
 from __future__ import annotations
@@ -18,9 +19,10 @@ from rclpy.node import Node
 
 from lfo_msgs_py import codecs, frames, topics
 from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
-from lfo_msgs_py.ros.endpoints import subscription
+from lfo_msgs_py.ros.diagnostics import Health, Level
+from lfo_msgs_py.ros.endpoints import envelope_subscription, subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
-from lfo_msgs_py.values import ObjectState
+from lfo_msgs_py.values import GameEvent, ObjectState
 from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding, reject_message
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.hockey import task
@@ -28,14 +30,15 @@ from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
 from lfo_primitives_ros.hockey.controllers import DESCRIPTIONS, ControllerParams, HockeyController, controller_maker
 from lfo_primitives_ros.hockey.humanoid import Humanoid
 from lfo_primitives_ros.hockey.kinematics import ArmKinematics
-from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
+from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels
+from lfo_primitives_ros.hockey.practice import FollowedModels, ShotLearning, ShotSamples
 from lfo_primitives_ros.hockey.recognition import HockeyRecognizer
 from lfo_primitives_ros.hockey.referee import HockeyReferee, RefereeParams, referee_params
 from lfo_primitives_ros.hockey.report import HockeyReport
 from lfo_primitives_ros.hockey.scene import HockeyScene
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 
-__all__ = ['BINDING', 'HockeyObservations']
+__all__ = ['BINDING', 'HockeyObservations', 'HockeyPractice']
 
 PUCK = topics.vision_topic('puck')
 PERSON_PADDLE = topics.vision_topic('person_paddle')
@@ -52,6 +55,9 @@ CONTROLLER_PARAMS: tuple[Param, ...] = (
                       "from the database's samples."),
     Param(name='database', type=str, default='var/hockey/observed.db',
           description='The primitive database whose model samples the learned models are made from.'),
+    Param(name='models_reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
+          description='How often (wall s) the database revision is checked; the learned models are learnt again, in '
+                      'the background, when it has changed (practice added samples), and used from the next primitive on.'),
     *(Param(name=name, type=float, default=getattr(_GAINS, name), low=-1.0 if name == 'guard_x' else 0.01,
             high=0.0 if name == 'guard_x' else 10.0, description=description)
       for name, description in DESCRIPTIONS.items()),
@@ -93,23 +99,39 @@ def _reach(urdf: str, table: Table) -> Workspace:
 
 
 @functools.cache
-def _models(kind: str, database: str, table: Table) -> EnvironmentModels:
+def _models(kind: str, database: str, period_s: float,
+            table: Table) -> tuple[EnvironmentModels, Callable[[], EnvironmentModels] | None]:
+    """The models to plan with, and for learned ones how to get the newest: one per process (the controllers of a
+    ``primitive_controllers`` process share one relearning)."""
     if kind == 'exact':
-        return ExactModels(table)
+        return ExactModels(table), None
     try:
-        with PrimitiveDatabase(database, task='hockey') as db:
-            return LearnedModels.from_database(db)
+        followed = FollowedModels(database, period_s=period_s)
     except (DatabaseError, OSError, ValueError) as error:
         raise ParameterError(f"parameter 'database': the learned models cannot be made from {database}: {error}") from None
+    return followed.current, lambda: followed.current
 
 
 def _controller(kind: str, config: Mapping[str, Any]) -> HockeyController:
     table = _table(config['table'])
-    maker = controller_maker(table, _models(config['models'], config['database'], table), _reach(config['urdf'], table))
+    models, follow = _models(config['models'], config['database'], config['models_reload_period_s'], table)
+    maker = controller_maker(table, models, _reach(config['urdf'], table), follow=follow)
     try:
         return maker(kind, config)
     except ValueError as error:
         raise ParameterError(str(error)) from None
+
+
+def _on_table(node: Node, rejected: Counter[str], topic: str, msg: Odometry) -> ObjectState | None:
+    """An object's state in the table frame; one that does not decode, or in another frame, is counted and logged once."""
+    try:
+        state = codecs.object_state_from_msg(msg)
+        if state.frame_id != frames.TABLE:
+            raise codecs.EncodingError(f"frame {state.frame_id!r} is not the table's ({frames.TABLE!r})")
+    except codecs.EncodingError as error:
+        reject_message(node, rejected, topic, error)
+        return None
+    return state
 
 
 class HockeyObservations:
@@ -130,28 +152,76 @@ class HockeyObservations:
         subscription(node, PUCK, self._puck)
         subscription(node, topics.HOCKEY_PADDLE_STATE, self._paddle_state)
 
-    def _decode(self, topic: str, msg: Odometry) -> ObjectState | None:
-        try:
-            state = codecs.object_state_from_msg(msg)
-            if state.frame_id != frames.TABLE:
-                raise codecs.EncodingError(f"frame {state.frame_id!r} is not the table's ({frames.TABLE!r})")
-        except codecs.EncodingError as error:
-            reject_message(self._node, self.rejected, topic, error)
-            return None
-        return state
-
     def _paddle_state(self, msg: Odometry) -> None:
-        state = self._decode(topics.HOCKEY_PADDLE_STATE.name, msg)
+        state = _on_table(self._node, self.rejected, topics.HOCKEY_PADDLE_STATE.name, msg)
         if state is not None:
             self._paddle = (state.x, state.y)
 
     def _puck(self, msg: Odometry) -> None:
-        puck = self._decode(PUCK.name, msg)
+        puck = _on_table(self._node, self.rejected, PUCK.name, msg)
         if puck is None:
             return
         self.latest = obs = task.Observation(stamp_ns=puck.stamp_ns, puck_x=puck.x, puck_y=puck.y, puck_vx=puck.vx,
                                              puck_vy=puck.vy, paddle_x=self._paddle[0], paddle_y=self._paddle[1])
         self._on_observation(obs)
+
+
+class HockeyPractice:
+    """Learning from the robot's own shots in the graph: each impact of its paddle and the puck's flight after it
+    (:class:`~lfo_primitives_ros.hockey.practice.ShotLearning`, from ``/vision/puck``, the person's paddle,
+    ``/hockey/paddle_state`` and ``/hockey/game_events``) become environment-model samples marked practice,
+    one transaction per shot. The person's shots are already in the observed data and teach nothing here.
+    """
+
+    def __init__(self, node: Node, database: PrimitiveDatabase, config: Mapping[str, Any]) -> None:
+        self._database = database
+        self._learning = ShotLearning(_table(config['table']), source=config['source'])
+        self._node = node
+        self._done: list[ShotSamples] = []
+        self.lessons = 0
+        self._samples = 0
+        self._seen: Counter[str] = Counter()
+        self.rejected: Counter[str] = Counter()
+        learning = self._learning
+        for topic, feed in ((PUCK, learning.on_puck), (PERSON_PADDLE, learning.on_person_paddle),
+                            (topics.HOCKEY_PADDLE_STATE, lambda s: learning.on_robot_paddle(s.stamp_ns, s.x, s.y, s.vx, s.vy))):
+            subscription(node, topic, functools.partial(self._on_state, topic.name, feed))
+        envelope_subscription(node, topics.HOCKEY_GAME_EVENTS, GameEvent, lambda e: self._done.extend(learning.on_game_event(e)))
+        node.get_logger().info(f"learning the environment models into {database.path} from the robot's shots "
+                               f'({self._known()})')
+
+    def _on_state(self, topic: str, feed: Callable[[ObjectState], list[ShotSamples]], msg: Odometry) -> None:
+        state = _on_table(self._node, self.rejected, topic, msg)
+        if state is not None:
+            self._seen[topic] += 1
+            self._done.extend(feed(state))
+
+    def commit(self, now_ns: int) -> int:
+        done, self._done = self._done, []
+        for shot in done:
+            self._database.add_samples(shot.samples)
+            self.lessons += 1
+            self._samples += len(shot.samples)
+        return len(done)
+
+    def flush(self) -> int:
+        self._done.extend(self._learning.finish())
+        return self.commit(0)
+
+    def _known(self) -> str:
+        return '; '.join(f'{origin}: ' + (', '.join(f'{model} {n}' for model, n in sorted(counts.items())) or 'none')
+                         for origin in ('observed', 'practice')
+                         for counts in (self._database.sample_counts(origin=origin),))
+
+    def health(self) -> Health:
+        values = {'shots learned': self.lessons, 'samples learned': self._samples, 'game': self._learning.recognizer.game,
+                  'samples in the database': self._known(), 'inputs too late': self._learning.recognizer.rejected,
+                  **{f'seen {topic}': n for topic, n in self._seen.items()},
+                  **{f'rejected {topic}': n for topic, n in self.rejected.items()}}
+        if self._seen[PUCK.name] >= 600 and not self._seen[topics.HOCKEY_PADDLE_STATE.name]:
+            return Health(level=Level.WARN, values=values,
+                          message="no /hockey/paddle_state: the robot's impacts cannot be told from the person's")
+        return Health(level=Level.OK, message=f"{self.lessons} of the robot's shots learned", values=values)
 
 
 def _recognizer(config: Mapping[str, Any], follow_games: bool) -> HockeyRecognizer:
@@ -230,4 +300,7 @@ BINDING = TaskBinding(
     make_scene=lambda config: HockeyScene(_table(config['table'])),
     report_params=(_TABLE_PARAM,),
     make_report=lambda config: HockeyReport(_table(config['table'])),
+    practice_params=(_TABLE_PARAM, Param(name='source', type=str, default='practice',
+                                         description="The source the robot's shots' samples are marked with.")),
+    make_practice=HockeyPractice,
 )

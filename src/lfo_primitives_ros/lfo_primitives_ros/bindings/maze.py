@@ -20,11 +20,14 @@ from sensor_msgs.msg import JointState
 
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.config import ConfigNotFound, resolve_config_path
-from lfo_msgs_py.ros.endpoints import subscription
+from lfo_msgs_py.ros.diagnostics import Health, Level
+from lfo_msgs_py.ros.endpoints import envelope_subscription, subscription
 from lfo_msgs_py.ros.params import Param, ParameterError
-from lfo_msgs_py.values import BoardTilt
+from lfo_msgs_py.values import ActivePrimitive, BoardTilt, GameEvent
 from lfo_primitives_ros.bindings import RecognizerInput, TaskBinding, reject_message
+from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameTable
+from lfo_primitives_ros.framework.practice import Learner, LearningParams, learning_params
 from lfo_primitives_ros.maze import task
 from lfo_primitives_ros.maze.controllers import ControllerParams, controller_maker
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
@@ -94,8 +97,56 @@ def _referee(config: Mapping[str, Any]) -> MazeReferee:
         raise ParameterError(str(error)) from None
 
 
+class MazePractice:
+    """Learning from practice in the graph: the selector's decisions (``/primitives/active``, which carry the state,
+    the points the sub-goal was made from and the selector's value of the state) and the games
+    (``/maze/game_events``). When a primitive is over (the next decision, or the goal) its cost (time + 10 s
+    per failure) and the next state's value update the points it was made from, and the execution becomes a
+    new point marked practice (:mod:`lfo_primitives_ros.framework.practice`), one transaction per lesson.
+
+    The selector must select by value (``practice.enabled: true``); decisions of an observation-only selector
+    carry no values and teach nothing (a warning on ``/diagnostics``).
+    """
+
+    def __init__(self, node: Node, database: PrimitiveDatabase, config: Mapping[str, Any]) -> None:
+        try:
+            params = learning_params(config)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
+        self._learner = Learner(database, params, settle_ns=round(config['settle_s'] * 1e9))
+        self._decisions = self._valueless = 0
+        envelope_subscription(node, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_decision)
+        envelope_subscription(node, topics.MAZE_GAME_EVENTS, GameEvent, self._learner.add)
+        node.get_logger().info(f'learning into {database.path} ({database.count()} points so far)')
+
+    @property
+    def lessons(self) -> int:
+        return self._learner.lessons
+
+    def _on_decision(self, decision: ActivePrimitive) -> None:
+        if decision.kind:
+            self._decisions += 1
+            self._valueless += decision.expected_cost_s < 0
+        self._learner.add(decision)
+
+    def commit(self, now_ns: int) -> int:
+        return len(self._learner.commit(now_ns))
+
+    def flush(self) -> int:
+        return len(self._learner.flush())
+
+    def health(self) -> Health:
+        values = {'lessons': self._learner.lessons, 'game': self._learner.tracker.game, 'decisions seen': self._decisions,
+                  'decisions without values': self._valueless, 'late items dropped': self._learner.tracker.late}
+        if self._valueless:
+            return Health(level=Level.WARN, values=values,
+                          message='decisions without values: is the selector practising (practice.enabled)?')
+        return Health(level=Level.OK, message=f'{self._learner.lessons} lessons learned', values=values)
+
+
 _DEFAULTS = ControllerParams()
 _REFEREE = RefereeParams()
+_LEARNING = LearningParams()
 
 BINDING = TaskBinding(
     name='maze',
@@ -161,4 +212,15 @@ BINDING = TaskBinding(
     make_referee=_referee,
     report_params=(),
     make_report=lambda config: GameTable(),
+    practice_params=(
+        Param(name='learning_rate', type=float, default=_LEARNING.learning_rate, low=0.001, high=1.0,
+              description='How far one experience moves a value towards its target.'),
+        Param(name='merge_distance', type=float, default=_LEARNING.merge_distance, low=0.0, high=1e3,
+              description='An execution this near (weighted distance) a point it was made from adds no new point.'),
+        Param(name='source', type=str, default=_LEARNING.source, description='The source the practice points are marked with.'),
+        Param(name='settle_s', type=float, default=1.0, low=0.0, high=10.0,
+              description='How long (s, node clock) decisions and game events wait for each other before learning; '
+                          "more than the referee's vanish_s, which it stamps a fall with before it publishes it."),
+    ),
+    make_practice=MazePractice,
 )

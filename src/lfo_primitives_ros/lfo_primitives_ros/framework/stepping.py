@@ -53,6 +53,11 @@ class Controller(Protocol):
         """The command to send now, and the primitive's result once it has ended (with why)."""
         ...
 
+    def describe(self) -> Mapping[str, str]:
+        """What it acts on besides the observation (a layout, environment models and what they know), for
+        ``/diagnostics`` and the log: a controller whose models learn says here what they have learned."""
+        ...
+
 
 @dataclass(slots=True)
 class RunningPrimitive:

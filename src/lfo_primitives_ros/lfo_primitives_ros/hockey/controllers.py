@@ -35,7 +35,14 @@ from typing import Any, Protocol
 
 from lfo_msgs_py import frames
 from lfo_msgs_py.values import OutcomeResult, PaddlePoint, PaddleTrajectory
-from lfo_primitives_ros.hockey.models import EnvironmentModels, PuckPath, aim_shot, paddle_velocity_for, predict_path
+from lfo_primitives_ros.hockey.models import (
+    EnvironmentModels,
+    PuckPath,
+    aim_shot,
+    describe_models,
+    paddle_velocity_for,
+    predict_path,
+)
 from lfo_primitives_ros.hockey.puck_model import PuckBelief
 from lfo_primitives_ros.hockey.table import Table
 from lfo_primitives_ros.hockey.task import KINDS, SUB_GOAL_KEYS, Observation
@@ -136,14 +143,17 @@ def controller_params(values: Mapping[str, Any]) -> ControllerParams:
     return ControllerParams(**{name: float(values[name]) for name in DESCRIPTIONS if name in values})
 
 
-def controller_maker(table: Table, models: EnvironmentModels,
-                     reach: Reach) -> Callable[[str, Mapping[str, Any]], HockeyController]:
-    """The hockey controllers on ``table``, planning with ``models`` inside ``reach``, one kind at a time.
+def controller_maker(
+        table: Table, models: EnvironmentModels, reach: Reach, *, follow: Callable[[], EnvironmentModels] | None = None,
+) -> Callable[[str, Mapping[str, Any]], HockeyController]:
+    """The hockey controllers on ``table``, planning with ``models`` inside ``reach``, one kind at a time; with
+    ``follow``, each primitive with the models it gives when the primitive begins (models that learn as the
+    robot practises: see :class:`HockeyController`).
 
     The task binding (nodes) and the in-process agent (:func:`~lfo_primitives_ros.framework.agent.agent_from_parameters`)
     both make their controllers with it, from the same values.
     """
-    return lambda kind, values: HockeyController(kind, table, models, reach, controller_params(values))
+    return lambda kind, values: HockeyController(kind, table, models, reach, controller_params(values), follow=follow)
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,14 +180,20 @@ class _Strike:
 
 
 class HockeyController:
-    """The policy of one primitive kind; :meth:`begin` it with a sub-goal, then :meth:`step` every observation."""
+    """The policy of one primitive kind; :meth:`begin` it with a sub-goal, then :meth:`step` every observation.
 
-    def __init__(self, kind: str, table: Table, models: EnvironmentModels, reach: Reach, params: ControllerParams) -> None:
+    ``follow`` gives the newest models (learned anew as practice adds samples); they are taken when a
+    primitive begins, so a strike is planned and followed to its end with the models it began with.
+    """
+
+    def __init__(self, kind: str, table: Table, models: EnvironmentModels, reach: Reach, params: ControllerParams, *,
+                 follow: Callable[[], EnvironmentModels] | None = None) -> None:
         if kind not in KINDS:
             raise ValueError(f'{kind!r} is not a hockey primitive; hockey has {", ".join(KINDS)}')
         self.kind = kind
         self.table = table
         self.models = models
+        self._newest_models = follow
         self.reach = reach
         self.params = params
         self._contact_distance = table.puck_radius + table.mallet_radius
@@ -202,6 +218,8 @@ class HockeyController:
         if not all(math.isfinite(sub_goal[key]) for key in SUB_GOAL_KEYS[self.kind]):
             raise ValueError(f'{self.kind} sub-goal {sub_goal} is not finite')
         self._goal = dict(sub_goal)
+        if self._newest_models is not None:
+            self.models = self._newest_models()
         self._strike, self._struck, self._waiting_s = None, False, None
         self._seen = obs if obs.puck_seen else None
         self._paddle_velocity = (0.0, 0.0)
@@ -224,6 +242,10 @@ class HockeyController:
         if self.kind == 'defend_goal':
             return self._defend(obs, previous)
         return self._strike_step(obs, previous)
+
+    def describe(self) -> dict[str, str]:
+        """What the controller plans with (its models and what they know), for ``/diagnostics``."""
+        return describe_models(self.models)
 
     # -- idle and defence -----------------------------------------------------------------------------
     def _idle(self, obs: Observation) -> _Step:

@@ -26,6 +26,7 @@ centre to the puck's, ``t`` = ``n`` turned +90 degrees about z.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -53,6 +54,7 @@ __all__ = [
     'RimHit',
     'ShotAim',
     'aim_shot',
+    'describe_models',
     'impact_sample',
     'paddle_velocity_for',
     'predict_path',
@@ -221,9 +223,11 @@ class LearnedModels:
     impact itself (the contact's, the rim's) or speeds, the same for either player's impacts.
     """
 
-    def __init__(self, models: Mapping[str, LocalModel | TabulatedModel], *, revision: int | None = None) -> None:
+    def __init__(self, models: Mapping[str, LocalModel | TabulatedModel], *, revision: int | None = None,
+                 origins: Mapping[str, Mapping[str, int]] | None = None) -> None:
         """``revision`` is the database's when the samples were read (None: not from a database): a caller
-        that polls the database relearns when it has changed."""
+        that polls the database relearns when it has changed. ``origins``: each model's samples per origin
+        (observed, practice), what the models know from whom."""
         missing = [name for name in task.MODELS if name not in models]
         if missing:
             raise ValueError(f'learned models need all of {", ".join(task.MODELS)}: missing {", ".join(missing)}')
@@ -234,11 +238,12 @@ class LearnedModels:
                                  f'({", ".join(spec.inputs)} -> {", ".join(spec.outputs)})')
         self.models = dict(models)
         self.revision = revision
+        self.origins = {name: dict(counts) for name, counts in (origins or {}).items()}
         self._impact, self._rim, self._free = models['paddle_impact'], models['rim_impact'], models['free_motion']
 
     @classmethod
     def from_data(cls, data: Mapping[str, ModelArrays], learning: Mapping[str, Learning] = LEARNING, *,
-                  revision: int | None = None) -> LearnedModels:
+                  revision: int | None = None, origins: Mapping[str, Mapping[str, int]] | None = None) -> LearnedModels:
         """The models of ``task.MODELS`` from each one's samples; ValueError naming a model without samples."""
         models: dict[str, LocalModel | TabulatedModel] = {}
         for name in task.MODELS:
@@ -249,14 +254,15 @@ class LearnedModels:
             model = LocalModel(arrays.inputs, arrays.outputs, scales=how.scales, alpha=how.alpha,
                                neighbours=how.neighbours, min_support=how.min_support)
             models[name] = TabulatedModel(model) if how.tabulate else model
-        return cls(models, revision=revision)
+        return cls(models, revision=revision, origins=origins)
 
     @classmethod
     def from_database(cls, database: PrimitiveDatabase, learning: Mapping[str, Learning] = LEARNING) -> LearnedModels:
         """The models from the primitive database's samples, with the revision they were read at (samples of the
         three models are read one after another: the oldest revision of the three, so a change between is seen)."""
         data = {name: database.samples(name) for name in task.MODELS}
-        return cls.from_data(data, learning, revision=min(d.revision for d in data.values()))
+        return cls.from_data(data, learning, revision=min(d.revision for d in data.values()),
+                             origins={name: Counter(d.origins) for name, d in data.items()})
 
     def impact(self, vn_in: float, vt_in: float, paddle_vn: float, paddle_vt: float) -> Prediction:
         return self._impact.predict((vn_in, vt_in, paddle_vn, paddle_vt))
@@ -266,6 +272,16 @@ class LearnedModels:
 
     def deceleration(self, speed: float) -> Prediction:
         return self._free.predict((speed,))
+
+
+def describe_models(models: EnvironmentModels) -> dict[str, str]:
+    """What the models know, for a log line or ``/diagnostics``: exact, or learned (at which revision of the
+    database) and from how many samples of each origin per model."""
+    if not isinstance(models, LearnedModels):
+        return {'models': type(models).__name__.removesuffix('Models').lower()}
+    at = '' if models.revision is None else f' at revision {models.revision}'
+    return {'models': f'learned{at}', **{name: ', '.join(f'{origin} {n}' for origin, n in sorted(counts.items()))
+                                         for name, counts in models.origins.items()}}
 
 
 # -- the puck's path ----------------------------------------------------------------------------------------------

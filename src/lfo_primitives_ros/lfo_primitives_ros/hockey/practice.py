@@ -13,6 +13,10 @@ serve, the game's end) or the end of the stream. It is returned once every sampl
 (the recogniser's runs through it have ended), so a learner can store it as one transaction and the
 models learn from the whole shot or none of it. Every sample is marked ``origin='practice'`` and carries
 the game of the impact.
+
+What is learned reaches the controllers through the database: :class:`FollowedModels` relearns the
+environment models whenever its revision changes, in a thread of its own (learning takes a few tenths of a
+second, and the controllers plan at camera rate), and a controller takes the newest when a primitive begins.
 """
 
 from __future__ import annotations
@@ -20,14 +24,18 @@ from __future__ import annotations
 import bisect
 import dataclasses
 import math
+import threading
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from lfo_msgs_py.values import GameEvent, GameEventKind, ObjectState
-from lfo_primitives_ros.framework.database import ModelSample
+from lfo_primitives_ros.framework.database import DatabaseError, ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.hockey.models import LEARNING, LearnedModels, Learning
 from lfo_primitives_ros.hockey.recognition import ROBOT_PADDLE, HockeyRecognizer, RecognitionParams
 from lfo_primitives_ros.hockey.table import Table
 
-__all__ = ['ShotLearning', 'ShotSamples']
+__all__ = ['FollowedModels', 'ShotLearning', 'ShotSamples']
 
 _OUT_OF_PLAY = frozenset({GameEventKind.STARTED, GameEventKind.GOAL, GameEventKind.STUCK, GameEventKind.SERVED,
                           GameEventKind.OFF_TABLE, GameEventKind.ENDED, GameEventKind.ABORTED})
@@ -136,3 +144,50 @@ class ShotLearning:
         game = shot.samples[0].game
         return ShotSamples(time_s=shot.start_s, samples=tuple(dataclasses.replace(s, origin='practice', game=game)
                                                               for s in shot.samples))
+
+
+class FollowedModels:
+    """The environment models learned from a database's samples, learnt again whenever its revision changes.
+
+    :attr:`current` is always a complete set of models: a relearning replaces it in one assignment once it
+    is done, so a reader in another thread sees the old models or the new, never a mix. With ``period_s``
+    a daemon thread polls the database (its own connection: one per thread, as sqlite3 wants); without,
+    the caller relearns when it wants with :meth:`refresh` (an in-process harness, between shots).
+    Raises DatabaseError or ValueError if the models cannot be learned at first (no such database, a
+    model without samples); a later failure keeps the models learned before and is kept in :attr:`problem`.
+    """
+
+    def __init__(self, path: str | Path, *, period_s: float | None = 1.0,
+                 learning: Mapping[str, Learning] = LEARNING) -> None:
+        self.path = Path(path)
+        self._learning = learning
+        self.problem = ''
+        self.relearnt = 0
+        """How many times the models were learnt again since the first."""
+        with PrimitiveDatabase(self.path, task='hockey') as database:
+            self.current = LearnedModels.from_database(database, learning)
+        self._stop = threading.Event()
+        if period_s is not None:
+            threading.Thread(target=self._follow, args=(period_s,), name='models-relearn', daemon=True).start()
+
+    def refresh(self, database: PrimitiveDatabase) -> bool:
+        """Learn the models again if ``database`` has changed since they were learnt; whether it had."""
+        if database.revision == self.current.revision:
+            return False
+        self.current = LearnedModels.from_database(database, self._learning)
+        self.relearnt += 1
+        return True
+
+    def close(self) -> None:
+        """Stop following the database (the thread ends at its next poll)."""
+        self._stop.set()
+
+    def _follow(self, period_s: float) -> None:
+        while not self._stop.wait(period_s):
+            try:
+                with PrimitiveDatabase(self.path, task='hockey') as database:
+                    self.refresh(database)
+            except (DatabaseError, ValueError) as error:
+                self.problem = f'keeping the models of revision {self.current.revision}: {error}'
+            else:
+                self.problem = ''

@@ -103,6 +103,7 @@ class PrimitiveController:
             raise ValueError(f'{kind!r} is not a maze primitive; the maze has {", ".join(KINDS)}')
         self.kind = kind
         self.params = params
+        self._layout = layout.name
         self._geometry = MazeGeometry(layout, contact)
         self._events = ContactEvents(self._geometry)
         self._goal: dict[str, float] = {}
@@ -124,6 +125,9 @@ class PrimitiveController:
             self._events.captured_at = (obs.x, obs.y)  # leaving is measured from where it is now
         self._wall_normal = None
         self._via = 'via_x' in self._goal
+
+    def describe(self) -> dict[str, str]:
+        return {'layout': self._layout}
 
     def step(self, obs: Observation) -> tuple[TiltCommand, OutcomeResult | None, str]:
         """The tilt to hold now, and the primitive's result once it has ended (with why)."""

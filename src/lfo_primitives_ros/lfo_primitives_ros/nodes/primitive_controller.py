@@ -60,6 +60,7 @@ class PrimitiveControllerNode(Node):
             *task.controller_params))
         self.kind = config['kind']
         self._gate = ControllerGate(task.make_controller(self.kind, config))
+        self._described = dict(self._gate.controller.describe())
         self._to_msg = task.command_to_msg
         self._commands = 0
         self._outcomes: deque[str] = deque(maxlen=5)
@@ -68,7 +69,7 @@ class PrimitiveControllerNode(Node):
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
         self._observations = task.observe(self, self._on_observation, False)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id=task.name, tasks={self.kind: self._health})
-        self.get_logger().info(f'{self.kind} controller ready ({task.name})')
+        self.get_logger().info(f'{self.kind} controller ready ({task.name}; {_line(self._described)})')
 
     def _on_active(self, active: ActivePrimitive) -> None:
         failed = self._gate.on_decision(active, self._observations.latest)
@@ -91,11 +92,19 @@ class PrimitiveControllerNode(Node):
 
     def _health(self) -> Health:
         active = self._gate.active
+        described = dict(self._gate.controller.describe())
+        if described != self._described:  # e.g. models relearnt from practice, taken up as a primitive began
+            self._described = described
+            self.get_logger().info(f'{self.kind} controller now acts on {_line(described)}')
         values = {'commands': self._commands, 'last_outcomes': '; '.join(self._outcomes) or '-',
-                  'active': f'{active.kind or "idle"} #{active.sequence}' if active else 'none',
+                  'active': f'{active.kind or "idle"} #{active.sequence}' if active else 'none', **described,
                   **{f'rejected {topic}': n for topic, n in self._observations.rejected.items()}}
         state = 'commanding' if self._gate.running else 'quiet'
         return Health(level=Level.OK, message=state, values=values)
+
+
+def _line(described: dict[str, str]) -> str:
+    return '; '.join(f'{key}: {value}' for key, value in described.items())
 
 
 def main() -> None:
