@@ -10,9 +10,10 @@ VENV_STAMP := $(VENV)/.requirements-installed
 BUILD_STAMP := install/.colcon-built
 SOURCES := $(shell find src config -type f -o -type l 2>/dev/null)
 DATABASE := var/maze/observed.db
+HOCKEY_DATABASE := var/hockey/observed.db
 ENV := source scripts/env.sh
 
-.PHONY: run experiment practice test lint build benchmark clean
+.PHONY: run experiment practice hockey-practice test lint build benchmark clean
 
 $(VENV_STAMP): requirements.txt
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "Python 3.11 is needed (ROS 2 Jazzy wheels); set PYTHON=/path/to/python3.11")'
@@ -44,6 +45,15 @@ practice: $(DATABASE)
 	rm -f var/maze/practice.db var/maze/practice.db-wal var/maze/practice.db-shm
 	cp $(DATABASE) var/maze/practice.db
 	$(ENV) && cell maze_practice
+
+## The hockey agent learning from its own shots in the live graph (3 games), into a copy of the observed database.
+hockey-practice: $(HOCKEY_DATABASE)
+	rm -f var/hockey/practice.db var/hockey/practice.db-wal var/hockey/practice.db-shm
+	cp $(HOCKEY_DATABASE) var/hockey/practice.db
+	$(ENV) && cell hockey_practice
+
+$(HOCKEY_DATABASE): $(BUILD_STAMP) $(wildcard bags/hockey/demo_*/*)
+	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations --task hockey bags/hockey/demo_* --database $@ --replace || { rm -f $@; exit 1; }
 
 ## Every test, as CI runs it.
 test: $(BUILD_STAMP) lint

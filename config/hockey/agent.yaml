@@ -24,11 +24,10 @@ primitive_selector:
       candidates: 8
       distance_cost_s: 300.0
       value_temperature_s: 1.0
+# Learning from the robot's own shots (cell hockey_practice): into a copy of the observed database, never into it.
 practice_learner:
   ros__parameters:
-    database: var/hockey/observed.db
-    learning_rate: 0.5
-    merge_distance: 0.02
+    database: var/hockey/practice.db
     source: practice
 # Every node given this file: the task they serve (lfo_primitives_ros/bindings/hockey.py), and the
 # controllers' settings (`primitive_controllers` runs one node per kind, named <kind>_controller;

@@ -71,7 +71,8 @@ def test_a_file_that_is_not_yaml_is_refused(tmp_path: Path) -> None:
 
 
 def test_an_unknown_cell_lists_the_known_ones() -> None:
-    with pytest.raises(CellDescriptionError, match='known cells: hockey_agent, hockey_sim, maze_agent, maze_practice, maze_sim'):
+    known = 'hockey_agent, hockey_practice, hockey_sim, maze_agent, maze_practice, maze_sim'
+    with pytest.raises(CellDescriptionError, match=f'known cells: {known}'):
         load_cell('tennis_sim', config_dir=CONFIG)
 
 
