@@ -111,14 +111,22 @@ class Impact:
 
 
 def _fit(points: list[_Point], t0: float) -> tuple[np.ndarray, np.ndarray]:
-    """Position at ``t0`` and velocity of the straight run through ``points`` (least squares)."""
-    t = np.array([p.t - t0 for p in points])
-    xy = np.array([(p.x, p.y) for p in points])
-    if len(points) == 1:
-        return xy[0], np.zeros(2)
-    a = np.vstack([np.ones_like(t), t]).T
-    coef, *_ = np.linalg.lstsq(a, xy, rcond=None)
-    return coef[0], coef[1]
+    """Position at ``t0`` and velocity of the straight run through ``points`` (least squares).
+
+    The line's closed form over plain floats: it is fitted at every sighting (a few frames), where numpy's
+    general solver cost ten times as much; the stamps of a run are distinct, so the fit is never degenerate.
+    """
+    n = len(points)
+    if n == 1:
+        return np.array([points[0].x, points[0].y]), np.zeros(2)
+    ts = [p.t - t0 for p in points]
+    mean_t = sum(ts) / n
+    mean_x = sum(p.x for p in points) / n
+    mean_y = sum(p.y for p in points) / n
+    stt = sum((t - mean_t) ** 2 for t in ts)
+    vx = sum((t - mean_t) * (p.x - mean_x) for t, p in zip(ts, points, strict=True)) / stt
+    vy = sum((t - mean_t) * (p.y - mean_y) for t, p in zip(ts, points, strict=True)) / stt
+    return np.array([mean_x - vx * mean_t, mean_y - vy * mean_t]), np.array([vx, vy])
 
 
 class _PaddleTrack:
@@ -668,11 +676,12 @@ class HockeyRecognizer:
         A stroke is settled by what the puck meets after it (:meth:`_follow`) or by its reaching the
         robot's goal line, in the order they happened.
         """
-        last = self._last_puck
-        puck = self._puck_at(last.t) if last is not None else None
-        for stroke in self._side.strokes:
-            if force and stroke.instance.kind is None:
-                self._settle(stroke, None if puck is None else self._target((puck[0], puck[1]), (puck[2], puck[3])))
+        if force and any(stroke.instance.kind is None for stroke in self._side.strokes):
+            last = self._last_puck
+            puck = self._puck_at(last.t) if last is not None else None
+            for stroke in self._side.strokes:
+                if stroke.instance.kind is None:
+                    self._settle(stroke, None if puck is None else self._target((puck[0], puck[1]), (puck[2], puck[3])))
         self._side.strokes = [s for s in self._side.strokes if s.instance.kind is None]
 
     def _target(self, at: tuple[float, float], velocity: tuple[float, float]) -> float | None:
