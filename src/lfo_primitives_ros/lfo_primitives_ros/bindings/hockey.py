@@ -197,12 +197,15 @@ class HockeyPractice:
             self._done.extend(feed(state))
 
     def commit(self, now_ns: int) -> int:
-        done, self._done = self._done, []
-        for shot in done:
-            self._database.add_samples(shot.samples)
+        """Every shot complete (as it completes, the clock says nothing more), each its own transaction."""
+        stored = 0
+        while self._done:
+            shot = self._done.pop(0)
+            self._database.add_samples(shot.samples)  # raises: this shot is lost, the next are kept for the next call
             self.lessons += 1
             self._samples += len(shot.samples)
-        return len(done)
+            stored += 1
+        return stored
 
     def flush(self) -> int:
         self._done.extend(self._learning.finish())
