@@ -13,7 +13,7 @@ DATABASE := var/maze/observed.db
 HOCKEY_DATABASE := var/hockey/observed.db
 ENV := source scripts/env.sh
 
-.PHONY: run experiment practice hockey-practice test lint build benchmark clean
+.PHONY: run experiment practice hockey-experiment hockey-practice test lint build benchmark clean
 
 $(VENV_STAMP): requirements.txt
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "Python 3.11 is needed (ROS 2 Jazzy wheels); set PYTHON=/path/to/python3.11")'
@@ -49,9 +49,15 @@ practice: $(DATABASE)
 $(HOCKEY_DATABASE): $(BUILD_STAMP) $(wildcard bags/hockey/demo_*/*)
 	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations --task hockey bags/hockey/demo_* --database $@ --replace || { rm -f $@; exit 1; }
 
-## Air hockey learning from practice, the paper's Fig. 5 for straight and bank shots, then games before and after.
-hockey-practice: $(HOCKEY_DATABASE)
+## Air hockey learning from practice in one process: the paper's Fig. 5 for straight and bank shots, games before and after.
+hockey-experiment: $(HOCKEY_DATABASE)
 	$(ENV) && ros2-run lfo_sim_bridge hockey_practice --database $(HOCKEY_DATABASE) --out results/hockey_practice
+
+## The hockey agent learning from its own shots in the live graph (3 games), into a copy of the observed database.
+hockey-practice: $(HOCKEY_DATABASE)
+	rm -f var/hockey/practice.db var/hockey/practice.db-wal var/hockey/practice.db-shm
+	cp $(HOCKEY_DATABASE) var/hockey/practice.db
+	$(ENV) && cell hockey_practice
 
 ## Every test, as CI runs it.
 test: $(BUILD_STAMP) lint
