@@ -129,6 +129,35 @@ def _fit(points: list[_Point], t0: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([mean_x - vx * mean_t, mean_y - vy * mean_t]), np.array([vx, vy])
 
 
+def _squared_residuals(points: list[_Point]) -> float:
+    """How far ``points`` are from their own straight run (sum of squared distances, m^2)."""
+    t0 = points[0].t
+    a, v = _fit(points, t0)
+    ax, ay, vx, vy = float(a[0]), float(a[1]), float(v[0]), float(v[1])
+    return sum((p.x - ax - vx * (p.t - t0)) ** 2 + (p.y - ay - vy * (p.t - t0)) ** 2 for p in points)
+
+
+_MOST_MOVED = 2
+"""Sightings at a run's end that may turn out to be the next run's: those after an impact but still within
+``break_m`` of the old run's line (at 1-2 m/s, the first 5-10 ms after it: half the frames that follow one)."""
+
+
+def _split(before: list[_Point], after: list[_Point]) -> int:
+    """How many of ``before``'s last sightings belong to the run ``after``: the split of the two runs that fits them best.
+
+    A kink is found at the first sighting more than ``break_m`` off the old run's line, but the sightings
+    just after an impact are nearer than that to it: left in the old run, they bend its fit towards the new
+    direction (at a side rim, a 0.01 rad shallower angle in and so a learned bounce 0.014 rad too steep). So
+    the split is moved back while that fits both runs better (least squares over the same sightings).
+    """
+    best, best_cost = 0, _squared_residuals(before) + _squared_residuals(after)
+    for moved in range(1, min(_MOST_MOVED, len(before) - 3) + 1):
+        cost = _squared_residuals(before[:-moved]) + _squared_residuals(before[-moved:] + after)
+        if cost < best_cost:
+            best, best_cost = moved, cost
+    return best
+
+
 class _PaddleTrack:
     """A paddle's recent positions (m, s): where it was and how it moved at a moment."""
 
@@ -252,6 +281,9 @@ class ImpactFinder:
         before, self._before = self._before, None
         if before is None:
             return []
+        moved = _split(before[-self.params.run_fit_frames:], self.run[:self.params.after_frames])
+        if moved:
+            before, self.run = before[:-moved], before[-moved:] + self.run
         if len(before) >= 3:
             self.free_runs.append(before)
         after = self.run[:self.params.after_frames]
