@@ -81,3 +81,16 @@ def test_a_game_played_to_time_ends_with_the_final_score() -> None:
     final = rules.end(60.0)
     assert final.kind is GameEventKind.ENDED and final.stamp_ns == 60 * 10**9
     assert final.detail == 'full time: robot 1 - person 0'
+
+
+def test_the_rules_are_quiet_only_where_no_puck_near_this_one_could_make_an_event_or_change_side() -> None:
+    rules = HockeyRules(TABLE, RulesParams(first_server=ROBOT))
+    assert not rules.quiet(_at(-0.5, 0.0), 0.01, 0.1)  # before the serve
+    rules.update(0.0, _at(-0.5, 0.0))
+    rules.update(0.002, _at(-0.5, 0.0))
+    assert rules.quiet(_at(-0.5, 0.0), 0.05, 1.0)
+    assert not rules.quiet(_at(-0.03, 0.0), 0.05, 1.0)  # it could cross the centre line
+    assert not rules.quiet(_at(-TABLE.length / 2 + 0.03, 0.0), 0.05, 1.0)  # or the goal line
+    assert not rules.quiet(_at(-0.5, TABLE.width / 2 - 0.02), 0.05, 1.0)  # or the rim's
+    assert not rules.quiet(_at(-0.5, 0.0), 0.05, 15.1)  # or be stuck on the robot's half by then
+    assert not rules.quiet(_at(0.5, 0.0), 0.05, 1.0)  # the rules have it on the robot's half: a change of side

@@ -20,6 +20,7 @@ run is the seed's however busy the machine. Nothing here knows about ROS or wall
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,6 +41,11 @@ from lfo_sim_bridge.hockey.render import HeadCamera
 from lfo_sim_bridge.hockey.rules import HockeyRules, RulesParams
 
 __all__ = ['CellParams', 'PlayRecord', 'SimulatedHockeyCell', 'Snapshot']
+
+_QUIET_SPEED_MARGIN = 0.05
+_QUIET_MARGIN_M = 0.01
+"""What the puck may gain in speed (m/s: the table's noise, a touch of a mallet at rest) and in distance over a
+frame beyond its speed's reach, when :meth:`SimulatedHockeyCell.quiet_periods` bounds where it can go."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -205,6 +211,36 @@ class SimulatedHockeyCell:
         else:
             physics.step(self.period_s)
         self.periods += 1
+        self._record(physics.contacts_since_last())
+        return self._judge(), snapshot
+
+    def quiet_periods(self, until_s: float) -> int:
+        """How many periods :meth:`step_quietly` may take now, ending no later than ``until_s``: those up to and
+        including the next camera frame's, if nothing could happen in them that :meth:`step` would show before
+        the frame (no joint controller to answer, nobody at the far end, the rules quiet for the puck as far as
+        it can go); 0 if not."""
+        if self.controller is not None or self.params.person_plays:
+            return 0
+        start = self.periods * self._steps_per_period
+        periods = -(-(self._frame_step() - start) // self._steps_per_period)
+        duration = periods * self.period_s
+        if periods < 2 or self.time_s + duration > until_s:
+            return 0
+        puck = self.physics.puck()
+        reach = (math.hypot(puck.vx, puck.vy) + _QUIET_SPEED_MARGIN) * duration + _QUIET_MARGIN_M
+        return periods if self.rules.quiet(puck, reach, self.time_s + duration) else 0
+
+    def step_quietly(self, periods: int) -> tuple[list[GameEvent], Snapshot]:
+        """:meth:`quiet_periods` periods at once, the last one the camera frame's: what as many :meth:`step` calls do
+        (the physics in bulk, the rules judging once at the end, where they find what they would have before)."""
+        physics, per = self.physics, self._steps_per_period
+        start = self.periods * per
+        frame_step = self._frame_step()
+        physics.step((frame_step - start) * TIMESTEP_S)
+        self.frames += 1
+        snapshot = self.snapshot()
+        physics.step((start + periods * per - frame_step) * TIMESTEP_S)
+        self.periods += periods
         self._record(physics.contacts_since_last())
         return self._judge(), snapshot
 

@@ -85,7 +85,7 @@ def shot_drill(drill: Drill, controller: Controller, *, table: Table, urdf: str 
     ended_s: float | None = None
     judged = 0
     while hockey.time_s < timeout_s:
-        happened, snapshot = hockey.step()
+        happened, snapshot = hockey.step(until_s=timeout_s if ended_s is None else min(timeout_s, ended_s + 2.5))
         events.extend(happened)
         if placed and snapshot is not None and observer is not None:
             observer(snapshot)

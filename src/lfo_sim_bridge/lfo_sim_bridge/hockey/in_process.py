@@ -21,6 +21,7 @@ its current posture, which the arm's redundancy makes differ a little).
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -64,8 +65,11 @@ class InProcessHockey:
     def time_s(self) -> float:
         return self.cell.time_s
 
-    def step(self) -> tuple[list[GameEvent], Snapshot | None]:
-        """One controller period; the period's game events and the camera frame's scene if one fell in it."""
+    def step(self, until_s: float = math.inf) -> tuple[list[GameEvent], Snapshot | None]:
+        """One controller period; the period's game events and the camera frame's scene if one fell in it.
+
+        Always one (``until_s`` bounds :class:`KinematicHockey`'s steps of several): the real driver answers every
+        STATE frame."""
         events, snapshot = self.cell.step()
         peer, core = self.peer, self.core
         for datagram in peer.to_driver:
@@ -126,6 +130,19 @@ class KinematicArm(ArmDriverCore):
         self.reference = np.array([x, y])
         return True
 
+    def resting(self) -> bool:
+        """Whether the reference stays where it is until the next command: its last tick left it at rest on its target,
+        and that target is where its command ends (or there is none)."""
+        sampler = self._sampler
+        return not self.reference_velocity.any() and \
+            (sampler is None or self.time_s - sampler.start_s >= sampler.times[-1])
+
+    def rest(self, dt: float, periods: int) -> None:
+        """``periods`` ticks of a reference that is :meth:`resting`: only the time moves (and a command times out)."""
+        for _ in range(periods):
+            self.time_s += dt
+        self._target()
+
     def _reachable_acceleration(self) -> float:
         r = self.workspace.reachability
         x, y = self.reference.tolist()
@@ -166,11 +183,19 @@ class KinematicHockey:
     def time_s(self) -> float:
         return self.cell.time_s
 
-    def step(self) -> tuple[list[GameEvent], Snapshot | None]:
-        events, snapshot = self.cell.step()
-        core = self.core
-        if core.tick(self.cell.period_s):
-            self.cell.physics.set_robot_paddle_target(*core.reference.tolist(), *core.reference_velocity.tolist())
+    def step(self, until_s: float = math.inf) -> tuple[list[GameEvent], Snapshot | None]:
+        """One controller period; while the paddle rests and nothing else can happen that the caller would see before
+        the next camera frame, the periods up to that frame's (:meth:`SimulatedHockeyCell.step_quietly`), ending no
+        later than ``until_s``."""
+        cell, core = self.cell, self.core
+        events, snapshot = cell.step()
+        if core.tick(cell.period_s):
+            cell.physics.set_robot_paddle_target(*core.reference.tolist(), *core.reference_velocity.tolist())
+        elif snapshot is None and not events and core.resting():
+            periods = cell.quiet_periods(until_s)
+            if periods:
+                events, snapshot = cell.step_quietly(periods)
+                core.rest(cell.period_s, periods)
         return events, snapshot
 
     def paddle(self) -> tuple[float, float]:

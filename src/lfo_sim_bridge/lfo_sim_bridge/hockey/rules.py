@@ -111,6 +111,16 @@ class HockeyRules:
                                                 f'on the {side}\'s half for {self.params.side_limit_s:g} s', other))
         return events
 
+    def quiet(self, puck: PuckPosition, reach_m: float, until_s: float) -> bool:
+        """Whether :meth:`update` would find nothing (no event, no change of side) for any puck within ``reach_m`` of
+        ``puck`` at any time up to ``until_s``: a caller that knows the puck stays that near may judge only then."""
+        x, y = puck.x, puck.y
+        t = self.table
+        return (self.in_play and self._side == (ROBOT if x < 0 else PERSON)
+                and (x + reach_m < 0.0 if x < 0 else x - reach_m >= 0.0)
+                and abs(x) + reach_m <= t.length / 2 and abs(y) + reach_m <= t.width / 2
+                and until_s - self._side_since_s <= self.params.side_limit_s)
+
     def end(self, time_s: float) -> GameEvent:
         """The game played to time is over at ``time_s``: the final score."""
         return self._event(time_s, GameEventKind.ENDED, 0.0, 0.0,
