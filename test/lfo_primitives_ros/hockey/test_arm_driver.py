@@ -141,7 +141,8 @@ def test_bad_commands_are_rejected_and_counted() -> None:
            PaddleTrajectory(np.array([0.1]), np.array([[math.nan, 0.0]]), np.zeros((1, 2))),
            PaddleTrajectory(np.array([0.1]), np.array([[1e9, 0.0]]), np.zeros((1, 2))),
            PaddleTrajectory(np.array([0.2, 0.1]), np.zeros((2, 2)), np.zeros((2, 2))),
-           PaddleTrajectory(np.array([0.1]), np.zeros((1, 2)), np.zeros((0, 2)))]
+           PaddleTrajectory(np.array([0.1]), np.zeros((1, 2)), np.zeros((0, 2))),
+           PaddleTrajectory(np.array([[0.1]]), np.zeros((1, 2)), np.zeros((1, 2)))]
     for trajectory in bad:
         assert core.command(trajectory) is not None
     assert core.rejected_commands == len(bad)

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import bisect
 import enum
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -404,22 +405,25 @@ class ArmDriverCore:
             return self._reject('the command has no points')
         if n > p.max_points:
             return self._reject(f'the command has {n} points, more than {p.max_points}')
-        if positions.shape != (n, 2) or velocities.shape != (n, 2):
-            return self._reject('every point needs one position and one velocity')
-        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(positions)) and np.all(np.isfinite(velocities))):
+        if times.shape != (n,) or positions.shape != (n, 2) or velocities.shape != (n, 2):
+            return self._reject('every point needs one time, one position and one velocity')
+        # Plain floats: a command has a few points, on which numpy's cost per call is most of the work.
+        stamps, points, speeds = times.tolist(), positions.tolist(), velocities.tolist()
+        coordinates = [v for point in points for v in point]
+        rates = [v for speed in speeds for v in speed]
+        if not all(map(math.isfinite, [*stamps, *coordinates, *rates])):
             return self._reject('the command has a non-finite value')
-        if times[0] < 0 or np.any(np.diff(times) <= 0) or times[-1] > p.max_horizon_s:
+        if stamps[0] < 0 or any(b <= a for a, b in itertools.pairwise(stamps)) or stamps[-1] > p.max_horizon_s:
             return self._reject(f'point times must increase from 0 to at most {p.max_horizon_s} s')
-        if np.max(np.abs(positions)) > _LARGEST_POSITION_M or np.max(np.abs(velocities)) > _LARGEST_SPEED:
+        if max(map(abs, coordinates)) > _LARGEST_POSITION_M or max(map(abs, rates)) > _LARGEST_SPEED:
             return self._reject('the command has positions or speeds far beyond the table')
-        points, speeds = positions.tolist(), velocities.tolist()
         for i, (x, y) in enumerate(points):
             cx, cy, moved = self.workspace.clamp(x, y)
             if moved:
                 self.clamped_targets += 1
                 points[i], speeds[i] = [cx, cy], [0.0, 0.0]
         if self.mode is Mode.AGENT:
-            self._sampler = _Sampler(times.tolist(), points, speeds, self.time_s, self.reference.tolist(),
+            self._sampler = _Sampler(stamps, points, speeds, self.time_s, self.reference.tolist(),
                                      self.reference_velocity.tolist())
             self._command_time_s = self.time_s
             self.stopped_for_timeout = False
