@@ -2,8 +2,8 @@
 
     source scripts/env.sh && python benchmarks/hockey_drills.py [--drills 10] [--seed 0] [--models exact] [--profile 15]
 
-The agent of ``config/hockey/agent.yaml`` (its shot controllers, with the simulator's exact environment models
-or those learned from ``--database``) takes ``--drills`` straight and as many bank shots of
+The shot controllers of ``config/hockey/agent.yaml`` (with the simulator's exact environment models, or with
+those learned from ``--database``'s samples) take ``--drills`` straight and as many bank shots of
 :func:`~lfo_sim_bridge.hockey.drills.drills` on the kinematic plant, as the practice harness takes its
 thousands. The first drill pays what a process computes once (the arm's model and reach); it is timed
 apart. Then every drill's time and simulated time (from t = 0 to the last camera frame) give drills
@@ -22,13 +22,18 @@ import statistics
 import time
 from pathlib import Path
 
-from lfo_primitives_ros.framework.agent import Agent
+import yaml
+
+from lfo_msgs_py.paramfile import node_parameters
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
-from lfo_primitives_ros.hockey.models import ExactModels, LearnedModels
+from lfo_primitives_ros.framework.stepping import Controller
+from lfo_primitives_ros.hockey.controllers import controller_maker
+from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
 from lfo_primitives_ros.hockey.table import load_table
+from lfo_primitives_ros.hockey.task import SHOT_KINDS
 from lfo_sim_bridge.hockey.cell import Snapshot
 from lfo_sim_bridge.hockey.drills import Drill, drills, shot_drill
-from lfo_sim_bridge.hockey.experiment import hockey_agent, shot_accuracy
+from lfo_sim_bridge.hockey.experiment import driver_reach, shot_accuracy
 from lfo_sim_bridge.hockey.tally import RobotShot
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,14 +42,19 @@ TABLE = load_table(CONFIG / 'table.yaml')
 URDF = CONFIG / 'humanoid.urdf'
 
 
-def agent(database: Path, models: str) -> Agent:
-    with PrimitiveDatabase(database, task='hockey') as db:
-        points = db.snapshot()
-        made = LearnedModels.from_database(db) if models == 'learned' else ExactModels(TABLE)
-    return hockey_agent(points, TABLE, CONFIG / 'agent.yaml', made, URDF)
+def shot_controllers(models: str, database: Path) -> dict[str, Controller]:
+    """The agent's shot controllers as its parameter file makes them (the database is read for learned models only)."""
+    if models == 'learned':
+        with PrimitiveDatabase(database, task='hockey') as db:
+            made: EnvironmentModels = LearnedModels.from_database(db)
+    else:
+        made = ExactModels(TABLE)
+    gains = node_parameters(yaml.safe_load((CONFIG / 'agent.yaml').read_text()), '**')
+    make = controller_maker(TABLE, made, driver_reach(URDF))
+    return {kind: make(kind, gains) for kind in SHOT_KINDS}
 
 
-def take(agent: Agent, drill: Drill) -> tuple[RobotShot | None, float, float, float]:
+def take(controllers: dict[str, Controller], drill: Drill) -> tuple[RobotShot | None, float, float, float]:
     """One drill: its shot, CPU seconds of this process, wall seconds, simulated seconds."""
     last: list[float] = [0.0]
 
@@ -52,7 +62,7 @@ def take(agent: Agent, drill: Drill) -> tuple[RobotShot | None, float, float, fl
         last[0] = snapshot.time_s
 
     cpu, wall = time.process_time(), time.perf_counter()
-    shot = shot_drill(drill, agent.loop.controllers[drill.kind], table=TABLE, urdf=URDF, observer=observe)
+    shot = shot_drill(drill, controllers[drill.kind], table=TABLE, urdf=URDF, observer=observe)
     return shot, time.process_time() - cpu, time.perf_counter() - wall, last[0]
 
 
@@ -65,12 +75,12 @@ def main() -> None:
     parser.add_argument('--profile', type=int, default=15, help='functions in the profile summary (0: no profile)')
     parser.add_argument('--each', action='store_true', help='a line per drill (its crossing, error, times)')
     args = parser.parse_args()
-    the_agent = agent(args.database, args.models)
+    controllers = shot_controllers(args.models, args.database)
     taken = drills(args.drills, seed=args.seed)
     start = time.perf_counter()
-    first = take(the_agent, taken[0])
+    first = take(controllers, taken[0])
     print(f'first drill, with what a process computes once: {time.perf_counter() - start:.2f} s wall')
-    runs = [first] + [take(the_agent, drill) for drill in taken[1:]]
+    runs = [first] + [take(controllers, drill) for drill in taken[1:]]
     cpus, walls, simulated = ([r[i] for r in runs[1:]] for i in (1, 2, 3))
     if cpus:
         print(f'{len(cpus)} drills after it: {sum(cpus):.2f} s CPU ({sum(walls):.2f} s wall), {sum(simulated):.1f} s '
@@ -88,7 +98,7 @@ def main() -> None:
               f'mean {accuracy.mean_abs_m * 100:.2f} cm, median {accuracy.median_abs_m * 100:.2f} cm')
     if args.profile > 0:
         profile = cProfile.Profile()
-        profile.runcall(lambda: [take(the_agent, drill) for drill in taken])
+        profile.runcall(lambda: [take(controllers, drill) for drill in taken])
         stats = pstats.Stats(profile)
         stats.strip_dirs().sort_stats('tottime').print_stats(args.profile)
         stats.sort_stats('cumulative').print_stats(args.profile)

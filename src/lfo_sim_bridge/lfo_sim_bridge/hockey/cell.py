@@ -196,8 +196,8 @@ class SimulatedHockeyCell:
         physics = self.physics
         if self.controller is not None:
             self.controller.step(physics.time_s)
-        puck = physics.puck() if self.rules.in_play else None
         if self.params.person_plays:
+            puck = physics.puck() if self.rules.in_play else None
             hand = self.person.act(physics.time_s, puck, physics.person_paddle())
             physics.set_person_paddle_target(hand.x, hand.y, hand.vx, hand.vy)
         snapshot = None
