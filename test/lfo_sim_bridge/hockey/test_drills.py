@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 import statistics
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.cell import Snapshot
 from lfo_sim_bridge.hockey.drills import drills, shot_drill
 from lfo_sim_bridge.hockey.experiment import driver_reach
+from lfo_sim_bridge.hockey.in_process import KinematicHockey
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'hockey'
 TABLE = load_table(CONFIG / 'table.yaml')
@@ -68,3 +70,17 @@ def test_one_kind_drawn_alone_gets_the_same_drills_as_beside_the_other() -> None
     assert drills(6, seed=12, kinds=('straight_shot',)) != drills(6, seed=11, kinds=('straight_shot',))
     with pytest.raises(ValueError, match='defend_goal'):
         drills(1, seed=0, kinds=('defend_goal',))
+
+
+def test_a_drill_stepped_one_period_at_a_time_takes_the_same_shot(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The kinematic plant's periods taken at once (its paddle at rest, the rules quiet) change nothing the drill sees."""
+    drill = drills(2, seed=8, kinds=('bank_shot',))[1]
+    fast: list[Snapshot] = []
+    shot = shot_drill(drill, controller('bank_shot'), table=TABLE, urdf=URDF, observer=fast.append)
+    step = KinematicHockey.step
+    monkeypatch.setattr(KinematicHockey, 'step', lambda self, until_s=math.inf: step(self, until_s=-math.inf))
+    slow: list[Snapshot] = []
+    assert shot_drill(drill, controller('bank_shot'), table=TABLE, urdf=URDF, observer=slow.append) == shot
+    assert shot is not None and shot.crossed_y is not None
+    assert [(s.time_s, s.puck, s.robot_paddle) for s in fast[:len(slow)]] == [(s.time_s, s.puck, s.robot_paddle) for s in slow]
+    assert len(slow) <= len(fast) <= len(slow) + 1
