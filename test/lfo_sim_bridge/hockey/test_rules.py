@@ -94,3 +94,15 @@ def test_in_drills_nobody_serves_the_puck_is_in_play_from_each_put_until_it_goes
     assert goal[0].detail.endswith('off the table until put down again')
     assert rules.update(40.0, _at(0.0, 0.0)) == [] and not rules.in_play  # out of play until the next put
     assert _kinds(rules.put(41.0, -0.65, 0.0)) == [GameEventKind.SERVED] and rules.in_play
+
+def test_the_rules_are_quiet_only_where_no_puck_near_this_one_could_make_an_event_or_change_side() -> None:
+    rules = HockeyRules(TABLE, RulesParams(first_server=ROBOT))
+    assert not rules.quiet(_at(-0.5, 0.0), 0.01, 0.1)  # before the serve
+    rules.update(0.0, _at(-0.5, 0.0))
+    rules.update(0.002, _at(-0.5, 0.0))
+    assert rules.quiet(_at(-0.5, 0.0), 0.05, 1.0)
+    assert not rules.quiet(_at(-0.03, 0.0), 0.05, 1.0)  # it could cross the centre line
+    assert not rules.quiet(_at(-TABLE.length / 2 + 0.03, 0.0), 0.05, 1.0)  # or the goal line
+    assert not rules.quiet(_at(-0.5, TABLE.width / 2 - 0.02), 0.05, 1.0)  # or the rim's
+    assert not rules.quiet(_at(-0.5, 0.0), 0.05, 15.1)  # or be stuck on the robot's half by then
+    assert not rules.quiet(_at(0.5, 0.0), 0.05, 1.0)  # the rules have it on the robot's half: a change of side
