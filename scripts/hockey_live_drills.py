@@ -86,19 +86,26 @@ class LiveShot:
         return None if self.crossed_y is None else self.crossed_y - self.drill.sub_goal['target_y']
 
 
-def cell_file(directory: Path, *, seed: int, port: int, database: Path | None, models: str, plan_wait_s: float) -> Path:
-    """The agent cell's simulator, driver, tracker and controllers (no selector, referee or person), for drills."""
+def cell_file(directory: Path, *, seed: int, port: int, database: Path | None, models: str, plan_wait_s: float,
+              truth_puck: bool = False, paddle_rate_hz: float | None = None) -> Path:
+    """The agent cell's simulator, driver, tracker and controllers (no selector, referee or person), for drills.
+
+    ``truth_puck``: the controllers see the simulator's true puck instead of the tracker's (what the camera and
+    vision add to the errors); ``paddle_rate_hz``: the arm's paddle state at another rate than the driver's 100 Hz.
+    """
     cell = yaml.safe_load((ROOT / 'config' / 'cells' / 'hockey_agent.yaml').read_text())
     address = f'udp://127.0.0.1:{port}'
     overrides = {
         'hockey_sim': {'seed': seed, 'drills': True, 'controller_address': address, 'sync_plan_wait_s': plan_wait_s,
                        'progress_period_s': 60.0},
-        'arm_driver': {'address': address},
+        'arm_driver': {'address': address, **({'state_rate_hz': paddle_rate_hz} if paddle_rate_hz else {})},
         'primitive_controllers': {'models': models, **({'database': str(database.resolve())} if database else {})},
     }
     cell['nodes'] = [node for node in cell['nodes'] if node['name'] in _NODES]
     for node in cell['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}
+        if truth_puck and node['name'] == 'primitive_controllers':
+            node['remappings'] = {topics.vision_topic('puck').name: topics.sim_object_topic('puck').name}
     cell['cell'] = 'hockey_live_drills'
     path = directory / 'hockey_live_drills.yaml'
     path.write_text(yaml.safe_dump(cell))
@@ -277,6 +284,9 @@ def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: floa
     report = next((o for o in op.outcomes if o.sequence == sequence), None)
     op.end()
     detail = f'{report.result.value}: {report.detail}' if report is not None else 'no report'
+    if result['outcome'] == 'short' and op.truth and op.truth[-1][0] > put_ns:  # where it was left: stopped, back, slow
+        _, x, y, vx, vy = op.truth[-1]
+        detail += f'; the puck at ({x:.2f}, {y:.2f}) m, ({vx:.2f}, {vy:.2f}) m/s at the end'
     return LiveShot(drill=drill, crossed_y=result['y'], outcome=str(result['outcome']), detail=detail)  # type: ignore[arg-type]
 
 
@@ -328,6 +338,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--time-limit-s', type=float, default=0.0,
                         help="the decisions' time limit (s); 0: none, as in shot_drill (the selector gives shots 2 s: "
                              "--time-limit-s 2, after which the controller's gate ends a shot not yet struck)")
+    parser.add_argument('--truth-puck', action='store_true',
+                        help="the controllers see the true puck (/sim/puck) instead of the tracker's: what vision adds")
+    parser.add_argument('--paddle-rate-hz', type=float,
+                        help="arm_driver's state_rate_hz: how often the controllers learn where the paddle is (default 100)")
     parser.add_argument('--plan-wait-s', type=float, default=1.0,
                         help="wall seconds the synchronous simulator waits for a controller's plan after a frame")
     parser.add_argument('--csv', type=Path, help='every drill to this file: the live and in-process crossings and outcomes')
@@ -365,7 +379,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         log_path = args.log or Path(tmp) / 'cell.log'
         path = cell_file(Path(tmp), seed=args.seed, port=args.port, database=args.database, models=args.models,
-                         plan_wait_s=args.plan_wait_s)
+                         plan_wait_s=args.plan_wait_s, truth_puck=args.truth_puck, paddle_rate_hz=args.paddle_rate_hz)
         with open(log_path, 'wb') as log:
             cell = subprocess.Popen(['cell', str(path)], stdout=log, stderr=subprocess.STDOUT)
         graph = Graph(executor, cell)
