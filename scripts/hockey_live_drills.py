@@ -65,7 +65,8 @@ ROOT = Path(__file__).resolve().parents[1]
 BEGIN_AFTER_S = 0.6
 """Simulated time from the puck put down to the decision: ``shot_drill`` steps its controller from 0.6 s on."""
 TIMEOUT_S = 6.0
-"""Simulated time from the puck put down after which a drill that has not crossed is short (``shot_drill``'s too)."""
+"""Simulated time from the puck put down after which a drill that has not crossed is short, as ``shot_drill``'s
+(``--timeout-s``: a slower shot still crosses)."""
 REST_TOLERANCE_M = 0.003
 TRAVEL_SPEED = 0.5
 """How fast the operator brings the paddle back to rest (m/s; the driver shapes it further)."""
@@ -77,7 +78,7 @@ class LiveShot:
     drill: Drill
     crossed_y: float | None
     outcome: str
-    """``goal``, ``wide`` (the end rim beside the goal), ``short`` (no crossing by ``TIMEOUT_S``)."""
+    """``goal``, ``wide`` (the end rim beside the goal), ``short`` (no crossing in time)."""
     detail: str
     """What the controller reported."""
 
@@ -232,7 +233,7 @@ class Graph:
             self.executor.spin_once(timeout_sec=0.05)
 
 
-def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: float) -> LiveShot:
+def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: float, timeout_s: float = TIMEOUT_S) -> LiveShot:
     """One drill through the graph: paddle to rest, puck down, the decision, then the truth followed to the end."""
     op.bring_back()
     graph.until(op.at_rest, 'paddle back at rest', wall_timeout_s)
@@ -272,14 +273,14 @@ def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: floa
             if wide is not None:
                 result.update(y=wide, outcome='wide')
                 return True
-        if op.clock_ns > put_ns + round(TIMEOUT_S * 1e9):
+        if op.clock_ns > put_ns + round(timeout_s * 1e9):
             result.update(y=None, outcome='short')
             return True
         return False
 
     graph.until(ended, 'the end of the drill', wall_timeout_s * 4)
     if not any(o.sequence == sequence for o in op.outcomes):  # still running: its end is the operator's
-        graph.until(lambda: any(o.sequence == sequence for o in op.outcomes) or op.clock_ns > put_ns + round(TIMEOUT_S * 1e9),
+        graph.until(lambda: any(o.sequence == sequence for o in op.outcomes) or op.clock_ns > put_ns + round(timeout_s * 1e9),
                     'the controller\'s report', wall_timeout_s)
     report = next((o for o in op.outcomes if o.sequence == sequence), None)
     op.end()
@@ -342,6 +343,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="the controllers see the true puck (/sim/puck) instead of the tracker's: what vision adds")
     parser.add_argument('--paddle-rate-hz', type=float,
                         help="arm_driver's state_rate_hz: how often the controllers learn where the paddle is (default 100)")
+    parser.add_argument('--timeout-s', type=float, default=TIMEOUT_S,
+                        help='simulated seconds from the puck put down in which a live shot must cross (shot_drill: 6)')
     parser.add_argument('--plan-wait-s', type=float, default=1.0,
                         help="wall seconds the synchronous simulator waits for a controller's plan after a frame")
     parser.add_argument('--csv', type=Path, help='every drill to this file: the live and in-process crossings and outcomes')
@@ -390,7 +393,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         'graph up (the arm\'s paddle state, five controllers)', args.wall_timeout_s)
             print(header, file=out, flush=True)
             for i, drill in enumerate(planned):
-                shot = live_drill(graph, op, drill, wall_timeout_s=args.wall_timeout_s)
+                shot = live_drill(graph, op, drill, wall_timeout_s=args.wall_timeout_s, timeout_s=args.timeout_s)
                 live.append(shot)
                 crossed = f'{shot.crossed_y * 100:+13.1f}' if shot.crossed_y is not None else f"{'-':>13}"
                 row = f"{i + 1:>5} {drill.kind:>13} {drill.sub_goal['target_y'] * 100:+7.1f} {crossed} " \
