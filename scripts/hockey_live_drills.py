@@ -66,7 +66,8 @@ ROOT = Path(__file__).resolve().parents[1]
 BEGIN_AFTER_S = 0.6
 """Simulated time from the puck put down to the decision: ``shot_drill`` steps its controller from 0.6 s on."""
 TIMEOUT_S = 6.0
-"""Simulated time from the puck put down after which a drill that has not crossed is short (``shot_drill``'s too)."""
+"""Simulated time from the puck put down after which a drill that has not crossed is short, as ``shot_drill``'s
+(``--timeout-s``: a slower shot still crosses)."""
 REST_TOLERANCE_M = 0.003
 TRAVEL_SPEED = 0.5
 """How fast the operator brings the paddle back to rest (m/s; the driver shapes it further)."""
@@ -78,7 +79,7 @@ class LiveShot:
     drill: Drill
     crossed_y: float | None
     outcome: str
-    """``goal``, ``wide`` (the end rim beside the goal), ``short`` (no crossing by ``TIMEOUT_S``)."""
+    """``goal``, ``wide`` (the end rim beside the goal), ``short`` (no crossing in time)."""
     detail: str
     """What the controller reported."""
 
@@ -87,19 +88,26 @@ class LiveShot:
         return None if self.crossed_y is None else self.crossed_y - self.drill.sub_goal['target_y']
 
 
-def cell_file(directory: Path, *, seed: int, port: int, database: Path | None, models: str, plan_wait_s: float) -> Path:
-    """The agent cell's simulator, driver, tracker and controllers (no selector, referee or person), for drills."""
+def cell_file(directory: Path, *, seed: int, port: int, database: Path | None, models: str, plan_wait_s: float,
+              truth_puck: bool = False, paddle_rate_hz: float | None = None) -> Path:
+    """The agent cell's simulator, driver, tracker and controllers (no selector, referee or person), for drills.
+
+    ``truth_puck``: the controllers see the simulator's true puck instead of the tracker's (what the camera and
+    vision add to the errors); ``paddle_rate_hz``: the arm's paddle state at another rate than the driver's 100 Hz.
+    """
     cell = yaml.safe_load((ROOT / 'config' / 'cells' / 'hockey_agent.yaml').read_text())
     address = f'udp://127.0.0.1:{port}'
     overrides = {
         'hockey_sim': {'seed': seed, 'drills': True, 'controller_address': address, 'sync_plan_wait_s': plan_wait_s,
                        'progress_period_s': 60.0},
-        'arm_driver': {'address': address},
+        'arm_driver': {'address': address, **({'state_rate_hz': paddle_rate_hz} if paddle_rate_hz else {})},
         'primitive_controllers': {'models': models, **({'database': str(database.resolve())} if database else {})},
     }
     cell['nodes'] = [node for node in cell['nodes'] if node['name'] in _NODES]
     for node in cell['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get(node['name'], {})}
+        if truth_puck and node['name'] == 'primitive_controllers':
+            node['remappings'] = {topics.vision_topic('puck').name: topics.sim_object_topic('puck').name}
     cell['cell'] = 'hockey_live_drills'
     path = directory / 'hockey_live_drills.yaml'
     path.write_text(yaml.safe_dump(cell))
@@ -226,7 +234,7 @@ class Graph:
             self.executor.spin_once(timeout_sec=0.05)
 
 
-def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: float) -> LiveShot:
+def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: float, timeout_s: float = TIMEOUT_S) -> LiveShot:
     """One drill through the graph: paddle to rest, puck down, the decision, then the truth followed to the end."""
     op.bring_back()
     graph.until(op.at_rest, 'paddle back at rest', wall_timeout_s)
@@ -266,18 +274,21 @@ def live_drill(graph: Graph, op: Operator, drill: Drill, *, wall_timeout_s: floa
             if wide is not None:
                 result.update(y=wide, outcome='wide')
                 return True
-        if op.clock_ns > put_ns + round(TIMEOUT_S * 1e9):
+        if op.clock_ns > put_ns + round(timeout_s * 1e9):
             result.update(y=None, outcome='short')
             return True
         return False
 
     graph.until(ended, 'the end of the drill', wall_timeout_s * 4)
     if not any(o.sequence == sequence for o in op.outcomes):  # still running: its end is the operator's
-        graph.until(lambda: any(o.sequence == sequence for o in op.outcomes) or op.clock_ns > put_ns + round(TIMEOUT_S * 1e9),
+        graph.until(lambda: any(o.sequence == sequence for o in op.outcomes) or op.clock_ns > put_ns + round(timeout_s * 1e9),
                     'the controller\'s report', wall_timeout_s)
     report = next((o for o in op.outcomes if o.sequence == sequence), None)
     op.end()
     detail = f'{report.result.value}: {report.detail}' if report is not None else 'no report'
+    if result['outcome'] == 'short' and op.truth and op.truth[-1][0] > put_ns:  # where it was left: stopped, back, slow
+        _, x, y, vx, vy = op.truth[-1]
+        detail += f'; the puck at ({x:.2f}, {y:.2f}) m, ({vx:.2f}, {vy:.2f}) m/s at the end'
     return LiveShot(drill=drill, crossed_y=result['y'], outcome=str(result['outcome']), detail=detail)  # type: ignore[arg-type]
 
 
@@ -329,6 +340,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--time-limit-s', type=float, default=0.0,
                         help="the decisions' time limit (s); 0: none, as in shot_drill (the selector gives shots 2 s: "
                              "--time-limit-s 2, after which the controller's gate ends a shot not yet struck)")
+    parser.add_argument('--truth-puck', action='store_true',
+                        help="the controllers see the true puck (/sim/puck) instead of the tracker's: what vision adds")
+    parser.add_argument('--paddle-rate-hz', type=float,
+                        help="arm_driver's state_rate_hz: how often the controllers learn where the paddle is (default 100)")
+    parser.add_argument('--timeout-s', type=float, default=TIMEOUT_S,
+                        help='simulated seconds from the puck put down in which a live shot must cross (shot_drill: 6)')
     parser.add_argument('--plan-wait-s', type=float, default=1.0,
                         help="wall seconds the synchronous simulator waits for a controller's plan after a frame")
     parser.add_argument('--csv', type=Path, help='every drill to this file: the live and in-process crossings and outcomes')
@@ -366,7 +383,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         log_path = args.log or Path(tmp) / 'cell.log'
         path = cell_file(Path(tmp), seed=args.seed, port=args.port, database=args.database, models=args.models,
-                         plan_wait_s=args.plan_wait_s)
+                         plan_wait_s=args.plan_wait_s, truth_puck=args.truth_puck, paddle_rate_hz=args.paddle_rate_hz)
         with open(log_path, 'wb') as log:
             cell = subprocess.Popen(['cell', str(path)], stdout=log, stderr=subprocess.STDOUT)
         graph = Graph(executor, cell)
@@ -377,7 +394,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         'graph up (the arm\'s paddle state, five controllers)', args.wall_timeout_s)
             print(header, file=out, flush=True)
             for i, drill in enumerate(planned):
-                shot = live_drill(graph, op, drill, wall_timeout_s=args.wall_timeout_s)
+                shot = live_drill(graph, op, drill, wall_timeout_s=args.wall_timeout_s, timeout_s=args.timeout_s)
                 live.append(shot)
                 crossed = f'{shot.crossed_y * 100:+13.1f}' if shot.crossed_y is not None else f"{'-':>13}"
                 row = f"{i + 1:>5} {drill.kind:>13} {drill.sub_goal['target_y'] * 100:+7.1f} {crossed} " \
