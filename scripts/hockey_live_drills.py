@@ -88,17 +88,18 @@ class LiveShot:
 
 
 def cell_file(directory: Path, *, seed: int, port: int, database: Path | None, models: str, plan_wait_s: float,
-              truth_puck: bool = False, paddle_rate_hz: float | None = None) -> Path:
+              truth_puck: bool = False, paddle_rate_hz: float | None = None, latency_s: float | None = None) -> Path:
     """The agent cell's simulator, driver, tracker and controllers (no selector, referee or person), for drills.
 
     ``truth_puck``: the controllers see the simulator's true puck instead of the tracker's (what the camera and
-    vision add to the errors); ``paddle_rate_hz``: the arm's paddle state at another rate than the driver's 100 Hz.
+    vision add to the errors); ``paddle_rate_hz``: the arm's paddle state at another rate than the driver's 100 Hz;
+    ``latency_s``: hockey_sim's ``sync_latency_s``, by when a frame's plan must have come (0: at the frame, as in process).
     """
     cell = yaml.safe_load((ROOT / 'config' / 'cells' / 'hockey_agent.yaml').read_text())
     address = f'udp://127.0.0.1:{port}'
     overrides = {
         'hockey_sim': {'seed': seed, 'drills': True, 'controller_address': address, 'sync_plan_wait_s': plan_wait_s,
-                       'progress_period_s': 60.0},
+                       'progress_period_s': 60.0, **({'sync_latency_s': latency_s} if latency_s is not None else {})},
         'arm_driver': {'address': address, **({'state_rate_hz': paddle_rate_hz} if paddle_rate_hz else {})},
         'primitive_controllers': {'models': models, **({'database': str(database.resolve())} if database else {})},
     }
@@ -343,6 +344,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="the controllers see the true puck (/sim/puck) instead of the tracker's: what vision adds")
     parser.add_argument('--paddle-rate-hz', type=float,
                         help="arm_driver's state_rate_hz: how often the controllers learn where the paddle is (default 100)")
+    parser.add_argument('--latency-s', type=float,
+                        help="hockey_sim's sync_latency_s: simulated time from a frame by which its plan acts (default 0.008)")
     parser.add_argument('--timeout-s', type=float, default=TIMEOUT_S,
                         help='simulated seconds from the puck put down in which a live shot must cross (shot_drill: 6)')
     parser.add_argument('--plan-wait-s', type=float, default=1.0,
@@ -382,7 +385,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         log_path = args.log or Path(tmp) / 'cell.log'
         path = cell_file(Path(tmp), seed=args.seed, port=args.port, database=args.database, models=args.models,
-                         plan_wait_s=args.plan_wait_s, truth_puck=args.truth_puck, paddle_rate_hz=args.paddle_rate_hz)
+                         plan_wait_s=args.plan_wait_s, truth_puck=args.truth_puck, paddle_rate_hz=args.paddle_rate_hz,
+                         latency_s=args.latency_s)
         with open(log_path, 'wb') as log:
             cell = subprocess.Popen(['cell', str(path)], stdout=log, stderr=subprocess.STDOUT)
         graph = Graph(executor, cell)
