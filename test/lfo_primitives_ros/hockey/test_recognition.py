@@ -185,10 +185,11 @@ BAGS = sorted((Path(__file__).resolve().parents[3] / 'bags' / 'hockey').glob('de
 def test_the_command_builds_a_hockey_database_of_instances_and_samples_and_prints_the_confusion(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     database = tmp_path / 'observed.db'
-    assert recognize.main(['--task', 'hockey', *map(str, BAGS), '--database', str(database)]) == 0
+    bags = BAGS[:2]  # what the command does with several bags (the next test reads them all)
+    assert recognize.main(['--task', 'hockey', *map(str, bags), '--database', str(database)]) == 0
     out = capsys.readouterr().out
     assert 'agreement per kind (within 0.1 s)' in out and 'confusion (rows recognised, columns intended' in out
-    assert all(bag.name in out for bag in BAGS)
+    assert all(bag.name in out for bag in bags)
     with PrimitiveDatabase(database, task='hockey') as db:
         kinds = {db.snapshot().kind_names[k] for k in db.snapshot().kinds}
         assert {'idle', 'bank_shot'} <= kinds and db.count() >= 20

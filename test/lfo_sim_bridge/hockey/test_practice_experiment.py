@@ -15,7 +15,7 @@ from lfo_msgs_py.values import PrimitiveInstance
 from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.hockey.models import ExactModels
 from lfo_primitives_ros.hockey.table import load_table
-from lfo_sim_bridge.hockey.practice_experiment import ShotRow, main, running_average
+from lfo_sim_bridge.hockey.practice_experiment import ShotRow, main, paired_difference, running_average
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'hockey'
 TABLE = load_table(CONFIG / 'table.yaml')
@@ -116,3 +116,18 @@ def test_the_running_average_is_of_the_last_five_shots_that_crossed() -> None:
     assert average[4] == pytest.approx((0.1 + 0.3 + 0.2 + 0.1) / 4)
     assert average[6] == pytest.approx((0.3 + 0.2 + 0.1 + 0.1 + 0.5) / 5)
     assert math.isnan(running_average([row(1, None)])[0])
+
+
+def test_the_difference_from_the_floor_is_paired_shot_by_shot_over_the_shots_both_lines_measured() -> None:
+    def row(shot: int, line: str, error: float | None) -> ShotRow:
+        return ShotRow(kind='straight_shot', shot=shot, line=line, phase='observed', seed=0, puck_x=0.0, puck_y=0.0,
+                       target_y=0.0, crossed_y=error, error_m=error, outcome='goal', speed=1.0, simulated_s=1.0, samples=0)
+
+    exact = [row(i, 'exact', e) for i, e in enumerate([0.01, -0.02, 0.03, 0.01, None])]
+    worse = [row(i, 'learned', e) for i, e in enumerate([0.05, 0.06, -0.07, 0.04, 0.5])]  # the last: no exact pair
+    low, high = paired_difference(worse, exact)
+    assert 0.0 < low < 0.0375 < high  # the mean of 0.04, 0.04, 0.04, 0.03, its interval above zero
+    same = [row(i, 'learned', e) for i, e in enumerate([0.02, -0.01, 0.03, 0.0, None])]
+    low, high = paired_difference(same, exact)
+    assert low < 0.0 < high
+    assert all(math.isnan(v) for v in paired_difference(worse[:1], exact))

@@ -143,12 +143,14 @@ _MOST_MOVED = 2
 
 
 def _split(before: list[_Point], after: list[_Point]) -> int:
-    """How many of ``before``'s last sightings belong to the run ``after``: the split of the two runs that fits them best.
+    """How many of ``before``'s last sightings are not on its straight run but after the impact that ends it.
 
     A kink is found at the first sighting more than ``break_m`` off the old run's line, but the sightings
     just after an impact are nearer than that to it: left in the old run, they bend its fit towards the new
-    direction (at a side rim, a 0.01 rad shallower angle in and so a learned bounce 0.014 rad too steep). So
-    the split is moved back while that fits both runs better (least squares over the same sightings).
+    direction (at a side rim, a 0.01 rad shallower angle in and so a learned bounce 0.014 rad too steep).
+    The split that fits both runs best (least squares over the same sightings) says which they are. They
+    are on neither run: a paddle pushes the puck over a few milliseconds, and a sighting during the push,
+    put in the new run, made its fit 0.2 m/s too fast off a paddle.
     """
     best, best_cost = 0, _squared_residuals(before) + _squared_residuals(after)
     for moved in range(1, min(_MOST_MOVED, len(before) - 3) + 1):
@@ -283,7 +285,7 @@ class ImpactFinder:
             return []
         moved = _split(before[-self.params.run_fit_frames:], self.run[:self.params.after_frames])
         if moved:
-            before, self.run = before[:-moved], before[-moved:] + self.run
+            before = before[:-moved]  # during the impact or just after it: on neither straight run
         if len(before) >= 3:
             self.free_runs.append(before)
         after = self.run[:self.params.after_frames]

@@ -64,7 +64,7 @@ from lfo_sim_bridge.hockey.experiment import Setup, driver_reach, hockey_agent, 
 from lfo_sim_bridge.hockey.in_process import PLANTS
 from lfo_sim_bridge.hockey.play import GameResult, PlayParams
 
-__all__ = ['Line', 'ShotRow', 'main', 'run']
+__all__ = ['Line', 'ShotRow', 'main', 'paired_difference', 'run', 'running_average', 'summary']
 
 _TASK = 'hockey'
 _CHUNK = 25
@@ -322,11 +322,24 @@ def _phase_rows(rows: Sequence[ShotRow], kind: str, line: str, first: int, last:
     return [r for r in rows if r.kind == kind and r.line == line and first <= r.shot <= last]
 
 
+def paired_difference(learned: Sequence[ShotRow], exact: Sequence[ShotRow]) -> tuple[float, float]:
+    """The 95 % interval of the mean of |error| learned minus |error| exact, shot by shot over the shots both lines
+    measured (the same target and seed: the shot's own difficulty cancels). An interval above zero is a line
+    measurably worse than the floor; NaN with fewer than two pairs."""
+    floor = {r.shot: abs(r.error_m) for r in exact if r.error_m is not None}
+    pairs = [abs(r.error_m) - floor[r.shot] for r in learned if r.error_m is not None and r.shot in floor]
+    if len(pairs) < 2:
+        return math.nan, math.nan
+    half = 1.96 * statistics.stdev(pairs) / math.sqrt(len(pairs))
+    mean = statistics.fmean(pairs)
+    return mean - half, mean + half
+
+
 def summary(rows: Sequence[ShotRow], kinds: Sequence[str], *, observed: int, practice: int, shots: int,
             counts: dict[str, dict[str, int]]) -> str:
     """Mean absolute error per phase beside the exact models' over the same shots, and the goals."""
     lines = [f"{'kind':<14} {'shots':>9} {'phase':>10} {'crossed':>8} {'mean |error|':>13} {'exact, same shots':>18} "
-             f"{'ratio':>6} {'into goal':>10} {'exact':>6}"]
+             f"{'ratio':>6} {'difference, 95 % interval':>26} {'into goal':>10} {'exact':>6}"]
     phases = [('observed', 1, observed), ('practice', observed + 1, observed + practice),
               ('practised', observed + practice + 1, shots)]
     for kind in kinds:
@@ -336,9 +349,10 @@ def summary(rows: Sequence[ShotRow], kinds: Sequence[str], *, observed: int, pra
             learned = _phase_rows(rows, kind, 'learned', first, last)
             exact = _phase_rows(rows, kind, 'exact', first, last)
             mean, floor = _mean_abs(learned), _mean_abs(exact)
+            low, high = paired_difference(learned, exact)
             lines.append(f'{kind:<14} {f"{first}-{last}":>9} {phase:>10} '
                          f'{sum(r.error_m is not None for r in learned):>4}/{len(learned):<3} {100 * mean:>10.2f} cm '
-                         f'{100 * floor:>15.2f} cm {mean / floor:>6.2f} '
+                         f'{100 * floor:>15.2f} cm {mean / floor:>6.2f} {f"{100 * low:+.2f} to {100 * high:+.2f} cm":>26} '
                          f'{sum(r.outcome == "goal" for r in learned):>10} {sum(r.outcome == "goal" for r in exact):>6}')
     lines += ['', 'what the practised models know, samples per model: ' + '; '.join(
         f'{origin} ' + ', '.join(f'{model} {n}' for model, n in sorted(by.items())) for origin, by in counts.items())]
