@@ -55,7 +55,7 @@ from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.framework.stepping import Controller
 from lfo_primitives_ros.hockey import task
 from lfo_primitives_ros.hockey.models import EnvironmentModels, ExactModels, LearnedModels
-from lfo_primitives_ros.hockey.practice import ShotLearning
+from lfo_primitives_ros.hockey.practice import FollowedModels, ShotLearning
 from lfo_primitives_ros.hockey.table import Table, TableError, load_table
 from lfo_sim_bridge.harness import Progress, fresh_copy
 from lfo_sim_bridge.hockey.cell import Snapshot
@@ -205,8 +205,10 @@ def run_job(job: _Job, report: Callable[[str, float], None]) -> tuple[list[ShotR
             report(label, row.simulated_s)
         return rows, learned
     with fresh_copy(job.database, job.learn_into, task=_TASK) as database:
+        models = FollowedModels(database.path, period_s=None)  # as the graph's controllers follow the learner's file
         for number in range(job.first, job.last + 1):
-            controller = _controller(job, LearnedModels.from_database(database))  # with every shot learned so far
+            models.refresh(database)
+            controller = _controller(job, models.current)  # with every shot learned so far
             row, samples = _shoot(job, targets[number], controller, number,
                                   watch=ShotLearning(job.table, source=f'practice:{job.line.kind}', follow_games=False))
             if samples:
