@@ -48,7 +48,7 @@ def test_a_recording_replays_in_order_with_its_timing(processes: ProcessRunner, 
     received: list[tuple[float, JointState]] = []
     subscription(probe.node, topics.MAZE_KNOBS, lambda m: received.append((time.monotonic(), m)))
     player = processes.start([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=0.5', '-p',
-                              "topics:=['/maze/knobs']"], name='play')
+                              "topics:=['/maze/knobs']", '-p', 'wait_for_subscribers_s:=60.0'], name='play')
     assert probe.spin_until(lambda: len(received) == 60, 20), len(received)
     assert player.wait(10) == 0  # exits by itself once played
     assert [codecs.knobs_from_msg(m).x for _, m in received] == pytest.approx([0.01 * i for i in range(60)])

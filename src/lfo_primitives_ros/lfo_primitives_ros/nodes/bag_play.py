@@ -35,6 +35,9 @@ PARAMS = (
     Param(name='start_offset_s', type=float, default=0.0, low=0.0, high=1e6,
           description="Seconds of the bag's beginning to skip."),
     Param(name='publish_clock', type=bool, default=False, description="Publish the bag's time on /clock."),
+    Param(name='wait_for_subscribers_s', type=float, default=2.0, low=0.0, high=600.0,
+          description='At most how long (s) to wait for every played topic to have a subscriber before the first '
+                      'message: a subscriber discovered later misses the bag\'s beginning.'),
 )
 
 
@@ -60,6 +63,7 @@ class BagPlayNode(Node):
                 msg_class, name, qos_profile(spec) if spec and spec.msg_type == msg_type else QoSProfile(depth=100))
         self._clock = publisher(self, topics.CLOCK) if config['publish_clock'] else None
         self._rate = config['rate']
+        self._wait_s = config['wait_for_subscribers_s']
         self.finished = False
         self.exit_code = 0
         self.played = 0
@@ -79,8 +83,8 @@ class BagPlayNode(Node):
             self.finished = True
 
     def _replay(self) -> None:
-        # Let subscribers discover the publishers before the first message (up to 2 s if none listens).
-        deadline = time.monotonic() + 2.0
+        # Let subscribers discover the publishers before the first message (up to wait_for_subscribers_s if none listens).
+        deadline = time.monotonic() + self._wait_s
         while time.monotonic() < deadline and not all(p.get_subscription_count() for p in self._topic_pubs.values()):
             self._stop.wait(0.05)
         self._stop.wait(0.2)
