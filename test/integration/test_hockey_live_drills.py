@@ -71,7 +71,7 @@ def test_the_drill_scene_puts_the_puck_down_where_asked_and_refuses_a_place_it_c
     assert len(served) == 1 and (served[0].x, served[0].y) == (-0.68, 0.02), events
     x, y, speed = truth[-1]
     assert math.dist((x, y), (-0.68, 0.02)) < 0.002 and speed < 0.02  # at rest where asked
-    status = probe.diagnostic('hockey_sim: simulation', timeout=10)
+    status = probe.diagnostic('hockey_sim: simulation')
     assert (status['pucks_put'], status['puts_refused']) == ('1', '3') and 'not on the table' in status['last_refusal']
 
 

@@ -120,7 +120,7 @@ def test_an_empty_database_holds_the_board_level_until_points_arrive(
     subscription(probe.node, topics.MAZE_GAME_EVENTS, lambda m: events.append(codecs.envelope_from_msg(m, GameEvent)))
     processes.start([CELL, _agent_cell(tmp_path, database, games=0)], name='cell')
     assert probe.spin_until(lambda: any(e.kind is GameEventKind.STARTED for e in events), 60)
-    status = probe.diagnostic('primitive_selector: selection', timeout=10)
+    status = probe.diagnostic('primitive_selector: selection')
     assert status['level'] == bytes([2]) and 'empty' in status['message'], status
     tilts.clear()
     probe.spin_until(lambda: False, 4.0)

@@ -118,6 +118,7 @@ def test_a_learner_killed_mid_game_and_restarted_goes_on_from_every_committed_le
     assert restarted.wait(10) == 0 and len(_practice_points(database)) == 6, restarted.output()[-2000:]
 
 
+@pytest.mark.timeout(600)  # a whole agent cell playing games: 77 s when quiet, over 180 s beside a practice harness
 def test_the_cell_learns_while_it_plays_and_the_selector_picks_it_up(processes: ProcessRunner, tmp_path: Path) -> None:
     database = tmp_path / 'practice.db'
     write_observed(database)

@@ -292,21 +292,30 @@ class GraphProbe:
         finally:
             self.node.destroy_subscription(subscription)
 
-    def diagnostic(self, name: str, *, timeout: float = 10.0) -> dict[str, Any]:
+    def diagnostic(self, name: str, *, timeout: float = 60.0) -> dict[str, Any]:
         """The next status called ``name`` on /diagnostics, as {level, message, key: value...}.
 
-        Several nodes publish on /diagnostics, so arrays are read until one holds that status.
+        Several nodes publish on /diagnostics, so arrays are read until one holds that status, on one
+        subscription for the whole wait (one made per array had to be discovered again each time: on a
+        busy machine that took longer than the nodes' 1 Hz). ``timeout`` only bounds a status that never comes.
         """
+        from lfo_msgs_py.ros.qos import qos_profile
         from lfo_msgs_py.topics import DIAGNOSTICS
 
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            for array in self.collect(DIAGNOSTICS, timeout=timeout):
-                for status in array.status:
-                    if status.name == name:
-                        return {'level': status.level, 'message': status.message,
-                                **{kv.key: kv.value for kv in status.values}}
-        raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
+        found: list[dict[str, Any]] = []
+
+        def read(array: Any) -> None:
+            found.extend({'level': status.level, 'message': status.message, **{kv.key: kv.value for kv in status.values}}
+                         for status in array.status if status.name == name)
+
+        subscription = self.node.create_subscription(DIAGNOSTICS.msg_class(), DIAGNOSTICS.name, read,
+                                                     qos_profile(DIAGNOSTICS))
+        try:
+            if not self.spin_until(lambda: bool(found), timeout):
+                raise AssertionError(f'no {name!r} status on /diagnostics within {timeout} s')
+            return found[0]
+        finally:
+            self.node.destroy_subscription(subscription)
 
     def __enter__(self) -> GraphProbe:
         return self
