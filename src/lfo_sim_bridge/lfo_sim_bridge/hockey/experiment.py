@@ -27,7 +27,7 @@ import statistics
 import sys
 import time
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -103,9 +103,11 @@ def driver_reach(urdf: str | Path, driver: ArmDriverParams | None = None) -> Wor
     return Workspace(driver, kinematics, reachability)
 
 
-def hockey_agent(points: PointSet, table: Table, path: Path, models: EnvironmentModels, urdf: str | Path) -> Agent:
-    """The hockey agent its parameter file describes, planning with ``models`` inside the driver's reach."""
-    maker = controller_maker(table, models, driver_reach(urdf))
+def hockey_agent(points: PointSet, table: Table, path: Path, models: EnvironmentModels, urdf: str | Path, *,
+                 follow: Callable[[], EnvironmentModels] | None = None) -> Agent:
+    """The hockey agent its parameter file describes, planning with ``models`` inside the driver's reach (with
+    ``follow``, each primitive with the newest models it gives, as the graph's controllers follow practice)."""
+    maker = controller_maker(table, models, driver_reach(urdf), follow=follow)
     return agent_from_parameters(points, path, kinds=KINDS, make_controller=maker)
 
 

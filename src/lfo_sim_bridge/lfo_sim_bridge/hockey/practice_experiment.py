@@ -135,11 +135,12 @@ def _drills(kind: str, shots: int, seed: int) -> list[Drill]:
     return _DRILLS[kind, shots, seed]
 
 
-def _controller(job: _Job, models: EnvironmentModels) -> Controller:
-    """The agent's controller for the job's kind, as ``config/hockey/agent.yaml`` makes it, planning with ``models``."""
+def _controller(job: _Job, models: EnvironmentModels, *, follow: Callable[[], EnvironmentModels] | None = None) -> Controller:
+    """The agent's controller for the job's kind, as ``config/hockey/agent.yaml`` makes it, planning with ``models``
+    (with ``follow``, with the newest models it gives as each shot begins)."""
     with PrimitiveDatabase(job.database, task=_TASK) as database:
         points = database.snapshot()
-    agent = hockey_agent(points, job.table, job.agent_file, models, job.urdf)
+    agent = hockey_agent(points, job.table, job.agent_file, models, job.urdf, follow=follow)
     return agent.loop.controllers[job.line.kind]
 
 
@@ -206,9 +207,9 @@ def run_job(job: _Job, report: Callable[[str, float], None]) -> tuple[list[ShotR
         return rows, learned
     with fresh_copy(job.database, job.learn_into, task=_TASK) as database:
         models = FollowedModels(database.path, period_s=None)  # as the graph's controllers follow the learner's file
+        controller = _controller(job, models.current, follow=lambda: models.current)
         for number in range(job.first, job.last + 1):
-            models.refresh(database)
-            controller = _controller(job, models.current)  # with every shot learned so far
+            models.refresh(database)  # the shot begins with every shot learned so far
             row, samples = _shoot(job, targets[number], controller, number,
                                   watch=ShotLearning(job.table, source=f'practice:{job.line.kind}', follow_games=False))
             if samples:
