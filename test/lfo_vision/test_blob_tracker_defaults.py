@@ -7,6 +7,7 @@ live graph track differently from all of them with nothing in the file to show i
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import yaml
 from rclpy.signals import SignalHandlerOptions
 
 from lfo_vision.config import load_tracker_params
-from lfo_vision.nodes.blob_tracker import BlobTrackerNode
+from lfo_vision.nodes.blob_tracker import PARAMS, BlobTrackerNode
 from lfo_vision.tracker import TrackerParams
 
 REQUIRED_ONLY = {
@@ -25,6 +26,13 @@ REQUIRED_ONLY = {
     'objects': ['puck'],
     'puck': {'hsv_low': [40, 100, 100], 'hsv_high': [80, 255, 255], 'radius_m': 0.005},
 }
+
+
+def _as_parameter(value: object) -> object:
+    """A dataclass default as a ROS parameter holds it: tuples of numbers are flat lists."""
+    if isinstance(value, tuple):
+        return [c for item in value for c in (item if isinstance(item, tuple) else (item,))]
+    return value
 
 
 @pytest.fixture
@@ -44,9 +52,11 @@ def node(tmp_path: Path) -> Iterator[BlobTrackerNode]:
 def test_the_nodes_defaults_are_the_trackers(node: BlobTrackerNode, tmp_path: Path) -> None:
     without_ros = load_tracker_params(tmp_path / 'vision.yaml')
     [puck] = without_ros.objects
-    declared = {name: node.get_parameter(name).value for name in
-                ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise')}
-    assert declared == {name: getattr(without_ros, name) for name in declared}
+    fields = {field.name for field in dataclasses.fields(TrackerParams)}
+    declared = {p.name: node.get_parameter(p.name).value for p in PARAMS
+                if p.name in fields and p.default not in (None, [])}  # an empty array is left unset
+    assert {'impact_gate', 'acceleration_noise', 'lost_after_s'} <= set(declared)
+    assert declared == {name: _as_parameter(getattr(without_ros, name)) for name in declared}
     assert node.get_parameter('puck.min_area_px').value == puck.min_area_px
     assert node.get_parameter('puck.max_area_px').value == puck.max_area_px
     assert without_ros.lost_after_s == TrackerParams.lost_after_s  # the file left them all to the dataclasses

@@ -83,6 +83,9 @@ class TrackerParams:
     acceleration_noise: float = 3.0
     measurement_noise: float = 3e-4
     initial_velocity_std: float = 0.3
+    impact_gate: float = 3.0
+    """How far (standard deviations of the predicted spread) a measurement must be from where the
+    filter predicts it to be taken for an impact, which restarts the velocity (:mod:`lfo_vision.kalman`); 0: never."""
 
 
 @dataclass
@@ -118,7 +121,8 @@ class BlobTracker:
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,
-                                             initial_velocity_std=params.initial_velocity_std))
+                                             initial_velocity_std=params.initial_velocity_std,
+                                             impact_gate=params.impact_gate))
             for o in params.objects
         ]
         self._calibration: SurfaceCalibration | None = None

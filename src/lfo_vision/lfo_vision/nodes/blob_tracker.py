@@ -74,6 +74,9 @@ PARAMS = (
           description='Kalman filter process noise: the objects\' acceleration (m/s^2, standard deviation).'),
     Param(name='measurement_noise', type=float, default=TrackerParams.measurement_noise, low=1e-6, high=1.0,
           description='Kalman filter measurement noise (m, standard deviation).'),
+    Param(name='impact_gate', type=float, default=TrackerParams.impact_gate, low=0.0, high=100.0,
+          description='Innovation (standard deviations) beyond which a measurement is an impact that restarts '
+                      'the velocity (a wall, a paddle); 0: never.'),
     Param(name='publish_debug_image', type=bool, default=False, read_only=False,
           description='Publish /vision/debug_image while someone subscribes; can be switched while running.'),
 )
