@@ -5,8 +5,9 @@ right, y down, z forward; ``position``: the centre of projection in the world) p
 scenery is rendered as one perspective warp of a top-down texture by the homography
 :meth:`Pinhole.plane_homography` gives for the plane's pose; moving objects are drawn over it
 where :meth:`Pinhole.project` puts them. No distortion is modelled, so ``camera_info`` carries
-zero plumb-bob coefficients. :class:`Sensor` then adds what the sensor does to every frame (noise,
-optional blur, a lighting gain), the same way for every cell.
+zero plumb-bob coefficients. :class:`Sensor` then adds the scene's lighting (a brightness and a
+colour cast, which may change between frames) and what the sensor does to every frame (noise,
+optional blur), the same way for every cell.
 
 :class:`CameraModel` is the maze's overhead camera: it hangs ``height`` metres above the level
 surface's centre, looking down, its image's top towards +y, turned slightly off vertical
@@ -120,7 +121,12 @@ class CameraModel(Pinhole):
 
 
 class Sensor:
-    """What the image sensor adds to every rendered frame: noise, optional blur, a lighting gain.
+    """The scene's light and what the image sensor adds to every rendered frame: noise, optional blur.
+
+    The light is a brightness (``lighting_gain``) and a colour cast (``colour_gains``: b, g, r
+    multipliers, a bluish daylight or a warm lamp), applied to the rendered scene before the noise,
+    as a dimmer room gives the sensor less signal but not less noise. :meth:`set_lighting` changes
+    it between frames (a cloud, a lamp warming up).
 
     Noise comes from a bank of pre-drawn noise frames (drawing fresh Gaussian noise for 921,600
     values would take longer than the whole frame budget), uniform with the standard deviation
@@ -131,13 +137,29 @@ class Sensor:
     """
 
     def __init__(self, shape: tuple[int, int, int], *, noise_std: float, blur: bool, lighting_gain: float,
-                 rng: np.random.Generator) -> None:
+                 rng: np.random.Generator, colour_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> None:
         spread = max(1, round(noise_std * math.sqrt(12)))
         self._noise_offset = spread // 2
         self._noise = [rng.integers(0, spread + 1, shape, dtype=np.uint8) for _ in range(8)] if noise_std > 0 else []
         self._blur = blur
-        self._gain = lighting_gain
         self._frames = 0
+        self._light: dict[bool, np.ndarray | None] = {}
+        self.set_lighting(lighting_gain, colour_gains)
+
+    def set_lighting(self, gain: float, colour_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> None:
+        """The light of the frames exposed from now on: ``gain`` times nominal, each channel (b, g, r) times its gain."""
+        gains = np.array(colour_gains, dtype=float).reshape(3) * gain
+        if not (np.all(np.isfinite(gains)) and np.all(gains >= 0)):
+            raise ValueError(f'lighting gains must be finite and not negative, got {gain} x {colour_gains}')
+        if np.all(gains == 1.0):
+            self._light = {False: None, True: None}
+            return
+        # One 3-channel lookup table per kind of frame; a lowered frame's offset is taken off the
+        # light's effect, so it still comes out lowered by the offset the noise then lifts.
+        levels = np.arange(256, dtype=float)[:, None]
+        offset = self._noise_offset if self._noise else 0
+        self._light = {lowered: np.clip(np.rint(gains * (levels + lift) - lift), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+                       for lowered, lift in ((False, 0), (True, offset))}
 
     def lowered(self, bgr: tuple[int, int, int]) -> tuple[int, int, int]:
         """A colour as a renderer draws it for ``expose(frame, lowered=True)``."""
@@ -145,14 +167,15 @@ class Sensor:
         return b, g, r
 
     def expose(self, frame: np.ndarray, *, lowered: bool = False) -> np.ndarray:
-        """Applies the sensor's effects to ``frame`` in place (``lowered``: drawn in :meth:`lowered` colours)."""
+        """Applies the light and the sensor's effects to ``frame`` in place (``lowered``: drawn in :meth:`lowered` colours)."""
+        light = self._light[lowered]
+        if light is not None:
+            cv2.LUT(frame, light, dst=frame)
         if self._noise:
             cv2.add(frame, self._noise[self._frames % len(self._noise)], dst=frame)
             if not lowered:
                 cv2.subtract(frame, self._noise_offset, dst=frame)
         if self._blur:
             cv2.GaussianBlur(frame, (3, 3), 0, dst=frame)
-        if self._gain != 1.0:
-            cv2.convertScaleAbs(frame, dst=frame, alpha=self._gain)
         self._frames += 1
         return frame

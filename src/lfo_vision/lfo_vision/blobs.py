@@ -4,7 +4,9 @@ Colours are HSV boxes in OpenCV's scale (hue 0-180, saturation and value 0-255);
 hue is above its high hue wraps around red. Centroids are the first moments of the colour mask,
 which for a disc of ten pixels' radius are accurate to about a tenth of a pixel. A blob whose
 area or shape is implausible for the object (a reflection, two objects touching, a sliver at the
-image border) is rejected rather than reported.
+image border) is rejected rather than reported. A lookup table (``lut``, 256 x 1 x 3) given to
+the searches is applied to the pixels before the colour test: the light's correction
+(:mod:`lfo_vision.lighting`), on the window or the coarse image only.
 """
 
 from __future__ import annotations
@@ -50,13 +52,14 @@ MAX_ASPECT = 1.6
 
 
 def measure(bgr: np.ndarray, colour: ColourRange, u: float, v: float, half: int, *, min_area: float,
-            max_area: float, max_aspect: float = MAX_ASPECT) -> Blob | None:
+            max_area: float, max_aspect: float = MAX_ASPECT, lut: np.ndarray | None = None) -> Blob | None:
     """The blob of ``colour`` in the full-resolution window of ``half`` pixels around (u, v)."""
     window = roi(bgr.shape, u, v, half)
     if window is None:
         return None
     x0, y0, x1, y1 = window
-    return find_blob(cv2.cvtColor(bgr[y0:y1, x0:x1], cv2.COLOR_BGR2HSV), colour, min_area=min_area, max_area=max_area,
+    pixels = bgr[y0:y1, x0:x1] if lut is None else cv2.LUT(bgr[y0:y1, x0:x1], lut)
+    return find_blob(cv2.cvtColor(pixels, cv2.COLOR_BGR2HSV), colour, min_area=min_area, max_area=max_area,
                      max_aspect=max_aspect, offset=(x0, y0))
 
 
@@ -104,9 +107,11 @@ COARSE_SCALE = 4
 """Whole-image searches run at a quarter of the resolution, then each find is measured in full."""
 
 
-def coarse_hsv(bgr: np.ndarray) -> np.ndarray:
+def coarse_hsv(bgr: np.ndarray, lut: np.ndarray | None = None) -> np.ndarray:
     """The image at 1/COARSE_SCALE resolution in HSV, for whole-image searches."""
     small = cv2.resize(bgr, (bgr.shape[1] // COARSE_SCALE, bgr.shape[0] // COARSE_SCALE), interpolation=cv2.INTER_NEAREST)
+    if lut is not None:
+        cv2.LUT(small, lut, dst=small)
     return cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
 
 

@@ -137,10 +137,17 @@ class SurfaceCalibrator:
         self._min_markers = min_markers
         self._radius, self._min_visible = marker_radius, min_visible
         self._full: np.ndarray | None = None
+        self._lut: np.ndarray | None = None
         self.calibration: SurfaceCalibration | None = None
 
-    def update(self, bgr: np.ndarray, coarse: Callable[[], np.ndarray]) -> SurfaceCalibration | None:
-        """Find the markers in ``bgr``; ``coarse`` gives the frame's coarse HSV image if needed."""
+    def update(self, bgr: np.ndarray, coarse: Callable[[], np.ndarray], *,
+               lut: np.ndarray | None = None) -> SurfaceCalibration | None:
+        """Find the markers in ``bgr``; ``coarse`` gives the frame's coarse HSV image if needed.
+
+        ``lut``: the light's correction (:mod:`lfo_vision.lighting`), applied to each window before
+        the colour test, as ``coarse`` must have applied it.
+        """
+        self._lut = lut
         count = len(self._markers)
         found: list[Blob | None] = [None] * count
         missed = True
@@ -237,7 +244,7 @@ class SurfaceCalibrator:
 
     def _measure(self, bgr: np.ndarray, u: float, v: float) -> Blob | None:
         return self._lens.undistort(measure(bgr, self._colour, u, v, self._search, min_area=self._min_area,
-                                            max_area=self._max_area, max_aspect=self._max_aspect))
+                                            max_area=self._max_area, max_aspect=self._max_aspect, lut=self._lut))
 
     def _search_near_last(self, bgr: np.ndarray) -> tuple[list[Blob | None], bool]:
         """Each marker near where the last mapping puts it, and whether one that should be in view was missed."""

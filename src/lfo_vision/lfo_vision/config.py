@@ -45,6 +45,10 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
                          f'got {len(pixels)} values')
     if 'min_markers' in values and not 3 <= values['min_markers'] <= len(markers) // 2:
         raise ValueError(f"parameter 'min_markers': must be 3 to the {len(markers) // 2} markers, got {values['min_markers']}")
+    reference_points, reference_bgr = list(values.get('reference_points') or []), list(values.get('reference_bgr') or [])
+    if len(reference_points) % 2 or len(reference_bgr) != len(reference_points) // 2 * 3:
+        raise ValueError(f"parameters 'reference_points' and 'reference_bgr': expected x, y of each point and b, g, r of its "
+                         f'colour, got {len(reference_points)} and {len(reference_bgr)} values')
     objects = tuple(
         ObjectSpec(name=name, colour=_colour(values, f'{name}.'), radius_m=float(values[f'{name}.radius_m']),
                    **{key: float(values[f'{name}.{key}']) for key in _OBJECT_OPTIONAL if f'{name}.{key}' in values})
@@ -54,6 +58,8 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
         markers=tuple((markers[i], markers[i + 1]) for i in range(0, len(markers), 2)),
         marker_pixels=tuple((pixels[i], pixels[i + 1]) for i in range(0, len(pixels), 2)) or None,
         marker_colour=_colour(values, 'marker_'), objects=objects,
+        reference_points=tuple((reference_points[i], reference_points[i + 1]) for i in range(0, len(reference_points), 2)),
+        reference_bgr=tuple(tuple(reference_bgr[i:i + 3]) for i in range(0, len(reference_bgr), 3)),
         **{key: values[key] for key in _OPTIONAL if key in values},
     )
 

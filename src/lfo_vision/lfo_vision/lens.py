@@ -9,6 +9,7 @@ rectified camera) both directions are the identity and cost nothing.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -28,12 +29,25 @@ class Lens:
     def undistort(self, blob: Blob | None) -> Blob | None:
         if blob is None or self._d is None:
             return blob
-        [[(u, v)]] = cv2.undistortPoints(np.array([[[blob.u, blob.v]]]), self.matrix, self._d, P=self.matrix)
-        return Blob(float(u), float(v), blob.area)
+        [(u, v)] = self.undistort_points(np.array([[blob.u, blob.v]])).tolist()
+        return replace(blob, u=u, v=v)
 
     def distort(self, u: float, v: float) -> tuple[float, float]:
         if self._d is None:
             return u, v
-        ray = np.linalg.solve(self.matrix, np.array([u, v, 1.0]))
-        [[(du, dv)]], _ = cv2.projectPoints(ray.reshape(1, 1, 3), np.zeros(3), np.zeros(3), self.matrix, self._d)
-        return float(du), float(dv)
+        [(du, dv)] = self.distort_points(np.array([[u, v]])).tolist()
+        return du, dv
+
+    def distort_points(self, pixels: np.ndarray) -> np.ndarray:
+        """Ideal pinhole pixels (N x 2) to where the lens forms them."""
+        if self._d is None:
+            return pixels
+        rays = np.column_stack((pixels, np.ones(len(pixels)))) @ np.linalg.inv(self.matrix).T
+        distorted, _ = cv2.projectPoints(rays.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), self.matrix, self._d)
+        return distorted.reshape(-1, 2)
+
+    def undistort_points(self, pixels: np.ndarray) -> np.ndarray:
+        """Pixels as the lens forms them (N x 2) to ideal pinhole pixels."""
+        if self._d is None:
+            return pixels
+        return cv2.undistortPoints(pixels.reshape(-1, 1, 2), self.matrix, self._d, P=self.matrix).reshape(-1, 2)

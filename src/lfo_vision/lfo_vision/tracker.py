@@ -11,6 +11,11 @@ estimate is only ever produced from the image it is stamped with: an object not 
 yields nothing for that frame, and after ``lost_after_s`` without a sighting it is reported lost
 and its filter restarts when it is seen again.
 
+With reference colours of the surface configured, the light is measured at each calibration
+refresh and taken out of every window before its colour test (:mod:`lfo_vision.lighting`), so the
+colour boxes, written for the light of the set-up, hold as the room's light dims, brightens,
+takes a cast or drifts.
+
 Nothing here is marble-specific: objects, colours and the surface's markers are configuration,
 so the air hockey table's puck and paddles are tracked by the same code.
 """
@@ -28,6 +33,7 @@ from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blo
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
 from lfo_vision.lens import Lens
+from lfo_vision.lighting import Illuminant, relaxed
 
 __all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult']
 
@@ -77,6 +83,11 @@ class TrackerParams:
     min_visible: float = 0.9
     """The least fraction of a disc's image (marker or object of known radius) a blob must cover to be used."""
     objects: tuple[ObjectSpec, ...]
+    reference_points: tuple[tuple[float, float], ...] = ()
+    """Surface points (m) the light is measured at (:func:`lfo_vision.lighting.choose_reference_points`); empty:
+    the light is taken to be the one the colour boxes were written for."""
+    reference_bgr: tuple[tuple[float, float, float], ...] = ()
+    """The colour (b, g, r) each reference point shows in that light."""
     calibration_period_s: float = 0.05
     lost_after_s: float = 0.1
     search_px: int = 24
@@ -106,15 +117,45 @@ class TrackingResult:
     seconds: float = field(default=0.0)
 
 
+RELIGHT = 0.1
+"""A change of a channel's gain by more than this since the markers were found is light they were not found
+in (the first image, a lamp switched on): they are found again, in the light measured."""
+
+
+class _CoarseImages:
+    """One frame's coarse HSV image in each light correction asked for, each made at most once and only if asked."""
+
+    def __init__(self, bgr: np.ndarray) -> None:
+        self._bgr = bgr
+        self._made: list[tuple[np.ndarray | None, np.ndarray]] = []
+
+    def __call__(self, lut: np.ndarray | None) -> np.ndarray:
+        for made_for, hsv in self._made:
+            if made_for is lut:
+                return hsv
+        hsv = coarse_hsv(self._bgr, lut)
+        self._made.append((lut, hsv))
+        return hsv
+
+
+def _calibrator(params: TrackerParams, lens: Lens, colour: ColourRange) -> SurfaceCalibrator:
+    return SurfaceCalibrator(
+        markers=params.markers, colour=colour, lens=lens,
+        min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
+        min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px,
+        marker_radius=params.marker_radius_m, min_visible=params.min_visible)
+
+
 class BlobTracker:
     def __init__(self, params: TrackerParams, lens: Lens) -> None:
         self.params = params
         self._lens = lens
-        self._calibrator = SurfaceCalibrator(
-            markers=params.markers, colour=params.marker_colour, lens=lens,
-            min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
-            min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px,
-            marker_radius=params.marker_radius_m, min_visible=params.min_visible)
+        self._calibrator = _calibrator(params, lens, params.marker_colour)
+        self._illuminant: Illuminant | None = None
+        self._first_sight: SurfaceCalibrator | None = None
+        if params.reference_points or params.reference_bgr:
+            self._illuminant = Illuminant(params.reference_points, params.reference_bgr, lens=lens)
+            self._first_sight = _calibrator(params, lens, relaxed(params.marker_colour))
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,
@@ -129,6 +170,15 @@ class BlobTracker:
     def calibration(self) -> SurfaceCalibration | None:
         return self._calibration
 
+    @property
+    def illuminant(self) -> Illuminant | None:
+        """The light as last measured, if reference colours are configured."""
+        return self._illuminant
+
+    @property
+    def _lut(self) -> np.ndarray | None:
+        return None if self._illuminant is None else self._illuminant.lut
+
     def lost(self, name: str) -> bool:
         return next(t.lost for t in self._tracks if t.spec.name == name)
 
@@ -141,27 +191,22 @@ class BlobTracker:
             raise FrameError('out_of_order', f'image stamp {stamp_ns} ns is not after the last one ({self._last_stamp_ns} ns)')
         self._last_stamp_ns = stamp_ns
 
-        coarse: list[np.ndarray] = []
-
-        def coarse_image() -> np.ndarray:  # computed at most once per frame, only when needed
-            if not coarse:
-                coarse.append(coarse_hsv(bgr))
-            return coarse[0]
-
+        coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
         if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
-            self._calibration = self._calibrator.update(bgr, coarse_image)
+            self._calibration = self._calibrate(bgr, coarse)
             self._calibrated_ns = stamp_ns
         calibration = self._calibration
+        lut = self._lut
 
         states, lost, found, full_searches = [], [], [], 0
         for track in self._tracks:
             seen, elsewhere = None, False
             if calibration is not None:
-                seen = self._search_window(bgr, track, calibration, stamp_ns)
+                seen = self._search_window(bgr, track, calibration, stamp_ns, lut)
                 if seen is None:
                     full_searches += 1
-                    seen = self._search_whole(bgr, coarse_image(), track)
+                    seen = self._search_whole(bgr, coarse(lut), track, lut)
                     elsewhere = seen is not None and track.filter.initialised
             position = None if seen is None else self._to_surface(calibration, track.spec, seen)
             if position is None:
@@ -189,6 +234,30 @@ class BlobTracker:
                               markers_seen=calibration.markers_seen if calibration else 0,
                               full_frame_searches=full_searches, seconds=time.perf_counter() - started)
 
+    def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages) -> SurfaceCalibration | None:
+        """The surface's mapping from the markers and, through it, the light at the reference points.
+
+        The markers are looked for in the last light measured (light drifts slowly), and if they
+        are not there (the first image, a lamp switched on) in the boxes any light leaves them in.
+        Found in a light other than the one then measured, they are found again in it: a marker's
+        box cuts its blob's dim edge as an object's does.
+        """
+        lut = self._lut
+        calibration = self._calibrator.update(bgr, lambda: coarse(lut), lut=lut)
+        illuminant = self._illuminant
+        if illuminant is None:
+            return calibration
+        if calibration is None:
+            assert self._first_sight is not None
+            calibration = self._first_sight.update(bgr, lambda: coarse(None))
+        before = illuminant.gains
+        if calibration is None or not illuminant.update(bgr, calibration):
+            return calibration
+        if max(abs(now / then - 1.0) for now, then in zip(illuminant.gains, before, strict=True)) > RELIGHT:
+            lut = self._lut
+            calibration = self._calibrator.update(bgr, lambda: coarse(lut), lut=lut)
+        return calibration
+
     def _to_surface(self, calibration: SurfaceCalibration | None, spec: ObjectSpec, blob: Blob) -> tuple[float, float] | None:
         """The object's position on the surface from its blob; None if the blob is a disc partly hidden."""
         assert calibration is not None
@@ -203,23 +272,24 @@ class BlobTracker:
         centre_u, centre_v = calibration.surface_to_image(x, y, height=spec.radius_m)
         return calibration.image_to_surface(blob.u - (u - centre_u), blob.v - (v - centre_v), height=spec.radius_m)
 
-    def _search_window(self, bgr: np.ndarray, track: _Track, calibration: SurfaceCalibration, stamp_ns: int) -> Blob | None:
+    def _search_window(self, bgr: np.ndarray, track: _Track, calibration: SurfaceCalibration, stamp_ns: int,
+                       lut: np.ndarray | None) -> Blob | None:
         """The object near where its filter predicts it now, or None."""
         if track.lost or not track.filter.initialised or track.last_seen_ns is None:
             return None
         x, y = track.filter.predict_position((stamp_ns - track.last_seen_ns) / 1e9)
         u, v = self._lens.distort(*calibration.surface_to_image(x, y, height=track.spec.radius_m))
         spec = track.spec
-        return self._lens.undistort(measure(bgr, spec.colour, u, v, self.params.search_px,
-                                            min_area=spec.min_area_px, max_area=spec.max_area_px, max_aspect=spec.max_aspect))
+        return self._lens.undistort(measure(bgr, spec.colour, u, v, self.params.search_px, min_area=spec.min_area_px,
+                                            max_area=spec.max_area_px, max_aspect=spec.max_aspect, lut=lut))
 
-    def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, track: _Track) -> Blob | None:
+    def _search_whole(self, bgr: np.ndarray, hsv: np.ndarray, track: _Track, lut: np.ndarray | None) -> Blob | None:
         """The object anywhere: candidates in the coarse image, the largest that measures well in full."""
         spec = track.spec
         for candidate in sorted(find_blobs(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px),
                                 key=lambda b: -b.area):
             blob = measure(bgr, spec.colour, candidate.u, candidate.v, self.params.search_px,
-                           min_area=spec.min_area_px, max_area=spec.max_area_px, max_aspect=spec.max_aspect)
+                           min_area=spec.min_area_px, max_area=spec.max_area_px, max_aspect=spec.max_aspect, lut=lut)
             if blob is not None:
                 return self._lens.undistort(blob)
         return None

@@ -2,9 +2,13 @@
 
 The static board is drawn once into a top-down texture (0.5 mm per pixel) and warped into the
 camera image by the board's homography at the current tilt; the marble is drawn over it, centred
-where its centre (one radius above the surface) projects, with a sub-pixel anti-aliased disc and a
-highlight. The sensor (:class:`lfo_sim_bridge.camera.Sensor`) adds noise, optional blur and a
-lighting gain. One frame takes about 1.7 ms on one core.
+where its centre (one radius above the surface) projects, as a shaded sphere: Lambertian from the
+room's light (``light_direction``) over an ambient share, a specular highlight, its edge
+anti-aliased by the pixels' coverage. A real ball looks so, and a tracker that cuts a fixed colour
+box out of it loses the shaded side first as the light dims, which a flat disc would never show.
+The sensor (:class:`lfo_sim_bridge.camera.Sensor`) adds the light's brightness and colour cast
+(:meth:`MazeRenderer.set_lighting` changes them between frames), noise and optional blur. One
+frame takes about 1.7 ms on one core.
 """
 
 from __future__ import annotations
@@ -37,6 +41,15 @@ class RenderParams:
     """Sensor noise (grey levels, standard deviation)."""
     blur: bool = False
     lighting_gain: float = 1.0
+    colour_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    """The light's colour cast: b, g, r multipliers (a blue daylight, a warm lamp)."""
+    light_direction: tuple[float, float, float] = (-0.4, 0.4, 1.0)
+    """Towards the room's light from the board (world frame, need not be unit): above, over the -x, +y corner."""
+    ambient: float = 0.35
+    """The share of the marble's colour its side away from the light still shows."""
+    specular: float = 0.5
+    """The highlight's peak brightness (of white) and its sharpness (Phong exponent)."""
+    shininess: float = 40.0
     hidden_markers: tuple[int, ...] = ()
     """Markers covered (by a hand, by glare): not drawn. For testing calibration."""
 
@@ -56,7 +69,17 @@ class MazeRenderer:
         ])
         shape = (camera.height_px, camera.width, 3)
         self._frame = np.empty(shape, np.uint8)
-        self._sensor = Sensor(shape, noise_std=params.noise_std, blur=params.blur, lighting_gain=params.lighting_gain, rng=rng)
+        self._sensor = Sensor(shape, noise_std=params.noise_std, blur=params.blur, lighting_gain=params.lighting_gain,
+                              colour_gains=params.colour_gains, rng=rng)
+        light = camera.rotation_cw @ np.array(params.light_direction, dtype=float)
+        self._light = light / np.linalg.norm(light)  # in the camera's optical frame, as the sphere's normals
+        half_way = self._light + np.array([0.0, 0.0, -1.0])  # towards the light and towards the camera
+        self._half_way = half_way / np.linalg.norm(half_way)
+        self._marble_bgr = np.array(params.marble_bgr, dtype=np.float32)
+
+    def set_lighting(self, gain: float, colour_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> None:
+        """The light of the frames rendered from now on (a drift, a lamp switched on), as RenderParams give it."""
+        self._sensor.set_lighting(gain, colour_gains)
 
     def _to_texture(self, x: float, y: float) -> tuple[int, int]:
         w, h = self.layout.width, self.layout.height
@@ -99,10 +122,33 @@ class MazeRenderer:
                                     dst=self._frame, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                                     borderValue=p.background_bgr)
         if marble is not None:
-            u, v, radius = self.marble_pixel(tilt, *marble)
-            scale = 1 << _SHIFT
-            cv2.circle(frame, (round(u * scale), round(v * scale)), round(radius * scale), p.marble_bgr, -1, cv2.LINE_AA, _SHIFT)
-            highlight = tuple(min(255, c + 90) for c in p.marble_bgr)
-            cv2.circle(frame, (round((u - radius * 0.35) * scale), round((v - radius * 0.35) * scale)),
-                       round(radius * 0.25 * scale), highlight, -1, cv2.LINE_AA, _SHIFT)
+            self._draw_marble(frame, *self.marble_pixel(tilt, *marble))
         return self._sensor.expose(frame)
+
+    def _draw_marble(self, frame: np.ndarray, u: float, v: float, radius: float) -> None:
+        """The shaded sphere of ``radius`` pixels centred at (u, v), over what is in ``frame``.
+
+        From the camera's 0.45 m a 6 mm sphere's outline is a circle to a hundredth of a pixel, and each
+        pixel's normal is the one an orthographic view gives.
+        """
+        p = self.params
+        height, width = frame.shape[:2]
+        x0, y0 = max(0, int(u - radius) - 1), max(0, int(v - radius) - 1)
+        x1, y1 = min(width, int(u + radius) + 3), min(height, int(v + radius) + 3)
+        if x1 <= x0 or y1 <= y0:
+            return
+        dy, dx = np.mgrid[y0:y1, x0:x1].astype(np.float32)
+        dx -= u
+        dy -= v
+        distance = np.sqrt(dx * dx + dy * dy)
+        coverage = np.clip(radius + 0.5 - distance, 0.0, 1.0)[..., None]  # of each pixel by the disc
+        scale = 1.0 / np.maximum(distance, radius)  # normals of the rim's pixels from the rim
+        nx, ny = dx * scale, dy * scale
+        nz = -np.sqrt(np.maximum(0.0, 1.0 - nx * nx - ny * ny))  # facing the camera, which looks along +z
+        lx, ly, lz = self._light
+        hx, hy, hz = self._half_way
+        diffuse = p.ambient + (1.0 - p.ambient) * np.maximum(0.0, nx * lx + ny * ly + nz * lz)
+        highlight = p.specular * 255.0 * np.maximum(0.0, nx * hx + ny * hy + nz * hz) ** p.shininess
+        colour = diffuse[..., None] * self._marble_bgr + highlight[..., None]
+        patch = frame[y0:y1, x0:x1]
+        patch[:] = np.clip(patch + coverage * (colour - patch) + 0.5, 0.0, 255.0)  # rounded as cast

@@ -64,6 +64,12 @@ PARAMS = (
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
     Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
     Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
+    Param(name='reference_points', type=list[float], default=[], low=-100.0, high=100.0,
+          description='Surface points (m) the light is measured at, x0, y0, x1, y1, ... (written by vision_setup); '
+                      'empty: the light is taken to be the one the colour ranges were written for.'),
+    Param(name='reference_bgr', type=list[float], default=[], low=0.0, high=255.0,
+          description='The colour each reference point shows in the light the colour ranges were written for: '
+                      'b0, g0, r0, b1, ...'),
     Param(name='calibration_period_s', type=float, default=TrackerParams.calibration_period_s, low=0.0, high=60.0,
           description='How often the surface calibration is refreshed from the markers; 0 is every image.'),
     Param(name='lost_after_s', type=float, default=TrackerParams.lost_after_s, low=0.0, high=10.0,
