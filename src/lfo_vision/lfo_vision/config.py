@@ -43,6 +43,10 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
     if pixels and len(pixels) != len(markers):
         raise ValueError(f"parameter 'marker_pixels': expected u, v of each of the {len(markers) // 2} markers, "
                          f'got {len(pixels)} values')
+    heights = tuple(float(h) for h in values.get('marker_heights_m') or ())
+    if heights and len(heights) != len(markers) // 2:
+        raise ValueError(f"parameter 'marker_heights_m': expected the height of each of the {len(markers) // 2} markers, "
+                         f'got {len(heights)} values')
     if 'min_markers' in values and not 3 <= values['min_markers'] <= len(markers) // 2:
         raise ValueError(f"parameter 'min_markers': must be 3 to the {len(markers) // 2} markers, got {values['min_markers']}")
     objects = tuple(
@@ -53,7 +57,7 @@ def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
     return TrackerParams(
         markers=tuple((markers[i], markers[i + 1]) for i in range(0, len(markers), 2)),
         marker_pixels=tuple((pixels[i], pixels[i + 1]) for i in range(0, len(pixels), 2)) or None,
-        marker_colour=_colour(values, 'marker_'), objects=objects,
+        marker_heights_m=heights, marker_colour=_colour(values, 'marker_'), objects=objects,
         **{key: values[key] for key in _OPTIONAL if key in values},
     )
 

@@ -74,6 +74,9 @@ class TrackerParams:
     marker_radius_m: float = 0.0
     """The markers' radius, if they are discs; 0: not known. Known, their centroids are corrected for
     perspective and a marker partly hidden is not used (:mod:`lfo_vision.calibration`)."""
+    marker_heights_m: tuple[float, ...] = ()
+    """Each marker's height above the surface (m; one per marker), for markers raised on the board's frame;
+    empty: all on the surface. Raised markers are used as the 3D points they are (:mod:`lfo_vision.calibration`)."""
     min_visible: float = 0.9
     """The least fraction of a disc's image (marker or object of known radius) a blob must cover to be used."""
     objects: tuple[ObjectSpec, ...]

@@ -5,11 +5,16 @@ camera image by the board's homography at the current tilt; the marble is drawn 
 where its centre (one radius above the surface) projects, with a sub-pixel anti-aliased disc and a
 highlight. The sensor (:class:`lfo_sim_bridge.camera.Sensor`) adds noise, optional blur and a
 lighting gain. One frame takes about 1.7 ms on one core.
+
+The markers are drawn into each frame, as the polygons their discs project to at their height (they
+may stand on the board's frame, above the surface), with any finger covering part of one.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -21,6 +26,9 @@ __all__ = ['MazeRenderer', 'RenderParams']
 
 _PX_PER_M = 2000.0
 _SHIFT = 4  # cv2 sub-pixel bits
+_MARKER_RIM = 64  # vertices of a marker's outline
+_FINGER_WIDTH = 0.016  # m: wider than a marker, so its end is all that crosses one
+_FINGER_LENGTH = 0.05
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -39,6 +47,22 @@ class RenderParams:
     lighting_gain: float = 1.0
     hidden_markers: tuple[int, ...] = ()
     """Markers covered (by a hand, by glare): not drawn. For testing calibration."""
+    marker_height: float = 0.0
+    """How far the markers stand above the surface (m): raised on the board's frame, as on a real board."""
+    covered_markers: Mapping[int, float] = field(default_factory=dict)
+    """Markers partly covered by a finger reaching in from outside the board: the fraction of each one's
+    area covered, by marker index. For testing calibration."""
+    finger_bgr: tuple[int, int, int] = (150, 180, 225)
+
+
+def _segment_offset(covered: float) -> float:
+    """Where a straight edge crosses a unit disc (signed distance from its centre) to cut off ``covered`` of its area."""
+    low, high = -1.0, 1.0  # the area beyond the edge falls from all to nothing as it moves out
+    for _ in range(40):
+        middle = (low + high) / 2
+        beyond = (math.acos(middle) - middle * math.sqrt(1 - middle * middle)) / math.pi
+        low, high = (middle, high) if beyond > covered else (low, middle)
+    return (low + high) / 2
 
 
 class MazeRenderer:
@@ -47,6 +71,7 @@ class MazeRenderer:
         self.camera = camera
         self.params = params
         self._texture = self._draw_board()
+        self._markers, self._marker_colours = self._marker_polygons()
         w, h = layout.width, layout.height
         # Texture pixel (column, row) -> board metres; row 0 is the far (+y) edge.
         self._texture_to_board = np.array([
@@ -75,12 +100,40 @@ class MazeRenderer:
         for wall in layout.walls:
             cv2.rectangle(texture, self._to_texture(wall.x_min, wall.y_max), self._to_texture(wall.x_max, wall.y_min),
                           p.wall_bgr, -1, cv2.LINE_8, _SHIFT)
-        for i, (x, y) in enumerate(layout.markers):
+        return texture
+
+    def _marker_polygons(self) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+        """The markers' discs and the fingers over them, as polygons in board metres (x, y, height).
+
+        They are drawn into each frame rather than into the board's texture, as a raised marker's
+        image moves against the surface's with the tilt. A finger is a wide strip whose straight end
+        crosses its marker where it leaves the fraction asked uncovered; fingers are drawn at the
+        markers' height so that the fraction holds in the image too.
+        """
+        p = self.params
+        angles = np.arange(_MARKER_RIM) * 2 * math.pi / _MARKER_RIM
+        rim = p.marker_radius * np.column_stack((np.cos(angles), np.sin(angles)))
+        polygons, colours = [], []
+        for i, (x, y) in enumerate(self.layout.markers):
             if i in p.hidden_markers:
                 continue
-            cv2.circle(texture, self._to_texture(x, y), round(p.marker_radius * _PX_PER_M * (1 << _SHIFT)),
-                       p.marker_bgr, -1, cv2.LINE_AA, _SHIFT)
-        return texture
+            centre = np.array([x, y])
+            polygons.append(centre + rim)
+            colours.append(p.marker_bgr)
+            covered = p.covered_markers.get(i, 0.0)
+            if not 0.0 <= covered <= 1.0:
+                raise ValueError(f'marker {i} covered by {covered}: a fraction of its area is 0 to 1')
+            if covered > 0:
+                outward = centre / np.linalg.norm(centre)
+                across = np.array([-outward[1], outward[0]]) * _FINGER_WIDTH / 2
+                tip = centre + outward * p.marker_radius * _segment_offset(covered)
+                polygons.append(np.array([tip - across, tip + across, tip + across + _FINGER_LENGTH * outward,
+                                          tip - across + _FINGER_LENGTH * outward]))
+                colours.append(p.finger_bgr)
+        # Padded to one length (a finger's last corner repeated), they all project in one call.
+        flat = np.array([np.vstack((polygon, np.repeat(polygon[-1:], _MARKER_RIM - len(polygon), axis=0)))
+                         for polygon in polygons]).reshape(-1, _MARKER_RIM, 2)
+        return np.concatenate((flat, np.full((*flat.shape[:2], 1), p.marker_height)), axis=2), colours
 
     def marble_pixel(self, tilt: tuple[float, float], x: float, y: float) -> tuple[float, float, float]:
         """Where the marble's centre appears (u, v) and its radius in pixels."""
@@ -98,6 +151,12 @@ class MazeRenderer:
         frame = cv2.warpPerspective(self._texture, homography, (self.camera.width, self.camera.height_px),
                                     dst=self._frame, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                                     borderValue=p.background_bgr)
+        rotation = surface_rotation(*tilt)
+        pixels, _ = self.camera.project_many(self.camera.rotation_cw, self.camera.position,
+                                             self._markers.reshape(-1, 3) @ rotation.T)
+        fixed = np.rint(pixels * (1 << _SHIFT)).astype(np.int32).reshape(self._markers.shape[0], _MARKER_RIM, 2)
+        for polygon, colour in zip(fixed, self._marker_colours, strict=True):
+            cv2.fillConvexPoly(frame, polygon, colour, cv2.LINE_AA, _SHIFT)
         if marble is not None:
             u, v, radius = self.marble_pixel(tilt, *marble)
             scale = 1 << _SHIFT

@@ -59,6 +59,9 @@ PARAMS = (
     Param(name='marker_radius_m', type=float, default=TrackerParams.marker_radius_m, low=0.0, high=1.0,
           description='Radius of the disc markers (m); 0: not known. Known: centroids corrected for perspective, '
                       'partly hidden markers left out.'),
+    Param(name='marker_heights_m', type=list[float], default=[], low=-1.0, high=1.0,
+          description='Height of each marker above the surface (m): h0, h1, ... (raised on the board\'s frame); '
+                      'empty: all on the surface.'),
     Param(name='min_visible', type=float, default=TrackerParams.min_visible, low=0.0, high=1.0,
           description='Least fraction of a known disc\'s image (marker or object) a blob must cover to be used.'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
