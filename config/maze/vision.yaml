@@ -1,5 +1,10 @@
 # blob_tracker for the maze: the marble on the board, calibrated by the four corner markers.
 # markers must be the layout's markers (config/maze/layouts/serpentine.yaml); a test checks it.
+# The colour ranges are for the light the reference colours were seen in: each image is corrected to
+# that light first (lfo_vision/lighting.py), so they hold from half to one and a half times the
+# brightness and under colour casts. vision_setup measures all three for a real cell; these are the
+# simulated camera's (lighting.choose_reference_points on its image of the level board, nominal
+# light), which a test checks against what it renders.
 blob_tracker:
   ros__parameters:
     frame_id: board
@@ -8,11 +13,38 @@ blob_tracker:
     marker_hsv_high: [130, 255, 255]
     objects: [marble]
     marble:
-      hsv_low: [175, 110, 140]   # red wraps: hue 175-180 and 0-8 (the brown walls sit at 10-15)
+      # red wraps: hue 172-180 and 0-8 (the brown walls sit at 10-15); the whole shaded ball, from its
+      # side away from the light (value 77) to the rim of its highlight (saturation 90)
+      hsv_low: [172, 80, 55]
       hsv_high: [8, 255, 255]
       radius_m: 0.0064
       min_area_px: 150.0
       max_area_px: 800.0
+    # where the light is measured (board m) and the colour (b, g, r) each showed: board, walls, goal
+    reference_points: [0.1072, 0.1067, -0.1353, -0.1054, 0.1086, -0.0829, 0.1019, -0.0723,
+                       -0.1062, 0.1061, -0.0237, -0.0377, 0.1142, -0.0711, 0.1030, -0.0790,
+                       0.0011, 0.0715, -0.1349, 0.0022, 0.1147, -0.0784, 0.1091, -0.0750,
+                       0.1294, 0.0185, 0.0218, -0.1128, 0.1075, -0.0678, 0.1069, -0.0717,
+                       0.0483, 0.0033, -0.0568, -0.1124, 0.1075, -0.0790, -0.0626, 0.0287,
+                       -0.0446, 0.1127, 0.1047, -0.0751, -0.0913, -0.0518, 0.0467, 0.1125,
+                       0.1108, -0.0695, 0.0437, -0.0567, -0.1350, 0.0581, 0.1130, -0.0750,
+                       0.0730, 0.0578, 0.1351, 0.0667, 0.1114, -0.0801, -0.0068, 0.0157,
+                       0.0694, -0.1126, 0.1041, -0.0695, 0.0942, -0.0185, -0.1354, -0.0429,
+                       0.1008, -0.0756, -0.0175, -0.0854, 0.1349, -0.0331, 0.1052, -0.0818,
+                       -0.0717, 0.0744, -0.0028, 0.1126, -0.0902, -0.0068, 0.0269, 0.0376,
+                       0.0162, -0.0242, -0.0963, -0.1120, -0.1033, 0.0321, 0.1280, -0.1124]
+    reference_bgr: [140, 185, 215, 45, 76, 116, 61, 161, 60, 60, 160, 60,
+                    141, 185, 215, 46, 76, 115, 61, 160, 60, 61, 160, 61,
+                    140, 185, 215, 45, 76, 115, 60, 161, 60, 61, 160, 61,
+                    141, 186, 215, 45, 76, 116, 61, 161, 60, 60, 161, 60,
+                    141, 185, 215, 46, 75, 115, 60, 160, 60, 140, 186, 215,
+                    45, 75, 115, 62, 161, 61, 141, 185, 216, 45, 76, 117,
+                    61, 161, 61, 141, 185, 215, 45, 75, 115, 61, 161, 60,
+                    140, 185, 215, 45, 76, 116, 61, 160, 61, 140, 185, 216,
+                    45, 75, 116, 60, 160, 61, 140, 185, 216, 46, 75, 116,
+                    60, 160, 61, 141, 186, 216, 46, 76, 115, 59, 161, 61,
+                    140, 185, 215, 45, 76, 116, 140, 186, 215, 45, 76, 115,
+                    141, 185, 216, 46, 75, 115, 141, 186, 215, 45, 75, 116]
     calibration_period_s: 0.05
     lost_after_s: 0.1
     publish_debug_image: false

@@ -8,24 +8,14 @@ import cv2
 import numpy as np
 import pytest
 
-from lfo_sim_bridge.maze.play import CameraFrame, play_demonstration
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
 from lfo_vision.lens import Lens
 from lfo_vision.tracker import BlobTracker, FrameError
 
-from .conftest import CAMERA, LAYOUT, shipped_tracker_params
+from .conftest import CAMERA, LAYOUT, rms, shipped_tracker_params
 
 FRAME_NS = round(1e9 / 60)
 LENS = Lens(CAMERA.matrix)
-
-
-@pytest.fixture(scope='module')
-def game() -> list[CameraFrame]:
-    return play_demonstration(LAYOUT, seed=0).frames
-
-
-def _rms(values: list[float]) -> float:
-    return math.sqrt(sum(v * v for v in values) / len(values))
 
 
 @pytest.mark.parametrize('render', [RenderParams(), RenderParams(blur=True, lighting_gain=0.7),
@@ -43,8 +33,8 @@ def test_a_whole_game_is_tracked_within_a_millimetre_and_two_centimetres_per_sec
         position_errors.append(math.hypot(state.x - frame.x, state.y - frame.y))
         velocity_errors.append(math.hypot(state.vx - frame.vx, state.vy - frame.vy))
     assert len(game) > 20 * 60
-    assert _rms(position_errors) <= 0.001
-    assert _rms(velocity_errors[10:]) <= 0.02  # after the filter's first few frames
+    assert rms(position_errors) <= 0.001
+    assert rms(velocity_errors[10:]) <= 0.02  # after the filter's first few frames
 
 
 def test_a_hidden_marble_is_reported_lost_and_reacquired_within_two_frames(game, rng) -> None:
@@ -80,7 +70,7 @@ def test_one_hidden_marker_does_not_break_calibration_but_two_stop_estimates(gam
             errors.append(math.hypot(result.states[0].x - frame.x, result.states[0].y - frame.y))
         elif i >= 300:
             assert not result.calibrated and result.states == []  # not found is reported, not guessed
-    assert _rms(errors) <= 0.001
+    assert rms(errors) <= 0.001
 
 
 def test_a_board_never_seen_with_four_markers_is_not_guessed(game, rng) -> None:
@@ -123,5 +113,5 @@ def test_a_distorting_lens_is_corrected_from_camera_info(game, rng) -> None:
         for name, tracker in trackers.items():
             [state] = tracker.process(image, frame.stamp_ns).states
             errors[name].append(math.hypot(state.x - frame.x, state.y - frame.y))
-    assert _rms(errors['corrected']) <= 0.001
-    assert _rms(errors['ignored']) > 1.5 * _rms(errors['corrected'])
+    assert rms(errors['corrected']) <= 0.001
+    assert rms(errors['ignored']) > 1.5 * rms(errors['corrected'])

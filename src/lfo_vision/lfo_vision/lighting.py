@@ -29,6 +29,7 @@ markers are found in :func:`relaxed` boxes, which any light this corrects leaves
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import cv2
@@ -46,12 +47,14 @@ CLIPPED = 250.0
 """A channel at or above this level may be clipped: its true level is not known."""
 PATCH = 2
 """Colours are the median of the (2 PATCH + 1)^2 pixels around a point: the noise and a pixel's misplacement."""
-UNIFORM_PX = 5
+UNIFORM_PX = 3
 """A reference point's colour is uniform this far around it, so a few pixels' misplacement (a tilt, a lens) keep its colour."""
 UNIFORM_LEVELS = 16
 """The most a uniform region's colour varies (the span of each channel, after a 3 x 3 blur of the noise)."""
 MIN_POINTS = 5
 """The fewest usable points a channel's gain is measured from."""
+AGREE = 0.15
+"""Points whose ratio is further than this from the median are covered or shaded, not lit as the rest."""
 RESTATE = 0.02
 """Gains within this of 1 are no change of light: the image is used as it is, at no cost."""
 
@@ -72,12 +75,31 @@ def relaxed(colour: ColourRange) -> ColourRange:
         h0, h1 = 0, 180
     return ColourRange(low=(h0, round(0.6 * s0), round(0.3 * v0)), high=(h1, s1, 255))
 
+_OFFSETS = np.arange(-PATCH, PATCH + 1)
+
+
 def _patch_colours(bgr: np.ndarray, pixels: np.ndarray) -> np.ndarray:
-    """The median colour (K x 3) of the patch around each of K pixels (K x 2, integer, at least PATCH inside)."""
-    offsets = np.arange(-PATCH, PATCH + 1)
-    rows = pixels[:, 1, None, None] + offsets[None, :, None]
-    columns = pixels[:, 0, None, None] + offsets[None, None, :]
-    return np.median(bgr[rows, columns].reshape(len(pixels), -1, 3), axis=1)
+    """The mean colour (K x 3) of the patch around each of K pixels (K x 2, integer, at least PATCH inside).
+
+    A mean, not a median, as it runs at every calibration: the points are where the colour is
+    uniform, and a point an object covers is an outlier the median over the points leaves out.
+    """
+    width = bgr.shape[1]
+    patch = (_OFFSETS[:, None] * width + _OFFSETS[None, :]).reshape(-1, 1)
+    centres = pixels[:, 1] * width + pixels[:, 0]
+    return np.take(bgr.reshape(-1, 3), patch + centres[None, :], axis=0).sum(axis=0, dtype=np.float32) / len(patch)
+
+
+def _column_medians(values: np.ndarray, usable: np.ndarray) -> tuple[list[float], list[int]]:
+    """Each column's median over its usable rows (NaN where none), and how many there were.
+
+    One sort of all columns, the unusable values sorted last: three np.median calls cost more than
+    the rest of the light's measurement.
+    """
+    ordered = np.sort(np.where(usable, values, np.inf), axis=0).T.tolist()
+    counts = usable.sum(axis=0).tolist()
+    medians = [(column[(n - 1) // 2] + column[n // 2]) / 2 if n else math.nan for column, n in zip(ordered, counts, strict=True)]
+    return medians, counts
 
 def _image_points(calibration: SurfaceCalibration, points: np.ndarray, lens: Lens | None) -> np.ndarray:
     """Pixels (N x 2, as the lens forms them) of N surface points (N x 2, m)."""
@@ -92,8 +114,8 @@ def choose_reference_points(bgr: np.ndarray, calibration: SurfaceCalibration, *,
     """Up to ``count`` surface points (m) whose colour the light can be measured on, and the colour at each.
 
     A point must lie where the image is uniform around it (so a few pixels' misplacement keep
-    its colour), neither clipped nor dark, on the surface (inside ``region``, a polygon in surface
-    metres, when one is given: the markers' outline; else anywhere in view), and away from the
+    its colour), neither clipped nor dark, on the surface (inside the convex hull of ``region``'s
+    surface points when they are given: the markers; else anywhere in view), and away from the
     ``avoid`` discs (u, v, radius in pixels: the tracked objects, which move). The points are spread
     over the surface and over its colours in turn (board, walls, markers), so each channel has
     points that are neither dark nor clipped in a brighter or a dimmer light: a light board clips in
@@ -109,7 +131,7 @@ def choose_reference_points(bgr: np.ndarray, calibration: SurfaceCalibration, *,
     if region:
         outline = np.zeros_like(usable)
         corners = _image_points(calibration, np.array(region, dtype=float), lens)
-        cv2.fillPoly(outline, [np.rint(corners).astype(np.int32)], 1)
+        cv2.fillConvexPoly(outline, cv2.convexHull(np.rint(corners).astype(np.int32)), 1)
         usable &= outline
     for u, v, radius in avoid:
         cv2.circle(usable, (round(u), round(v)), round(radius) + UNIFORM_PX + PATCH, 0, -1)
@@ -189,21 +211,29 @@ class Illuminant:
         others' mean: a light of no colour).
         """
         height, width = bgr.shape[:2]
-        pixels = np.rint(_image_points(calibration, self._points, self._lens))
-        inside = ((pixels[:, 0] >= PATCH) & (pixels[:, 0] < width - PATCH) & (pixels[:, 1] >= PATCH)
-                  & (pixels[:, 1] < height - PATCH))
-        if not inside.any():
+        pixels = np.rint(_image_points(calibration, self._points, self._lens)).astype(np.int64)
+        inside = (pixels >= PATCH).all(axis=1) & (pixels[:, 0] < width - PATCH) & (pixels[:, 1] < height - PATCH)
+        # Points out of view are measured at the image's edge, then not used: cheaper than leaving them out.
+        seen = _patch_colours(bgr, np.clip(pixels, PATCH, (width - PATCH - 1, height - PATCH - 1)))
+        reference = self._reference
+        measurable = self._measurable & inside[:, None]
+        ratios = seen / reference
+        usable = measurable & (seen > DARK) & (seen < CLIPPED)
+        medians, _ = _column_medians(ratios, usable)
+        # The points a hand covers pull the median their way: it is taken again over those that agree with it.
+        with np.errstate(invalid='ignore'):
+            medians, counts = _column_medians(ratios, usable & (np.abs(ratios / medians - 1.0) < AGREE))
+        known = [n >= MIN_POINTS for n in counts]
+        if not any(known):
             return False
-        seen = _patch_colours(bgr, pixels[inside].astype(np.int64))
-        usable = self._measurable[inside] & (seen > DARK) & (seen < CLIPPED)
-        ratios = seen / self._reference[inside]
-        gains: list[float | None] = [float(np.median(ratios[usable[:, c], c])) if usable[:, c].sum() >= MIN_POINTS else None
-                                     for c in range(3)]
-        known = [g for g in gains if g is not None]
-        if not known:
-            return False
-        fallback = self.gains if self.estimated else (sum(known) / len(known),) * 3
-        self.gains = tuple(fallback[c] if g is None else g for c, g in enumerate(gains))  # type: ignore[assignment]
+        fallback = self.gains if self.estimated else (sum(m for m, k in zip(medians, known, strict=True) if k) / sum(known),) * 3
+        gains = [m if k else f for m, k, f in zip(medians, known, fallback, strict=True)]
+        if not all(known):
+            # A channel clipped at most points is at least as bright as that says (a warm lamp on a
+            # light board: red clips everywhere but on the walls).
+            floors, clipped = _column_medians(CLIPPED / reference, measurable & (seen >= CLIPPED))
+            gains = [g if k or not n else max(g, floor) for g, k, floor, n in zip(gains, known, floors, clipped, strict=True)]
+        self.gains = (gains[0], gains[1], gains[2])
         self.estimated = True
         if max(abs(g - 1.0) for g in self.gains) <= RESTATE:
             self._lut = None

@@ -123,6 +123,9 @@ class TrackingResult:
 RELIGHT = 0.1
 """A change of a channel's gain by more than this since the markers were found is light they were not found
 in (the first image, a lamp switched on): they are found again, in the light measured."""
+LIGHT_PERIOD_S = 0.05
+"""The light is measured at most this often: it changes over seconds, and a camera that moves is
+recalibrated at every image."""
 
 
 class _CoarseImages:
@@ -167,6 +170,7 @@ class BlobTracker:
         ]
         self._calibration: SurfaceCalibration | None = None
         self._calibrated_ns: int | None = None
+        self._lit_ns: int | None = None
         self._last_stamp_ns: int | None = None
 
     @property
@@ -197,7 +201,7 @@ class BlobTracker:
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
         if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
-            self._calibration = self._calibrate(bgr, coarse)
+            self._calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._calibrated_ns = stamp_ns
         calibration = self._calibration
         lut = self._lut
@@ -237,7 +241,7 @@ class BlobTracker:
                               markers_seen=calibration.markers_seen if calibration else 0,
                               full_frame_searches=full_searches, seconds=time.perf_counter() - started)
 
-    def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages) -> SurfaceCalibration | None:
+    def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages, stamp_ns: int) -> SurfaceCalibration | None:
         """The surface's mapping from the markers and, through it, the light at the reference points.
 
         The markers are looked for in the last light measured (light drifts slowly), and if they
@@ -253,9 +257,12 @@ class BlobTracker:
         if calibration is None:
             assert self._first_sight is not None
             calibration = self._first_sight.update(bgr, lambda: coarse(None))
+        elif self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
+            return calibration
         before = illuminant.gains
         if calibration is None or not illuminant.update(bgr, calibration):
             return calibration
+        self._lit_ns = stamp_ns
         if max(abs(now / then - 1.0) for now, then in zip(illuminant.gains, before, strict=True)) > RELIGHT:
             lut = self._lut
             calibration = self._calibrator.update(bgr, lambda: coarse(lut), lut=lut)

@@ -137,6 +137,10 @@ class HeadCamera:
         self._scenery_colours = [(colour(bgr), cv2.LINE_8 if i == 0 else cv2.LINE_AA) for i, (_, bgr) in enumerate(polygons)]
         self.backgrounds_drawn = 0
 
+    def set_lighting(self, gain: float, colour_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> None:
+        """The light of the frames rendered from now on: ``gain`` times nominal, a cast of b, g, r multipliers."""
+        self._sensor.set_lighting(gain, colour_gains)
+
     def _table_polygons(self) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
         """The table's flat parts in drawing order, each a convex polygon on the surface (z = 0)."""
         t, p = self.table, self.params
