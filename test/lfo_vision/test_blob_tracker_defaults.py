@@ -8,6 +8,7 @@ live graph track differently from all of them with nothing in the file to show i
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -18,6 +19,7 @@ from rclpy.signals import SignalHandlerOptions
 from lfo_vision.config import load_tracker_params
 from lfo_vision.nodes.blob_tracker import BlobTrackerNode
 from lfo_vision.tracker import TrackerParams
+from support.ros_graph import REPO_ROOT
 
 REQUIRED_ONLY = {
     'markers': [-0.1, 0.1, 0.1, 0.1, 0.1, -0.1, -0.1, -0.1],
@@ -27,10 +29,8 @@ REQUIRED_ONLY = {
 }
 
 
-@pytest.fixture
-def node(tmp_path: Path) -> Iterator[BlobTrackerNode]:
-    path = tmp_path / 'vision.yaml'
-    path.write_text(yaml.safe_dump({'blob_tracker': {'ros__parameters': REQUIRED_ONLY}}))
+@contextmanager
+def _node_from(path: Path) -> Iterator[BlobTrackerNode]:
     # The node takes its parameters from the default context's arguments, as `--params-file` gives them.
     rclpy.init(args=['--ros-args', '--params-file', str(path)], signal_handler_options=SignalHandlerOptions.NO)
     try:
@@ -39,6 +39,14 @@ def node(tmp_path: Path) -> Iterator[BlobTrackerNode]:
         tracker_node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+@pytest.fixture
+def node(tmp_path: Path) -> Iterator[BlobTrackerNode]:
+    path = tmp_path / 'vision.yaml'
+    path.write_text(yaml.safe_dump({'blob_tracker': {'ros__parameters': REQUIRED_ONLY}}))
+    with _node_from(path) as tracker_node:
+        yield tracker_node
 
 
 def test_the_nodes_defaults_are_the_trackers(node: BlobTrackerNode, tmp_path: Path) -> None:
@@ -50,3 +58,13 @@ def test_the_nodes_defaults_are_the_trackers(node: BlobTrackerNode, tmp_path: Pa
     assert node.get_parameter('puck.min_area_px').value == puck.min_area_px
     assert node.get_parameter('puck.max_area_px').value == puck.max_area_px
     assert without_ros.lost_after_s == TrackerParams.lost_after_s  # the file left them all to the dataclasses
+
+
+@pytest.mark.parametrize('cell', ['maze', 'hockey'])
+def test_the_node_takes_the_shipped_files_reference_colours(cell: str) -> None:
+    """As ROS reads them (a list of doubles must not hold an integer), not only as the YAML loader does."""
+    path = REPO_ROOT / 'config' / cell / 'vision.yaml'
+    without_ros = load_tracker_params(path)
+    assert len(without_ros.reference_points) >= 24
+    with _node_from(path) as tracker_node:
+        assert list(tracker_node.get_parameter('reference_bgr').value) == [c for bgr in without_ros.reference_bgr for c in bgr]

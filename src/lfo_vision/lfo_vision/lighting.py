@@ -11,8 +11,10 @@ walls, markers: whatever is there) with the colour each showed when the boxes we
 found in the image through the current mapping, and each channel's gain is the median, over the
 points, of the colour seen over the reference colour (von Kries' model: the light scales each of
 the sensor's channels by its own factor, a brightness change scaling all three alike). The median
-over many points does not mind a marble, a hand or an arm over some of them, and points too dark
-to measure or clipped in a channel are left out of that channel's estimate. Each image window is
+over many points, taken again over the points that agree with it, does not mind a marble, a hand or
+an arm over some of them, and points too dark to measure or clipped in a channel are left out of
+that channel's estimate (a channel clipped nearly everywhere is at least as bright as its clipping
+says). Each image window is
 then divided by the gains (a lookup table per channel, a few microseconds on a window) and the
 colour boxes see the colours they were written for: the whole ball, shaded side and all, in any
 light the gains describe. A brightness and a cast are told apart, so this is chromaticity
@@ -46,7 +48,7 @@ DARK = 20.0
 CLIPPED = 250.0
 """A channel at or above this level may be clipped: its true level is not known."""
 PATCH = 2
-"""Colours are the median of the (2 PATCH + 1)^2 pixels around a point: the noise and a pixel's misplacement."""
+"""Colours are the mean of the (2 PATCH + 1)^2 pixels around a point, against the noise."""
 UNIFORM_PX = 3
 """A reference point's colour is uniform this far around it, so a few pixels' misplacement (a tilt, a lens) keep its colour."""
 UNIFORM_LEVELS = 16
@@ -75,6 +77,7 @@ def relaxed(colour: ColourRange) -> ColourRange:
         h0, h1 = 0, 180
     return ColourRange(low=(h0, round(0.6 * s0), round(0.3 * v0)), high=(h1, s1, 255))
 
+
 _OFFSETS = np.arange(-PATCH, PATCH + 1)
 
 
@@ -100,6 +103,7 @@ def _column_medians(values: np.ndarray, usable: np.ndarray) -> tuple[list[float]
     counts = usable.sum(axis=0).tolist()
     medians = [(column[(n - 1) // 2] + column[n // 2]) / 2 if n else math.nan for column, n in zip(ordered, counts, strict=True)]
     return medians, counts
+
 
 def _image_points(calibration: SurfaceCalibration, points: np.ndarray, lens: Lens | None) -> np.ndarray:
     """Pixels (N x 2, as the lens forms them) of N surface points (N x 2, m)."""
@@ -197,6 +201,7 @@ class Illuminant:
         self.gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
         """The light now over the light of the reference colours, per channel (b, g, r)."""
         self.estimated = False
+        """Whether the gains were ever measured (before: 1, the light taken for the reference light)."""
         self._lut: np.ndarray | None = None
 
     @property

@@ -102,6 +102,8 @@ PARAMS = (
     Param(name='image_blur', type=bool, default=False, description='Blur images slightly (3x3 Gaussian).'),
     Param(name='lighting_gain', type=float, default=1.0, low=0.2, high=3.0,
           description='Brightness of the scene relative to nominal.'),
+    Param(name='colour_gains', type=list[float], default=[1.0, 1.0, 1.0], length=3, low=0.0, high=3.0,
+          description="The light's colour cast: b, g, r multipliers (1.25, 1, 0.8: bluish daylight)."),
     Param(name='knob_ratio', type=float, default=0.1, low=0.001, high=1.0,
           description="Board tilt per knob angle: the demonstrator's hands assume the driver's teleop ratio."),
     Param(name='progress_period_s', type=float, default=5.0, low=0.0, high=3600.0,
@@ -147,7 +149,8 @@ class MazeSimNode(Node):
         self._camera = CameraModel.from_calibration(calibration)
         self._camera_info = calibration_to_msg(calibration, frame_id=_CAMERA_FRAME)
         self._renderer = MazeRenderer(layout, self._camera, RenderParams(
-            noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain']), rng)
+            noise_std=config['image_noise'], blur=config['image_blur'], lighting_gain=config['lighting_gain'],
+            colour_gains=tuple(config['colour_gains'])), rng)
         self._player = None
         if config['player'] == 'demonstrator':
             self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng)

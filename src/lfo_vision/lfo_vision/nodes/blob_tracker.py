@@ -225,6 +225,8 @@ class BlobTrackerNode(Node):
             return Health(level=Level.WARN, message='waiting for camera images and camera_info', values=values)
         lost = [s.name for s in self._params.objects if tracker.lost(s.name)]
         values['markers_seen'] = result.markers_seen
+        if tracker.illuminant is not None:  # the light against the set-up's: how far the colour ranges are stretched
+            values['light_gains_bgr'] = ' '.join(f'{g:.2f}' for g in tracker.illuminant.gains)
         values.update({f'{s.name}': 'lost' if s.name in lost else 'tracked' for s in self._params.objects})
         if not result.calibrated:
             return Health(level=Level.ERROR, message=f'surface not found: fewer than {self._params.min_markers} markers visible',
