@@ -80,3 +80,18 @@ def test_no_estimate_from_fewer_than_four_markers(cell: Cell) -> None:
     permissive = cell.blob_tracker(min_markers=3)
     permissive.process(four.render(q, puck, None, None), 1)
     assert permissive.process(three.render(q, puck, None, None), 2).calibrated
+
+
+def test_puck_accuracy_in_a_dimmer_warmer_room(cell: Cell) -> None:
+    """The table's reference colours carry the colour ranges into other light, with the head moving."""
+    frames = list(scripted_frames(cell, 150, seed=1))
+    nominal = measure(cell, frames)
+    camera = cell.head_camera()
+    camera.set_lighting(0.6, (0.8, 0.95, 1.15))
+    tracker = cell.blob_tracker()
+    dim = measure(cell, frames, camera=camera, tracker=tracker)
+    assert dim.uncalibrated == 0
+    assert dim.missing == nominal.missing  # only where the arm hides the puck, as in nominal light
+    assert dim.rms('robot') <= 0.003
+    assert tracker.illuminant is not None
+    assert tracker.illuminant.gains == pytest.approx((0.48, 0.57, 0.69), rel=0.03)
