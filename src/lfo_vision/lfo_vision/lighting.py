@@ -32,6 +32,7 @@ markers are found in :func:`relaxed` boxes, which any light this corrects leaves
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from collections.abc import Sequence
 
 import cv2
@@ -47,7 +48,7 @@ DARK = 20.0
 """A channel at or below this level is too dark to measure a gain from (noise, quantisation)."""
 CLIPPED = 250.0
 """A channel at or above this level may be clipped: its true level is not known."""
-PATCH = 2
+PATCH = 1
 """Colours are the mean of the (2 PATCH + 1)^2 pixels around a point, against the noise."""
 UNIFORM_PX = 3
 """A reference point's colour is uniform this far around it, so a few pixels' misplacement (a tilt, a lens) keep its colour."""
@@ -59,6 +60,9 @@ AGREE = 0.15
 """Points whose ratio is further than this from the median are covered or shaded, not lit as the rest."""
 RESTATE = 0.02
 """Gains within this of 1 are no change of light: the image is used as it is, at no cost."""
+RETABLE = 0.002
+"""Gains changed by less than this move no level of the lookup table by half a step: it is kept."""
+_LEVELS = np.arange(256, dtype=float)[:, None]
 
 
 def relaxed(colour: ColourRange) -> ColourRange:
@@ -78,32 +82,43 @@ def relaxed(colour: ColourRange) -> ColourRange:
     return ColourRange(low=(h0, round(0.6 * s0), round(0.3 * v0)), high=(h1, s1, 255))
 
 
-_OFFSETS = np.arange(-PATCH, PATCH + 1)
+_OFFSETS = np.arange(-PATCH, PATCH + 1, dtype=np.float32)
+_PATCH_GRID = np.stack(np.meshgrid(_OFFSETS, _OFFSETS), axis=-1).reshape(1, -1, 2)
 
 
 def _patch_colours(bgr: np.ndarray, pixels: np.ndarray) -> np.ndarray:
-    """The mean colour (K x 3) of the patch around each of K pixels (K x 2, integer, at least PATCH inside).
+    """The mean colour (K x 3) of the patch around each of K pixels (K x 2); black where a patch is outside the image.
 
-    A mean, not a median, as it runs at every calibration: the points are where the colour is
-    uniform, and a point an object covers is an outlier the median over the points leaves out.
+    A mean, not a median, and in two OpenCV calls, as it runs at every calibration: the points
+    are where the colour is uniform, and a point an object covers is an outlier the median over
+    the points leaves out.
     """
-    width = bgr.shape[1]
-    patch = (_OFFSETS[:, None] * width + _OFFSETS[None, :]).reshape(-1, 1)
-    centres = pixels[:, 1] * width + pixels[:, 0]
-    return np.take(bgr.reshape(-1, 3), patch + centres[None, :], axis=0).sum(axis=0, dtype=np.float32) / len(patch)
+    grid = (pixels.reshape(-1, 1, 2) + _PATCH_GRID).astype(np.float32, copy=False)
+    samples = cv2.remap(bgr, grid, None, cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+    return cv2.reduce(samples, 1, cv2.REDUCE_AVG, dtype=cv2.CV_32F).reshape(-1, 3)
 
 
-def _column_medians(values: np.ndarray, usable: np.ndarray) -> tuple[list[float], list[int]]:
-    """Each column's median over its usable rows (NaN where none), and how many there were.
+def _median(ordered: list[float]) -> float:
+    return (ordered[(len(ordered) - 1) // 2] + ordered[len(ordered) // 2]) / 2
 
-    One sort of all columns, the unusable values sorted last: three np.median calls cost more than
-    the rest of the light's measurement.
+
+def _robust_medians(values: np.ndarray, usable: np.ndarray) -> list[tuple[float, int]]:
+    """Each column's median over its usable rows, taken again over those within AGREE of it, and how many those were.
+
+    Many points covered (a hand, an arm) pull a median their way; the ones that agree with it
+    are the lit surface. One sort, then plain Python on the sorted columns (the agreeing values
+    are a slice of each), as this runs at every calibration where each numpy call costs microseconds.
     """
-    ordered = np.sort(np.where(usable, values, np.inf), axis=0).T.tolist()
-    counts = usable.sum(axis=0).tolist()
-    medians = [(column[(n - 1) // 2] + column[n // 2]) / 2 if n else math.nan for column, n in zip(ordered, counts, strict=True)]
-    return medians, counts
-
+    columns = np.sort(np.where(usable, values, np.inf), axis=0).T.tolist()
+    result = []
+    for column, count in zip(columns, np.count_nonzero(usable, axis=0).tolist(), strict=True):
+        if not count:
+            result.append((math.nan, 0))
+            continue
+        first = _median(column[:count])
+        low, high = bisect_left(column, first * (1 - AGREE), 0, count), bisect_right(column, first * (1 + AGREE), 0, count)
+        result.append((_median(column[low:high]), high - low) if high > low else (first, 0))
+    return result
 
 def _image_points(calibration: SurfaceCalibration, points: np.ndarray, lens: Lens | None) -> np.ndarray:
     """Pixels (N x 2, as the lens forms them) of N surface points (N x 2, m)."""
@@ -147,7 +162,7 @@ def choose_reference_points(bgr: np.ndarray, calibration: SurfaceCalibration, *,
     # the blends along edges, not surfaces.
     classes = [pixels[members] for members in _colour_classes(smooth[rows, columns])]
     chosen = _spread(classes, count, spacing=2 * UNIFORM_PX)
-    colours = _patch_colours(bgr, chosen)
+    colours = _patch_colours(bgr, chosen.astype(float))
     ideal = chosen.astype(float) if lens is None else lens.undistort_points(chosen.astype(float))
     inverse = np.linalg.inv(calibration.homography)
     surface = cv2.perspectiveTransform(ideal.reshape(-1, 1, 2), inverse).reshape(-1, 2)
@@ -190,7 +205,7 @@ class Illuminant:
 
     def __init__(self, reference_points: Sequence[tuple[float, float]], reference_bgr: Sequence[tuple[float, float, float]],
                  *, lens: Lens | None = None) -> None:
-        self._points = np.array(reference_points, dtype=float).reshape(-1, 2)
+        self._points = np.array(reference_points, dtype=np.float32).reshape(-1, 2)  # to float32 pixels, as remap takes them
         self._reference = np.array(reference_bgr, dtype=float).reshape(-1, 3)
         if len(self._points) != len(self._reference):
             raise ValueError(f'{len(self._points)} reference points but {len(self._reference)} reference colours')
@@ -203,6 +218,7 @@ class Illuminant:
         self.estimated = False
         """Whether the gains were ever measured (before: 1, the light taken for the reference light)."""
         self._lut: np.ndarray | None = None
+        self._lut_gains: tuple[float, float, float] | None = None
 
     @property
     def lut(self) -> np.ndarray | None:
@@ -215,36 +231,26 @@ class Illuminant:
         A channel without enough usable points keeps its last gain (or, before any, takes the
         others' mean: a light of no colour).
         """
-        height, width = bgr.shape[:2]
-        pixels = np.rint(_image_points(calibration, self._points, self._lens)).astype(np.int64)
-        inside = (pixels >= PATCH).all(axis=1) & (pixels[:, 0] < width - PATCH) & (pixels[:, 1] < height - PATCH)
-        # Points out of view are measured at the image's edge, then not used: cheaper than leaving them out.
-        seen = _patch_colours(bgr, np.clip(pixels, PATCH, (width - PATCH - 1, height - PATCH - 1)))
-        reference = self._reference
-        measurable = self._measurable & inside[:, None]
-        ratios = seen / reference
-        usable = measurable & (seen > DARK) & (seen < CLIPPED)
-        medians, _ = _column_medians(ratios, usable)
-        # The points a hand covers pull the median their way: it is taken again over those that agree with it.
-        with np.errstate(invalid='ignore'):
-            medians, counts = _column_medians(ratios, usable & (np.abs(ratios / medians - 1.0) < AGREE))
-        known = [n >= MIN_POINTS for n in counts]
+        seen = _patch_colours(bgr, _image_points(calibration, self._points, self._lens))  # out of view: black, unused
+        estimates = _robust_medians(seen / self._reference, self._measurable & (seen > DARK) & (seen < CLIPPED))
+        known = [count >= MIN_POINTS for _, count in estimates]
         if not any(known):
             return False
-        fallback = self.gains if self.estimated else (sum(m for m, k in zip(medians, known, strict=True) if k) / sum(known),) * 3
-        gains = [m if k else f for m, k, f in zip(medians, known, fallback, strict=True)]
+        neutral = sum(gain for (gain, _), k in zip(estimates, known, strict=True) if k) / sum(known)
+        fallback = self.gains if self.estimated else (neutral, neutral, neutral)
+        gains = [gain if k else last for (gain, _), k, last in zip(estimates, known, fallback, strict=True)]
         if not all(known):
             # A channel clipped at most points is at least as bright as that says (a warm lamp on a
             # light board: red clips everywhere but on the walls).
-            floors, clipped = _column_medians(CLIPPED / reference, measurable & (seen >= CLIPPED))
-            gains = [g if k or not n else max(g, floor) for g, k, floor, n in zip(gains, known, floors, clipped, strict=True)]
+            floors = _robust_medians(CLIPPED / self._reference, self._measurable & (seen >= CLIPPED))
+            gains = [gain if k or not n else max(gain, floor) for gain, k, (floor, n) in zip(gains, known, floors, strict=True)]
         self.gains = (gains[0], gains[1], gains[2])
         self.estimated = True
-        if max(abs(g - 1.0) for g in self.gains) <= RESTATE:
-            self._lut = None
-        else:
-            levels = np.arange(256, dtype=float)[:, None]
-            self._lut = np.clip(np.rint(levels / np.array(self.gains)), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+        if max(abs(g - 1.0) for g in gains) <= RESTATE:
+            self._lut = self._lut_gains = None
+        elif self._lut_gains is None or max(abs(g / h - 1.0) for g, h in zip(gains, self._lut_gains, strict=True)) > RETABLE:
+            self._lut = np.clip(np.rint(_LEVELS / np.array(gains)), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+            self._lut_gains = self.gains
         return True
 
     def normalise(self, bgr: np.ndarray) -> np.ndarray:
