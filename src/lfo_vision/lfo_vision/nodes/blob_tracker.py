@@ -59,11 +59,20 @@ PARAMS = (
     Param(name='marker_radius_m', type=float, default=TrackerParams.marker_radius_m, low=0.0, high=1.0,
           description='Radius of the disc markers (m); 0: not known. Known: centroids corrected for perspective, '
                       'partly hidden markers left out.'),
+    Param(name='marker_heights_m', type=list[float], default=[], low=-1.0, high=1.0,
+          description='Height of each marker above the surface (m): h0, h1, ... (raised on the board\'s frame); '
+                      'empty: all on the surface.'),
     Param(name='min_visible', type=float, default=TrackerParams.min_visible, low=0.0, high=1.0,
           description='Least fraction of a known disc\'s image (marker or object) a blob must cover to be used.'),
     Param(name='marker_hsv_low', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV low.'),
     Param(name='marker_hsv_high', type=list[int], length=3, low=0, high=255, description='Marker colour, HSV high.'),
     Param(name='objects', type=list[str], description='Names of the objects to track (topics /vision/<name>).'),
+    Param(name='reference_points', type=list[float], default=[], low=-100.0, high=100.0,
+          description='Surface points (m) the light is measured at, x0, y0, x1, y1, ... (written by vision_setup); '
+                      'empty: the light is taken to be the one the colour ranges were written for.'),
+    Param(name='reference_bgr', type=list[float], default=[], low=0.0, high=255.0,
+          description='The colour each reference point shows in the light the colour ranges were written for: '
+                      'b0, g0, r0, b1, ...'),
     Param(name='calibration_period_s', type=float, default=TrackerParams.calibration_period_s, low=0.0, high=60.0,
           description='How often the surface calibration is refreshed from the markers; 0 is every image.'),
     Param(name='lost_after_s', type=float, default=TrackerParams.lost_after_s, low=0.0, high=10.0,
@@ -219,6 +228,8 @@ class BlobTrackerNode(Node):
             return Health(level=Level.WARN, message='waiting for camera images and camera_info', values=values)
         lost = [s.name for s in self._params.objects if tracker.lost(s.name)]
         values['markers_seen'] = result.markers_seen
+        if tracker.illuminant is not None:  # the light against the set-up's: how far the colour ranges are stretched
+            values['light_gains_bgr'] = ' '.join(f'{g:.2f}' for g in tracker.illuminant.gains)
         values.update({f'{s.name}': 'lost' if s.name in lost else 'tracked' for s in self._params.objects})
         if not result.calibrated:
             return Health(level=Level.ERROR, message=f'surface not found: fewer than {self._params.min_markers} markers visible',
