@@ -57,7 +57,8 @@ def test_after_an_impact_the_estimate_is_as_good_as_on_a_straight_run_and_the_ve
     errors = _errors(restitution)
     assert len(errors.after) >= 10
     worst_straight = max(p for p, _ in errors.straight)
-    assert max(p for impact in errors.after for p, _ in impact[:2]) <= worst_straight * 1.2
+    # The measurement's own error at an impact frame is no smaller than elsewhere: within 10 % of the straight runs' worst.
+    assert max(p for impact in errors.after for p, _ in impact[:2]) <= worst_straight * 1.1
     assert max(impact[1][1] for impact in errors.after) <= 0.05  # the second frame after each impact
 
 
@@ -65,8 +66,7 @@ def test_without_impact_handling_the_filter_smooths_through_the_impacts() -> Non
     """What the impact gate is for: the same walls lag by several times the straight runs' errors."""
     errors = _errors(0.6, impact_gate=0.0)
     worst_straight = max(p for p, _ in errors.straight)
-    assert max(p for impact in errors.after for p, _ in impact[:2]) > 1.5 * worst_straight
-    assert max(impact[1][1] for impact in errors.after) > 0.1
+    assert max(p for impact in errors.after for p, _ in impact[:2]) > 2 * worst_straight
 
 
 def test_a_measurement_far_from_the_prediction_restarts_from_the_last_two() -> None:

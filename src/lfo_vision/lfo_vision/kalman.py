@@ -16,14 +16,17 @@ both axes and ``g`` the ``impact_gate``:
   velocity between them and the spread two measurements give it; if those two straddle the impact,
   the next measurement contradicts that velocity in turn and restarts it from two taken after it.
   A false alarm costs one velocity from two measurements, not a wrong one.
-- ``g / 2 < d <= g``: possibly an impact just before the frame (a small innovation then) or a
+- ``g / 3 < d <= g``: possibly an impact just before the frame (a small innovation then) or a
   manoeuvre the model does not cover. The predicted spread is widened until the measurement lies
-  at ``g / 2``, so the filter follows it instead of lagging behind it for frames.
+  at ``g / 3``, so the filter follows it instead of lagging behind it for frames. Constant motion
+  seldom gets there: the modelled accelerations make the predicted spread about three times the
+  innovations a steady run has.
 
-Measured on a marble driven into the walls (restitution 0.3 and 0.6, 32 impacts of 0.05-0.5 m/s):
-without this the first frame after an impact had up to 1.06 mm of position error (0.58 mm on
-straight runs) and the second up to 0.19 m/s of velocity error; with ``g = 3``, 0.67 mm and
-0.015 m/s, straight runs unchanged. A gate of 0 turns both off.
+Measured on a marble driven into the walls (test/lfo_vision/test_impacts.py: restitution 0.3 and
+0.6, 32 impacts of 0.05-0.5 m/s): without this the two frames after an impact had up to 0.67 mm of
+position error against 0.19 mm on straight runs; with ``g = 3``, 0.20 mm (the measurement's own
+error at those frames), the velocity on the second frame within 0.01 m/s, straight runs unchanged.
+A gate of 0 turns both off.
 """
 
 from __future__ import annotations
@@ -52,7 +55,7 @@ class ConstantVelocityFilter:
         self._r = measurement_noise**2
         self._v0 = initial_velocity_std**2
         self._gate2 = impact_gate**2 if impact_gate > 0 else math.inf
-        self._half_gate2 = self._gate2 / 4
+        self._widen2 = self._gate2 / 9
         self._axes: list[_Axis] | None = None
         self._last: tuple[float, float, float] = (0.0, 0.0, 0.0)
         """The last measurement (x, y) and the time (s) from the one before it."""
@@ -93,7 +96,7 @@ class ConstantVelocityFilter:
             # measurements give it, so that if they straddle the impact the next one restarts it again.
             self._axes = [_Axis(z, (z - z0) / dt, r, r / dt, 2 * r / (dt * dt)) for z, z0 in ((x, last_x), (y, last_y))]
             return True
-        widen = distance2 / self._half_gate2 if distance2 > self._half_gate2 else 1.0
+        widen = distance2 / self._widen2 if distance2 > self._widen2 else 1.0
         for axis, z, (p, ppp, ppv, pvv, s) in zip(self._axes, (x, y), predicted, strict=True):
             if widen > 1.0:
                 ppp, ppv, pvv = ppp * widen, ppv * widen, pvv * widen
