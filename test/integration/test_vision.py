@@ -139,6 +139,27 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
     assert 'Traceback' not in output
 
 
+def test_an_object_its_colour_range_never_finds_is_told_once_in_the_log(processes: ProcessRunner,
+                                                                         probe: GraphProbe) -> None:
+    """Not only "lost" on /diagnostics: a person setting up a cell reads the log, once, with what to do."""
+    tracker = processes.start([executable('lfo_vision', 'blob_tracker'), '--ros-args', '--params-file',
+                               CONFIG / 'maze' / 'vision.yaml', '-p', 'marble.hsv_low:=[80, 100, 100]',
+                               '-p', 'marble.hsv_high:=[95, 255, 255]'], name='tracker')
+    feed = _Images(probe)
+    told = 'marble not found in 120 images on the surface found'
+    stamp = 1.0
+    while told not in tracker.output() and stamp < 100.0:  # best-effort images: some may be dropped
+        feed.send(feed.image(stamp), wait=0.01)
+        stamp += 0.1
+    for _ in range(40):
+        feed.send(feed.image(stamp), wait=0.01)
+        stamp += 0.1
+    assert feed.status()['marble'] == 'lost'
+    output = tracker.output()
+    assert output.count(told) == 1, output[-2000:]
+    assert 'matches no pixel of the image' in output and 'vision_setup' in output
+
+
 def test_the_debug_image_is_drawn_on_request_and_only_while_someone_looks(processes: ProcessRunner,
                                                                             probe: GraphProbe) -> None:
     processes.start([executable('lfo_vision', 'blob_tracker'), '--ros-args', '--params-file',

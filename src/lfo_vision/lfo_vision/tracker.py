@@ -25,17 +25,18 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from lfo_msgs_py.frames import BOARD
 from lfo_msgs_py.values import ObjectState
-from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
+from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
 from lfo_vision.lens import Lens
 from lfo_vision.lighting import Illuminant, relaxed
 
-__all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult']
+__all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult', 'UnseenWatch']
 
 
 class FrameError(ValueError):
@@ -245,6 +246,29 @@ class BlobTracker:
                               markers_seen=calibration.markers_seen if calibration else 0,
                               full_frame_searches=full_searches, seconds=time.perf_counter() - started)
 
+    def explain_unseen(self, bgr: np.ndarray, name: str | None = None) -> str:
+        """Why object ``name`` (None: the surface's markers) is not found in ``bgr``, for a person to act on.
+
+        Made on demand, when the caller decides to tell someone: a colour range that matches
+        nothing (set up in another light, the object not in view) is told from one that matches
+        blobs of the wrong size or shape (set up for another camera distance, another object).
+        """
+        if name is None:
+            colour, low, high = self.params.marker_colour, self.params.marker_min_area_px, self.params.marker_max_area_px
+            owner, needed = "the markers'", f'{self.params.min_markers} of the {len(self.params.markers)} markers'
+        else:
+            spec = next(t.spec for t in self._tracks if t.spec.name == name)
+            colour, low, high, owner, needed = spec.colour, spec.min_area_px, spec.max_area_px, f"{name}'s", 'one blob'
+        mask = colour.mask(coarse_hsv(bgr, self._lut))
+        _, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        areas = sorted((int(a) * COARSE_SCALE * COARSE_SCALE for a in stats[1:, cv2.CC_STAT_AREA]), reverse=True)
+        box = f'HSV {list(colour.low)}..{list(colour.high)}'
+        if not areas:
+            return f'{owner} colour range ({box}) matches no pixel of the image'
+        sizes = ', '.join(str(a) for a in areas[:5]) + (', ...' if len(areas) > 5 else '')
+        return (f'{owner} colour range ({box}) matches {len(areas)} blob(s) of about {sizes} px, where {needed} '
+                f'of {low:.0f}-{high:.0f} px, round, were expected')
+
     def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages, stamp_ns: int) -> SurfaceCalibration | None:
         """The surface's mapping from the markers and, through it, the light at the reference points.
 
@@ -307,3 +331,38 @@ class BlobTracker:
             if blob is not None:
                 return self._lens.undistort(blob)
         return None
+
+
+class UnseenWatch:
+    """What has gone unseen long enough to tell a person about, each once: the surface, then each object.
+
+    ``/diagnostics`` says "lost" for as long as it lasts; a person starting a new cell reads the log,
+    and an object whose colour range was set up in another light, or a board whose markers are
+    covered, should be said there once with what to do (:meth:`BlobTracker.explain_unseen`), not
+    every frame. Images are counted, not seconds: a loaded machine drops frames, not evidence.
+    """
+
+    def __init__(self, names: list[str], *, images: int = 120) -> None:
+        self.images = images
+        """Consecutive images without a sighting before it is told (120: two seconds of a 60 Hz camera)."""
+        self._unseen = dict.fromkeys([None, *names], 0)
+        self._found: set[str | None] = set()
+        self._told: set[str | None] = set()
+
+    def observe(self, result: TrackingResult) -> list[tuple[str | None, bool]]:
+        """What to tell about after this image: (name or None for the surface, whether it was ever found)."""
+        seen: set[str | None] = {state.object_name for state in result.states}
+        if result.calibrated:
+            seen.add(None)
+        tell = []
+        for name in self._unseen:
+            if name in seen:
+                self._unseen[name] = 0
+                self._found.add(name)
+            elif result.calibrated or name is None:  # an object is only looked for on a surface found
+                self._unseen[name] += 1
+                if self._unseen[name] >= self.images and name not in self._told:
+                    self._told.add(name)
+                    tell.append((name, name in self._found))
+        return tell
+

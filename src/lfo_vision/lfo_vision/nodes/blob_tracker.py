@@ -37,7 +37,7 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_vision.config import tracker_params
 from lfo_vision.images import image_to_bgr
 from lfo_vision.lens import SUPPORTED_MODELS, Lens
-from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParams
+from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParams, UnseenWatch
 
 PARAMS = (
     Param(name='frame_id', type=str, default=TrackerParams.frame_id, description='The surface frame estimates are given in.'),
@@ -136,6 +136,7 @@ class BlobTrackerNode(Node):
         subscription(self, topics.CAMERA_INFO, self._on_info)
         subscription(self, topics.CAMERA_IMAGE, self._on_image)
         self._skipped: Counter[str] = Counter()
+        self._unseen = UnseenWatch(list(config['objects']))
         self.received = self.processed = 0
         self._arrivals: deque[float] = deque(maxlen=120)
         self._durations: deque[float] = deque(maxlen=120)
@@ -171,7 +172,8 @@ class BlobTrackerNode(Node):
             if (msg.width, msg.height) != (self._info.width, self._info.height):
                 raise FrameError('size', f'image {msg.width}x{msg.height} does not match camera_info '
                                          f'{self._info.width}x{self._info.height}')
-            result = self._tracker.process(image_to_bgr(msg), codecs.stamp_from_msg(msg.header.stamp))
+            bgr = image_to_bgr(msg)
+            result = self._tracker.process(bgr, codecs.stamp_from_msg(msg.header.stamp))
         except (FrameError, codecs.EncodingError) as error:
             self._skip(getattr(error, 'cause', 'stamp'), str(error))
             return
@@ -180,12 +182,24 @@ class BlobTrackerNode(Node):
         self._last_result = result
         for state in result.states:
             self._object_pubs[state.object_name].publish(codecs.object_state_to_msg(state))
+        for name, was_found in self._unseen.observe(result):
+            self._tell_unseen(name, was_found, bgr)
         for name in result.lost:
             self.get_logger().warn(f'{name} lost')
         for name in result.found:
             self.get_logger().info(f'{name} found')
         if self._debug_on and self._debug.get_subscription_count() > 0:
             self._publish_debug(msg)
+
+    def _tell_unseen(self, name: str | None, was_found: bool, bgr: np.ndarray) -> None:
+        assert self._tracker is not None
+        what = 'the surface (its markers)' if name is None else name
+        since = '' if name is None else ' on the surface found'
+        state = 'not seen for' if was_found else 'not found in'
+        self.get_logger().warn(
+            f'{what} {state} {self._unseen.images} images{since}: {self._tracker.explain_unseen(bgr, name)}. If it is in view '
+            'and uncovered, its colours are not the ones configured (another light, another camera): measure them '
+            'with `ros2 run lfo_vision vision_setup` (README: first step on a new cell). Logged once.')
 
     def _on_parameters_set(self, parameters: list[Parameter]) -> None:
         for parameter in parameters:
