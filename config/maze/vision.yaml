@@ -6,6 +6,8 @@ blob_tracker:
     markers: [-0.135, 0.1125, 0.135, 0.1125, 0.135, -0.1125, -0.135, -0.1125]
     marker_hsv_low: [100, 120, 100]
     marker_hsv_high: [130, 255, 255]
+    marker_radius_m: 0.004       # the markers are discs (the simulator draws them this size): a partly covered one is left out
+    # marker_heights_m: [0.01, 0.01, 0.01, 0.01]   # markers raised on the board's frame (m), one per marker; absent: all on the surface
     objects: [marble]
     marble:
       hsv_low: [175, 110, 140]   # red wraps: hue 175-180 and 0-8 (the brown walls sit at 10-15)

@@ -43,6 +43,8 @@ class Blob:
     u: float
     v: float
     area: float
+    covariance: tuple[float, float, float] | None = None
+    """The second central moments of its pixels (uu, uv, vv; px^2), where it was measured in full: its shape."""
 
 
 MAX_ASPECT = 1.6
@@ -85,8 +87,9 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
         moments = cv2.moments(mask, binaryImage=True)
         area = moments['m00']
         if _plausible(area, w, h, min_area, max_area, max_aspect):
-            return Blob(offset[0] + moments['m10'] / area, offset[1] + moments['m01'] / area, float(area))
-    count, _, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+            return Blob(offset[0] + moments['m10'] / area, offset[1] + moments['m01'] / area, float(area),
+                        (moments['mu20'] / area, moments['mu11'] / area, moments['mu02'] / area))
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     best = None
     for i in range(1, count):
         x, y, w, h, area = stats[i]
@@ -97,7 +100,10 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
     if best is None:
         return None
     u, v = centroids[best]
-    return Blob(offset[0] + float(u), offset[1] + float(v), float(stats[best][4]))
+    x, y, w, h, area = stats[best]
+    moments = cv2.moments((labels[y:y + h, x:x + w] == best).view(np.uint8), binaryImage=True)
+    return Blob(offset[0] + float(u), offset[1] + float(v), float(area),
+                (moments['mu20'] / area, moments['mu11'] / area, moments['mu02'] / area))
 
 
 COARSE_SCALE = 4

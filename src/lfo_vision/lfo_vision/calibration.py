@@ -8,6 +8,13 @@ when one that should be in view is not there, in the whole image. With one marke
 solution that agrees with the last homography, unless ``min_markers`` asks for four. With fewer,
 or before four have ever been seen, the surface is reported as not found: a mapping is never guessed.
 
+Markers need not lie on the surface: on a real board they often stand on its frame, raised above
+it, and taken for points of the surface plane they would bend its mapping (10 mm raised corner
+markers seen from 0.45 m move each by 4 mm, about 2 mm error on the marble). Given their heights
+(``heights``), they are the 3D points they are: the surface's pose is solved from them and the
+intrinsics (SQPnP, then H = K [r1 r2 t]), which costs more than a homography, so markers all on
+the surface (the usual case, and the hockey table's, recalibrated every image) keep the homography.
+
 Which blob is which marker: the one nearest where the last mapping puts it; at first sight (or
 when the last mapping no longer finds enough of them, after the camera moved unseen) the one
 nearest the marker's expected image position (``hints``: where each appears from the camera's
@@ -23,15 +30,26 @@ Nor is the centroid of a disc's image the image of its centre: seen obliquely, t
 half is drawn larger than its far half, which moves the centroid towards the camera (up to a
 pixel and a half for a hockey marker seen from the robot's head, a few millimetres on the table).
 Given the discs' radius (``marker_radius`` here, an object's ``disc_radius_m`` in the tracker),
-each centroid is corrected by that shift as the current mapping predicts it, and a blob covering
-less than ``min_visible`` of the area the disc's image should have is a disc partly hidden (under
-an arm, a puck on a marker, the image's edge) whose centroid is biased, so it is not used.
+each centroid is corrected by that shift as the current mapping predicts it.
+
+A marker partly hidden (a finger resting on it, an arm, a puck, the image's edge) has its centroid
+moved towards its visible part, by pixels, and would bend the mapping by millimetres, so it is not
+used: a blob is a whole marker only if it covers at least ``min_visible`` of the area the marker's
+disc projects to, and if its shape is that of the disc's image: the second moments of its pixels,
+seen along the principal axes of the image's (an ellipse), must spread within ``max_shape_error``
+of the ellipse's in both directions. The area alone misses a marker covered a little and enlarged
+by blur, or a covered one merged with a stray pixel of its colour; the shape tells a sliver (short
+across the cover) or an elongated merge from a disc. Both are judged against the mapping all the
+markers found give (one biased marker changes an area or a spread by a few percent, a cover by
+tens), or the last one when fewer than four are found; the others then make the mapping.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -39,29 +57,60 @@ import numpy as np
 from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
-__all__ = ['SurfaceCalibration', 'SurfaceCalibrator', 'disc_images']
-
-_RIM = 64  # vertices of a projected disc's outline
-_CIRCLE = np.array([np.cos(np.arange(_RIM) * 2 * math.pi / _RIM), np.sin(np.arange(_RIM) * 2 * math.pi / _RIM)])
-_POLYGON_AREA = _RIM / (2 * math.pi) * math.sin(2 * math.pi / _RIM)  # a regular polygon's area over its circle's
+__all__ = ['DiscImage', 'SurfaceCalibration', 'SurfaceCalibrator']
 
 
-def disc_images(homography: np.ndarray, centres: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """Centroids (K x 2, px) and areas (K, px^2) of the images of K discs of ``radius`` at ``centres`` (K x 2, m).
 
-    Exact for the polygon of the disc's outline (shoelace formula), whose area is scaled up to the disc's.
+class DiscImage(NamedTuple):
+    """What a flat disc looks like in the image: an ellipse's centroid, area and second moments."""
+
+    u: float
+    v: float
+    area: float
+    """px^2"""
+    covariance: tuple[float, float, float]
+    """uu, uv, vv (px^2): the spread of the ellipse's points about its centroid."""
+    shift: tuple[float, float]
+    """The centroid less the image of the disc's centre (px): where perspective moves a disc's centroid."""
+
+
+_EDGE_VARIANCE = 0.25
+"""px^2: a blur of half a pixel, that an image of a disc's edge is spread by (optics, anti-aliasing, the threshold)."""
+
+_NOT_IN_VIEW = DiscImage(math.nan, math.nan, math.nan, (math.nan, math.nan, math.nan), (math.nan, math.nan))
+"""A disc whose image is no ellipse (crossing the horizon, behind the camera): no blob fits it."""
+
+
+def _disc_image(forward: np.ndarray, x: float, y: float, radius: float) -> DiscImage:
+    """The image of the disc of ``radius`` centred at (x, y) in the plane ``forward`` maps to the image.
+
+    A circle's image is a conic: with p = P (u, v, 1) for P the inverse of ``forward`` up to scale
+    (its adjugate), the disc is (p1 - x p3)^2 + (p2 - y p3)^2 <= r^2 p3^2, a quadratic form in (u, v)
+    whose ellipse has its centroid, area and moments in closed form: exact, and in scalar arithmetic
+    as this runs for each marker at each calibration (numpy's per-call cost is most of a small array's).
     """
-    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
-    image = (homography[:, :2] @ (radius * _CIRCLE))[:, None, :] + (homography[:, :2] @ centres.T + homography[:, 2:])[:, :, None]
-    with np.errstate(divide='ignore', invalid='ignore'):  # a disc behind the camera: NaN, which no check passes
-        u, v = image[0] / image[2], image[1] / image[2]
-    u_next, v_next = np.roll(u, -1, axis=1), np.roll(v, -1, axis=1)
-    cross = u * v_next - u_next * v
-    doubled = cross.sum(axis=1)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        moments = np.column_stack((((u + u_next) * cross).sum(axis=1), ((v + v_next) * cross).sum(axis=1)))
-        centroids = moments / (3 * doubled[:, None])
-    return centroids, np.abs(doubled) / (2 * _POLYGON_AREA)
+    (a, b, c), (d, e, f), (g, h, i) = forward.tolist()
+    p11, p12, p13 = e * i - f * h, c * h - b * i, b * f - c * e
+    p21, p22, p23 = f * g - d * i, a * i - c * g, c * d - a * f
+    p31, p32, p33 = d * h - e * g, b * g - a * h, a * e - b * d
+    g1, g2, g3 = p11 - x * p31, p12 - x * p32, p13 - x * p33
+    h1, h2, h3 = p21 - y * p31, p22 - y * p32, p23 - y * p33
+    r1, r2, r3 = radius * p31, radius * p32, radius * p33
+    # The form [[a11, a12, b1], [a12, a22, b2], [b1, b2, b0]], negative inside the ellipse.
+    a11, a12, a22 = g1 * g1 + h1 * h1 - r1 * r1, g1 * g2 + h1 * h2 - r1 * r2, g2 * g2 + h2 * h2 - r2 * r2
+    b1, b2, b0 = g1 * g3 + h1 * h3 - r1 * r3, g2 * g3 + h2 * h3 - r2 * r3, g3 * g3 + h3 * h3 - r3 * r3
+    det = a11 * a22 - a12 * a12
+    if not det > 0 or not a11 > 0:
+        return _NOT_IN_VIEW
+    u = (a12 * b2 - a22 * b1) / det
+    v = (a12 * b1 - a11 * b2) / det
+    size = -(b1 * u + b2 * v) - b0  # the ellipse is (q - centre)^T A (q - centre) <= size
+    if not size > 0:
+        return _NOT_IN_VIEW
+    spread = size / (4 * det)  # a uniform ellipse's covariance is size / 4 A^-1
+    w = g * x + h * y + i
+    return DiscImage(u, v, math.pi * size / math.sqrt(det), (spread * a22, -spread * a12, spread * a11),
+                     (u - (a * x + b * y + c) / w, v - (d * x + e * y + f) / w))
 
 
 class SurfaceCalibration:
@@ -71,15 +120,23 @@ class SurfaceCalibration:
                  markers_seen: int) -> None:
         self.homography = homography
         self.markers_seen = markers_seen
+        self._camera = camera_inverse, camera_matrix
+        self._forward: dict[float, np.ndarray] = {0.0: homography}
+        self._inverse: dict[float, np.ndarray] = {}
+
+    @functools.cached_property
+    def _normal(self) -> np.ndarray:
+        """What a metre of height adds to a point's homogeneous image: K r3 at the homography's scale.
+
+        Made when first needed: the mappings markers are only judged by never need it.
+        """
+        camera_inverse, camera_matrix = self._camera
         # K^-1 H = s [r1 r2 t]; scalar arithmetic, as this runs for every image.
-        (a1, b1, _), (a2, b2, _), (a3, b3, t3) = (camera_inverse @ homography).tolist()
+        (a1, b1, _), (a2, b2, _), (a3, b3, t3) = (camera_inverse @ self.homography).tolist()
         scale = 2.0 / (math.sqrt(a1 * a1 + a2 * a2 + a3 * a3) + math.sqrt(b1 * b1 + b2 * b2 + b3 * b3))
         if t3 * scale < 0:  # the surface must be in front of the camera
             scale = -scale
-        normal = np.array([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1]) * scale
-        self._normal = camera_matrix @ normal
-        self._forward: dict[float, np.ndarray] = {0.0: homography}
-        self._inverse: dict[float, np.ndarray] = {}
+        return camera_matrix @ (np.array([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1]) * scale)
 
     def forward_at(self, height: float) -> np.ndarray:
         """Surface metres (x, y, 1) at ``height`` above the surface to homogeneous pixels."""
@@ -99,8 +156,19 @@ class SurfaceCalibration:
 
     def disc_image(self, x: float, y: float, radius: float, *, height: float = 0.0) -> tuple[float, float, float]:
         """Centroid (u, v) and area (px^2) of the image of a flat disc centred at (x, y), ``height`` above the surface."""
-        (centroid,), (area,) = disc_images(self.forward_at(height), np.array([[x, y]]), radius)
-        return float(centroid[0]), float(centroid[1]), float(area)
+        image = self.disc_shape(x, y, radius, height=height)
+        return image.u, image.v, image.area
+
+    def disc_shape(self, x: float, y: float, radius: float, *, height: float = 0.0) -> DiscImage:
+        """The image of a flat disc centred at (x, y), ``height`` above the surface, with its second moments."""
+        return _disc_image(self.forward_at(height), x, y, radius)
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixels (N x 2) of N points given as surface metres and height above the surface (N x 3)."""
+        image = self.homography[:, :2] @ points[:, :2].T + self.homography[:, 2:]
+        if points[:, 2].any():
+            image += np.outer(self._normal, points[:, 2])
+        return (image[:2] / image[2]).T
 
     def image_to_surface(self, u: float, v: float, *, height: float = 0.0) -> tuple[float, float]:
         x, y, w = self.inverse_at(height) @ np.array([u, v, 1.0])
@@ -117,16 +185,22 @@ class SurfaceCalibrator:
     def __init__(self, *, markers: Sequence[tuple[float, float]], colour: ColourRange, lens: Lens,
                  min_area: float, max_area: float, search_px: int = 14, min_markers: int = 3,
                  hints: Sequence[tuple[float, float]] | None = None, max_aspect: float = MAX_ASPECT,
-                 marker_radius: float = 0.0, min_visible: float = 0.9) -> None:
+                 marker_radius: float = 0.0, min_visible: float = 0.9, max_elongation: float = 1.15,
+                 max_spread_error: float = 0.25, heights: Sequence[float] = ()) -> None:
         if hints is None and len(markers) != 4:
             raise ValueError(f'need 4 markers, one per corner, or the image position of each, got {len(markers)} markers')
         if len(markers) < 4:
             raise ValueError(f'need at least 4 markers, got {len(markers)}')
         if hints is not None and len(hints) != len(markers):
             raise ValueError(f'{len(hints)} marker image positions for {len(markers)} markers')
+        if heights and len(heights) != len(markers):
+            raise ValueError(f'{len(heights)} marker heights for {len(markers)} markers')
         if not 3 <= min_markers <= len(markers):
             raise ValueError(f'min_markers must be 3 to {len(markers)}, got {min_markers}')
         self._markers = np.array(markers, dtype=float)
+        self._points = np.column_stack((self._markers, np.array(heights or [0.0] * len(markers), dtype=float)))
+        self._point_list: list[list[float]] = self._points.tolist()
+        self._raised = bool(np.any(self._points[:, 2]))
         self._hints = None if hints is None else np.array(hints, dtype=float)
         self._colour = colour
         self._lens = lens
@@ -136,7 +210,10 @@ class SurfaceCalibrator:
         self._search = search_px
         self._min_markers = min_markers
         self._radius, self._min_visible = marker_radius, min_visible
-        self._full: np.ndarray | None = None
+        self._elongation_squared = max_elongation * max_elongation  # the moments are squared spreads
+        self._spread_range = (1 - max_spread_error, 1 + max_spread_error)
+        self._full: SurfaceCalibration | None = None
+        """The last mapping made from four or more markers: where to look for them, what to judge them by."""
         self.calibration: SurfaceCalibration | None = None
 
     def update(self, bgr: np.ndarray, coarse: Callable[[], np.ndarray]) -> SurfaceCalibration | None:
@@ -149,91 +226,139 @@ class SurfaceCalibrator:
         if missed:
             found = self._search_whole(bgr, coarse(), found)
         points = [(i, b) for i, b in enumerate(found) if b is not None]
-        if self._radius > 0 and len(points) >= 4:
-            points = self._whole_discs(points)
+        reference = self._full
+        if self._radius > 0:
+            points, reference = self._whole_discs(points, None if missed else self._full)
         if len(points) >= 4:
-            surface = self._markers[[i for i, _ in points]].astype(np.float32)
-            image = np.array([(b.u, b.v) for _, b in points], dtype=np.float32)
-            if len(points) == 4:
-                self._full = cv2.getPerspectiveTransform(surface, image)
-                self.calibration = SurfaceCalibration(self._full, self._k_inverse, self._k, 4)
-            else:
-                self.calibration = self._least_squares(surface, image)
-        elif len(points) == 3 and self._min_markers <= 3 and self._full is not None:
-            corrected = self._from_three([i for i, _ in points], [b for _, b in points])
-            self.calibration = SurfaceCalibration(corrected, self._k_inverse, self._k, 3) if corrected is not None else None
+            self.calibration = self._least_squares(points)
+        elif len(points) == 3 and self._min_markers <= 3 and reference is not None:
+            self.calibration = self._from_three(points, reference)
         else:
             self.calibration = None
         return self.calibration
 
-    def _whole_discs(self, points: list[tuple[int, Blob]]) -> list[tuple[int, Blob]]:
-        """The markers seen whole, their centroids moved to where their centres appear.
+    def _whole_discs(self, points: list[tuple[int, Blob]],
+                     tracked: SurfaceCalibration | None) -> tuple[list[tuple[int, Blob]], SurfaceCalibration | None]:
+        """The markers seen whole, their centroids moved to where their centres appear, and the mapping they were judged by.
 
-        Which markers are partly hidden is judged against the mapping all of them give (an area is
-        not much changed by one biased marker), the shift of each centroid against the mapping the
-        whole ones give.
+        They are judged against the last mapping while it finds them where it puts them
+        (``tracked``: an area or a shape barely changes between two calibrations), else against
+        the mapping all of them give (one biased marker changes an area or a spread by a few
+        percent, a cover by tens), or the last one if fewer than four are seen; each centroid's
+        shift is taken from the same mapping (under two pixels, it is barely changed by any of
+        that). At first sight, when one of four is refused, that mapping also tells the
+        solutions of the pose from three (P3P) apart.
         """
-        surface, homography = self._fit(points)
-        if homography is None:
-            return []
-        _, areas = disc_images(homography, surface, self._radius)
-        points = [(i, b) for (i, b), area in zip(points, areas.tolist(), strict=True) if b.area >= self._min_visible * area]
-        if len(points) < 4:
-            return points
-        surface, homography = self._fit(points)
-        if homography is None:
-            return []
-        centroids, _ = disc_images(homography, surface, self._radius)
-        shifts = (centroids - cv2.perspectiveTransform(surface.reshape(-1, 1, 2), homography).reshape(-1, 2)).tolist()
-        return [(i, Blob(b.u - du, b.v - dv, b.area)) for (i, b), (du, dv) in zip(points, shifts, strict=True)]
+        judge = tracked or (self._fit(points) if len(points) >= 4 else self._full)
+        if judge is None:
+            return [], None
+        whole = []
+        for i, blob in points:
+            disc = self._disc(judge, i)
+            if self._is_disc(blob, disc):
+                whole.append((i, Blob(blob.u - disc.shift[0], blob.v - disc.shift[1], blob.area, blob.covariance)))
+        return whole, judge
 
-    def _fit(self, points: list[tuple[int, Blob]]) -> tuple[np.ndarray, np.ndarray | None]:
-        surface = self._markers[[i for i, _ in points]]
-        homography, _ = cv2.findHomography(surface, np.array([(b.u, b.v) for _, b in points]), 0)
-        return surface, homography
+    def _disc(self, mapping: SurfaceCalibration, marker: int) -> DiscImage:
+        x, y, height = self._point_list[marker]
+        return mapping.disc_shape(x, y, self._radius, height=height)
 
-    def _least_squares(self, surface: np.ndarray, image: np.ndarray) -> SurfaceCalibration | None:
-        """The homography from more than four markers, or None if they do not lie on one plane's image.
+    def _is_disc(self, blob: Blob, disc: DiscImage) -> bool:
+        """Whether ``blob`` is all of the disc whose image is ``disc``, by its area and its shape.
+
+        The shape is the blob's second moments seen in coordinates where the disc's image (an
+        ellipse) is a unit circle: their principal spreads (generalised eigenvalues), of which the
+        ratio is its elongation and the mean its spread. The blob's moments are of pixel centres, so
+        a pixel's own 1/12 px^2 is added to them, and the ellipse is blurred by ``_EDGE_VARIANCE``:
+        a marker a few pixels across, seen obliquely, is an ellipse a pixel or two wide whose
+        thresholded image is as wide again. NaN (a disc whose image is no ellipse) fits nothing.
+        """
+        if not blob.area >= self._min_visible * disc.area or blob.covariance is None:
+            return False
+        buu, buv, bvv = blob.covariance
+        buu, bvv = buu + 1 / 12, bvv + 1 / 12
+        euu, euv, evv = disc.covariance
+        euu, evv = euu + _EDGE_VARIANCE, evv + _EDGE_VARIANCE
+        disc_det = euu * evv - euv * euv
+        # det(B - s E) = 0: s^2 det E - s trace(adj(E) B) + det B = 0, for the squared spreads s
+        half_trace = (evv * buu - 2 * euv * buv + euu * bvv) / (2 * disc_det)
+        product = (buu * bvv - buv * buv) / disc_det
+        root = math.sqrt(max(0.0, half_trace * half_trace - product))
+        low, high = half_trace - root, half_trace + root
+        spread = math.sqrt(math.sqrt(product))
+        return high <= self._elongation_squared * low and self._spread_range[0] <= spread <= self._spread_range[1]
+
+    def _fit(self, points: list[tuple[int, Blob]]) -> SurfaceCalibration | None:
+        """The mapping that puts these markers where they are seen (exactly from four, least squares from more).
+
+        Markers on the surface give its homography directly; raised ones the surface's pose, and
+        from it the homography, as they are not on the surface's plane.
+        """
+        index = [i for i, _ in points]
+        image = np.array([(b.u, b.v) for _, b in points])
+        if self._raised:
+            ok, rotation, translation = cv2.solvePnP(self._points[index], image, self._k, None, flags=cv2.SOLVEPNP_SQPNP)
+            homography = self._pose_homography(rotation, translation) if ok else None
+        elif len(points) == 4:
+            homography = cv2.getPerspectiveTransform(self._markers[index].astype(np.float32), image.astype(np.float32))
+        else:
+            homography, _ = cv2.findHomography(self._markers[index], image, 0)
+            if homography is not None and abs(np.linalg.det(homography)) < 1e-12:
+                return None  # markers on a line, or blobs taken for the wrong ones: no plane's image
+        if homography is None:
+            return None
+        return SurfaceCalibration(homography, self._k_inverse, self._k, len(points))
+
+    def _pose_homography(self, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+        """The surface's homography K [r1 r2 t] for its pose (a Rodrigues vector and a translation)."""
+        matrix, _ = cv2.Rodrigues(rotation)
+        homography = self._k @ np.column_stack((matrix[:, 0], matrix[:, 1], translation.reshape(3)))
+        return homography / homography[2, 2]
+
+    def _least_squares(self, points: list[tuple[int, Blob]]) -> SurfaceCalibration | None:
+        """The mapping from four markers, or from more if they agree on it; None if they do not.
 
         A blob taken for the wrong marker, or a marker partly hidden, shows as a marker far from
         where the others put it: it is left out while more than four remain, then no mapping
         rather than a wrong one.
         """
-        while len(surface) > 4:
-            homography, _ = cv2.findHomography(surface, image, 0)
-            if homography is None or abs(np.linalg.det(homography)) < 1e-12:
+        calibration = self._fit(points) if len(points) == 4 else None
+        while len(points) > 4:
+            calibration = self._fit(points)
+            if calibration is None:
                 return None
-            placed = cv2.perspectiveTransform(surface.reshape(-1, 1, 2), homography).reshape(-1, 2)
-            errors = np.hypot(*(placed - image).T)
+            image = np.array([(b.u, b.v) for _, b in points])
+            errors = np.hypot(*(calibration.project(self._points[[i for i, _ in points]]) - image).T)
             if float(errors.max()) <= self._search / 4:
-                self._full = homography
-                return SurfaceCalibration(homography, self._k_inverse, self._k, len(surface))
+                break
             # A marker partly hidden (its centroid moved) or mistaken: the others decide without it.
-            keep = np.arange(len(surface)) != int(np.argmax(errors))
-            surface, image = surface[keep], image[keep]
-        return None
+            worst = int(np.argmax(errors))
+            points = points[:worst] + points[worst + 1:]
+            calibration = None
+        if calibration is not None:
+            self._full = calibration
+        return calibration
 
-    def _from_three(self, index: list[int], blobs: list[Blob]) -> np.ndarray | None:
-        """The surface's pose from three markers (P3P), the solution nearest the last full mapping.
+    def _from_three(self, points: list[tuple[int, Blob]], reference: SurfaceCalibration) -> SurfaceCalibration | None:
+        """The surface's pose from three markers (P3P), the solution nearest the ``reference`` mapping.
 
-        Three points fix the pose up to a few discrete solutions; the one that puts the hidden
-        marker closest to where the last full homography had it is the board's.
+        Three points fix the pose up to a few discrete solutions; the one that puts the other
+        marker closest to where the reference (the last full mapping) has it is the board's.
         """
-        assert self._full is not None
-        hidden = [i for i in range(len(self._markers)) if i not in index]
-        surface = np.array([(*self._markers[i], 0.0) for i in index])
-        image = np.array([(b.u, b.v) for b in blobs])
-        count, rotations, translations = cv2.solveP3P(surface, image, self._k, None, flags=cv2.SOLVEPNP_P3P)
-        expected = cv2.perspectiveTransform(self._markers[hidden].reshape(-1, 1, 2), self._full).reshape(-1, 2)
+        index = [i for i, _ in points]
+        hidden = self._points[[i for i in range(len(self._markers)) if i not in index]]
+        image = np.array([(b.u, b.v) for _, b in points])
+        count, rotations, translations = cv2.solveP3P(self._points[index], image, self._k, None, flags=cv2.SOLVEPNP_P3P)
+        expected = reference.project(hidden)
         best, best_error = None, math.inf
-        for rvec, tvec in zip(rotations[:count], translations[:count], strict=False):
-            rotation, _ = cv2.Rodrigues(rvec)
-            homography = self._k @ np.column_stack((rotation[:, 0], rotation[:, 1], tvec.reshape(3)))
-            placed = cv2.perspectiveTransform(self._markers[hidden].reshape(-1, 1, 2), homography).reshape(-1, 2)
-            error = float(np.hypot(*(placed - expected).T).max())
+        for rotation, translation in zip(rotations[:count], translations[:count], strict=False):
+            placed, _ = cv2.projectPoints(hidden, rotation, translation, self._k, None)
+            error = float(np.hypot(*(placed.reshape(-1, 2) - expected).T).max())
             if error < best_error:
-                best, best_error = homography / homography[2, 2], error
-        return best if best_error < 4 * self._search else None
+                best, best_error = self._pose_homography(rotation, translation), error
+        if best is None or best_error >= 4 * self._search:
+            return None
+        return SurfaceCalibration(best, self._k_inverse, self._k, 3)
 
     def _measure(self, bgr: np.ndarray, u: float, v: float) -> Blob | None:
         return self._lens.undistort(measure(bgr, self._colour, u, v, self._search, min_area=self._min_area,
@@ -242,7 +367,7 @@ class SurfaceCalibrator:
     def _search_near_last(self, bgr: np.ndarray) -> tuple[list[Blob | None], bool]:
         """Each marker near where the last mapping puts it, and whether one that should be in view was missed."""
         assert self._full is not None
-        predicted = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
+        predicted = self._full.project(self._points).tolist()
         height, width = bgr.shape[:2]
         found, missed = [], False
         for u, v in predicted:
@@ -259,7 +384,7 @@ class SurfaceCalibrator:
                                                               max_area=self._max_area)]
         result = list(found)
         if self._full is not None:
-            expected = cv2.perspectiveTransform(self._markers.reshape(-1, 1, 2), self._full).reshape(-1, 2)
+            expected = self._full.project(self._points)
             self._assign(bgr, blobs, expected, 4 * self._search, result)
             if sum(b is not None for b in result) >= self._min_markers:
                 return result

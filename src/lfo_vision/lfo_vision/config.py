@@ -23,7 +23,7 @@ __all__ = ['load_tracker_params', 'tracker_params']
 # defaults) and everything reading a file without them track alike.
 _OPTIONAL = ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise',
              'min_markers', 'marker_max_aspect', 'marker_search_px', 'marker_min_area_px', 'marker_max_area_px',
-             'marker_radius_m', 'min_visible')
+             'marker_radius_m', 'min_visible', 'marker_max_elongation', 'marker_max_spread_error')
 _OBJECT_OPTIONAL = ('min_area_px', 'max_area_px', 'max_aspect', 'disc_radius_m')
 
 

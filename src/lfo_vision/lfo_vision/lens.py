@@ -28,8 +28,18 @@ class Lens:
     def undistort(self, blob: Blob | None) -> Blob | None:
         if blob is None or self._d is None:
             return blob
-        [[(u, v)]] = cv2.undistortPoints(np.array([[[blob.u, blob.v]]]), self.matrix, self._d, P=self.matrix)
-        return Blob(float(u), float(v), blob.area)
+        # The blob's area and shape are mapped by the lens's local stretch (a tenth at the corners of a
+        # strong barrel lens): they are compared with what a disc of known size would look like.
+        centre, along_u, along_v = cv2.undistortPoints(np.array([[[blob.u, blob.v]], [[blob.u + 1.0, blob.v]],
+                                                                 [[blob.u, blob.v + 1.0]]]),
+                                                       self.matrix, self._d, P=self.matrix).reshape(3, 2)
+        jacobian = np.column_stack((along_u - centre, along_v - centre))
+        covariance = None
+        if blob.covariance is not None:
+            uu, uv, vv = blob.covariance
+            (muu, muv), (_, mvv) = (jacobian @ np.array([[uu, uv], [uv, vv]]) @ jacobian.T).tolist()
+            covariance = (muu, muv, mvv)
+        return Blob(float(centre[0]), float(centre[1]), blob.area * abs(float(np.linalg.det(jacobian))), covariance)
 
     def distort(self, u: float, v: float) -> tuple[float, float]:
         if self._d is None:

@@ -79,6 +79,12 @@ class TrackerParams:
     empty: all on the surface. Raised markers are used as the 3D points they are (:mod:`lfo_vision.calibration`)."""
     min_visible: float = 0.9
     """The least fraction of a disc's image (marker or object of known radius) a blob must cover to be used."""
+    marker_max_elongation: float = 1.15
+    """With ``marker_radius_m`` known: the most a marker's blob may be elongated against its disc's image
+    (the ratio of its spreads along the image's axes; 1: the same shape), as a partly covered one is."""
+    marker_max_spread_error: float = 0.25
+    """With ``marker_radius_m`` known: how far a marker's blob may spread more or less than its disc's image
+    (a fraction), as one merged with something of its colour does."""
     objects: tuple[ObjectSpec, ...]
     calibration_period_s: float = 0.05
     lost_after_s: float = 0.1
@@ -117,7 +123,9 @@ class BlobTracker:
             markers=params.markers, colour=params.marker_colour, lens=lens,
             min_area=params.marker_min_area_px, max_area=params.marker_max_area_px, max_aspect=params.marker_max_aspect,
             min_markers=params.min_markers, hints=params.marker_pixels, search_px=params.marker_search_px,
-            marker_radius=params.marker_radius_m, min_visible=params.min_visible)
+            marker_radius=params.marker_radius_m, min_visible=params.min_visible,
+            max_elongation=params.marker_max_elongation, max_spread_error=params.marker_max_spread_error,
+            heights=params.marker_heights_m)
         self._tracks = [
             _Track(o, ConstantVelocityFilter(acceleration_noise=params.acceleration_noise,
                                              measurement_noise=params.measurement_noise,

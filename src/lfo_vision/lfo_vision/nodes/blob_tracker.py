@@ -59,6 +59,12 @@ PARAMS = (
     Param(name='marker_radius_m', type=float, default=TrackerParams.marker_radius_m, low=0.0, high=1.0,
           description='Radius of the disc markers (m); 0: not known. Known: centroids corrected for perspective, '
                       'partly hidden markers left out.'),
+    Param(name='marker_max_elongation', type=float, default=TrackerParams.marker_max_elongation, low=1.0, high=100.0,
+          description='With marker_radius_m: the most a marker blob may be elongated against its disc\'s image (1: the same '
+                      'shape); a longer one (partly covered) is left out.'),
+    Param(name='marker_max_spread_error', type=float, default=TrackerParams.marker_max_spread_error, low=0.0, high=100.0,
+          description='With marker_radius_m: how far a marker blob may spread more or less than its disc\'s image (a '
+                      'fraction); one beyond (merged with something of its colour) is left out.'),
     Param(name='marker_heights_m', type=list[float], default=[], low=-1.0, high=1.0,
           description='Height of each marker above the surface (m): h0, h1, ... (raised on the board\'s frame); '
                       'empty: all on the surface.'),
