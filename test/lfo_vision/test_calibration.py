@@ -10,6 +10,7 @@ import yaml
 from sensor_msgs.msg import Image
 
 from lfo_sim_bridge.camera import surface_rotation
+from lfo_sim_bridge.maze.render import RenderParams
 from lfo_vision.calibration import SurfaceCalibration
 from lfo_vision.camera_info import CalibrationError, load_calibration
 from lfo_vision.images import image_to_bgr
@@ -35,6 +36,7 @@ def test_the_tracker_config_uses_the_layouts_markers() -> None:
     config = yaml.safe_load((REPO_ROOT / 'config' / 'maze' / 'vision.yaml').read_text())['blob_tracker']['ros__parameters']
     assert [tuple(config['markers'][i:i + 2]) for i in range(0, 8, 2)] == [tuple(m) for m in LAYOUT.markers]
     assert config['marble']['radius_m'] == LAYOUT.marble_radius
+    assert config['marker_radius_m'] == RenderParams().marker_radius  # what the simulator draws
 
 
 def test_the_shipped_calibration_loads() -> None:

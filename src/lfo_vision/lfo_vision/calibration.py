@@ -5,12 +5,14 @@ the image (exactly from four, least squares from more); it changes as the board 
 camera moves, so it is refreshed often, each marker searched for near where it was last seen and,
 when one that should be in view is not there, in the whole image. With one marker fewer than four
 (a hand, a glare), the surface's pose is solved from three and the intrinsics (P3P), choosing the
-solution that agrees with the last homography, unless ``min_markers`` asks for four. With fewer,
-or before four have ever been seen, the surface is reported as not found: a mapping is never guessed.
+solution that agrees with the last homography (or, at first sight, with the four found when one of
+them is refused as partly covered), unless ``min_markers`` asks for four. With fewer, or before
+four have ever been seen, the surface is reported as not found: a mapping is never guessed.
 
 Markers need not lie on the surface: on a real board they often stand on its frame, raised above
-it, and taken for points of the surface plane they would bend its mapping (10 mm raised corner
-markers seen from 0.45 m move each by 4 mm, about 2 mm error on the marble). Given their heights
+it, and taken for points of the surface plane they would bend its mapping (corner markers raised
+10 mm, seen from 0.45 m, each appear 4 mm out, which scales the mapping: 3 mm RMS error on the
+simulated maze's marble). Given their heights
 (``heights``), they are the 3D points they are: the surface's pose is solved from them and the
 intrinsics (SQPnP, then H = K [r1 r2 t]), which costs more than a homography, so markers all on
 the surface (the usual case, and the hockey table's, recalibrated every image) keep the homography.
@@ -33,15 +35,16 @@ Given the discs' radius (``marker_radius`` here, an object's ``disc_radius_m`` i
 each centroid is corrected by that shift as the current mapping predicts it.
 
 A marker partly hidden (a finger resting on it, an arm, a puck, the image's edge) has its centroid
-moved towards its visible part, by pixels, and would bend the mapping by millimetres, so it is not
-used: a blob is a whole marker only if it covers at least ``min_visible`` of the area the marker's
-disc projects to, and if its shape is that of the disc's image: the second moments of its pixels,
-seen along the principal axes of the image's (an ellipse), must spread within ``max_shape_error``
-of the ellipse's in both directions. The area alone misses a marker covered a little and enlarged
-by blur, or a covered one merged with a stray pixel of its colour; the shape tells a sliver (short
-across the cover) or an elongated merge from a disc. Both are judged against the mapping all the
-markers found give (one biased marker changes an area or a spread by a few percent, a cover by
-tens), or the last one when fewer than four are found; the others then make the mapping.
+moved towards its visible part, by pixels, and would bend the mapping by millimetres (half a maze
+marker under a finger: 1.1 mm RMS on the marble; a twentieth of it: 0.3 mm), so it is not used.
+A blob is a whole marker only if it covers at least ``min_visible`` of the area the marker's disc
+projects to, and if it has the shape of the disc's image (an ellipse): the second moments of its
+pixels, seen where that ellipse is a circle, may be elongated at most ``max_elongation`` times and
+spread within ``max_spread_error`` of the ellipse's. The area alone misses a small cover, as blur
+and the threshold change a marker's area by as much (a twentieth covered, the simulated maze's
+markers still have more than their disc's area); the elongation does not, as they change a disc's
+width the same way in every direction while a cover shortens it across the cover only; the spread
+tells a marker merged with something of its colour. The others then make the mapping.
 """
 
 from __future__ import annotations
