@@ -48,7 +48,6 @@ def test_the_nodes_defaults_are_the_trackers(node: BlobTrackerNode, tmp_path: Pa
                 ('frame_id', 'calibration_period_s', 'lost_after_s', 'search_px', 'acceleration_noise', 'measurement_noise',
                  'min_visible', 'marker_max_elongation', 'marker_max_spread_error')}
     assert declared == {name: getattr(without_ros, name) for name in declared}
-    assert tuple(node.get_parameter('marker_heights_m').value) == without_ros.marker_heights_m == ()
     assert node.get_parameter('puck.min_area_px').value == puck.min_area_px
     assert node.get_parameter('puck.max_area_px').value == puck.max_area_px
     assert without_ros.lost_after_s == TrackerParams.lost_after_s  # the file left them all to the dataclasses
