@@ -89,7 +89,7 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
         if _plausible(area, w, h, min_area, max_area, max_aspect):
             return Blob(offset[0] + moments['m10'] / area, offset[1] + moments['m01'] / area, float(area),
                         (moments['mu20'] / area, moments['mu11'] / area, moments['mu02'] / area))
-    count, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    count, labels, stats, centroids = _components(mask)
     best = None
     for i in range(1, count):
         x, y, w, h, area = stats[i]
@@ -104,6 +104,16 @@ def find_blob(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_area
     moments = cv2.moments((labels[y:y + h, x:x + w] == best).view(np.uint8), binaryImage=True)
     return Blob(offset[0] + float(u), offset[1] + float(v), float(area),
                 (moments['mu20'] / area, moments['mu11'] / area, moments['mu02'] / area))
+
+
+def _components(mask: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """The mask's 8-connected components with their stats, labelled as OpenCV's default does.
+
+    By BBDT: OpenCV's default (Spaghetti) takes three times as long once it gathers the stats, which
+    was a third of a whole-image search.
+    """
+    count, labels, stats, centroids = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_32S, cv2.CCL_BBDT)
+    return count, labels, stats, centroids
 
 
 COARSE_SCALE = 4
@@ -122,7 +132,7 @@ def find_blobs(hsv: np.ndarray, colour: ColourRange, *, min_area: float, max_are
     At this resolution a marble is a few pixels wide, so only the area is checked here; the
     shape is checked when each candidate is measured in full (:func:`find_blob`).
     """
-    count, _, stats, centroids = cv2.connectedComponentsWithStats(colour.mask(hsv), connectivity=8)
+    count, _, stats, centroids = _components(colour.mask(hsv))
     s, s2 = COARSE_SCALE, COARSE_SCALE * COARSE_SCALE
     return [Blob((centroids[i][0] + 0.5) * s - 0.5, (centroids[i][1] + 0.5) * s - 0.5, float(stats[i][4] * s2))
             for i in range(1, count) if min_area * 0.3 <= stats[i][4] * s2 <= max_area * 2]
