@@ -199,8 +199,9 @@ class BlobTrackerNode(Node):
                 spec = next(s for s in self._params.objects if s.name == state.object_name)
                 u, v = calibration.surface_to_image(state.x, state.y, height=spec.radius_m)
                 cv2.circle(image, (round(u), round(v)), 14, (0, 255, 0), 1)
-            for x, y in self._params.markers:
-                u, v = calibration.surface_to_image(x, y)
+            heights = self._params.marker_heights_m or (0.0,) * len(self._params.markers)
+            for (x, y), height in zip(self._params.markers, heights, strict=True):
+                u, v = calibration.surface_to_image(x, y, height=height)
                 cv2.drawMarker(image, (round(u), round(v)), (0, 255, 255), cv2.MARKER_CROSS, 12)
         out = Image(height=image.shape[0], width=image.shape[1], encoding='bgr8', step=image.shape[1] * 3)
         out.header = msg.header
