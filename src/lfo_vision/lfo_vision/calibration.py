@@ -11,11 +11,11 @@ four have ever been seen, the surface is reported as not found: a mapping is nev
 
 Markers need not lie on the surface: on a real board they often stand on its frame, raised above
 it, and taken for points of the surface plane they would bend its mapping (corner markers raised
-10 mm, seen from 0.45 m, each appear 4 mm out, which scales the mapping: 3 mm RMS error on the
-simulated maze's marble). Given their heights
-(``heights``), they are the 3D points they are: the surface's pose is solved from them and the
-intrinsics (SQPnP, then H = K [r1 r2 t]), which costs more than a homography, so markers all on
-the surface (the usual case, and the hockey table's, recalibrated every image) keep the homography.
+10 mm, seen from 0.45 m, each appear 4 mm out, which scales the mapping: 3 to 3.5 mm RMS error on
+the simulated maze's marble). Given their heights (``heights``), they are the 3D points they are:
+the surface's pose is solved from them and the intrinsics (SQPnP, then H = K [r1 r2 t]), which
+costs more than a homography, so markers all on the surface (the usual case, and the hockey
+table's, recalibrated every image) keep the homography.
 
 Which blob is which marker: the one nearest where the last mapping puts it; at first sight (or
 when the last mapping no longer finds enough of them, after the camera moved unseen) the one
@@ -36,7 +36,7 @@ each centroid is corrected by that shift as the current mapping predicts it.
 
 A marker partly hidden (a finger resting on it, an arm, a puck, the image's edge) has its centroid
 moved towards its visible part, by pixels, and would bend the mapping by millimetres (half a maze
-marker under a finger: 1.1 mm RMS on the marble; a twentieth of it: 0.3 mm), so it is not used.
+marker under a finger: 1 to 1.6 mm RMS on the marble; a twentieth of it: 0.3 to 0.4 mm), so it is not used.
 A blob is a whole marker only if it covers at least ``min_visible`` of the area the marker's disc
 projects to, and if it has the shape of the disc's image (an ellipse): the second moments of its
 pixels, seen where that ellipse is a circle, may be elongated at most ``max_elongation`` times and
