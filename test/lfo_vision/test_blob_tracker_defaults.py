@@ -63,7 +63,7 @@ def test_the_nodes_defaults_are_the_trackers(node: BlobTrackerNode, tmp_path: Pa
     fields = {field.name for field in dataclasses.fields(TrackerParams)}
     declared = {p.name: node.get_parameter(p.name).value for p in PARAMS
                 if p.name in fields and p.default not in (None, [])}  # an empty array is left unset
-    assert {'impact_gate', 'acceleration_noise', 'lost_after_s'} <= set(declared)
+    assert {'impact_gate', 'marker_max_elongation', 'lost_after_s'} <= set(declared)
     assert declared == {name: _as_parameter(getattr(without_ros, name)) for name in declared}
     assert node.get_parameter('puck.min_area_px').value == puck.min_area_px
     assert node.get_parameter('puck.max_area_px').value == puck.max_area_px

@@ -9,7 +9,6 @@ rectified camera) both directions are the identity and cost nothing.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -29,8 +28,17 @@ class Lens:
     def undistort(self, blob: Blob | None) -> Blob | None:
         if blob is None or self._d is None:
             return blob
-        [(u, v)] = self.undistort_points(np.array([[blob.u, blob.v]])).tolist()
-        return replace(blob, u=u, v=v)
+        # The blob's area and shape are mapped by the lens's local stretch (a tenth at the corners of a
+        # strong barrel lens): they are compared with what a disc of known size would look like.
+        centre, along_u, along_v = self.undistort_points(np.array([[blob.u, blob.v], [blob.u + 1.0, blob.v],
+                                                                   [blob.u, blob.v + 1.0]]))
+        jacobian = np.column_stack((along_u - centre, along_v - centre))
+        covariance = None
+        if blob.covariance is not None:
+            uu, uv, vv = blob.covariance
+            (muu, muv), (_, mvv) = (jacobian @ np.array([[uu, uv], [uv, vv]]) @ jacobian.T).tolist()
+            covariance = (muu, muv, mvv)
+        return Blob(float(centre[0]), float(centre[1]), blob.area * abs(float(np.linalg.det(jacobian))), covariance)
 
     def distort(self, u: float, v: float) -> tuple[float, float]:
         if self._d is None:
