@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'blob_tracker = lfo_vision.nodes.blob_tracker:main',
             'camera = lfo_vision.nodes.camera:main',
+            'vision_setup = lfo_vision.nodes.vision_setup:main',
         ],
     },
 )
