@@ -53,11 +53,13 @@ SATURATED = 60
 DARK = 40
 """Pixels darker than this have no reliable hue (sensor noise decides it)."""
 _HUE_MARGIN = 4
-_SATURATION_MARGIN = 40
+_SATURATION_MARGIN = 10
 _VALUE_SCALE = 0.6
 """A range's least value is this times the darkest of its pixels (a shadow, a dimmer hour of the day)."""
 _ABOVE_SURFACE = 40
 """An object's least saturation is at least this above the surface's: the surface next to it is never in its range."""
+_SIDE = 0.8
+"""A blob's pixels beyond its face's area this much darker than the face are a side (the side_shade of a cylinder)."""
 _FRAME_NS = 16_666_667
 
 
@@ -240,13 +242,20 @@ def _hue_intervals(hsv: np.ndarray, mask: np.ndarray) -> list[_HueInterval]:
     return intervals
 
 
-def _colour_range(pixels: np.ndarray, interval: _HueInterval, *, saturation_floor: int, value_floor: int) -> ColourRange:
-    """A range holding ``pixels`` (N x 3 HSV, from every frame) with margins, its hue inside ``interval``."""
+def _colour_range(pixels: np.ndarray, interval: _HueInterval, *, surface_saturation: int, value_floor: int) -> ColourRange:
+    """A range holding ``pixels`` (N x 3 HSV, from every frame) with margins, its hue inside ``interval``.
+
+    The least saturation is midway between the colour's and the surface's (kept under nearly all the
+    colour's pixels), so that an edge pixel, half object and half surface, is in the mask as often as
+    not: the blob keeps its true area, which the tracker's check of a disc's visible part relies on.
+    """
     hue = pixels[:, 0].astype(float)
     offset = (hue - interval.low) % 180
     low_hue, high_hue = np.percentile(offset, [0.5, 99.5])
     low, high = interval.clip(round(interval.low + low_hue - _HUE_MARGIN), round(interval.low + high_hue + _HUE_MARGIN))
-    saturation = max(saturation_floor, round(float(np.percentile(pixels[:, 1], 1.0))) - _SATURATION_MARGIN)
+    typical, few = np.percentile(pixels[:, 1], [50.0, 2.0])
+    midway = min(round((float(typical) + surface_saturation) / 2), round(float(few)) - _SATURATION_MARGIN)
+    saturation = max(midway, surface_saturation + _ABOVE_SURFACE // 2, SATURATED)
     value = max(value_floor, round(_VALUE_SCALE * float(np.percentile(pixels[:, 2], 1.0))))
     return ColourRange(low=(int(low), int(min(saturation, 255)), int(min(value, 255))), high=(int(high), 255, 255))
 
@@ -274,16 +283,16 @@ def _find_markers(still: np.ndarray, hsv: np.ndarray, hsv_frames: Sequence[np.nd
                 'search_px': int(values.get('marker_search_px', 14)),
                 'hints': None if hints is None else [(hints[i], hints[i + 1]) for i in range(0, len(hints), 2)]}
     best: tuple[int, _HueInterval, SurfaceCalibration] | None = None
-    for interval in _hue_intervals(hsv, saturated):
+    intervals = _hue_intervals(hsv, saturated)
+    for interval in intervals:
         colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
         calibration = SurfaceCalibrator(colour=colour, min_markers=min(4, count), **settings).update(still, lambda: coarse_hsv(still))
         if calibration is not None and (best is None or calibration.markers_seen > best[0]):
             best = (calibration.markers_seen, interval, calibration)
     if best is None:
-        raise SetupError(
-            f'markers not found: no colour in the images has blobs that fit the {count} markers of the template '
-            f"(at {_format_points(markers)} m, {settings['min_area']:g}-{settings['max_area']:g} px each). "
-            'Check that every marker is in view and uncovered, and that the template is the cell\'s.')
+        raise SetupError(f'markers not found: {_unseen_markers(still, hsv, intervals, markers, settings)}. '
+                         'Uncover them, or turn the camera until all are in the image (and check that the template '
+                         'is the cell\'s), and run again.')
     _, interval, calibration = best
     colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
     search = max(settings['search_px'], 6)
@@ -302,8 +311,41 @@ def _find_markers(still: np.ndarray, hsv: np.ndarray, hsv_frames: Sequence[np.nd
         raise SetupError('not every marker is in view: ' + '; '.join(missing)
                          + '. Uncover them, or turn the camera until all are in the image, and run again.')
     pixels = np.concatenate([_pixels(hsv_frames, mask, offset) for mask, offset in masks])
-    marker_colour = _colour_range(pixels, interval, saturation_floor=SATURATED, value_floor=DARK)
+    marker_colour = _colour_range(pixels, interval, surface_saturation=_surface_saturation(hsv, calibration, markers, lens),
+                                  value_floor=DARK)
     return calibration, marker_colour, [float(cv2.countNonZero(mask)) for mask, _ in masks]
+
+
+def _unseen_markers(still: np.ndarray, hsv: np.ndarray, intervals: Sequence[_HueInterval], markers: np.ndarray,
+                    settings: Mapping[str, Any]) -> str:
+    """Which markers the colour with the most marker-like blobs lacks, by where each is expected to appear.
+
+    With fewer than four there is no mapping to say where a marker is: it is expected where the
+    template's hints put it, or in its corner of the image (a camera looking straight down).
+    """
+    coarse = coarse_hsv(still)
+    height, width = still.shape[:2]
+    hints = settings['hints']
+    if hints is None:
+        expected = np.array([width / 2, height / 2]) + np.sign(markers) * np.array([width / 4, -height / 4])
+        within = math.hypot(width / 4, height / 4)
+    else:
+        expected, within = np.array(hints, dtype=float), 4.0 * settings['search_px']
+    best: list[tuple[float, float]] = []
+    for interval in intervals:
+        colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
+        blobs = [b for b in find_blobs(coarse, colour, min_area=settings['min_area'], max_area=settings['max_area'])
+                 if measure(still, colour, b.u, b.v, settings['search_px'], min_area=settings['min_area'],
+                            max_area=settings['max_area'], max_aspect=settings['max_aspect']) is not None]
+        if len(best) < len(blobs) <= len(markers):
+            best = [(b.u, b.v) for b in blobs]
+    if not best:
+        return (f'no colour in the images has blobs the size of markers ({settings["min_area"]:g}-{settings["max_area"]:g} px; '
+                f'the template has {len(markers)}, at {_format_points(markers)} m)')
+    unseen = [i for i, (u, v) in enumerate(expected.tolist()) if min(math.hypot(u - bu, v - bv) for bu, bv in best) > within]
+    places = '; '.join(f'marker {i} at ({markers[i][0]:g}, {markers[i][1]:g}) m, expected near pixel '
+                       f'({expected[i][0]:.0f}, {expected[i][1]:.0f}): not seen' for i in unseen)
+    return f'{len(best)} of the {len(markers)} markers seen in one colour' + (f'; {places}' if places else '')
 
 
 def _blob_mask(hsv: np.ndarray, colour: ColourRange, u: float, v: float, half: int) -> tuple[np.ndarray, tuple[int, int]]:
@@ -350,7 +392,7 @@ def _find_objects(hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Map
                 continue
             window = (labels[y:y + h, x:x + w] == i)
             candidates += _top_faces(hsv[y:y + h, x:x + w], window, (x, y), interval, specs, calibration, lens)
-    return _assign(specs, candidates, hsv_frames, calibration, lens, positions, saturation_floor)
+    return _assign(specs, candidates, hsv_frames, calibration, lens, positions, surface_saturation)
 
 
 def _object_spec(values: Mapping[str, Any], name: str) -> ObjectSpec:
@@ -391,12 +433,10 @@ def _top_faces(hsv: np.ndarray, component: np.ndarray, offset: tuple[int, int], 
         if not math.isfinite(expected) or levels.size < 0.5 * expected or levels.size > 6 * expected:
             continue
         floor = DARK
-        if levels.size > 1.25 * expected:
-            # A side below the face: cut at the largest drop in brightness around the face's area.
-            first, last = round(0.75 * expected), min(round(1.25 * expected), levels.size - 1)
-            drops = levels[first - 1:last] - levels[first:last + 1]
-            cut = first - 1 + int(np.argmax(drops))
-            floor = (int(levels[cut + 1]) + int(levels[cut])) // 2 + 1
+        face_size = round(expected)
+        if levels.size > 1.15 * expected and np.median(levels[face_size:]) < _SIDE * np.median(levels[:face_size]):
+            # A darker side around the face (a cylinder seen obliquely; a ball has none): cut midway.
+            floor = (int(np.percentile(levels[face_size:], 25)) + int(np.median(levels[:face_size]))) // 2 + 1
         face = component & (value >= floor)
         count, labels, stats, centroids = cv2.connectedComponentsWithStats(face.astype(np.uint8), connectivity=8)
         if count < 2:
@@ -414,7 +454,7 @@ def _top_faces(hsv: np.ndarray, component: np.ndarray, offset: tuple[int, int], 
 
 def _assign(specs: Sequence[ObjectSpec], candidates: list[_Candidate], hsv_frames: Sequence[np.ndarray],
             calibration: SurfaceCalibration, lens: Lens, positions: Mapping[str, tuple[float, float]],
-            saturation_floor: int) -> list[FoundObject]:
+            surface_saturation: int) -> list[FoundObject]:
     """Each object its blob: the one nearest where it stands (``positions``), else the one blob of its size."""
     def where(spec: ObjectSpec, candidate: _Candidate) -> tuple[float, float]:
         return calibration.image_to_surface(*_ideal(lens, candidate.u, candidate.v), height=spec.radius_m)
@@ -465,7 +505,7 @@ def _assign(specs: Sequence[ObjectSpec], candidates: list[_Candidate], hsv_frame
     for spec in specs:
         candidate = chosen[spec.name]
         pixels = _pixels(hsv_frames, candidate.mask, candidate.offset)
-        colour = _colour_range(pixels, candidate.interval, saturation_floor=saturation_floor,
+        colour = _colour_range(pixels, candidate.interval, surface_saturation=surface_saturation,
                                value_floor=candidate.value_floor)
         x, y = where(spec, candidate)
         _, _, expected = calibration.disc_image(x, y, _seen_radius(spec), height=spec.radius_m)
