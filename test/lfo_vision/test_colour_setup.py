@@ -1,4 +1,4 @@
-"""vision_setup on the simulated cells: the file it writes tracks as well as the hand-tuned one, with no colour written by hand."""
+"""vision_setup on the simulated cells: the file it writes tracks as well as the hand-tuned one, no colour written by hand."""
 
 from __future__ import annotations
 
@@ -76,7 +76,8 @@ def test_the_maze_file_it_writes_tracks_a_game_within_half_a_millimetre_every_fr
 
 def test_a_hidden_marker_is_named_with_where_it_should_be() -> None:
     renderer = MazeRenderer(LAYOUT, CAMERA, RenderParams(hidden_markers=(2,)), np.random.default_rng(0))
-    with pytest.raises(SetupError, match=r'3 of the 4 markers seen in one colour; marker 2 at \(0.135, -0.1125\) m, expected near pixel .*: not seen'):
+    seen = r'3 of the 4 markers seen in one colour; marker 2 at \(0.135, -0.1125\) m, expected near pixel .*: not seen'
+    with pytest.raises(SetupError, match=seen):
         set_up_colours(_still(renderer, LAYOUT.start), template=_without_colours(MAZE_VISION), lens=LENS)
 
 

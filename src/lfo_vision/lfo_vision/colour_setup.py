@@ -202,44 +202,32 @@ def _hue_intervals(hsv: np.ndarray, mask: np.ndarray) -> list[_HueInterval]:
     Two peaks whose valley is more than half the smaller one are one colour (its noise, its shading).
     """
     histogram = cv2.calcHist([hsv], [0], mask, [180], [0, 180]).ravel()
-    if histogram.sum() == 0:
-        return []
-    padded = np.concatenate((histogram[-6:], histogram, histogram[:6]))
-    kernel = cv2.getGaussianKernel(13, 1.5).ravel()
-    smooth = np.convolve(padded, kernel, mode='same')[6:-6]
-    peaks = [i for i in range(180) if smooth[i] > 0 and smooth[i] >= smooth[i - 1] and smooth[i] > smooth[(i + 1) % 180]]
     floor = histogram.sum() * 1e-4
-    peaks = [p for p in peaks if smooth[p] > floor]
-    if not peaks:
-        return []
-    # Valleys between neighbouring peaks (around the circle); merge peaks the valley hardly separates.
-    merged = True
-    while merged and len(peaks) > 1:
-        merged = False
-        for k, peak in enumerate(peaks):
-            following = peaks[(k + 1) % len(peaks)]
-            span = [(peak + j) % 180 for j in range((following - peak) % 180 + 1)]
-            valley = min(smooth[i] for i in span)
-            if valley > 0.5 * min(smooth[peak], smooth[following]):
-                peaks.remove(peak if smooth[peak] < smooth[following] else following)
-                merged = True
+    padded = np.concatenate((histogram[-6:], histogram, histogram[:6]))  # hue is circular
+    smooth = np.convolve(padded, cv2.getGaussianKernel(13, 1.5).ravel(), mode='same')[6:-6]
+    peaks = [i for i in range(180) if smooth[i] > floor and smooth[i] >= smooth[i - 1] and smooth[i] > smooth[(i + 1) % 180]]
+
+    def valley(k: int) -> int:
+        """The lowest hue between peak k and the next one round the circle."""
+        start, end = peaks[k], peaks[(k + 1) % len(peaks)]
+        return min(((start + j) % 180 for j in range((end - start) % 180 + 1)), key=lambda i: smooth[i])
+
+    shallow = True
+    while shallow and len(peaks) > 1:
+        shallow = False
+        for k in range(len(peaks)):
+            lower = min(peaks[k], peaks[(k + 1) % len(peaks)], key=lambda i: smooth[i])
+            if smooth[valley(k)] > 0.5 * smooth[lower]:
+                peaks.remove(lower)
+                shallow = True
                 break
-    if len(peaks) == 1:
-        # One colour: its interval is where the histogram has pixels around its peak.
+    if len(peaks) == 1:  # one colour: its interval is where the histogram holds pixels around its peak
         peak = peaks[0]
-        low = next(j for j in range(180) if smooth[(peak - j - 1) % 180] <= floor or j == 89)
-        high = next(j for j in range(180) if smooth[(peak + j + 1) % 180] <= floor or j == 89)
-        return [_HueInterval((peak - low) % 180, (peak + high) % 180)]
-    intervals = []
-    bounds = []
-    for k, peak in enumerate(peaks):
-        following = peaks[(k + 1) % len(peaks)]
-        span = [(peak + j) % 180 for j in range((following - peak) % 180 + 1)]
-        bounds.append(min(span, key=lambda i: smooth[i]))
-    for k, peak in enumerate(peaks):
-        low, high = (bounds[k - 1] + 1) % 180, bounds[k]
-        intervals.append(_HueInterval(low, high))
-    return intervals
+        below = next(j for j in range(90) if smooth[(peak - j - 1) % 180] <= floor or j == 89)
+        above = next(j for j in range(90) if smooth[(peak + j + 1) % 180] <= floor or j == 89)
+        return [_HueInterval((peak - below) % 180, (peak + above) % 180)]
+    bounds = [valley(k) for k in range(len(peaks))]
+    return [_HueInterval((bounds[k - 1] + 1) % 180, bounds[k]) for k in range(len(peaks))]
 
 
 def _colour_range(pixels: np.ndarray, interval: _HueInterval, *, surface_saturation: int, value_floor: int) -> ColourRange:
@@ -286,7 +274,8 @@ def _find_markers(still: np.ndarray, hsv: np.ndarray, hsv_frames: Sequence[np.nd
     intervals = _hue_intervals(hsv, saturated)
     for interval in intervals:
         colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
-        calibration = SurfaceCalibrator(colour=colour, min_markers=min(4, count), **settings).update(still, lambda: coarse_hsv(still))
+        calibrator = SurfaceCalibrator(colour=colour, min_markers=min(4, count), **settings)
+        calibration = calibrator.update(still, lambda: coarse_hsv(still))
         if calibration is not None and (best is None or calibration.markers_seen > best[0]):
             best = (calibration.markers_seen, interval, calibration)
     if best is None:
