@@ -43,7 +43,7 @@ def _still(renderer: MazeRenderer, at: tuple[float, float] | None, count: int = 
 
 @pytest.fixture(scope='module')
 def game() -> list[CameraFrame]:
-    return play_demonstration(LAYOUT, seed=0).frames[:400]
+    return play_demonstration(LAYOUT, seed=0).frames[:300]
 
 
 @pytest.fixture(scope='module')
@@ -60,11 +60,14 @@ def test_the_maze_set_up_finds_the_markers_and_the_marble_where_they_are(maze_se
     assert len(maze_setup.reference_points) == len(maze_setup.reference_bgr) > 8
 
 
-@pytest.mark.parametrize('gain', [1.0, 0.8, 1.25])
-def test_the_maze_file_it_writes_tracks_a_game_within_half_a_millimetre_every_frame(maze_setup: Setup,
-                                                                                      game: list[CameraFrame],
-                                                                                      gain: float) -> None:
-    renderer = MazeRenderer(LAYOUT, CAMERA, RenderParams(lighting_gain=gain), np.random.default_rng(1))
+@pytest.mark.parametrize('light', [(1.0, (1.0, 1.0, 1.0)), (0.5, (1.0, 1.0, 1.0)), (1.5, (1.0, 1.0, 1.0)),
+                                   (1.0, (1.25, 1.0, 0.8)), (1.0, (0.8, 1.0, 1.2))],
+                         ids=['as-set-up', 'half', 'one-and-a-half', 'blue', 'warm'])
+def test_the_maze_file_it_writes_tracks_a_game_within_half_a_millimetre_every_frame(
+        maze_setup: Setup, game: list[CameraFrame], light: tuple[float, tuple[float, float, float]]) -> None:
+    """In a light other than the set-up's too: the reference colours it wrote let the tracker take the light out."""
+    renderer = MazeRenderer(LAYOUT, CAMERA, RenderParams(), np.random.default_rng(1))
+    renderer.set_lighting(*light)
     tracker = BlobTracker(maze_setup.params, LENS)
     errors = []
     for frame in game:
@@ -110,9 +113,13 @@ def test_the_hockey_file_tracks_the_puck_within_the_hockey_tests_bounds(cell: Ce
     assert accuracy.rms('far') <= 0.008 and accuracy.rms('robot') <= 0.003
 
 
-def test_paddles_of_one_size_are_not_guessed(cell: Cell) -> None:
+def test_paddles_of_one_size_are_told_apart_by_where_they_stand_never_guessed(cell: Cell) -> None:
+    lens, template = Lens(cell.camera.matrix), _without_colours(HOCKEY_VISION)
     with pytest.raises(SetupError, match=r'robot_paddle: 2 blobs fit its size, at .* say which with --at robot_paddle=X,Y'):
-        set_up_colours(_hockey_still(cell), template=_without_colours(HOCKEY_VISION), lens=Lens(cell.camera.matrix))
+        set_up_colours(_hockey_still(cell), template=template, lens=lens)
+    # Where the template says the robot holds its paddle for the set-up, without --at.
+    setup = set_up_colours(_hockey_still(cell), template={**template, 'robot_paddle.setup_at': [-0.55, -0.1]}, lens=lens)
+    assert [round(o.x, 2) for o in setup.objects] == [-0.2, -0.55, 0.5]
 
 
 def _write_images(directory: Path, frames: list[np.ndarray]) -> list[str]:

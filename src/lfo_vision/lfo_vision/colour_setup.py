@@ -18,8 +18,9 @@ them in under that room's light. This finds them from a few still frames:
 - Each range is the percentiles of that colour's pixels over every frame (the frames' noise is in
   them), widened by margins, its hue kept inside its interval so that it stays clear of the next
   colour, its saturation above the surface's; red wraps (low hue above high).
-- The reference colours of the surface (:func:`choose_reference_points`) are where the tracker
-  measures the light against the light of the set-up.
+- The reference colours of the surface (:func:`lfo_vision.lighting.choose_reference_points`, inside
+  the markers' outline, off the objects and markers) are where the tracker measures the light
+  against the light of the set-up.
 
 The result is checked as the tracker will use it: every frame must be calibrated from every marker
 and every object found in it exactly once (no second blob of its colour that could be taken for
@@ -40,13 +41,14 @@ from typing import Any
 import cv2
 import numpy as np
 
-from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
+from lfo_vision.blobs import MAX_ASPECT, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.config import tracker_params
 from lfo_vision.lens import Lens
+from lfo_vision.lighting import choose_reference_points
 from lfo_vision.tracker import BlobTracker, ObjectSpec, TrackerParams
 
-__all__ = ['FoundObject', 'Setup', 'SetupError', 'choose_reference_points', 'set_up_colours']
+__all__ = ['FoundObject', 'Setup', 'SetupError', 'set_up_colours']
 
 SATURATED = 60
 """The least saturation of a pixel that takes part in telling colours apart (greys, white and black do not)."""
@@ -90,8 +92,8 @@ class Setup:
     calibration: SurfaceCalibration
     marker_colour: ColourRange
     objects: list[FoundObject]
-    reference_points: list[tuple[float, float]]
-    reference_bgr: list[tuple[float, float, float]]
+    reference_points: tuple[tuple[float, float], ...]
+    reference_bgr: tuple[tuple[float, float, float], ...]
     preview: np.ndarray
     """The median frame with what was found drawn on it (markers, objects, their masks' outlines, reference points)."""
 
@@ -153,7 +155,7 @@ def set_up_colours(frames: Sequence[np.ndarray], *, template: Mapping[str, Any],
     avoid = [(o.u, o.v, 1.5 * math.sqrt(o.area_px / math.pi) + 3) for o in objects]
     avoid += [(u, v, 1.5 * math.sqrt(max(marker_areas) / math.pi) + 3)
               for u, v in (lens.distort(*calibration.surface_to_image(x, y)) for x, y in markers)]
-    points, bgrs = choose_reference_points(still, calibration, avoid=avoid)
+    points, bgrs = choose_reference_points(still, calibration, avoid=avoid, lens=lens, region=[tuple(m) for m in markers])
     values['reference_points'] = [round(c, 5) for point in points for c in point]
     values['reference_bgr'] = [round(c, 1) for bgr in bgrs for c in bgr]
 
@@ -505,48 +507,12 @@ def _assign(specs: Sequence[ObjectSpec], candidates: list[_Candidate], hsv_frame
 
 def _ideal(lens: Lens, u: float, v: float) -> tuple[float, float]:
     """An image point as the ideal pinhole camera sees it (the mapping's pixels)."""
-    blob = lens.undistort(Blob(u, v, 0.0))
-    assert blob is not None
-    return blob.u, blob.v
+    [(x, y)] = lens.undistort_points(np.array([[u, v]], dtype=float)).tolist()
+    return x, y
 
 
 def _expected_near_centre(spec: ObjectSpec, calibration: SurfaceCalibration) -> float:
     return calibration.disc_image(0.0, 0.0, _seen_radius(spec), height=spec.radius_m)[2]
-
-
-def choose_reference_points(bgr: np.ndarray, calibration: SurfaceCalibration, *, count: int = 48,
-                            avoid: Sequence[tuple[float, float, float]] = ()) -> tuple[list[tuple[float, float]],
-                                                                                       list[tuple[float, float, float]]]:
-    """Surface points (m) where the image is locally uniform, neither clipped nor dark, spread out, off ``avoid``.
-
-    Stands in for :func:`lfo_vision.lighting.choose_reference_points` until that lands (same signature).
-    """
-    height, width = bgr.shape[:2]
-    inverse = np.linalg.inv(calibration.homography)
-    grid = np.array([(u, v) for v in range(8, height - 8, 12) for u in range(8, width - 8, 12)], dtype=float)
-    chosen: list[tuple[float, float]] = []
-    colours: list[tuple[float, float, float]] = []
-    scored = []
-    for u, v in grid.tolist():
-        if any(math.hypot(u - au, v - av) < r + 4 for au, av, r in avoid):
-            continue
-        patch = bgr[int(v) - 3:int(v) + 4, int(u) - 3:int(u) + 4].reshape(-1, 3).astype(float)
-        if patch.max() >= 250 or patch.min() <= 2 * DARK or patch.std(axis=0).max() > 6:
-            continue
-        x, y, w = inverse @ np.array([u, v, 1.0])
-        scored.append((x / w, y / w, u, v, tuple(float(c) for c in np.median(patch, axis=0))))
-    if not scored:
-        return chosen, colours
-    points = np.array([(s[2], s[3]) for s in scored])
-    nearest = np.full(len(points), np.inf)
-    pick = int(np.argmin(np.hypot(*(points - points.mean(axis=0)).T)))
-    for _ in range(min(count, len(points))):
-        x, y, _, _, colour = scored[pick]
-        chosen.append((float(x), float(y)))
-        colours.append(colour)
-        nearest = np.minimum(nearest, np.hypot(*(points - points[pick]).T))
-        pick = int(np.argmax(nearest))
-    return chosen, colours
 
 
 def _verify(stack: np.ndarray, params: TrackerParams, lens: Lens) -> None:
