@@ -41,7 +41,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from lfo_vision.blobs import MAX_ASPECT, ColourRange, coarse_hsv, find_blobs, measure
+from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.config import tracker_params
 from lfo_vision.lens import Lens
@@ -108,6 +108,10 @@ class _HueInterval:
         if self.low <= self.high:
             return (hue >= self.low) & (hue <= self.high)
         return (hue >= self.low) | (hue <= self.high)
+
+    def colour(self) -> ColourRange:
+        """Every saturated, not dark, pixel of these hues."""
+        return ColourRange(low=(self.low, SATURATED, DARK), high=(self.high, 255, 255))
 
     def clip(self, low: int, high: int) -> tuple[int, int]:
         """A hue range (low, high: offsets from the interval's start may wrap) kept inside this interval."""
@@ -259,45 +263,65 @@ def _pixels(hsv_frames: Sequence[np.ndarray], mask: np.ndarray, offset: tuple[in
     return np.concatenate([frame[y0:y0 + h, x0:x0 + w][where] for frame in hsv_frames])
 
 
+@dataclass(frozen=True, kw_only=True)
+class _MarkerSearch:
+    """How the markers are looked for while their colour is not known: the template's sizes, else wide ones."""
+
+    markers: np.ndarray
+    hints: list[tuple[float, float]] | None
+    min_area: float
+    max_area: float
+    max_aspect: float
+    radius: float
+    search_px: int
+
+    @classmethod
+    def from_template(cls, values: Mapping[str, Any], markers: np.ndarray, shape: tuple[int, ...]) -> _MarkerSearch:
+        hints = values.get('marker_pixels') or None
+        return cls(markers=markers, hints=None if hints is None else [(hints[i], hints[i + 1]) for i in range(0, len(hints), 2)],
+                   min_area=float(values.get('marker_min_area_px', 4.0)),
+                   max_area=float(values.get('marker_max_area_px', shape[0] * shape[1] / 64)),
+                   max_aspect=float(values.get('marker_max_aspect', MAX_ASPECT)),
+                   radius=float(values.get('marker_radius_m', 0.0)), search_px=max(int(values.get('marker_search_px', 14)), 6))
+
+    def calibrate(self, still: np.ndarray, colour: ColourRange, lens: Lens) -> SurfaceCalibration | None:
+        calibrator = SurfaceCalibrator(markers=[(x, y) for x, y in self.markers.tolist()], colour=colour, lens=lens,
+                                       min_area=self.min_area, max_area=self.max_area, max_aspect=self.max_aspect,
+                                       search_px=self.search_px, min_markers=min(4, len(self.markers)), hints=self.hints,
+                                       marker_radius=self.radius)
+        return calibrator.update(still, lambda: coarse_hsv(still))
+
+    def measure(self, still: np.ndarray, colour: ColourRange, u: float, v: float) -> Blob | None:
+        return measure(still, colour, u, v, self.search_px, min_area=self.min_area, max_area=self.max_area,
+                       max_aspect=self.max_aspect)
+
+
 def _find_markers(still: np.ndarray, hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Mapping[str, Any],
                   markers: np.ndarray, lens: Lens) -> tuple[SurfaceCalibration, ColourRange, list[float]]:
     """The surface mapping, the markers' colour and each marker's area, from the colour whose blobs fit the layout."""
-    saturated = cv2.inRange(hsv, (0, SATURATED, DARK), (180, 255, 255))
-    hints = values.get('marker_pixels') or None
-    count = len(markers)
-    settings = {'markers': [tuple(m) for m in markers.tolist()], 'lens': lens,
-                'min_area': float(values.get('marker_min_area_px', 4.0)),
-                'max_area': float(values.get('marker_max_area_px', still.shape[0] * still.shape[1] / 64)),
-                'max_aspect': float(values.get('marker_max_aspect', MAX_ASPECT)),
-                'marker_radius': float(values.get('marker_radius_m', 0.0)),
-                'search_px': int(values.get('marker_search_px', 14)),
-                'hints': None if hints is None else [(hints[i], hints[i + 1]) for i in range(0, len(hints), 2)]}
+    search = _MarkerSearch.from_template(values, markers, still.shape)
     best: tuple[int, _HueInterval, SurfaceCalibration] | None = None
-    intervals = _hue_intervals(hsv, saturated)
+    intervals = _hue_intervals(hsv, cv2.inRange(hsv, (0, SATURATED, DARK), (180, 255, 255)))
     for interval in intervals:
-        colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
-        calibrator = SurfaceCalibrator(colour=colour, min_markers=min(4, count), **settings)
-        calibration = calibrator.update(still, lambda: coarse_hsv(still))
+        calibration = search.calibrate(still, interval.colour(), lens)
         if calibration is not None and (best is None or calibration.markers_seen > best[0]):
             best = (calibration.markers_seen, interval, calibration)
     if best is None:
-        raise SetupError(f'markers not found: {_unseen_markers(still, hsv, intervals, markers, settings)}. '
+        raise SetupError(f'markers not found: {_unseen_markers(still, intervals, search)}. '
                          'Uncover them, or turn the camera until all are in the image (and check that the template '
                          'is the cell\'s), and run again.')
     _, interval, calibration = best
-    colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
-    search = max(settings['search_px'], 6)
+    colour = interval.colour()
     masks, missing = [], []
     for i, (x, y) in enumerate(markers.tolist()):
         u, v = lens.distort(*calibration.surface_to_image(x, y))
-        blob = measure(still, colour, u, v, search, min_area=settings['min_area'], max_area=settings['max_area'],
-                       max_aspect=settings['max_aspect'])
+        blob = search.measure(still, colour, u, v)
         if blob is None:
             inside = 0 <= u < still.shape[1] and 0 <= v < still.shape[0]
             missing.append(f"marker {i} at ({x:g}, {y:g}) m: expected at pixel ({u:.0f}, {v:.0f}), "
                            + ('not seen there (covered, or not the colour of the others?)' if inside else 'outside the image'))
             continue
-        masks.append(_blob_mask(hsv, colour, blob.u, blob.v, search))
+        masks.append(_blob_mask(hsv, colour, blob.u, blob.v, search.search_px))
     if missing:
         raise SetupError('not every marker is in view: ' + '; '.join(missing)
                          + '. Uncover them, or turn the camera until all are in the image, and run again.')
@@ -307,8 +331,14 @@ def _find_markers(still: np.ndarray, hsv: np.ndarray, hsv_frames: Sequence[np.nd
     return calibration, marker_colour, [float(cv2.countNonZero(mask)) for mask, _ in masks]
 
 
-def _unseen_markers(still: np.ndarray, hsv: np.ndarray, intervals: Sequence[_HueInterval], markers: np.ndarray,
-                    settings: Mapping[str, Any]) -> str:
+def _whole_image_blobs(bgr: np.ndarray, coarse: np.ndarray, colour: ColourRange, *, min_area: float, max_area: float,
+                       max_aspect: float, half: int) -> list[Blob]:
+    """Every blob of ``colour`` in the image that the tracker's whole-image search could take (it measures well in full)."""
+    return [b for b in find_blobs(coarse, colour, min_area=min_area, max_area=max_area)
+            if measure(bgr, colour, b.u, b.v, half, min_area=min_area, max_area=max_area, max_aspect=max_aspect) is not None]
+
+
+def _unseen_markers(still: np.ndarray, intervals: Sequence[_HueInterval], search: _MarkerSearch) -> str:
     """Which markers the colour with the most marker-like blobs lacks, by where each is expected to appear.
 
     With fewer than four there is no mapping to say where a marker is: it is expected where the
@@ -316,22 +346,20 @@ def _unseen_markers(still: np.ndarray, hsv: np.ndarray, intervals: Sequence[_Hue
     """
     coarse = coarse_hsv(still)
     height, width = still.shape[:2]
-    hints = settings['hints']
-    if hints is None:
+    markers = search.markers
+    if search.hints is None:
         expected = np.array([width / 2, height / 2]) + np.sign(markers) * np.array([width / 4, -height / 4])
         within = math.hypot(width / 4, height / 4)
     else:
-        expected, within = np.array(hints, dtype=float), 4.0 * settings['search_px']
+        expected, within = np.array(search.hints, dtype=float), 4.0 * search.search_px
     best: list[tuple[float, float]] = []
     for interval in intervals:
-        colour = ColourRange(low=(interval.low, SATURATED, DARK), high=(interval.high, 255, 255))
-        blobs = [b for b in find_blobs(coarse, colour, min_area=settings['min_area'], max_area=settings['max_area'])
-                 if measure(still, colour, b.u, b.v, settings['search_px'], min_area=settings['min_area'],
-                            max_area=settings['max_area'], max_aspect=settings['max_aspect']) is not None]
+        blobs = _whole_image_blobs(still, coarse, interval.colour(), min_area=search.min_area, max_area=search.max_area,
+                                   max_aspect=search.max_aspect, half=search.search_px)
         if len(best) < len(blobs) <= len(markers):
             best = [(b.u, b.v) for b in blobs]
     if not best:
-        return (f'no colour in the images has blobs the size of markers ({settings["min_area"]:g}-{settings["max_area"]:g} px; '
+        return (f'no colour in the images has blobs the size of markers ({search.min_area:g}-{search.max_area:g} px; '
                 f'the template has {len(markers)}, at {_format_points(markers)} m)')
     unseen = [i for i, (u, v) in enumerate(expected.tolist()) if min(math.hypot(u - bu, v - bv) for bu, bv in best) > within]
     places = '; '.join(f'marker {i} at ({markers[i][0]:g}, {markers[i][1]:g}) m, expected near pixel '
@@ -375,7 +403,7 @@ def _find_objects(hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Map
     for interval in _hue_intervals(hsv, saturated):
         if interval.contains(np.array(marker_hue)).all():
             continue  # the markers' colour is theirs
-        mask = saturated & interval.contains(hsv[:, :, 0]).astype(np.uint8) * 255
+        mask = cv2.bitwise_and(saturated, interval.contains(hsv[:, :, 0]).astype(np.uint8) * 255)
         count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         for i in range(1, count):
             x, y, w, h, area = stats[i]
@@ -482,10 +510,10 @@ def _assign(specs: Sequence[ObjectSpec], candidates: list[_Candidate], hsv_frame
     if open_specs:
         problems = []
         for spec in open_specs:
-            options = [c for c in candidates if fits(spec, c) and id(c.interval) not in taken]
-            if options:
-                places = ', '.join(f'({x:.3f}, {y:.3f})' for x, y in (where(spec, c) for c in options))
-                problems.append(f'{spec.name}: {len(options)} blobs fit its size, at {places} m: say which with '
+            left = [c for c in candidates if fits(spec, c) and id(c.interval) not in taken]
+            if left:
+                places = ', '.join(f'({x:.3f}, {y:.3f})' for x, y in (where(spec, c) for c in left))
+                problems.append(f'{spec.name}: {len(left)} blobs fit its size, at {places} m: say which with '
                                 f'--at {spec.name}=X,Y')
             else:
                 problems.append(f'{spec.name}: no blob of its size (about {_expected_near_centre(spec, calibration):.0f} px) '
@@ -530,9 +558,8 @@ def _verify(stack: np.ndarray, params: TrackerParams, lens: Lens) -> None:
             if spec.name not in seen:
                 problems.setdefault(spec.name, []).append(f'frame {i}: not found')
                 continue
-            blobs = [b for b in find_blobs(hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px)
-                     if measure(frame, spec.colour, b.u, b.v, params.search_px, min_area=spec.min_area_px,
-                                max_area=spec.max_area_px, max_aspect=spec.max_aspect) is not None]
+            blobs = _whole_image_blobs(frame, hsv, spec.colour, min_area=spec.min_area_px, max_area=spec.max_area_px,
+                                       max_aspect=spec.max_aspect, half=params.search_px)
             if len(blobs) > 1:
                 places = ', '.join(f'({b.u:.0f}, {b.v:.0f})' for b in blobs)
                 problems.setdefault(spec.name, []).append(f'frame {i}: {len(blobs)} blobs of its colour, at pixels {places}')

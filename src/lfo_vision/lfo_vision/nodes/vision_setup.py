@@ -168,7 +168,7 @@ _FlowLists.add_representer(list, lambda dumper, data: dumper.represent_sequence(
 
 def parameter_file(document: Mapping[str, Any], setup: Setup, *, node: str = NODE) -> dict[str, Any]:
     """The template's document with the values the set-up found in its node's section (nested as the template nests them)."""
-    result = yaml.safe_load(yaml.safe_dump(dict(document)))
+    result: dict[str, Any] = yaml.safe_load(yaml.safe_dump(dict(document)))
     section = result.setdefault(node, {}).setdefault('ros__parameters', {})
     template = node_parameters(document, node)
     for key, value in setup.values.items():
