@@ -12,12 +12,14 @@ them in under that room's light. This finds them from a few still frames:
 - With the mapping, each object's size in the image is known wherever it stands (its disc, or a
   ball's outline, projected at its height), so an object is a blob of that size and round, in an
   interval of its own. Of a cylinder (a puck, a paddle) the camera sees the top face and a darker
-  side of the same hue: the top face is the brightest part of the blob that has the face's area,
-  cut at the largest drop in brightness there. Objects of the same size are told apart by where they
-  stand (``at``: surface metres, from the command line or the template's ``<name>.setup_at``).
-- Each range is the percentiles of that colour's pixels over every frame (the frames' noise is in
-  them), widened by margins, its hue kept inside its interval so that it stays clear of the next
-  colour, its saturation above the surface's; red wraps (low hue above high).
+  side of the same hue: where the blob is larger than the face and its pixels beyond the face's
+  area markedly darker, it is cut midway between the face's brightness and the side's. Objects of
+  the same size are told apart by where they stand (``at``: surface metres, from the command line
+  or the template's ``<name>.setup_at``).
+- Each range is read from that colour's pixels over every frame (the frames' noise is in them): its
+  hue their percentiles widened by a margin and kept inside its interval, clear of the next colour
+  (red wraps: low hue above high); its least saturation midway between theirs and the surface's, so
+  that the blob keeps its true area; its least value well under their darkest (a shadow).
 - The reference colours of the surface (:func:`lfo_vision.lighting.choose_reference_points`, inside
   the markers' outline, off the objects and markers) are where the tracker measures the light
   against the light of the set-up.
@@ -142,7 +144,7 @@ def set_up_colours(frames: Sequence[np.ndarray], *, template: Mapping[str, Any],
     positions = {**_template_positions(values), **(at or {})}
     unknown = sorted(set(positions) - set(values.get('objects') or []))
     if unknown:
-        raise SetupError(f"--at names {', '.join(unknown)}, which the template does not track "
+        raise SetupError(f"a position is given (--at or setup_at) for {', '.join(unknown)}, not tracked by the template "
                          f"(its objects: {', '.join(values.get('objects') or [])})")
 
     calibration, marker_colour, marker_areas = _find_markers(still, hsv, hsv_frames, values, markers, lens)
@@ -159,7 +161,8 @@ def set_up_colours(frames: Sequence[np.ndarray], *, template: Mapping[str, Any],
     avoid = [(o.u, o.v, 1.5 * math.sqrt(o.area_px / math.pi) + 3) for o in objects]
     avoid += [(u, v, 1.5 * math.sqrt(max(marker_areas) / math.pi) + 3)
               for u, v in (lens.distort(*calibration.surface_to_image(x, y)) for x, y in markers)]
-    points, bgrs = choose_reference_points(still, calibration, avoid=avoid, lens=lens, region=[tuple(m) for m in markers])
+    outline = cv2.convexHull(markers.astype(np.float32)).reshape(-1, 2).tolist()
+    points, bgrs = choose_reference_points(still, calibration, avoid=avoid, lens=lens, region=[(x, y) for x, y in outline])
     values['reference_points'] = [round(c, 5) for point in points for c in point]
     values['reference_bgr'] = [round(c, 1) for bgr in bgrs for c in bgr]
 
