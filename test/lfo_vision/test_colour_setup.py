@@ -113,6 +113,12 @@ def test_the_hockey_file_tracks_the_puck_within_the_hockey_tests_bounds(cell: Ce
     assert accuracy.rms('far') <= 0.008 and accuracy.rms('robot') <= 0.003
 
 
+def test_a_hidden_marker_of_six_is_named_where_the_others_put_it(cell: Cell) -> None:
+    with pytest.raises(SetupError, match=r'not every marker is in view: marker 4 at \(-0.05, 0.2\) m: expected at pixel'):
+        set_up_colours(_hockey_still(cell, HeadCameraParams(hidden_markers=(4,))), template=_without_colours(HOCKEY_VISION),
+                       lens=Lens(cell.camera.matrix), at={'robot_paddle': (-0.55, -0.1)})
+
+
 def test_paddles_of_one_size_are_told_apart_by_where_they_stand_never_guessed(cell: Cell) -> None:
     lens, template = Lens(cell.camera.matrix), _without_colours(HOCKEY_VISION)
     with pytest.raises(SetupError, match=r'robot_paddle: 2 blobs fit its size, at .* say which with --at robot_paddle=X,Y'):

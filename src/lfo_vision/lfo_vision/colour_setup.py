@@ -152,7 +152,7 @@ def set_up_colours(frames: Sequence[np.ndarray], *, template: Mapping[str, Any],
     values.setdefault('marker_min_area_px', round(0.4 * min(marker_areas), 1))
     values.setdefault('marker_max_area_px', round(2.5 * max(marker_areas), 1))
 
-    objects = _find_objects(hsv, hsv_frames, values, calibration, lens, positions)
+    objects = _find_objects(hsv, hsv_frames, values, calibration, marker_colour, lens, positions)
     for found in objects:
         values[f'{found.name}.hsv_low'], values[f'{found.name}.hsv_high'] = list(found.colour.low), list(found.colour.high)
         values.setdefault(f'{found.name}.min_area_px', round(0.4 * found.area_px, 1))
@@ -395,16 +395,18 @@ class _Candidate:
     """The least value that keeps the top face and leaves a darker side out (DARK: there is no side)."""
 
 
-def _find_objects(hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Mapping[str, Any],
-                  calibration: SurfaceCalibration, lens: Lens, positions: Mapping[str, tuple[float, float]]) -> list[FoundObject]:
+def _find_objects(hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Mapping[str, Any], calibration: SurfaceCalibration,
+                  marker_colour: ColourRange, lens: Lens, positions: Mapping[str, tuple[float, float]]) -> list[FoundObject]:
+    """Each object of the template: its blob, where it stands and its colour range."""
     specs = [_object_spec(values, name) for name in values['objects']]
     surface_saturation = _surface_saturation(hsv, calibration, _surface_points(values), lens)
     saturation_floor = max(SATURATED, min(200, surface_saturation + _ABOVE_SURFACE))
     saturated = cv2.inRange(hsv, (0, saturation_floor, DARK), (180, 255, 255))
-    marker_hue = int(values['marker_hsv_low'][0]), int(values['marker_hsv_high'][0])
+    low, high = marker_colour.low[0], marker_colour.high[0]
+    marker_hue = np.array((low + ((high - low) % 180) // 2) % 180)
     candidates: list[_Candidate] = []
     for interval in _hue_intervals(hsv, saturated):
-        if interval.contains(np.array(marker_hue)).all():
+        if interval.contains(marker_hue):
             continue  # the markers' colour is theirs
         mask = cv2.bitwise_and(saturated, interval.contains(hsv[:, :, 0]).astype(np.uint8) * 255)
         count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
@@ -418,6 +420,7 @@ def _find_objects(hsv: np.ndarray, hsv_frames: Sequence[np.ndarray], values: Map
 
 
 def _object_spec(values: Mapping[str, Any], name: str) -> ObjectSpec:
+    """The object's geometry from the template (its colour, not known yet, any)."""
     if f'{name}.radius_m' not in values:
         raise SetupError(f"the template gives no '{name}.radius_m' (the height of {name}'s centre above the surface)")
     return ObjectSpec(name=name, colour=ColourRange(low=(0, 0, 0), high=(180, 255, 255)),
