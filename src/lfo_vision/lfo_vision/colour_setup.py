@@ -576,27 +576,42 @@ def _verify(stack: np.ndarray, params: TrackerParams, lens: Lens) -> None:
                            'of the objects\' colours from view, and run again.')
 
 
+_MARKER_BGR = (255, 255, 0)
+_OBJECT_BGR = (255, 0, 255)
+_MASK_BGR = (0, 255, 0)
+
+
 def _preview(still: np.ndarray, params: TrackerParams, calibration: SurfaceCalibration, objects: Sequence[FoundObject],
              points: Sequence[tuple[float, float]], lens: Lens) -> np.ndarray:
+    """What a person checks before using the file: every marker numbered, every object named, the
+    outline of all that each colour range sees (anything else outlined is something the tracker might
+    take for it), and the reference points the light is measured on."""
     image = still.copy()
     hsv = cv2.cvtColor(still, cv2.COLOR_BGR2HSV)
-    outlines = [(params.marker_colour, (255, 255, 0))] + [(spec.colour, (0, 255, 0)) for spec in params.objects]
-    for colour, bgr in outlines:
+    for colour, bgr in [(params.marker_colour, _MARKER_BGR)] + [(spec.colour, _MASK_BGR) for spec in params.objects]:
         contours, _ = cv2.findContours(colour.mask(hsv), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(image, contours, -1, bgr, 1)
-    for i, (x, y) in enumerate(params.markers):
-        u, v = lens.distort(*calibration.surface_to_image(x, y))
-        cv2.drawMarker(image, (round(u), round(v)), (0, 255, 255), cv2.MARKER_CROSS, 14, 1)
-        cv2.putText(image, str(i), (round(u) + 8, round(v) - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 255, 255), 1, cv2.LINE_AA)
-    for found in objects:
-        radius = math.sqrt(found.area_px / math.pi)
-        cv2.circle(image, (round(found.u), round(found.v)), round(radius + 4), (255, 0, 255), 1, cv2.LINE_AA)
-        cv2.putText(image, found.name, (round(found.u + radius + 6), round(found.v)), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
-                    (255, 0, 255), 1, cv2.LINE_AA)
     for x, y in points:
         u, v = lens.distort(*calibration.surface_to_image(x, y))
+        cv2.circle(image, (round(u), round(v)), 3, (0, 0, 0), -1)
         cv2.circle(image, (round(u), round(v)), 2, (255, 255, 255), -1)
+    for i, (x, y) in enumerate(params.markers):
+        u, v = lens.distort(*calibration.surface_to_image(x, y))
+        cv2.drawMarker(image, (round(u), round(v)), _MARKER_BGR, cv2.MARKER_CROSS, 14, 1)
+        _label(image, f'marker {i}', (round(u) + 8, round(v) - 8), _MARKER_BGR)
+    for found in objects:
+        radius = math.sqrt(found.area_px / math.pi)
+        cv2.circle(image, (round(found.u), round(found.v)), round(radius + 4), _OBJECT_BGR, 1, cv2.LINE_AA)
+        _label(image, found.name, (round(found.u + radius + 6), round(found.v)), _OBJECT_BGR)
+    _label(image, f'{len(params.markers)} markers, {len(objects)} objects, {len(points)} reference points; '
+                  'green: what each object colour sees', (6, 16), (255, 255, 255))
     return image
+
+
+def _label(image: np.ndarray, text: str, at: tuple[int, int], bgr: tuple[int, int, int]) -> None:
+    """Text legible on a light surface and a dark one alike: drawn over a black outline of itself."""
+    cv2.putText(image, text, at, cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 3, cv2.LINE_AA)
+    cv2.putText(image, text, at, cv2.FONT_HERSHEY_SIMPLEX, 0.45, bgr, 1, cv2.LINE_AA)
 
 
 def _format_points(points: np.ndarray) -> str:

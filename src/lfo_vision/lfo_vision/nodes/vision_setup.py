@@ -208,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     source.add_argument('--bag', type=Path, help='read the frames from this rosbag2 bag (mcap or sqlite3)')
     source.add_argument('--images', type=Path, nargs='+', help='read the frames from these image files')
     parser.add_argument('--camera-calibration', type=Path, help='with --images: the camera calibration file')
-    parser.add_argument('--frames', type=int, default=10, help='how many frames to take (default 10)')
+    parser.add_argument('--frames', type=int, default=10, help='live or --bag: how many frames to take (default 10)')
     parser.add_argument('--start', type=float, default=0.0, help='with --bag: seconds into the bag to start at')
     parser.add_argument('--timeout', type=float, default=30.0, help='live: seconds to wait for the frames (default 30)')
     parser.add_argument('--at', type=_position, action='append', default=[], metavar='NAME=X,Y',
