@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     arguments = list(sys.argv[1:] if argv is None else argv)
     ros_args = arguments[arguments.index('--ros-args'):] if '--ros-args' in arguments else []
     arguments = arguments[:len(arguments) - len(ros_args)]
-    parser = argparse.ArgumentParser(prog='vision_setup', description=__doc__.split('\n\n')[0].strip('`'))
+    parser = argparse.ArgumentParser(prog='vision_setup', description=__doc__.split('\n\n')[0])
     parser.add_argument('--template', type=Path, required=True,
                         help="the cell's vision parameter file (config/<cell>/vision.yaml): geometry kept, colours ignored")
     parser.add_argument('--output', type=Path, required=True, help='the vision parameter file to write')
