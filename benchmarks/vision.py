@@ -91,10 +91,11 @@ def live(seconds: float) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--live-seconds', type=float, default=60.0)
+    parser.add_argument('--live-seconds', type=float, default=60.0, help='0: per-frame processing only')
     args = parser.parse_args()
     processing()
-    live(args.live_seconds)
+    if args.live_seconds > 0:  # a window of no time has no diagnostics to compare
+        live(args.live_seconds)
 
 
 if __name__ == '__main__':
