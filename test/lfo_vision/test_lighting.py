@@ -35,11 +35,15 @@ class Light:
     cast: tuple[float, float, float] = NEUTRAL
     drift_to: tuple[float, tuple[float, float, float]] | None = None
     """Where the light has drifted to, linearly, by the last frame."""
+    switched_at: float | None = None
+    """Or the part of the frames after which it is ``drift_to`` at once (a lamp switched off)."""
 
     def at(self, fraction: float) -> tuple[float, tuple[float, float, float]]:
         if self.drift_to is None:
             return self.gain, self.cast
         gain, cast = self.drift_to
+        if self.switched_at is not None:
+            return (gain, cast) if fraction >= self.switched_at else (self.gain, self.cast)
         return (self.gain + fraction * (gain - self.gain),
                 tuple(a + fraction * (b - a) for a, b in zip(self.cast, cast, strict=True)))  # type: ignore[return-value]
 
@@ -48,6 +52,7 @@ LIGHTS = {
     'half': Light(0.5), 'dim': Light(0.7), 'nominal': Light(1.0), 'bright': Light(1.5),
     'blue-dim': Light(0.8, BLUE), 'warm': Light(1.0, WARM),
     'drift': Light(1.3, NEUTRAL, drift_to=(0.6, WARM)),  # a sunny window clouding over as the lamps take over
+    'switched': Light(1.0, NEUTRAL, drift_to=(0.5, NEUTRAL), switched_at=0.5),  # half the lamps switched off
 }
 
 
