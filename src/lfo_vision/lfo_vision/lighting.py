@@ -212,6 +212,7 @@ class Illuminant:
         if len(self._points) < MIN_POINTS:
             raise ValueError(f'need at least {MIN_POINTS} reference points to measure the light, got {len(self._points)}')
         self._measurable = (self._reference > DARK) & (self._reference < CLIPPED)
+        self._dark = np.where(self._measurable, DARK, np.inf)  # each channel's darkest usable level; none if unmeasurable
         self._lens = lens
         self.gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
         """The light now over the light of the reference colours, per channel (b, g, r)."""
@@ -232,7 +233,7 @@ class Illuminant:
         others' mean: a light of no colour).
         """
         seen = _patch_colours(bgr, _image_points(calibration, self._points, self._lens))  # out of view: black, unused
-        estimates = _robust_medians(seen / self._reference, self._measurable & (seen > DARK) & (seen < CLIPPED))
+        estimates = _robust_medians(seen / self._reference, (seen > self._dark) & (seen < CLIPPED))
         known = [count >= MIN_POINTS for _, count in estimates]
         if not any(known):
             return False

@@ -171,6 +171,7 @@ class BlobTracker:
         self._calibration: SurfaceCalibration | None = None
         self._calibrated_ns: int | None = None
         self._lit_ns: int | None = None
+        self._light_next = False
         self._last_stamp_ns: int | None = None
 
     @property
@@ -200,7 +201,8 @@ class BlobTracker:
 
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
-        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
+        if (self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None
+                or self._light_next):
             self._calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._calibrated_ns = stamp_ns
         calibration = self._calibration
@@ -247,7 +249,9 @@ class BlobTracker:
         The markers are looked for in the last light measured (light drifts slowly), and if they
         are not there (the first image, a lamp switched on) in the boxes any light leaves them in.
         Found in a light other than the one then measured, they are found again in it: a marker's
-        box cuts its blob's dim edge as an object's does.
+        box cuts its blob's dim edge as an object's does. Found at first sight in their own boxes,
+        the light is near the set-up's, which the objects are searched in; it is measured with the
+        next image, so that a first sight costs what it did without reference colours.
         """
         lut = self._lut
         calibration = self._calibrator.update(bgr, lambda: coarse(lut), lut=lut)
@@ -257,8 +261,12 @@ class BlobTracker:
         if calibration is None:
             assert self._first_sight is not None
             calibration = self._first_sight.update(bgr, lambda: coarse(None))
-        elif self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
+        elif self._calibrated_ns is None:
+            self._light_next = True
             return calibration
+        elif not self._light_next and self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
+            return calibration
+        self._light_next = False
         before = illuminant.gains
         if calibration is None or not illuminant.update(bgr, calibration):
             return calibration
