@@ -201,10 +201,11 @@ class BlobTracker:
 
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
-        if (self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None
-                or self._light_next):
+        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
             self._calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._calibrated_ns = stamp_ns
+        elif self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
+            self._calibration = self._measure_light(bgr, coarse, self._calibration, stamp_ns)
         calibration = self._calibration
         lut = self._lut
 
@@ -264,8 +265,16 @@ class BlobTracker:
         elif self._calibrated_ns is None:
             self._light_next = True
             return calibration
-        elif not self._light_next and self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
+        elif self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
             return calibration
+        return self._measure_light(bgr, coarse, calibration, stamp_ns)
+
+    def _measure_light(self, bgr: np.ndarray, coarse: _CoarseImages, calibration: SurfaceCalibration | None,
+                       stamp_ns: int) -> SurfaceCalibration | None:
+        """The light at the reference points through ``calibration``; the markers found again if it is not the light
+        they were found in."""
+        illuminant = self._illuminant
+        assert illuminant is not None
         self._light_next = False
         before = illuminant.gains
         if calibration is None or not illuminant.update(bgr, calibration):
