@@ -184,6 +184,7 @@ class BlobTracker:
         self._calibration: SurfaceCalibration | None = None
         self._calibrated_ns: int | None = None
         self._lit_ns: int | None = None
+        self._light_next = False
         self._last_stamp_ns: int | None = None
 
     @property
@@ -216,6 +217,8 @@ class BlobTracker:
         if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
             self._calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._calibrated_ns = stamp_ns
+        elif self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
+            self._calibration = self._measure_light(bgr, coarse, self._calibration, stamp_ns)
         calibration = self._calibration
         lut = self._lut
 
@@ -283,7 +286,9 @@ class BlobTracker:
         The markers are looked for in the last light measured (light drifts slowly), and if they
         are not there (the first image, a lamp switched on) in the boxes any light leaves them in.
         Found in a light other than the one then measured, they are found again in it: a marker's
-        box cuts its blob's dim edge as an object's does.
+        box cuts its blob's dim edge as an object's does. Found at first sight in their own boxes,
+        the light is near the set-up's, which the objects are searched in; it is measured with the
+        next image, so that a first sight costs what it did without reference colours.
         """
         lut = self._lut
         calibration = self._calibrator.update(bgr, lambda: coarse(lut), lut=lut)
@@ -293,8 +298,20 @@ class BlobTracker:
         if calibration is None:
             assert self._first_sight is not None
             calibration = self._first_sight.update(bgr, lambda: coarse(None))
+        elif self._calibrated_ns is None:
+            self._light_next = True
+            return calibration
         elif self._lit_ns is not None and stamp_ns - self._lit_ns < LIGHT_PERIOD_S * 1e9:
             return calibration
+        return self._measure_light(bgr, coarse, calibration, stamp_ns)
+
+    def _measure_light(self, bgr: np.ndarray, coarse: _CoarseImages, calibration: SurfaceCalibration | None,
+                       stamp_ns: int) -> SurfaceCalibration | None:
+        """The light at the reference points through ``calibration``; the markers found again if it is not the light
+        they were found in."""
+        illuminant = self._illuminant
+        assert illuminant is not None
+        self._light_next = False
         before = illuminant.gains
         if calibration is None or not illuminant.update(bgr, calibration):
             return calibration
