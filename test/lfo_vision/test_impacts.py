@@ -20,8 +20,10 @@ from .conftest import CAMERA, LAYOUT, shipped_tracker_params
 BOX = dataclasses.replace(LAYOUT, walls=tuple(w for w in LAYOUT.walls if min(w.x_max - w.x_min, w.y_max - w.y_min) < 0.02
                                               and max(w.x_max - w.x_min, w.y_max - w.y_min) > 0.2), holes=())
 TILTS = ((0.0, 0.05), (0.05, 0.0), (0.0, -0.05), (-0.05, 0.0), (0.03, 0.04), (-0.04, -0.03))
-"""Held 0.75 s each: the marble runs into a wall, bounces, and runs into the next."""
-FRAMES = 600
+"""Aimed at for 0.75 s each: the marble runs into a wall, bounces, and runs into the next."""
+TILT_STEP = 0.5 / 60
+"""Per frame, at the maze driver's max_rate (0.5 rad/s)."""
+FRAMES = 720
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,14 +35,20 @@ class Errors:
 
 
 def _errors(restitution: float, **tracker: float) -> Errors:
+    """The tracker's errors on the shaded marble, rendered as the simulator does, against the physics' truth."""
     physics = MarblePhysics(BOX, MarbleParams(restitution=restitution))
     physics.place(0.0, 0.0)
     renderer = MazeRenderer(BOX, CAMERA, RenderParams(), np.random.default_rng(0))
-    blob_tracker = BlobTracker(shipped_tracker_params(**tracker), Lens(CAMERA.matrix))
+    # The mapping made from every image: a tilting board's mapping refreshed at 20 Hz is up to a
+    # millimetre stale on straight runs and at impacts alike, which is not what this is about.
+    blob_tracker = BlobTracker(shipped_tracker_params(calibration_period_s=0.0, **tracker), Lens(CAMERA.matrix))
     truth, errors = [], []
+    tilt = (0.0, 0.0)
     for i in range(FRAMES):
-        tilt = TILTS[(i // 45) % len(TILTS)]
-        physics.advance(tilt, tilt, 20)
+        before, target = tilt, TILTS[(i // 45) % len(TILTS)]
+        tilt = (before[0] + max(-TILT_STEP, min(TILT_STEP, target[0] - before[0])),
+                before[1] + max(-TILT_STEP, min(TILT_STEP, target[1] - before[1])))
+        physics.advance(before, tilt, 20)
         state = physics.state
         [estimate] = blob_tracker.process(renderer.render(tilt, (state.x, state.y)), round((i + 1) * 1e9 / 60)).states
         truth.append(state)
@@ -57,8 +65,7 @@ def test_after_an_impact_the_estimate_is_as_good_as_on_a_straight_run_and_the_ve
     errors = _errors(restitution)
     assert len(errors.after) >= 10
     worst_straight = max(p for p, _ in errors.straight)
-    # The measurement's own error at an impact frame is no smaller than elsewhere: within 10 % of the straight runs' worst.
-    assert max(p for impact in errors.after for p, _ in impact[:2]) <= worst_straight * 1.1
+    assert max(p for impact in errors.after for p, _ in impact[:2]) <= worst_straight * 1.05  # measured 0.96-1.00
     assert max(impact[1][1] for impact in errors.after) <= 0.05  # the second frame after each impact
 
 

@@ -16,16 +16,16 @@ both axes and ``g`` the ``impact_gate``:
   velocity between them and the spread two measurements give it; if those two straddle the impact,
   the next measurement contradicts that velocity in turn and restarts it from two taken after it.
   A false alarm costs one velocity from two measurements, not a wrong one.
-- ``g / 3 < d <= g``: possibly an impact just before the frame (a small innovation then) or a
+- ``g / 6 < d <= g``: possibly an impact just before the frame (a small innovation then) or a
   manoeuvre the model does not cover. The predicted spread is widened until the measurement lies
-  at ``g / 3``, so the filter follows it instead of lagging behind it for frames. Constant motion
-  seldom gets there: the modelled accelerations make the predicted spread about three times the
-  innovations a steady run has.
+  at ``g / 6``, so the filter follows it instead of lagging behind it for frames. Constant motion
+  seldom gets there: the modelled accelerations make the predicted spread several times the
+  innovations of a steady run.
 
-Measured on a marble driven into the walls (test/lfo_vision/test_impacts.py: restitution 0.3 and
-0.6, 32 impacts of 0.05-0.5 m/s): without this the two frames after an impact had up to 0.67 mm of
-position error against 0.19 mm on straight runs; with ``g = 3``, 0.20 mm (the measurement's own
-error at those frames), the velocity on the second frame within 0.01 m/s, straight runs unchanged.
+Measured on a marble driven into the walls while the board tilts at the driver's 0.5 rad/s
+(test/lfo_vision/test_impacts.py: restitution 0.3 and 0.6, 0.05-0.5 m/s): without this the two
+frames after an impact had up to 0.63 mm of position error against 0.17 mm on straight runs, and
+0.02-0.03 m/s of velocity error; with ``g = 3``, 0.16 mm and 0.008 m/s, straight runs unchanged.
 A gate of 0 turns both off.
 """
 
@@ -55,7 +55,7 @@ class ConstantVelocityFilter:
         self._r = measurement_noise**2
         self._v0 = initial_velocity_std**2
         self._gate2 = impact_gate**2 if impact_gate > 0 else math.inf
-        self._widen2 = self._gate2 / 9
+        self._widen2 = self._gate2 / 36
         self._axes: list[_Axis] | None = None
         self._last: tuple[float, float, float] = (0.0, 0.0, 0.0)
         """The last measurement (x, y) and the time (s) from the one before it."""
