@@ -154,6 +154,9 @@ def test_a_simulated_cell_may_resume_its_mode_after_a_dropped_link(processes: Pr
     client = probe.node.create_client(SetBool, '/maze_sim/set_link_connected')
     assert client.wait_for_service(timeout_sec=60)
     cell.wait_for_output('levelling the board', timeout=60)
+    # A link dropped before the board first answered is a board not there yet, not a link lost (on a busy
+    # machine the first status frame may come after levelling was asked for).
+    cell.wait_for_output('motor board answering', timeout=60)
     for connected in (False, True):
         future = client.call_async(SetBool.Request(data=connected))
         assert probe.spin_until(future.done, 5) and future.result().success
