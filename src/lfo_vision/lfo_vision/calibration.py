@@ -60,7 +60,7 @@ import numpy as np
 from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
-__all__ = ['DiscImage', 'SurfaceCalibration', 'SurfaceCalibrator']
+__all__ = ['DiscImage', 'MarkerWatch', 'SurfaceCalibration', 'SurfaceCalibrator']
 
 
 
@@ -181,6 +181,57 @@ class SurfaceCalibration:
         u, v, w = self.forward_at(height) @ np.array([x, y, 1.0])
         return float(u / w), float(v / w)
 
+    def carried_on(self, earlier: SurfaceCalibration, fraction: float) -> SurfaceCalibration:
+        """This mapping moved on by ``fraction`` of its change since ``earlier``."""
+        return _CarriedOn(earlier, self, fraction)
+
+
+class _CarriedOn(SurfaceCalibration):
+    """A mapping moved on linearly, entry by entry, from two others: ``last`` + ``fraction`` (``last`` - ``earlier``).
+
+    Each height's mapping and inverse is the same combination of theirs, already made (two 3x3
+    sums, where a mapping of its own costs an inverse and the plane's normal: tens of microseconds
+    in numpy, per image). Their homographies all have H[2, 2] = 1, so entries of the same scale
+    are combined; over the hundredths of a radian a board turns between two refreshes a mapping's
+    entries change linearly but for the square of that angle (parts in ten thousand), which is also
+    about how far the moved-on inverse is from the moved-on mapping's inverse.
+    """
+
+    def __init__(self, earlier: SurfaceCalibration, last: SurfaceCalibration, fraction: float) -> None:
+        super().__init__(last.homography + fraction * (last.homography - earlier.homography), *last._camera,
+                         last.markers_seen)
+        self._from = earlier, last, fraction
+
+    def forward_at(self, height: float) -> np.ndarray:
+        return self._moved_on(self._forward, 'forward_at', height)
+
+    def inverse_at(self, height: float) -> np.ndarray:
+        return self._moved_on(self._inverse, 'inverse_at', height)
+
+    def _moved_on(self, made: dict[float, np.ndarray], which: str, height: float) -> np.ndarray:
+        mapping = made.get(height)
+        if mapping is None:
+            earlier, last, fraction = self._from
+            after = getattr(last, which)(height)
+            mapping = made[height] = after + fraction * (after - getattr(earlier, which)(height))
+        return mapping
+
+
+class MarkerWatch(NamedTuple):
+    """The marker that moved most between two refreshes, watched until the next (:meth:`SurfaceCalibrator.motion_seen`)."""
+
+    marker: int
+    start: tuple[float, float]
+    """Where the last refresh has the marker's centre (ideal pinhole px)."""
+    change: tuple[float, float]
+    """How far it moved since the refresh before (px)."""
+    disc: DiscImage | None
+    """Its disc's image at the last refresh, if its radius is known: what its blob is judged and corrected by."""
+
+
+MIN_WATCHED_PX = 0.1
+"""A change of the mapping that moves no marker this far is not watched: it is the markers' noise, not motion."""
+
 
 class SurfaceCalibrator:
     """Finds the markers in each image it is given and keeps the current calibration."""
@@ -246,6 +297,33 @@ class SurfaceCalibrator:
         else:
             self.calibration = None
         return self.calibration
+
+    def watch(self, earlier: SurfaceCalibration, last: SurfaceCalibration) -> MarkerWatch | None:
+        """The marker to watch after ``last``: the one that moved most since ``earlier``; None if none moved."""
+        moves = last.project(self._points) - earlier.project(self._points)
+        marker = int(np.argmax(np.einsum('ij,ij->i', moves, moves)))
+        du, dv = moves[marker].tolist()
+        if du * du + dv * dv < MIN_WATCHED_PX * MIN_WATCHED_PX:
+            return None
+        x, y, height = self._point_list[marker]
+        return MarkerWatch(marker, last.surface_to_image(x, y, height=height), (du, dv),
+                           self._disc(last, marker) if self._radius > 0 else None)
+
+    def motion_seen(self, bgr: np.ndarray, watch: MarkerWatch, expected: float) -> float | None:
+        """How many of the watched change the marker has moved on by in ``bgr`` since the last refresh, along it.
+
+        Looked for where ``expected`` of them puts it; None if it is not seen whole there.
+        """
+        (u0, v0), (du, dv) = watch.start, watch.change
+        blob = self._measure(bgr, *self._lens.distort(u0 + expected * du, v0 + expected * dv))
+        if blob is None:
+            return None
+        u, v = blob.u, blob.v
+        if watch.disc is not None:
+            if not self._is_disc(blob, watch.disc):
+                return None
+            u, v = u - watch.disc.shift[0], v - watch.disc.shift[1]
+        return ((u - u0) * du + (v - v0) * dv) / (du * du + dv * dv)
 
     def _whole_discs(self, points: list[tuple[int, Blob]],
                      tracked: SurfaceCalibration | None) -> tuple[list[tuple[int, Blob]], SurfaceCalibration | None]:

@@ -1,7 +1,7 @@
 """Colour-blob tracking: camera images in, object positions and velocities on the surface out.
 
 Per image: refresh the surface calibration from the markers (every ``calibration_period_s``; 0: every
-image, for a camera that moves),
+image, for a camera that moves; between refreshes the last one moved on as the board is seen to turn, below),
 then for each object search a small window around where its filter predicts it, falling back to
 the whole image (found at a quarter of the resolution, measured in full) when it is not there, in
 which case its filter restarts where it is found rather than average two places;
@@ -15,6 +15,33 @@ With reference colours of the surface configured, the light is measured at each 
 refresh and taken out of every window before its colour test (:mod:`lfo_vision.lighting`), so the
 colour boxes, written for the light of the set-up, hold as the room's light dims, brightens,
 takes a cast or drifts.
+
+Calibrating every image makes tracking cost 0.37-0.41 ms an image against a 0.2 ms goal (four marker
+windows, their checks, the fit), so the maze's mapping is refreshed every third image; but its board
+turns, and at the driver's 0.5 rad/s a mapping two images old puts the marble up to 1.2 mm off
+(0.76-1.18 mm worst on straight runs against 0.16 mm calibrating every image). Carrying the last two
+refreshes' rate on in time is right while the board keeps turning and wrong when it starts or stops,
+which is most of the time: the driver's moves last a tenth of a second, two refreshes. It overshoots a
+stop by as much as the stale mapping lagged (worst 0.78 mm, 0.35-0.40 mm on the frames after impacts
+where the stale mapping had 0.16, and on a demonstrated game's small, jerky tilts a worse 99th
+percentile, 0.24 mm against 0.20). So how far the board went is measured in each image, not assumed: the
+marker the last two refreshes moved most is looked for in it (one window, 0.04 ms, as the object's own
+are), and the mapping is moved on by as much of the last two refreshes' change as that marker has moved
+along it since the last one: none if it has not (the board stopped, or turns back: the last refresh, as
+before), at most twice that change (``MAX_CARRIED``: a move that began within the last interval showed
+only part of its rate there, and a marker mistaken for another cannot throw the mapping further). The
+homography is moved on entry by entry rather than through the surface's pose: over the hundredths of a
+radian between refreshes it is linear in the pose but for the square of that angle (parts in ten
+thousand), and a pose would cost a decomposition per refresh and a fit that is no longer the markers'
+own. A board that did not move between two refreshes (the markers' noise moves none by a tenth of a
+pixel between them, at twice the simulated sensor's noise either) is not watched: its mapping is the
+last refresh's, exactly as before, and a camera calibrated every image (the hockey cell's) never is. The
+mapping's motion is measured in the image it serves, so an estimate is still made from its own image
+alone. Measured on the marble run into the walls while the tilt ramps at 0.5 rad/s (test_mapping): worst
+on straight runs 0.20 mm (every image 0.16), RMS 0.08 mm (0.075-0.078; the stale mapping 0.105-0.12),
+0.14-0.16 mm on the three frames after each stop (0.14-0.15), 0.16-0.17 mm on the two after each impact
+(0.16); on a demonstrated game worst 0.33 mm (0.22; stale 0.39), 99th percentile 0.19 mm (0.17; 0.20).
+Tracking at the shipped refresh costs 0.15 ms (0.11 with the stale mapping).
 
 Nothing here is marble-specific: objects, colours and the surface's markers are configuration,
 so the air hockey table's puck and paddles are tracked by the same code.
@@ -31,7 +58,7 @@ import numpy as np
 from lfo_msgs_py.frames import BOARD
 from lfo_msgs_py.values import ObjectState
 from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
-from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
+from lfo_vision.calibration import MarkerWatch, SurfaceCalibration, SurfaceCalibrator
 from lfo_vision.kalman import ConstantVelocityFilter
 from lfo_vision.lens import Lens
 from lfo_vision.lighting import Illuminant, relaxed
@@ -133,6 +160,9 @@ class TrackingResult:
 RELIGHT = 0.1
 """A change of a channel's gain by more than this since the markers were found is light they were not found
 in (the first image, a lamp switched on): they are found again, in the light measured."""
+MAX_CARRIED = 2.0
+"""The most the mapping is moved on between refreshes, in changes between the last two: a move at a
+steady rate that began one image before a refresh every third image has moved twice as far two images on."""
 LIGHT_PERIOD_S = 0.05
 """The light is measured at most this often: it changes over seconds, and a camera that moves is
 recalibrated at every image."""
@@ -182,14 +212,20 @@ class BlobTracker:
             for o in params.objects
         ]
         self._calibration: SurfaceCalibration | None = None
+        """The last refresh's mapping."""
         self._calibrated_ns: int | None = None
+        self._motion: tuple[SurfaceCalibration, MarkerWatch, int] | None = None
+        """The refresh before the last, the marker that moved most between them and the ns between them, while the
+        surface moves."""
+        self._frame_calibration: SurfaceCalibration | None = None
         self._lit_ns: int | None = None
         self._light_next = False
         self._last_stamp_ns: int | None = None
 
     @property
     def calibration(self) -> SurfaceCalibration | None:
-        return self._calibration
+        """The mapping the last image was tracked with: its refresh's, or the last one moved on as that image shows."""
+        return self._frame_calibration
 
     @property
     def illuminant(self) -> Illuminant | None:
@@ -215,11 +251,17 @@ class BlobTracker:
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
         if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
-            self._calibration = self._calibrate(bgr, coarse, stamp_ns)
-            self._calibrated_ns = stamp_ns
-        elif self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
-            self._calibration = self._measure_light(bgr, coarse, self._calibration, stamp_ns)
-        calibration = self._calibration
+            calibration = self._calibrate(bgr, coarse, stamp_ns)
+            self._motion = self._watch(calibration, stamp_ns, period_ns)
+            self._calibration, self._calibrated_ns = calibration, stamp_ns
+        else:
+            calibration = self._moved_on(bgr, stamp_ns)
+            if self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
+                relit = self._measure_light(bgr, coarse, calibration, stamp_ns)
+                if relit is not calibration:  # the markers found again in this image: the motion before is not its
+                    self._calibration = calibration = relit
+                    self._motion = None
+        self._frame_calibration = calibration
         lut = self._lut
 
         states, lost, found, full_searches = [], [], [], 0
@@ -279,6 +321,32 @@ class BlobTracker:
         sizes = ', '.join(str(a) for a in areas[:5]) + (', ...' if len(areas) > 5 else '')
         return (f'{owner} colour range ({box}) matches {len(areas)} blob(s) of about {sizes} px, where {needed} '
                 f'of {low:.0f}-{high:.0f} px, round, were expected')
+
+    def _watch(self, calibration: SurfaceCalibration | None, stamp_ns: int,
+               period_ns: float) -> tuple[SurfaceCalibration, MarkerWatch, int] | None:
+        """The last refresh and the marker to watch until the next one, if the mapping moved between it and ``calibration``.
+
+        Not between refreshes further apart than one and a half periods (one failed), nor between
+        mappings from different numbers of markers (they differ by their errors, not by motion).
+        """
+        last, last_ns = self._calibration, self._calibrated_ns
+        if calibration is None or last is None or last_ns is None or not 0 < stamp_ns - last_ns <= 1.5 * period_ns:
+            return None
+        if last.markers_seen != calibration.markers_seen:
+            return None
+        watch = self._calibrator.watch(last, calibration)
+        return None if watch is None else (last, watch, stamp_ns - last_ns)
+
+    def _moved_on(self, bgr: np.ndarray, stamp_ns: int) -> SurfaceCalibration | None:
+        """The last refresh's mapping, moved on as far as the watched marker shows it has since, at most ``MAX_CARRIED``."""
+        calibration, motion, calibrated_ns = self._calibration, self._motion, self._calibrated_ns
+        if calibration is None or motion is None or calibrated_ns is None:
+            return calibration
+        earlier, watch, span_ns = motion
+        made = self._calibrator.motion_seen(bgr, watch, (stamp_ns - calibrated_ns) / span_ns)
+        if made is None or not made > 0:
+            return calibration
+        return calibration.carried_on(earlier, min(made, MAX_CARRIED))
 
     def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages, stamp_ns: int) -> SurfaceCalibration | None:
         """The surface's mapping from the markers and, through it, the light at the reference points.
