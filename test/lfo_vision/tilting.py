@@ -35,9 +35,9 @@ class Errors:
 
 
 def run_into_walls(restitution: float, *, tilts: tuple[tuple[float, float], ...] = TILTS, start: tuple[float, float] = (0.0, 0.0),
-                   frames: int = FRAMES, **tracker: float) -> Errors:
+                   frames: int = FRAMES, skip: int = 0, **tracker: float) -> Errors:
     """The tracker's errors on the shaded marble, rendered as the simulator does, the board from ``start`` aimed at each
-    tilt in ``tilts`` in turn."""
+    tilt in ``tilts`` in turn; the first ``skip`` images not tracked, which moves the refreshes by as many images."""
     physics = MarblePhysics(BOX, MarbleParams(restitution=restitution))
     physics.place(0.0, 0.0)
     renderer = MazeRenderer(BOX, CAMERA, RenderParams(), np.random.default_rng(0))
@@ -50,9 +50,12 @@ def run_into_walls(restitution: float, *, tilts: tuple[tuple[float, float], ...]
                 before[1] + max(-TILT_STEP, min(TILT_STEP, target[1] - before[1])))
         physics.advance(before, tilt, 20)
         state = physics.state
-        [estimate] = blob_tracker.process(renderer.render(tilt, (state.x, state.y)), round((i + 1) * 1e9 / 60)).states
         truth.append(state)
         turning.append(tilt != before)
+        if i < skip:
+            errors.append((math.nan, math.nan))
+            continue
+        [estimate] = blob_tracker.process(renderer.render(tilt, (state.x, state.y)), round((i + 1) * 1e9 / 60)).states
         errors.append((math.hypot(estimate.x - state.x, estimate.y - state.y),
                        math.hypot(estimate.vx - state.vx, estimate.vy - state.vy)))
     impacts = [i for i in range(1, frames) if math.hypot(truth[i].vx - truth[i - 1].vx, truth[i].vy - truth[i - 1].vy) > 0.05]

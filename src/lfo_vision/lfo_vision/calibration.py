@@ -224,7 +224,7 @@ class MarkerWatch(NamedTuple):
     start: tuple[float, float]
     """Where the last refresh has the marker's centre (ideal pinhole px)."""
     change: tuple[float, float]
-    """How far it moved since the refresh before (px)."""
+    """How far it moved since the refresh before (px); (0, 0) for a marker watched for a still surface starting to move."""
     disc: DiscImage | None
     """Its disc's image at the last refresh, if its radius is known: what its blob is judged and corrected by."""
 
@@ -309,21 +309,48 @@ class SurfaceCalibrator:
         return MarkerWatch(marker, last.surface_to_image(x, y, height=height), (du, dv),
                            self._disc(last, marker) if self._radius > 0 else None)
 
+    def still(self, last: SurfaceCalibration) -> tuple[MarkerWatch, ...]:
+        """Two neighbouring markers to watch after ``last`` for the surface starting to move (:meth:`moved_px`).
+
+        A tilt about an axis through one marker leaves it where it was, and one through two opposite
+        corners both of them; it moves the nearest other.
+        """
+        x0, y0, _ = self._point_list[0]
+        nearest = min(range(1, len(self._point_list)),
+                      key=lambda i: math.hypot(self._point_list[i][0] - x0, self._point_list[i][1] - y0))
+        watches = []
+        for marker in (0, nearest):
+            x, y, height = self._point_list[marker]
+            watches.append(MarkerWatch(marker, last.surface_to_image(x, y, height=height), (0.0, 0.0),
+                                       self._disc(last, marker) if self._radius > 0 else None))
+        return tuple(watches)
+
+    def moved_px(self, bgr: np.ndarray, watch: MarkerWatch) -> float:
+        """How far the watched marker's centre is in ``bgr`` from where the last refresh has it (px); 0 if not seen whole."""
+        seen = self._centre(bgr, watch, *watch.start)
+        return 0.0 if seen is None else math.hypot(seen[0] - watch.start[0], seen[1] - watch.start[1])
+
+    def _centre(self, bgr: np.ndarray, watch: MarkerWatch, u: float, v: float) -> tuple[float, float] | None:
+        """The watched marker's centre in ``bgr``, looked for around (u, v); None if it is not seen whole."""
+        blob = self._measure(bgr, *self._lens.distort(u, v))
+        if blob is None:
+            return None
+        if watch.disc is None:
+            return blob.u, blob.v
+        if not self._is_disc(blob, watch.disc):
+            return None
+        return blob.u - watch.disc.shift[0], blob.v - watch.disc.shift[1]
+
     def motion_seen(self, bgr: np.ndarray, watch: MarkerWatch, expected: float) -> float | None:
         """How many of the watched change the marker has moved on by in ``bgr`` since the last refresh, along it.
 
         Looked for where ``expected`` of them puts it; None if it is not seen whole there.
         """
         (u0, v0), (du, dv) = watch.start, watch.change
-        blob = self._measure(bgr, *self._lens.distort(u0 + expected * du, v0 + expected * dv))
-        if blob is None:
+        seen = self._centre(bgr, watch, u0 + expected * du, v0 + expected * dv)
+        if seen is None:
             return None
-        u, v = blob.u, blob.v
-        if watch.disc is not None:
-            if not self._is_disc(blob, watch.disc):
-                return None
-            u, v = u - watch.disc.shift[0], v - watch.disc.shift[1]
-        return ((u - u0) * du + (v - v0) * dv) / (du * du + dv * dv)
+        return ((seen[0] - u0) * du + (seen[1] - v0) * dv) / (du * du + dv * dv)
 
     def _whole_discs(self, points: list[tuple[int, Blob]],
                      tracked: SurfaceCalibration | None) -> tuple[list[tuple[int, Blob]], SurfaceCalibration | None]:

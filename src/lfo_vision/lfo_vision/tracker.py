@@ -19,29 +19,35 @@ takes a cast or drifts.
 Calibrating every image makes tracking cost 0.37-0.41 ms an image against a 0.2 ms goal (four marker
 windows, their checks, the fit), so the maze's mapping is refreshed every third image; but its board
 turns, and at the driver's 0.5 rad/s a mapping two images old puts the marble up to 1.2 mm off
-(0.76-1.18 mm worst on straight runs against 0.16 mm calibrating every image). Carrying the last two
+(0.72-1.20 mm worst on straight runs against 0.16 mm calibrating every image). Carrying the last two
 refreshes' rate on in time is right while the board keeps turning and wrong when it starts or stops,
-which is most of the time: the driver's moves last a tenth of a second, two refreshes. It overshoots a
-stop by as much as the stale mapping lagged (worst 0.78 mm, 0.35-0.40 mm on the frames after impacts
-where the stale mapping had 0.16, and on a demonstrated game's small, jerky tilts a worse 99th
-percentile, 0.24 mm against 0.20). So how far the board went is measured in each image, not assumed: the
-marker the last two refreshes moved most is looked for in it (one window, 0.04 ms, as the object's own
-are), and the mapping is moved on by as much of the last two refreshes' change as that marker has moved
-along it since the last one: none if it has not (the board stopped, or turns back: the last refresh, as
-before), at most twice that change (``MAX_CARRIED``: a move that began within the last interval showed
-only part of its rate there, and a marker mistaken for another cannot throw the mapping further). The
-homography is moved on entry by entry rather than through the surface's pose: over the hundredths of a
-radian between refreshes it is linear in the pose but for the square of that angle (parts in ten
-thousand), and a pose would cost a decomposition per refresh and a fit that is no longer the markers'
-own. A board that did not move between two refreshes (the markers' noise moves none by a tenth of a
-pixel between them, at twice the simulated sensor's noise either) is not watched: its mapping is the
-last refresh's, exactly as before, and a camera calibrated every image (the hockey cell's) never is. The
-mapping's motion is measured in the image it serves, so an estimate is still made from its own image
-alone. Measured on the marble run into the walls while the tilt ramps at 0.5 rad/s (test_mapping): worst
-on straight runs 0.20 mm (every image 0.16), RMS 0.08 mm (0.075-0.078; the stale mapping 0.105-0.12),
-0.14-0.16 mm on the three frames after each stop (0.14-0.15), 0.16-0.17 mm on the two after each impact
-(0.16); on a demonstrated game worst 0.33 mm (0.22; stale 0.39), 99th percentile 0.19 mm (0.17; 0.20).
-Tracking at the shipped refresh costs 0.15 ms (0.11 with the stale mapping).
+which is most of the time: the driver's moves last a tenth of a second, two refreshes. It lags a start
+as the stale mapping does and overshoots a stop by as much (worst 0.78 mm, 0.35-0.40 mm on the frames
+after impacts where the stale mapping had 0.16, and on a demonstrated game's small, jerky tilts a worse
+99th percentile, 0.24 mm against 0.20). So how far the board went is measured in each image, not
+assumed, in one marker window (0.04 ms, as an object's own): while the last two refreshes differ, the
+marker they moved most is looked for, and the mapping is moved on by as much of their change as that
+marker has moved along it since the last one: none if it has not (the board stopped, or turns back: the
+last refresh, as before), at most twice that change (``MAX_CARRIED``: a move that began within the last
+interval showed only part of its rate there, and a marker mistaken for another cannot throw the mapping
+further). While they agree (a still board: the markers' noise moves none by a tenth of a pixel between
+refreshes, at twice the simulated sensor's noise either), one of two neighbouring markers in turn is
+looked for where they have it, and if it has moved by a quarter of a pixel (``STARTED_PX``) the board
+has started to turn and the mapping is refreshed at once, which gives the direction the next images are
+moved on along; without that, a start just after a refresh went unseen for two images (1.17 mm worst,
+where the refreshes fall one or two images later in the same run). A still board's mapping is the last
+refresh's, exactly as before, and a camera calibrated every image (the hockey cell's) never watches a
+marker. The homography is moved on entry by entry rather than through the surface's pose: over the
+hundredths of a radian between refreshes it is linear in the pose but for the square of that angle
+(parts in ten thousand), and a pose would cost a decomposition per refresh and a fit that is no longer
+the markers' own. How far the mapping moved is measured in the image it serves, so an estimate is still
+made from its own image alone. Measured on the marble run into the walls while the tilt ramps at 0.5
+rad/s (test_mapping), with the refreshes at each of their three phases: worst on straight runs 0.19-0.20
+mm (every image 0.16), RMS 0.08 mm (0.075-0.078; the stale mapping 0.105-0.12), 0.14-0.15 mm on the
+three frames after each stop (0.14-0.15), 0.16 mm on the two after each impact (0.16); on a demonstrated
+game worst 0.37 mm (0.22; stale 0.39), RMS 0.086 mm (0.082; 0.088), 99th percentile 0.18 mm (0.17;
+0.20), with 4 refreshes of 504 made early. Tracking at the shipped refresh costs 0.155-0.165 ms
+(0.10-0.11 with the stale mapping).
 
 Nothing here is marble-specific: objects, colours and the surface's markers are configuration,
 so the air hockey table's puck and paddles are tracked by the same code.
@@ -160,6 +166,9 @@ class TrackingResult:
 RELIGHT = 0.1
 """A change of a channel's gain by more than this since the markers were found is light they were not found
 in (the first image, a lamp switched on): they are found again, in the light measured."""
+STARTED_PX = 0.25
+"""px: a watched marker of a board still at the last two refreshes this far from where they have it: the board has
+started to turn (the markers' noise between images is under a tenth of a pixel)."""
 MAX_CARRIED = 2.0
 """The most the mapping is moved on between refreshes, in changes between the last two: a move at a
 steady rate that began one image before a refresh every third image has moved twice as far two images on."""
@@ -218,6 +227,9 @@ class BlobTracker:
         """The refresh before the last, the marker that moved most between them and the ns between them, while the
         surface moves."""
         self._frame_calibration: SurfaceCalibration | None = None
+        self._still: tuple[MarkerWatch, ...] = ()
+        """Markers watched for the surface starting to move, while it was still at the last two refreshes."""
+        self._since_refresh = 0
         self._lit_ns: int | None = None
         self._light_next = False
         self._last_stamp_ns: int | None = None
@@ -250,10 +262,14 @@ class BlobTracker:
 
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
-        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None:
+        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None \
+                or self._started(bgr):
             calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._motion = self._watch(calibration, stamp_ns, period_ns)
+            self._still = () if self._motion is not None or calibration is None or period_ns <= 0 else \
+                self._calibrator.still(calibration)
             self._calibration, self._calibrated_ns = calibration, stamp_ns
+            self._since_refresh = 0
         else:
             calibration = self._moved_on(bgr, stamp_ns)
             if self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
@@ -336,6 +352,13 @@ class BlobTracker:
             return None
         watch = self._calibrator.watch(last, calibration)
         return None if watch is None else (last, watch, stamp_ns - last_ns)
+
+    def _started(self, bgr: np.ndarray) -> bool:
+        """Whether the surface, still at the last two refreshes, has started to move in ``bgr``: a watched marker moved."""
+        if not self._still:
+            return False
+        self._since_refresh += 1
+        return self._calibrator.moved_px(bgr, self._still[self._since_refresh % len(self._still)]) > STARTED_PX
 
     def _moved_on(self, bgr: np.ndarray, stamp_ns: int) -> SurfaceCalibration | None:
         """The last refresh's mapping, moved on as far as the watched marker shows it has since, at most ``MAX_CARRIED``."""
