@@ -15,7 +15,7 @@ from .tilting import run_into_walls
 def _as_before(monkeypatch: pytest.MonkeyPatch) -> None:
     """The tracker with no marker watched between refreshes: their mapping until the next, started or not."""
     monkeypatch.setattr(calibration, 'MIN_WATCHED_PX', math.inf)
-    monkeypatch.setattr(tracker, 'STARTED_PX', math.inf)
+    monkeypatch.setattr(tracker, 'OFF_PX', math.inf)
 
 
 def _positions(errors: list[tuple[float, float]]) -> list[float]:
@@ -28,7 +28,7 @@ def test_while_the_board_turns_at_the_drivers_rate_the_shipped_refresh_tracks_as
     straight = _positions(errors.straight)
     assert max(straight) <= 0.0003  # measured 0.20 mm at each phase (0.16 calibrating every image)
     assert rms(straight) <= 0.0001  # 0.079 mm (0.075)
-    # As the board stops turning the mapping is moved on no further than it went: 0.15 mm (0.15), where
+    # As the board stops turning the mapping is moved on no further than it went: 0.16 mm (0.15), where
     # the last two refreshes' rate carried on in time overshoots by up to 0.7 mm.
     assert max(_positions(errors.stopped)) <= 0.0003
     assert max(p for impact in errors.after for p, _ in impact[:2]) <= 0.0003  # 0.16 mm (0.16)

@@ -198,9 +198,17 @@ class _CarriedOn(SurfaceCalibration):
     """
 
     def __init__(self, earlier: SurfaceCalibration, last: SurfaceCalibration, fraction: float) -> None:
-        super().__init__(last.homography + fraction * (last.homography - earlier.homography), *last._camera,
-                         last.markers_seen)
+        # Not the base's: its homography, the surface's own, is made only if asked for (an image's
+        # tracking asks for its objects' heights only).
+        self.markers_seen = last.markers_seen
+        self._camera = last._camera
+        self._forward: dict[float, np.ndarray] = {}
+        self._inverse: dict[float, np.ndarray] = {}
         self._from = earlier, last, fraction
+
+    @functools.cached_property
+    def homography(self) -> np.ndarray:  # type: ignore[override]
+        return self.forward_at(0.0)
 
     def forward_at(self, height: float) -> np.ndarray:
         return self._moved_on(self._forward, 'forward_at', height)
@@ -341,8 +349,9 @@ class SurfaceCalibrator:
             return None
         return blob.u - watch.disc.shift[0], blob.v - watch.disc.shift[1]
 
-    def motion_seen(self, bgr: np.ndarray, watch: MarkerWatch, expected: float) -> float | None:
-        """How many of the watched change the marker has moved on by in ``bgr`` since the last refresh, along it.
+    def motion_seen(self, bgr: np.ndarray, watch: MarkerWatch, expected: float) -> tuple[float, float] | None:
+        """How many of the watched change the marker has moved on by in ``bgr`` since the last refresh, along it,
+        and how far (px) it is off that change's line.
 
         Looked for where ``expected`` of them puts it; None if it is not seen whole there.
         """
@@ -350,7 +359,9 @@ class SurfaceCalibrator:
         seen = self._centre(bgr, watch, u0 + expected * du, v0 + expected * dv)
         if seen is None:
             return None
-        return ((seen[0] - u0) * du + (seen[1] - v0) * dv) / (du * du + dv * dv)
+        su, sv = seen[0] - u0, seen[1] - v0
+        squared = du * du + dv * dv
+        return (su * du + sv * dv) / squared, abs(su * dv - sv * du) / math.sqrt(squared)
 
     def _whole_discs(self, points: list[tuple[int, Blob]],
                      tracked: SurfaceCalibration | None) -> tuple[list[tuple[int, Blob]], SurfaceCalibration | None]:

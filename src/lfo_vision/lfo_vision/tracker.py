@@ -27,27 +27,28 @@ after impacts where the stale mapping had 0.16, and on a demonstrated game's sma
 99th percentile, 0.24 mm against 0.20). So how far the board went is measured in each image, not
 assumed, in one marker window (0.04 ms, as an object's own): while the last two refreshes differ, the
 marker they moved most is looked for, and the mapping is moved on by as much of their change as that
-marker has moved along it since the last one: none if it has not (the board stopped, or turns back: the
-last refresh, as before), at most twice that change (``MAX_CARRIED``: a move that began within the last
-interval showed only part of its rate there, and a marker mistaken for another cannot throw the mapping
-further). While they agree (a still board: the markers' noise moves none by a tenth of a pixel between
-refreshes, at twice the simulated sensor's noise either), one of two neighbouring markers in turn is
-looked for where they have it, and if it has moved by a quarter of a pixel (``STARTED_PX``) the board
-has started to turn and the mapping is refreshed at once, which gives the direction the next images are
-moved on along; without that, a start just after a refresh went unseen for two images (1.17 mm worst,
-where the refreshes fall one or two images later in the same run). A still board's mapping is the last
-refresh's, exactly as before, and a camera calibrated every image (the hockey cell's) never watches a
-marker. The homography is moved on entry by entry rather than through the surface's pose: over the
-hundredths of a radian between refreshes it is linear in the pose but for the square of that angle
-(parts in ten thousand), and a pose would cost a decomposition per refresh and a fit that is no longer
-the markers' own. How far the mapping moved is measured in the image it serves, so an estimate is still
-made from its own image alone. Measured on the marble run into the walls while the tilt ramps at 0.5
-rad/s (test_mapping), with the refreshes at each of their three phases: worst on straight runs 0.19-0.20
-mm (every image 0.16), RMS 0.08 mm (0.075-0.078; the stale mapping 0.105-0.12), 0.14-0.15 mm on the
-three frames after each stop (0.14-0.15), 0.16 mm on the two after each impact (0.16); on a demonstrated
-game worst 0.37 mm (0.22; stale 0.39), RMS 0.086 mm (0.082; 0.088), 99th percentile 0.18 mm (0.17;
-0.20), with 4 refreshes of 504 made early. Tracking at the shipped refresh costs 0.155-0.165 ms
-(0.10-0.11 with the stale mapping).
+marker has moved along it since the last one, at most twice that change (``MAX_CARRIED``: a move that
+began within the last interval showed only part of its rate there). While they agree (a still board: the
+markers' noise moves none by a tenth of a pixel between refreshes, at twice the simulated sensor's noise
+either), one of two neighbouring markers in turn is looked for where they have it. Either marker found a
+quarter of a pixel (``OFF_PX``) from where the mapping puts it shows the board moving otherwise than the
+last two refreshes did (starting to turn, turning back, about another axis, faster than twice), and the
+mapping is refreshed from that image at once: moved on along the old change, a demonstrated game's board
+turning about a new axis was 0.69 mm off where the stale mapping was 0.21, and without a refresh at a
+start, a start just after a refresh went unseen for two images (1.17 mm worst in the same run with the
+refreshes one or two images later). A still board's mapping is the last refresh's, exactly as before,
+and a camera calibrated every image (the hockey cell's) never watches a marker. The homography is moved
+on entry by entry rather than through the surface's pose: over the hundredths of a radian between
+refreshes it is linear in the pose but for the square of that angle (parts in ten thousand), and a pose
+would cost a decomposition per refresh and a fit that is no longer the markers' own. How far the mapping
+moved is measured in the image it serves, so an estimate is still made from its own image alone.
+Measured on the marble run into the walls while the tilt ramps at 0.5 rad/s (test_mapping), with the
+refreshes at each of their three phases: worst on straight runs 0.19-0.20 mm (every image 0.16), RMS
+0.08 mm (0.075-0.078; the stale mapping 0.105-0.12), 0.14-0.16 mm on the three frames after each stop
+(0.14-0.15), 0.16-0.17 mm on the two after each impact (0.16); on two demonstrated games worst 0.25 and
+0.39 mm (0.22 and 0.19; stale 0.39 both), RMS 0.085 mm (0.082; 0.088), 99th percentile 0.18-0.19 mm
+(0.16-0.17; 0.20), with 9 refreshes of 509 made early. Tracking at the shipped refresh costs 0.165-0.18
+ms a frame (0.09-0.11 with the stale mapping): the watched window.
 
 Nothing here is marble-specific: objects, colours and the surface's markers are configuration,
 so the air hockey table's puck and paddles are tracked by the same code.
@@ -55,6 +56,7 @@ so the air hockey table's puck and paddles are tracked by the same code.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -166,12 +168,12 @@ class TrackingResult:
 RELIGHT = 0.1
 """A change of a channel's gain by more than this since the markers were found is light they were not found
 in (the first image, a lamp switched on): they are found again, in the light measured."""
-STARTED_PX = 0.25
-"""px: a watched marker of a board still at the last two refreshes this far from where they have it: the board has
-started to turn (the markers' noise between images is under a tenth of a pixel)."""
+OFF_PX = 0.25
+"""px: a watched marker this far from where the mapping between refreshes puts it shows the board moving otherwise
+(the markers' noise between images is under a tenth of a pixel): the mapping is refreshed from that image."""
 MAX_CARRIED = 2.0
-"""The most the mapping is moved on between refreshes, in changes between the last two: a move at a
-steady rate that began one image before a refresh every third image has moved twice as far two images on."""
+"""The most the mapping is moved on between refreshes, in changes between the last two (further: refreshed): a move
+at a steady rate that began one image before a refresh every third image has moved twice as far two images on."""
 LIGHT_PERIOD_S = 0.05
 """The light is measured at most this often: it changes over seconds, and a camera that moves is
 recalibrated at every image."""
@@ -262,8 +264,9 @@ class BlobTracker:
 
         coarse = _CoarseImages(bgr)
         period_ns = self.params.calibration_period_s * 1e9
-        if self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None \
-                or self._started(bgr):
+        due = self._calibrated_ns is None or stamp_ns - self._calibrated_ns >= period_ns or self._calibration is None
+        calibration = None if due else self._between(bgr, stamp_ns)
+        if calibration is None:
             calibration = self._calibrate(bgr, coarse, stamp_ns)
             self._motion = self._watch(calibration, stamp_ns, period_ns)
             self._still = () if self._motion is not None or calibration is None or period_ns <= 0 else \
@@ -271,7 +274,6 @@ class BlobTracker:
             self._calibration, self._calibrated_ns = calibration, stamp_ns
             self._since_refresh = 0
         else:
-            calibration = self._moved_on(bgr, stamp_ns)
             if self._light_next:  # the calibration's phase kept: its refreshes fall on the frames they did
                 relit = self._measure_light(bgr, coarse, calibration, stamp_ns)
                 if relit is not calibration:  # the markers found again in this image: the motion before is not its
@@ -353,23 +355,29 @@ class BlobTracker:
         watch = self._calibrator.watch(last, calibration)
         return None if watch is None else (last, watch, stamp_ns - last_ns)
 
-    def _started(self, bgr: np.ndarray) -> bool:
-        """Whether the surface, still at the last two refreshes, has started to move in ``bgr``: a watched marker moved."""
-        if not self._still:
-            return False
-        self._since_refresh += 1
-        return self._calibrator.moved_px(bgr, self._still[self._since_refresh % len(self._still)]) > STARTED_PX
+    def _between(self, bgr: np.ndarray, stamp_ns: int) -> SurfaceCalibration | None:
+        """The mapping for ``bgr`` between refreshes: the last one, moved on as far as the watched marker shows it went.
 
-    def _moved_on(self, bgr: np.ndarray, stamp_ns: int) -> SurfaceCalibration | None:
-        """The last refresh's mapping, moved on as far as the watched marker shows it has since, at most ``MAX_CARRIED``."""
+        None if the marker shows the board moving otherwise than the last two refreshes did (starting
+        to turn, turning back, about another axis): the mapping is to be refreshed from ``bgr``.
+        """
         calibration, motion, calibrated_ns = self._calibration, self._motion, self._calibrated_ns
-        if calibration is None or motion is None or calibrated_ns is None:
+        assert calibration is not None and calibrated_ns is not None
+        if self._still:
+            self._since_refresh += 1
+            moved = self._calibrator.moved_px(bgr, self._still[self._since_refresh % len(self._still)])
+            return None if moved > OFF_PX else calibration
+        if motion is None:
             return calibration
         earlier, watch, span_ns = motion
-        made = self._calibrator.motion_seen(bgr, watch, (stamp_ns - calibrated_ns) / span_ns)
-        if made is None or not made > 0:
+        seen = self._calibrator.motion_seen(bgr, watch, (stamp_ns - calibrated_ns) / span_ns)
+        if seen is None:
             return calibration
-        return calibration.carried_on(earlier, min(made, MAX_CARRIED))
+        made, across = seen
+        carried = min(max(made, 0.0), MAX_CARRIED)
+        if math.hypot(across, (made - carried) * math.hypot(*watch.change)) > OFF_PX:
+            return None
+        return calibration if carried == 0 else calibration.carried_on(earlier, carried)
 
     def _calibrate(self, bgr: np.ndarray, coarse: _CoarseImages, stamp_ns: int) -> SurfaceCalibration | None:
         """The surface's mapping from the markers and, through it, the light at the reference points.
