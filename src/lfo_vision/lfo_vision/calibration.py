@@ -60,7 +60,7 @@ import numpy as np
 from lfo_vision.blobs import COARSE_SCALE, MAX_ASPECT, Blob, ColourRange, find_blobs, measure
 from lfo_vision.lens import Lens
 
-__all__ = ['DiscImage', 'SurfaceCalibration', 'SurfaceCalibrator']
+__all__ = ['DiscImage', 'MarkerWatch', 'SurfaceCalibration', 'SurfaceCalibrator']
 
 
 
@@ -181,6 +181,65 @@ class SurfaceCalibration:
         u, v, w = self.forward_at(height) @ np.array([x, y, 1.0])
         return float(u / w), float(v / w)
 
+    def carried_on(self, earlier: SurfaceCalibration, fraction: float) -> SurfaceCalibration:
+        """This mapping moved on by ``fraction`` of its change since ``earlier``."""
+        return _CarriedOn(earlier, self, fraction)
+
+
+class _CarriedOn(SurfaceCalibration):
+    """A mapping moved on linearly, entry by entry, from two others: ``last`` + ``fraction`` (``last`` - ``earlier``).
+
+    Each height's mapping and inverse is the same combination of theirs, already made (two 3x3
+    sums, where a mapping of its own costs an inverse and the plane's normal: tens of microseconds
+    in numpy, per image). Their homographies all have H[2, 2] = 1, so entries of the same scale
+    are combined; over the hundredths of a radian a board turns between two refreshes a mapping's
+    entries change linearly but for the square of that angle (parts in ten thousand), which is also
+    about how far the moved-on inverse is from the moved-on mapping's inverse.
+    """
+
+    def __init__(self, earlier: SurfaceCalibration, last: SurfaceCalibration, fraction: float) -> None:
+        # Not the base's: its homography, the surface's own, is made only if asked for (an image's
+        # tracking asks for its objects' heights only).
+        self.markers_seen = last.markers_seen
+        self._camera = last._camera
+        self._forward: dict[float, np.ndarray] = {}
+        self._inverse: dict[float, np.ndarray] = {}
+        self._from = earlier, last, fraction
+
+    @functools.cached_property
+    def homography(self) -> np.ndarray:  # type: ignore[override]
+        return self.forward_at(0.0)
+
+    def forward_at(self, height: float) -> np.ndarray:
+        return self._moved_on(self._forward, 'forward_at', height)
+
+    def inverse_at(self, height: float) -> np.ndarray:
+        return self._moved_on(self._inverse, 'inverse_at', height)
+
+    def _moved_on(self, made: dict[float, np.ndarray], which: str, height: float) -> np.ndarray:
+        mapping = made.get(height)
+        if mapping is None:
+            earlier, last, fraction = self._from
+            after = getattr(last, which)(height)
+            mapping = made[height] = after + fraction * (after - getattr(earlier, which)(height))
+        return mapping
+
+
+class MarkerWatch(NamedTuple):
+    """The marker that moved most between two refreshes, watched until the next (:meth:`SurfaceCalibrator.motion_seen`)."""
+
+    marker: int
+    start: tuple[float, float]
+    """Where the last refresh has the marker's centre (ideal pinhole px)."""
+    change: tuple[float, float]
+    """How far it moved since the refresh before (px); (0, 0) for a marker watched for a still surface starting to move."""
+    disc: DiscImage | None
+    """Its disc's image at the last refresh, if its radius is known: what its blob is judged and corrected by."""
+
+
+MIN_WATCHED_PX = 0.1
+"""A change of the mapping that moves no marker this far is not watched: it is the markers' noise, not motion."""
+
 
 class SurfaceCalibrator:
     """Finds the markers in each image it is given and keeps the current calibration."""
@@ -246,6 +305,63 @@ class SurfaceCalibrator:
         else:
             self.calibration = None
         return self.calibration
+
+    def watch(self, earlier: SurfaceCalibration, last: SurfaceCalibration) -> MarkerWatch | None:
+        """The marker to watch after ``last``: the one that moved most since ``earlier``; None if none moved."""
+        moves = last.project(self._points) - earlier.project(self._points)
+        marker = int(np.argmax(np.einsum('ij,ij->i', moves, moves)))
+        du, dv = moves[marker].tolist()
+        if du * du + dv * dv < MIN_WATCHED_PX * MIN_WATCHED_PX:
+            return None
+        x, y, height = self._point_list[marker]
+        return MarkerWatch(marker, last.surface_to_image(x, y, height=height), (du, dv),
+                           self._disc(last, marker) if self._radius > 0 else None)
+
+    def still(self, last: SurfaceCalibration) -> tuple[MarkerWatch, ...]:
+        """Two neighbouring markers to watch after ``last`` for the surface starting to move (:meth:`moved_px`).
+
+        A tilt about an axis through one marker leaves it where it was, and one through two opposite
+        corners both of them; it moves the nearest other.
+        """
+        x0, y0, _ = self._point_list[0]
+        nearest = min(range(1, len(self._point_list)),
+                      key=lambda i: math.hypot(self._point_list[i][0] - x0, self._point_list[i][1] - y0))
+        watches = []
+        for marker in (0, nearest):
+            x, y, height = self._point_list[marker]
+            watches.append(MarkerWatch(marker, last.surface_to_image(x, y, height=height), (0.0, 0.0),
+                                       self._disc(last, marker) if self._radius > 0 else None))
+        return tuple(watches)
+
+    def moved_px(self, bgr: np.ndarray, watch: MarkerWatch) -> float:
+        """How far the watched marker's centre is in ``bgr`` from where the last refresh has it (px); 0 if not seen whole."""
+        seen = self._centre(bgr, watch, *watch.start)
+        return 0.0 if seen is None else math.hypot(seen[0] - watch.start[0], seen[1] - watch.start[1])
+
+    def _centre(self, bgr: np.ndarray, watch: MarkerWatch, u: float, v: float) -> tuple[float, float] | None:
+        """The watched marker's centre in ``bgr``, looked for around (u, v); None if it is not seen whole."""
+        blob = self._measure(bgr, *self._lens.distort(u, v))
+        if blob is None:
+            return None
+        if watch.disc is None:
+            return blob.u, blob.v
+        if not self._is_disc(blob, watch.disc):
+            return None
+        return blob.u - watch.disc.shift[0], blob.v - watch.disc.shift[1]
+
+    def motion_seen(self, bgr: np.ndarray, watch: MarkerWatch, expected: float) -> tuple[float, float] | None:
+        """How many of the watched change the marker has moved on by in ``bgr`` since the last refresh, along it,
+        and how far (px) it is off that change's line.
+
+        Looked for where ``expected`` of them puts it; None if it is not seen whole there.
+        """
+        (u0, v0), (du, dv) = watch.start, watch.change
+        seen = self._centre(bgr, watch, u0 + expected * du, v0 + expected * dv)
+        if seen is None:
+            return None
+        su, sv = seen[0] - u0, seen[1] - v0
+        squared = du * du + dv * dv
+        return (su * du + sv * dv) / squared, abs(su * dv - sv * du) / math.sqrt(squared)
 
     def _whole_discs(self, points: list[tuple[int, Blob]],
                      tracked: SurfaceCalibration | None) -> tuple[list[tuple[int, Blob]], SurfaceCalibration | None]:
