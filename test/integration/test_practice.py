@@ -118,7 +118,9 @@ def test_a_learner_killed_mid_game_and_restarted_goes_on_from_every_committed_le
     assert restarted.wait(10) == 0 and len(_practice_points(database)) == 6, restarted.output()[-2000:]
 
 
-@pytest.mark.timeout(600)  # a whole agent cell playing games: 77 s when quiet, over 180 s beside a practice harness
+# A whole agent cell playing games in simulated time: 71 s when quiet; beside busy processes the simulator runs at
+# half real time, and a game with a stuck marble or a fall takes longer (one in CI went past 200 s).
+@pytest.mark.timeout(600)
 def test_the_cell_learns_while_it_plays_and_the_selector_picks_it_up(processes: ProcessRunner, tmp_path: Path) -> None:
     database = tmp_path / 'practice.db'
     write_observed(database)
@@ -126,7 +128,7 @@ def test_the_cell_learns_while_it_plays_and_the_selector_picks_it_up(processes: 
                                             nodes={'primitive_selector': {'database': str(database)},
                                                    'practice_learner': {'database': str(database)},
                                                    'game_report': {'games': 2}})], name='cell')
-    assert cell.wait(200) == 0, cell.output()[-3000:]
+    assert cell.wait(540) == 0, cell.output()[-3000:]
     output = cell.output()
     games = [line.split() for line in output.splitlines() if line.startswith('[game_report]')]
     assert [row[-1] for row in games if row[1] in ('1', '2')] == ['yes', 'yes'], games

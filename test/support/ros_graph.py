@@ -118,7 +118,11 @@ class RunningProcess:
         raise AssertionError(f'{text!r} not seen within {timeout} s; output:\n{self.output()}')
 
     def wait(self, timeout: float = 30.0) -> int:
-        return self.popen.wait(timeout)
+        """Its exit code; a process still running after ``timeout`` fails the test with the end of its output."""
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f'still running after {timeout:g} s; the end of its output:\n{self.output()[-4000:]}') from None
 
     def signal(self, signum: int) -> None:
         self.popen.send_signal(signum)
