@@ -12,9 +12,9 @@ from std_msgs.msg import Float64MultiArray
 from lfo_msgs_py import codecs, frames, topics
 from lfo_msgs_py.ros.endpoints import publisher, subscription
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, ObjectState, OutcomeResult, PrimitiveOutcome
-from lfo_primitives_ros.framework.database import PrimitiveDatabase
+from lfo_primitives_ros.framework.database import Environment, PrimitiveDatabase
 from support.cells import maze_cell
-from support.primitives import BAGS, LAYOUT, recognised, write_observed
+from support.primitives import BAGS, LAYOUT, empty_database, recognised, write_observed
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
@@ -109,7 +109,7 @@ def test_only_the_active_controller_commands_and_it_reports_how_its_primitive_en
 def test_an_empty_database_holds_the_board_level_until_points_arrive(
         processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
     database = tmp_path / 'observed.db'
-    PrimitiveDatabase(database, create=True, task='maze').close()
+    empty_database(database, 'maze')
     tilts: list[tuple[float, float]] = []
     commands: list[Float64MultiArray] = []
     active: list[ActivePrimitive] = []
@@ -132,18 +132,25 @@ def test_an_empty_database_holds_the_board_level_until_points_arrive(
     assert probe.spin_until(lambda: len(commands) > 10, 10)
 
 
-def test_a_file_that_is_not_a_maze_primitive_database_stops_the_selector_naming_it(processes: ProcessRunner,
+def test_a_file_that_is_not_a_maze_primitive_database_of_this_layout_stops_the_selector_naming_it(processes: ProcessRunner,
                                                                                    tmp_path: Path) -> None:
     other = tmp_path / 'other.db'
     sqlite3.connect(other).execute('CREATE TABLE t (x)').connection.commit()
     hockey = tmp_path / 'hockey.db'
     PrimitiveDatabase(hockey, create=True, task='hockey').close()
+    narrow, unrecorded = tmp_path / 'narrow.db', tmp_path / 'unrecorded.db'
+    PrimitiveDatabase(narrow, create=True, task='maze', environment=Environment(name='narrow.yaml', sha256='0' * 64)).close()
+    PrimitiveDatabase(unrecorded, create=True, task='maze').close()
+    another_layout = "was built for 'narrow.yaml' (sha256 000000000000), not for 'serpentine.yaml'"
     for path, reason in ((other, 'not a primitive database'), (tmp_path / 'missing.db', 'no primitive database at'),
-                         (hockey, "of the task 'hockey', not of 'maze'")):
+                         (hockey, "of the task 'hockey', not of 'maze'"), (narrow, another_layout),
+                         (unrecorded, 'records no layout or table it was built for')):
         code, output = processes.run([SELECTOR, '--ros-args', '-p', f'database:={path}', '-p',
                                       'weights:=[1.0, 1.0, 0.25, 0.25, 1.0, 1.0]'], name='selector')
         assert code == 2, output
         assert str(path) in output and reason in output and 'Traceback' not in output
+    code, output = processes.run([RECOGNIZER, '--ros-args', '-p', f'database:={narrow}'], name='recognizer')
+    assert code == 2 and another_layout in output and 'Traceback' not in output, output
 
 
 def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_file(

@@ -7,8 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lfo_primitives_ros.framework.database import PrimitiveDatabase
-from support.primitives import write_observed
+from support.primitives import empty_database, write_observed
 from support.ros_graph import GraphProbe, ProcessRunner, executable
 
 pytestmark = pytest.mark.integration
@@ -23,7 +22,7 @@ def _arguments(name: str, tmp_path: Path, task: str = 'maze') -> list[str]:
         if task == 'maze':
             write_observed(database)
         else:
-            PrimitiveDatabase(database, create=True, task=task).close()
+            empty_database(database, task)
     return {
         'primitive_selector': ['-p', f'database:={database}', '-p', f'weights:={[1.0] * 6}'],
         'practice_learner': ['-p', f'database:={database}'],

@@ -9,13 +9,22 @@ from pathlib import Path
 import numpy as np
 
 from lfo_primitives_ros.bindings import load_task
-from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import Environment, PointSet, PrimitiveDatabase
 from lfo_primitives_ros.maze.layout import load_layout
 from lfo_primitives_ros.nodes.recognize_demonstrations import BagRecognition, recognise_bag
 from support.ros_graph import REPO_ROOT
 
-LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
+LAYOUT_FILE = REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml'
+LAYOUT = load_layout(LAYOUT_FILE)
 BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+ENVIRONMENTS = {'maze': Environment.of_file(LAYOUT_FILE),
+                'hockey': Environment.of_file(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')}
+"""What each task's databases are built for: its shipped layout or table, as the nodes' defaults name them."""
+
+
+def empty_database(path: Path, task: str) -> None:
+    """A new database of ``task`` with nothing in it yet, built for its shipped environment."""
+    PrimitiveDatabase(path, create=True, task=task, environment=ENVIRONMENTS[task]).close()
 
 
 def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]],
@@ -31,13 +40,12 @@ def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[s
 @functools.cache
 def recognised(bag: Path) -> BagRecognition:
     maze = load_task('maze')
-    return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(REPO_ROOT / 'config' / 'maze' / 'layouts' /
-                                                                      'serpentine.yaml')}, True))
+    return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(LAYOUT_FILE)}, True))
 
 
 def write_observed(path: Path) -> int:
     """The shipped demonstrations' instances into a new database at ``path``; how many."""
-    with PrimitiveDatabase(path, create=True, task='maze') as database:
+    with PrimitiveDatabase(path, create=True, task='maze', environment=ENVIRONMENTS['maze']) as database:
         for bag in BAGS:
             for instance in recognised(bag).instances:
                 database.add(instance)

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from lfo_msgs_py.values import PrimitiveInstance
-from lfo_primitives_ros.framework.database import DatabaseError, ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import DatabaseError, Environment, ModelSample, PrimitiveDatabase, check_environment
 
 
 def instance(i: int, kind: str = 'guide') -> PrimitiveInstance:
@@ -43,6 +43,38 @@ def test_an_observed_point_is_worth_the_time_its_game_still_took(tmp_path: Path)
         db.add(instance(1), origin='practice', value=4.5)
         values = db.snapshot().values
     assert values == pytest.approx([9.5, 7.0, 3.0, 4.5])
+
+
+def test_a_database_records_its_layout_and_refuses_another_naming_both(tmp_path: Path) -> None:
+    layout, narrow = tmp_path / 'serpentine.yaml', tmp_path / 'narrow.yaml'
+    layout.write_text('name: serpentine\n')
+    narrow.write_text('name: narrow\n')
+    built_for = Environment.of_file(layout)
+    with PrimitiveDatabase(tmp_path / 'p.db', create=True, task='maze', environment=built_for) as db:
+        db.add(instance(1))
+        assert db.environment == built_for and built_for.name == 'serpentine.yaml' and len(built_for.sha256) == 64
+    with PrimitiveDatabase(tmp_path / 'p.db', create=True, task='maze', environment=built_for) as db:  # added to
+        assert db.count() == 1
+    copy = tmp_path / 'copy_of_serpentine.yaml'  # the same content under another name is the same board
+    copy.write_bytes(layout.read_bytes())
+    PrimitiveDatabase(tmp_path / 'p.db', task='maze', environment=Environment.of_file(copy)).close()
+    other = Environment.of_file(narrow)
+    with pytest.raises(DatabaseError, match=rf"p\.db was built for 'serpentine\.yaml' \(sha256 {built_for.sha256[:12]}\), "
+                                            rf"not for 'narrow\.yaml' \(sha256 {other.sha256[:12]}\).*--replace"):
+        PrimitiveDatabase(tmp_path / 'p.db', task='maze', environment=other)
+    with PrimitiveDatabase(tmp_path / 'p.db') as db:  # a tool that serves no layout reads it
+        with pytest.raises(DatabaseError, match='not for'):
+            check_environment(db, other)
+
+
+def test_a_database_recording_no_layout_is_refused_saying_to_recognise_again(tmp_path: Path) -> None:
+    PrimitiveDatabase(tmp_path / 'old.db', create=True, task='maze').close()
+    with PrimitiveDatabase(tmp_path / 'old.db') as db:
+        assert db.environment is None
+    expected = Environment(name='serpentine.yaml', sha256='ab' * 32)
+    with pytest.raises(DatabaseError, match=r"old\.db records no layout or table it was built for .*recognise the "
+                                            r"demonstrations again for serpentine\.yaml \(recognize_demonstrations"):
+        PrimitiveDatabase(tmp_path / 'old.db', task='maze', environment=expected)
 
 
 def sample(i: int, model: str = 'rim_impact', *, origin: str = 'observed') -> ModelSample:

@@ -16,8 +16,8 @@ def _executive(**params) -> Executive:
                      ExecutiveParams(time_limits_s={'guide': 2.0}, **params))
 
 
-def _outcome(sequence: int) -> PrimitiveOutcome:
-    return PrimitiveOutcome(stamp_ns=0, sequence=sequence, kind='guide', result=OutcomeResult.COMPLETED)
+def _outcome(sequence: int, *, stamp_ns: int = 0, kind: str = 'guide') -> PrimitiveOutcome:
+    return PrimitiveOutcome(stamp_ns=stamp_ns, sequence=sequence, kind=kind, result=OutcomeResult.COMPLETED)
 
 
 def test_a_primitive_runs_until_its_controller_reports_then_a_new_decision_is_made() -> None:
@@ -72,3 +72,19 @@ def test_without_a_selector_nothing_is_decided_and_idle_silences_with_a_new_sequ
     idle = executive.idle(2 * S)
     assert idle.kind == '' and idle.sequence > first.sequence and executive.active is None
     assert executive.update(3 * S, (0.1,)).sequence > idle.sequence
+
+
+def test_a_primitive_that_ends_at_once_is_not_chosen_again_until_one_runs_or_play_stops() -> None:
+    executive = _executive()
+    first = executive.update(0, (0.1,))
+    assert first is not None and first.kind == 'guide'
+    assert executive.on_outcome(_outcome(first.sequence, stamp_ns=S // 10))  # over at once: nothing changed
+    second = executive.update(S // 10, (0.1,))
+    assert second is not None and second.kind == 'roll_off_wall' and executive.spent == {100}
+    assert executive.on_outcome(_outcome(second.sequence, stamp_ns=2 * S, kind='roll_off_wall'))  # it ran: forgotten
+    third = executive.update(2 * S, (0.1,))
+    assert third is not None and third.kind == 'guide' and executive.spent == frozenset()
+    executive.on_outcome(_outcome(third.sequence, stamp_ns=2 * S))
+    assert executive.spent == {100}
+    executive.stop()  # a fall, a game's end: the marble is elsewhere when play goes on
+    assert executive.spent == frozenset() and executive.update(3 * S, (0.1,)).kind == 'guide'

@@ -171,3 +171,16 @@ def test_a_stopping_learner_learns_what_has_not_settled_yet(tmp_path: Path) -> N
         learner.add(item)
     assert learner.commit(round(7e9)) == []  # not settled
     assert len(learner.flush()) == 2
+
+
+def test_a_valuable_point_across_a_wall_is_no_candidate_whatever_its_value() -> None:
+    # The case: a cheap point just across a wall outweighed its distance cost (lambda d) and was chosen.
+    data = points([(0.52, 0.0), (0.3, 0.0), (0.2, 0.0)], ['roll_to_corner', 'guide', 'leave_corner'],
+                  [{'x': 1.0}, {'x': 2.0}, {'x': 3.0}], [1.0, 20.0, 30.0])
+    wall = ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0),
+                         reachable=lambda query, states: (states[:, 0] < 0.5) == (query[0] < 0.5))
+    assert ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0)).decide((0.48, 0.0)).kind == 'roll_to_corner'
+    decision = wall.decide((0.48, 0.0))
+    assert decision.kind == 'guide' and decision.chooser == 101 and 100 not in decision.points
+    assert wall.with_points(data).decide((0.48, 0.0)).kind == 'guide'  # a newer snapshot keeps the walls
+    assert wall.decide((0.48, 0.0), exclude={101}).kind == 'leave_corner'

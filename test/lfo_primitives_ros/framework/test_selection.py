@@ -96,3 +96,45 @@ def test_decisions_match_a_brute_force_search_on_random_data() -> None:
         decision = selector.decide(q)
         assert decision.kind == kind
         assert decision.sub_goal['y'] == pytest.approx(float((np.array(same) * k).sum() / k.sum()))
+
+
+def _same_side_of_a_wall_at(wall_x: float):
+    """A task's reachability: a wall across the first coordinate at ``wall_x``."""
+    return lambda query, states: (states[:, 0] < wall_x) == (query[0] < wall_x)
+
+
+ACROSS = points([(0.6, 0.0), (0.2, 0.0), (0.1, 0.0)], ['guide', 'roll_off_wall', 'roll_off_wall'],
+                [{'vx': 1.0}, {'vx': 2.0}, {'vx': 3.0}])
+
+
+def test_a_point_across_a_wall_is_not_near_however_near_it_is() -> None:
+    params = SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=2)
+    assert Selector(ACROSS, params).decide((0.45, 0.0)).kind == 'guide'
+    decision = Selector(ACROSS, params, reachable=_same_side_of_a_wall_at(0.5)).decide((0.45, 0.0))
+    assert decision.kind == 'roll_off_wall' and decision.neighbours == (101, 102) and decision.chooser == 101
+
+
+def test_the_search_goes_on_past_many_points_across_a_wall_to_the_usable_ones() -> None:
+    across = [(0.51 + 0.01 * i, 0.0) for i in range(40)]
+    data = points([*across, (-1.0, 0.0), (-1.2, 0.0)], ['guide'] * 40 + ['leave_corner'] * 2,
+                  [{'vx': 0.0}] * 40 + [{'vx': 5.0}, {'vx': 7.0}])
+    decision = Selector(data, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=2),
+                        reachable=_same_side_of_a_wall_at(0.5)).decide((0.49, 0.0))
+    assert decision.kind == 'leave_corner' and decision.sub_goal == {'vx': 6.0} and decision.neighbours == (140, 141)
+
+
+def test_excluded_points_are_not_candidates_and_with_none_usable_the_nearest_decide() -> None:
+    params = SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=1)
+    selector = Selector(ACROSS, params)
+    assert selector.decide((0.45, 0.0), exclude={100}).neighbours == (101,)
+    assert selector.decide((0.45, 0.0), exclude={100, 101}).points == {102}
+    assert selector.decide((0.45, 0.0), exclude={100, 101, 102}).neighbours == (100,)  # nothing usable: as if all were
+
+
+def test_the_sub_goal_of_a_kind_scarce_among_the_nearest_is_made_from_usable_points_of_it() -> None:
+    guides = [(0.1 + 0.01 * i, 0.0) for i in range(10)]
+    data = points([(0.05, 0.0), (0.6, 0.0), (-3.0, 0.0), *guides], ['roll_off_wall'] * 3 + ['guide'] * 10,
+                  [{'vx': 1.0}, {'vx': 2.0}, {'vx': 3.0}] + [{'vx': 0.0}] * 10)
+    decision = Selector(data, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=2),
+                        reachable=_same_side_of_a_wall_at(0.5)).decide((0.0, 0.0))
+    assert decision.kind == 'roll_off_wall' and decision.neighbours == (100, 102)  # not 101, across the wall

@@ -10,10 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfo_msgs_py.values import GameEventKind, OutcomeResult
+from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
+from lfo_primitives_ros.framework.selection import SelectionParams, Selector
+from lfo_primitives_ros.framework.stepping import AgentLoop
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_sim_bridge.maze.play import maze_agent, play_agent
-from support.primitives import LAYOUT, observed_points
+from support.primitives import LAYOUT, observed_points, points
 from support.ros_graph import REPO_ROOT
 
 PARAMS = ControllerParams()
@@ -78,3 +81,28 @@ def test_a_roll_to_corner_that_leaves_its_wall_along_the_way_has_failed() -> Non
         result = result or controller.step(Observation(i * 16_666_667, 0.0, y_on_wall - 0.0005 * i, 0.04, -0.03,
                                                         0.0, 0.0))[1]
     assert result is OutcomeResult.FAILED
+
+
+def _sitting_in_a_corner_loop(at_once_s: float) -> AgentLoop:
+    """The issue's case: the marble at rest in the top right corner, and the nearest point a roll_to_corner whose
+    corner is that one (its controller reports the capture after the dwell), a leave_corner point a little farther."""
+    data = points([(0.1250, 0.1031, 0.0, 0.0, 0.0, 0.0), (0.1256, 0.0990, 0.0, 0.0, 0.0, 0.0)],
+                  ['roll_to_corner', 'leave_corner'],
+                  [{'x': 0.1256, 'y': 0.1031, 'bx': 0.0, 'by': 0.01}, {'bx': 0.01, 'by': 0.0, 'vx': 0.0, 'vy': -0.05}])
+    selector = Selector(data, SelectionParams(weights=(1.0, 1.0, 0.25, 0.25, 1.0, 1.0), n=1))
+    controllers = {kind: PrimitiveController(kind, LAYOUT, PARAMS, ContactParams()) for kind in KINDS}
+    return AgentLoop(Executive(selector, ExecutiveParams(at_once_s=at_once_s)), controllers)
+
+
+@pytest.mark.parametrize('at_once_s', [0.0, ExecutiveParams().at_once_s], ids=['without', 'with'])
+def test_a_roll_to_the_corner_the_marble_sits_in_is_not_chosen_again_and_again(at_once_s: float) -> None:
+    loop = _sitting_in_a_corner_loop(at_once_s)
+    corner = (0.1256, 0.1095 - LAYOUT.marble_radius)
+    for frame in range(60):  # a second of the marble at rest in the corner (a controller ending at once moves nothing)
+        loop.step(Observation(frame * 16_666_667, *corner, 0.0, 0.0, 0.0, 0.0))
+    kinds = [p.decision.kind for p in loop.primitives]
+    assert loop.primitives[0].detail == 'captured' and loop.primitives[0].result is OutcomeResult.COMPLETED
+    if at_once_s == 0.0:  # counted by time alone, nothing ends at once: the same choice, every capture dwell
+        assert kinds == ['roll_to_corner'] * len(kinds) and len(kinds) >= 5
+    else:
+        assert kinds == ['roll_to_corner', 'leave_corner']

@@ -13,7 +13,7 @@ from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_primitives_ros.nodes import recognize_demonstrations as recognize
 from lfo_sim_bridge.maze.play import play_demonstration
-from support.primitives import BAGS, LAYOUT, recognised
+from support.primitives import BAGS, ENVIRONMENTS, LAYOUT, LAYOUT_FILE, recognised
 
 
 def test_the_three_bags_hold_all_five_primitives_as_the_demonstrator_intended_them() -> None:
@@ -110,9 +110,18 @@ def test_the_command_writes_every_instance_to_the_database(tmp_path: Path, capsy
     assert recognize.main([*map(str, BAGS), '--database', str(database)]) == 0
     table = capsys.readouterr().out
     assert all(bag.name in table for bag in BAGS)
+    assert "built for 'serpentine.yaml' (sha256" in table
     with PrimitiveDatabase(database) as db:
         assert db.count() == sum(len(recognised(bag).instances) for bag in BAGS)
+        assert db.environment == ENVIRONMENTS['maze']  # the installed layout is the repository's
     assert recognize.main([str(BAGS[0]), '--database', str(database), '--replace']) == 0
+    with PrimitiveDatabase(database) as db:
+        assert db.count() == len(recognised(BAGS[0]).instances)
+    # Adding the bags recognised on another layout (here: the same maze renamed) to it is refused, storing nothing.
+    moved = tmp_path / 'moved.yaml'
+    moved.write_text(LAYOUT_FILE.read_text().replace('name: serpentine', 'name: moved'))
+    assert recognize.main([str(BAGS[1]), '--database', str(database), '--layout', str(moved)]) == 2
+    assert "was built for 'serpentine.yaml'" in (err := capsys.readouterr().err) and "not for 'moved.yaml'" in err
     with PrimitiveDatabase(database) as db:
         assert db.count() == len(recognised(BAGS[0]).instances)
 

@@ -6,7 +6,7 @@ import csv
 from pathlib import Path
 
 from lfo_sim_bridge.maze import experiment
-from support.primitives import write_observed
+from support.primitives import LAYOUT_FILE, write_observed
 
 
 def test_games_are_played_reported_and_kept(tmp_path: Path, capsys) -> None:
@@ -34,3 +34,12 @@ def test_a_missing_database_or_bad_agent_file_is_named(tmp_path: Path, capsys) -
     bad.write_text('primitive_selector: {ros__parameters: {alpha: 1.0}}\n')
     assert experiment.main(['--database', str(database), '--agent', str(bad)]) == 2
     assert f'{bad}: no primitive_selector weights' in capsys.readouterr().err
+
+
+def test_a_database_built_for_another_layout_is_refused_naming_both(tmp_path: Path, capsys) -> None:
+    database = tmp_path / 'observed.db'
+    write_observed(database)
+    moved = tmp_path / 'moved.yaml'  # the same schema, another board: here only its name differs
+    moved.write_text(LAYOUT_FILE.read_text().replace('name: serpentine', 'name: moved'))
+    assert experiment.main(['--database', str(database), '--layout', str(moved)]) == 2
+    assert "was built for 'serpentine.yaml'" in (err := capsys.readouterr().err) and "not for 'moved.yaml'" in err

@@ -11,7 +11,7 @@ from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_sim_bridge.maze import practice_experiment
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.practice_experiment import Job, Phase, play_job
-from support.primitives import BAGS, recognised, write_observed
+from support.primitives import BAGS, LAYOUT_FILE, recognised, write_observed
 
 
 def test_an_action_observed_to_be_fast_that_is_not_is_tried_found_out_and_given_up(tmp_path: Path) -> None:
@@ -65,3 +65,7 @@ def test_inputs_that_cannot_be_used_are_named(tmp_path: Path, capsys) -> None:
     write_observed(database)
     assert practice_experiment.main(['--database', str(database), '--bags', str(tmp_path)]) == 2
     assert 'not a rosbag2 bag' in capsys.readouterr().err
+    moved = tmp_path / 'moved.yaml'  # another board of the same schema: the database's points are not on it
+    moved.write_text(LAYOUT_FILE.read_text().replace('name: serpentine', 'name: moved'))
+    assert practice_experiment.main(['--database', str(database), '--layout', str(moved)]) == 2
+    assert "was built for 'serpentine.yaml'" in (err := capsys.readouterr().err) and "not for 'moved.yaml'" in err

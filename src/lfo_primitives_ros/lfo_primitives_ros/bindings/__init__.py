@@ -8,6 +8,9 @@ task's games are judged on, how the task is observed (topics decoded into observ
 topic they command, how it learns from the agent's own play (what it watches, what a lesson is), what a
 demonstration records, how ``scene_markers`` draws it for a person
 (its surface, its tracked objects, a decision), and what ``game_report``'s table of games counts.
+Also the file that describes the task's world (the maze's layout, the hockey's table), which a primitive
+database records it was built for (:func:`task_environment`), and which data points selection may use
+from a state (the maze: not one across a wall).
 
 A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
 ``BINDING``; nodes load it by name through :func:`load_task`, so no node imports a task's modules
@@ -25,16 +28,18 @@ from typing import Any, Protocol
 
 from rclpy.node import Node
 
+from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.ros.diagnostics import Health
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.shapes import Shape
 from lfo_msgs_py.topics import TopicSpec
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, ObjectState, PrimitiveInstance
-from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import Environment, ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.selection import Reachability
 from lfo_primitives_ros.framework.stepping import Controller, Observation
 
 __all__ = ['TASK_NAMES', 'GameReport', 'Observations', 'Practice', 'Recognition', 'RecognizerInput', 'Referee',
-           'SceneDrawing', 'TaskBinding', 'declare_task', 'load_task', 'reject_message', 'task_param']
+           'SceneDrawing', 'TaskBinding', 'declare_task', 'load_task', 'reject_message', 'task_environment', 'task_param']
 
 
 class Observations(Protocol):
@@ -207,6 +212,21 @@ class TaskBinding:
     ``node``, from the node's values of ``practice_params`` (the maze: the values of the points a decision was made
     from, from decisions and games; hockey: the environment models, from the robot's own shots); raises
     ParameterError."""
+    environment_param: Param
+    """The file describing the task's world (the maze's layout, the hockey's table), the recogniser's too: what a
+    primitive database records it was built for, and what the selector checks it is given."""
+    make_reachability: Callable[[Mapping[str, Any]], Reachability] | None = None
+    """From the node's values of ``environment_param``: which data points a state may select from (the maze: not
+    one across a wall); raises ParameterError. None: every point, wherever it is."""
+
+
+def task_environment(task: TaskBinding, config: Mapping[str, Any]) -> Environment:
+    """The environment file the node's values name, by content; ParameterError naming the parameter if it cannot be read."""
+    name = task.environment_param.name
+    try:
+        return Environment.of_file(resolve_config_path(config[name]))
+    except OSError as error:  # ConfigNotFound too
+        raise ParameterError(f"parameter '{name}': {error}") from None
 
 
 def reject_message(node: Node, rejected: Counter[str], topic: str, error: Exception) -> None:

@@ -306,4 +306,5 @@ BINDING = TaskBinding(
     practice_params=(_TABLE_PARAM, Param(name='source', type=str, default='practice',
                                          description="The source the robot's shots' samples are marked with.")),
     make_practice=HockeyPractice,
+    environment_param=_TABLE_PARAM,
 )

@@ -34,7 +34,7 @@ from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.referee import MazeReferee, RefereeParams, referee_params
 from lfo_primitives_ros.maze.scene import MazeScene
-from lfo_primitives_ros.maze.task import ContactParams, Observation, ObservationAssembler
+from lfo_primitives_ros.maze.task import ContactParams, Observation, ObservationAssembler, WallSight
 
 __all__ = ['BINDING', 'MazeObservations']
 
@@ -223,4 +223,6 @@ BINDING = TaskBinding(
                           "more than the referee's vanish_s, which it stamps a fall with before it publishes it."),
     ),
     make_practice=MazePractice,
+    environment_param=_LAYOUT_PARAM,
+    make_reachability=lambda config: WallSight(_layout(config)),
 )

@@ -20,7 +20,7 @@ from lfo_msgs_py.paramfile import node_parameters
 from lfo_primitives_ros.framework.database import PointSet
 from lfo_primitives_ros.framework.executive import Executive, executive_params
 from lfo_primitives_ros.framework.practice import LearningParams, ValueSelector, learning_params, practice_params
-from lfo_primitives_ros.framework.selection import Selector, selection_params
+from lfo_primitives_ros.framework.selection import Reachability, Selector, selection_params
 from lfo_primitives_ros.framework.stepping import AgentLoop, Controller
 
 __all__ = ['Agent', 'agent_from_parameters']
@@ -47,13 +47,14 @@ def _document(path: Path) -> Any:
 
 def agent_from_parameters(points: PointSet, path: Path, *, kinds: Sequence[str],
                           make_controller: Callable[[str, Mapping[str, Any]], Controller],
-                          practising: bool = False) -> Agent:
+                          practising: bool = False, reachable: Reachability | None = None) -> Agent:
     """The agent a parameter file describes (the selector's section, and the controllers' ``/**``).
 
     ``make_controller(kind, values)`` is the task's: a controller of that kind from the values the
     file gives the controllers. ``practising`` selects by value (:class:`ValueSelector`, with its
     ``practice.*`` parameters) as ``primitive_selector`` does with ``practice.enabled``; otherwise by
-    nearest neighbour, the observation-only agent. The same functions as the nodes' turn the values
+    nearest neighbour, the observation-only agent. ``reachable`` is the task's test of which points a state
+    may select from (its binding's ``make_reachability``; None: all). The same functions as the nodes' turn the values
     into parameters, so a value the file leaves out takes the same default here. Raises ValueError
     naming the file for one that lacks the selector's weights or is not YAML.
     """
@@ -62,7 +63,8 @@ def agent_from_parameters(points: PointSet, path: Path, *, kinds: Sequence[str],
     if 'weights' not in selection:
         raise ValueError(f'{path}: no primitive_selector weights')
     params = selection_params(selection)
-    selector = ValueSelector(points, params, practice_params(selection)) if practising else Selector(points, params)
+    selector = ValueSelector(points, params, practice_params(selection), reachable=reachable) if practising \
+        else Selector(points, params, reachable=reachable)
     gains = node_parameters(document, '**')
     controllers = {kind: make_controller(kind, gains) for kind in kinds}
     return Agent(loop=AgentLoop(Executive(selector, executive_params(selection, kinds)), controllers),

@@ -19,6 +19,12 @@ A file belongs to one task (meta ``task``): its states and sub-goals mean nothin
 node that opens it for a task (``task=``) is refused a database of another with :class:`DatabaseError`
 naming both, rather than selecting a hockey action from a maze state.
 
+A file also records the environment its points were observed in (:class:`Environment`: the name and the
+SHA-256 of the maze's layout file, the hockey's table file): a state means a place on that board, so a
+database played on another layout selects actions across walls that are not there. Whoever builds on a
+database for an environment (``environment=``) is refused one recorded for another, naming both, and one
+that records none (built before files recorded it), told to build it again from its demonstrations.
+
 The file carries a schema version; an older file is brought to version 3 in one transaction when it
 is opened, losing nothing: version 1 (no values) gains the value column, and versions 1 and 2 (only
 the maze had them) gain the task ``maze`` and an empty sample table. A file of another version, or one
@@ -29,6 +35,7 @@ reload.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import sqlite3
@@ -41,7 +48,8 @@ from numpy.typing import NDArray
 
 from lfo_msgs_py.values import PrimitiveInstance
 
-__all__ = ['ORIGINS', 'SCHEMA_VERSION', 'DatabaseError', 'ModelData', 'ModelSample', 'PointSet', 'PrimitiveDatabase']
+__all__ = ['ORIGINS', 'SCHEMA_VERSION', 'DatabaseError', 'Environment', 'ModelData', 'ModelSample', 'PointSet',
+           'PrimitiveDatabase', 'check_environment']
 
 SCHEMA_VERSION = 3
 ORIGINS = ('observed', 'practice')
@@ -89,6 +97,27 @@ CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 
 class DatabaseError(RuntimeError):
     """A database file that cannot be used as it is."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Environment:
+    """The file describing the world a database's states are in (a maze layout, a hockey table), by content.
+
+    Two files are the same environment when their contents hash alike, whatever they are called: the name
+    is only for people reading an error, the hash is what is compared.
+    """
+
+    name: str
+    sha256: str
+
+    @classmethod
+    def of_file(cls, path: str | Path) -> Environment:
+        """The environment a file describes, named by its file name; OSError if it cannot be read."""
+        path = Path(path)
+        return cls(name=path.name, sha256=hashlib.sha256(path.read_bytes()).hexdigest())
+
+    def __str__(self) -> str:
+        return f"'{self.name}' (sha256 {self.sha256[:12]})"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -141,11 +170,14 @@ class ModelData:
 
 
 class PrimitiveDatabase:
-    def __init__(self, path: str | Path, *, create: bool = False, task: str | None = None) -> None:
+    def __init__(self, path: str | Path, *, create: bool = False, task: str | None = None,
+                 environment: Environment | None = None) -> None:
         """Open (``create``: or create) the database at ``path``.
 
         ``task`` is the task the caller serves: a new file records it (creating needs one), and a file
         of another task is refused. Without it any task's file opens (tools that only read values).
+        ``environment`` likewise: a new file records it, an existing one must record the same
+        (:func:`check_environment`).
         """
         self.path = Path(path)
         if not create and not self.path.exists():
@@ -162,10 +194,13 @@ class PrimitiveDatabase:
             if task is None:
                 raise DatabaseError(f'creating {self.path} needs the task it is for')
             # One script, one transaction: a crash while creating leaves no half-made schema.
+            recorded = '' if environment is None else (
+                f" INSERT INTO meta VALUES ('environment_name', {_quoted(environment.name)});"
+                f" INSERT INTO meta VALUES ('environment_sha256', {_quoted(environment.sha256)});")
             self._db.executescript(
                 f"BEGIN IMMEDIATE; {_SCHEMA} INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');"
                 " INSERT INTO meta VALUES ('revision', '0'); INSERT INTO meta VALUES ('task', " + _quoted(task) + ");"
-                f" PRAGMA application_id={_APPLICATION_ID}; COMMIT;")
+                f"{recorded} PRAGMA application_id={_APPLICATION_ID}; COMMIT;")
             return
         if application_id != _APPLICATION_ID or not {'instances', 'meta'} <= tables:
             raise DatabaseError(f'{self.path} is an SQLite file but not a primitive database')
@@ -178,6 +213,8 @@ class PrimitiveDatabase:
         if version != str(SCHEMA_VERSION):
             raise DatabaseError(f'{self.path} has schema version {version}; this software reads version {SCHEMA_VERSION}')
         self._check_task(self.task, task)
+        if environment is not None:
+            check_environment(self, environment)
 
     def _upgrade(self, version: str) -> None:
         steps = [script for old, script in _UPGRADES.items() if int(old) >= int(version)]
@@ -201,6 +238,12 @@ class PrimitiveDatabase:
         if task is None:
             raise DatabaseError(f'{self.path} names no task')
         return task
+
+    @property
+    def environment(self) -> Environment | None:
+        """The environment the points were observed in; None for a file made before databases recorded it."""
+        name, sha256 = self._meta('environment_name'), self._meta('environment_sha256')
+        return None if name is None or sha256 is None else Environment(name=name, sha256=sha256)
 
     def close(self) -> None:
         self._db.close()
@@ -359,6 +402,22 @@ class PrimitiveDatabase:
                         kinds=np.array([code[row[1]] for row in rows], dtype=np.int32), kind_names=names,
                         sub_goals=tuple(json.loads(row[3]) for row in rows), origins=tuple(row[4] for row in rows),
                         values=np.array([row[5] for row in rows], dtype=float), revision=revision)
+
+
+def check_environment(database: PrimitiveDatabase, expected: Environment) -> None:
+    """Raise DatabaseError unless ``database`` was built for ``expected`` (the same file content), naming both.
+
+    A database recording no environment is refused too: nothing says which board its states are on, and
+    the remedy is the same as for a mismatch, recognising the demonstrations again with the right file.
+    """
+    recorded = database.environment
+    again = f'recognise the demonstrations again for {expected.name} (recognize_demonstrations ... --replace)'
+    if recorded is None:
+        raise DatabaseError(f'{database.path} records no layout or table it was built for (it was made before databases '
+                            f'recorded them): {again}')
+    if recorded.sha256 != expected.sha256:
+        raise DatabaseError(f'{database.path} was built for {recorded}, not for {expected}: its states are places on '
+                            f'another board; use the database built for it or {again}')
 
 
 def _state(instance: PrimitiveInstance) -> NDArray[np.float64]:

@@ -6,6 +6,12 @@ neighbour, sub-goal by LWL) and start it. A running primitive ends when its cont
 ``preempt_on_new_kind``, as soon as the state selects another kind. The paper allows all three;
 preemption is off by default because with a few observed games the nearest neighbour flips
 between kinds in the middle of a wall, and the agent then dithers between half-done primitives.
+
+A primitive whose controller reports it over at once (within ``at_once_s`` of its decision: the maze's
+roll to a corner the marble already sits in, a sub-goal the controller cannot begin) leaves the state as
+it was, so the same decision would come again, and did, about 110 times in one practice game. The
+decisions after it exclude the points it was made from, and those of any others that ended at once
+since, until a primitive runs for longer or play stops.
 """
 
 from __future__ import annotations
@@ -26,13 +32,18 @@ class ExecutiveParams:
     """Per kind; kinds not listed get ``default_time_limit_s``."""
     default_time_limit_s: float = 10.0
     preempt_on_new_kind: bool = False
+    at_once_s: float = 0.25
+    """A primitive reported over within this long of its decision ended at once. The maze's roll to the corner
+    the marble sits in reports its capture after the 0.15 s capture dwell and a frame or two; the shortest
+    primitive that did something, over six practice games, took 0.33 s (a leave_corner)."""
 
 
 def executive_params(values: Mapping[str, Any], kinds: Sequence[str]) -> ExecutiveParams:
     """The selector's termination parameters (``time_limit_s.<kind>``, ``preempt_on_new_kind``) as ExecutiveParams."""
     return ExecutiveParams(
         time_limits_s={kind: values[f'time_limit_s.{kind}'] for kind in kinds if f'time_limit_s.{kind}' in values},
-        preempt_on_new_kind=values.get('preempt_on_new_kind', ExecutiveParams.preempt_on_new_kind))
+        preempt_on_new_kind=values.get('preempt_on_new_kind', ExecutiveParams.preempt_on_new_kind),
+        at_once_s=values.get('at_once_s', ExecutiveParams.at_once_s))
 
 
 class Executive:
@@ -45,6 +56,10 @@ class Executive:
         self.active: ActivePrimitive | None = None
         self.ended: list[tuple[ActivePrimitive, OutcomeResult]] = []
         """Primitives this executive ended itself (time limit, preemption), for the caller to report."""
+        self.spent: frozenset[int] = frozenset()
+        """The points of the primitives that ended at once here: the next decisions do not use them."""
+        self._points: frozenset[int] = frozenset()
+        """The points the active decision was made from."""
 
     def update(self, now_ns: int, state: Sequence[float]) -> ActivePrimitive | None:
         """The new decision, if one is due at this state; None while the active primitive runs on."""
@@ -54,11 +69,13 @@ class Executive:
         if active is not None:
             if (now_ns - active.stamp_ns) / 1e9 >= active.time_limit_s:
                 self.ended.append((active, OutcomeResult.TIMED_OUT))
-            elif self.params.preempt_on_new_kind and self.selector.decide(state).kind != active.kind:
+            elif self.params.preempt_on_new_kind and self.selector.decide(state, exclude=self.spent).kind != active.kind:
                 self.ended.append((active, OutcomeResult.PREEMPTED))
             else:
                 return None
-        decision = self.selector.decide(state)
+            self.spent = frozenset()
+        decision = self.selector.decide(state, exclude=self.spent)
+        self._points = decision.points
         self.sequence += 1
         self.active = ActivePrimitive(
             stamp_ns=now_ns, sequence=self.sequence, kind=decision.kind, sub_goal=decision.sub_goal,
@@ -72,14 +89,20 @@ class Executive:
         active = self.active
         if active is None or outcome.sequence != active.sequence or outcome.kind != active.kind:
             return False
+        at_once = (outcome.stamp_ns - active.stamp_ns) / 1e9 <= self.params.at_once_s
+        self.spent = self.spent | self._points if at_once else frozenset()
         self.active = None
         return True
 
     def stop(self) -> None:
-        """Nothing runs (a game ended, the marble fell): a running primitive ends preempted, for the caller to report."""
+        """Nothing runs (a game ended, the marble fell): a running primitive ends preempted, for the caller to report.
+
+        What ended at once is forgotten: play goes on elsewhere (the marble put back past a failure).
+        """
         if self.active is not None:
             self.ended.append((self.active, OutcomeResult.PREEMPTED))
         self.active = None
+        self.spent = frozenset()
 
     def idle(self, now_ns: int) -> ActivePrimitive:
         """Stop, and the decision that says so: an empty kind, which every controller obeys by falling quiet."""

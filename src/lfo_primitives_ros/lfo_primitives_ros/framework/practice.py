@@ -7,7 +7,9 @@ points start with the time their demonstration still took; practised points with
 execution measured.
 
 - **Selection** (:class:`ValueSelector`): the ``candidates`` nearest points, and as many nearest
-  observed ones, are the only actions considered, so the observed data bounds what is tried and
+  observed ones, are the only actions considered (of those usable from the state: the maze's not
+  across a wall, see :mod:`~lfo_primitives_ros.framework.selection`; a distance cost alone let a
+  valuable point through a wall outweigh its distance), so the observed data bounds what is tried and
   practice points piling up at the states the agent visits never crowd the observed alternatives
   out of the choice (without that, a bad habit copied into practice points stayed). The one with the
   lowest ``Q_i + lambda d_i`` chooses the kind; ``lambda`` (``distance_cost_s``, seconds per unit
@@ -42,7 +44,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -53,7 +55,7 @@ from scipy.spatial import cKDTree
 from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind, PrimitiveInstance
 from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import PENALTY_S
-from lfo_primitives_ros.framework.selection import Decision, SelectionError, SelectionParams, Selector
+from lfo_primitives_ros.framework.selection import Decision, Reachability, SelectionError, SelectionParams, Selector
 
 __all__ = ['Experience', 'ExperienceTracker', 'Learner', 'LearningParams', 'PracticeParams', 'ValueSelector', 'learning_params',
            'lesson', 'practice_params']
@@ -80,10 +82,11 @@ class PracticeParams:
 
 
 class ValueSelector(Selector):
-    """Selection by value among the nearest points; the same queries as :class:`Selector`."""
+    """Selection by value among the nearest points; the same queries as :class:`Selector`, the same usable points."""
 
-    def __init__(self, points: PointSet, params: SelectionParams, practice: PracticeParams) -> None:
-        super().__init__(points, params)
+    def __init__(self, points: PointSet, params: SelectionParams, practice: PracticeParams, *,
+                 reachable: Reachability | None = None) -> None:
+        super().__init__(points, params, reachable=reachable)
         if not np.all(np.isfinite(points.values)):
             raise SelectionError('some primitive values are unknown; every point needs a cost-to-go')
         self.practice = practice
@@ -93,23 +96,20 @@ class ValueSelector(Selector):
 
     def with_points(self, points: PointSet) -> ValueSelector:
         """The same selection over a newer snapshot (after learning)."""
-        return ValueSelector(points, self.params, self.practice)
+        return ValueSelector(points, self.params, self.practice, reachable=self.reachable)
 
-    def _candidates(self, query: Sequence[float]) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
-        q = self._scaled(query)
-        k = min(self.practice.candidates, len(self.points))
-        distances, index = self._tree.query(q, k=k)
-        distances, index = np.atleast_1d(distances), np.atleast_1d(index)
+    def _candidates(self, query: Sequence[float], exclude: Collection[int]) -> tuple[NDArray[np.intp], NDArray[np.float64],
+                                                                                     NDArray[np.float64]]:
+        state = self._state(query)
+        index, distances = self._nearest(state, self.practice.candidates, exclude)
         if self._observed is not None:  # practice never crowds the observed actions out of the choice
-            members, tree = self._observed
-            observed_d, local = tree.query(q, k=min(k, len(members)))
-            observed_d, observed_i = np.atleast_1d(observed_d), members[np.atleast_1d(local)]
+            observed_i, observed_d = self._nearest(state, self.practice.candidates, exclude, self._observed)
             extra = ~np.isin(observed_i, index)
             index, distances = np.concatenate((index, observed_i[extra])), np.concatenate((distances, observed_d[extra]))
         return index, distances, self.points.values[index] + self.practice.distance_cost_s * distances
 
-    def decide(self, query: Sequence[float]) -> Decision:
-        index, distances, scores = self._candidates(query)
+    def decide(self, query: Sequence[float], *, exclude: Collection[int] = ()) -> Decision:
+        index, distances, scores = self._candidates(query, exclude)
         best = int(np.argmin(scores))
         code = int(self.points.kinds[index[best]])
         same = self.points.kinds[index] == code
@@ -124,7 +124,8 @@ class ValueSelector(Selector):
         return Decision(kind=self.points.kind_names[code], sub_goal=sub_goal,
                         neighbours=tuple(int(self.points.ids[i]) for i in chosen[order]),
                         distances=tuple(float(d) for d in chosen_d[order]),
-                        weights=tuple(float(w) for w in weights[order]), expected_cost_s=float(scores[best]))
+                        weights=tuple(float(w) for w in weights[order]), expected_cost_s=float(scores[best]),
+                        chooser=int(self.points.ids[index[best]]))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -9,13 +9,20 @@ weighted average ``y(q) = sum y_i K(d_i) / sum K(d_i)``, ``K(d) = exp(-alpha d^2
 Scaling each coordinate by sqrt(w_j) makes d the Euclidean distance, so k-d trees (one over all
 points, one per kind) answer both queries in microseconds at a million points. The neighbours the
 selection found are reused for the sub-goal whenever enough of them are of the chosen kind.
+
+Near in the weighted distance is not always near on the task's ground: a maze point 2 cm away across a
+wall is a place the marble cannot roll to, and doing what was done there (its corner, its wall) is
+meaningless here. A task may say which points a state can use (a :data:`Reachability`, from its binding);
+the others are not candidates, as are the points a caller excludes (the executive's, for points whose
+primitive just ended at once here). The trees are searched for more neighbours until enough usable ones
+are found; when none is usable at all, the decision is made as if every point were, rather than none.
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +32,11 @@ from scipy.spatial import cKDTree
 
 from lfo_primitives_ros.framework.database import PointSet
 
-__all__ = ['Decision', 'SelectionError', 'SelectionParams', 'Selector', 'selection_params']
+__all__ = ['Decision', 'Reachability', 'SelectionError', 'SelectionParams', 'Selector', 'selection_params']
+
+Reachability = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
+"""``reachable(query, states)``: for each row of the M x D ``states`` (data points' start states), whether a
+decision at the D-dimensional state ``query`` may use it; vectorised, as it is asked at every decision."""
 
 
 class SelectionError(RuntimeError):
@@ -73,10 +84,17 @@ class Decision:
     """Each neighbour's share in the sub-goal, the largest 1: what learning credits the outcome to."""
     expected_cost_s: float = -1.0
     """The value of the decision's state (s to go, penalties included); negative when not estimated."""
+    chooser: int = -1
+    """Database id of the point that chose the kind (the nearest of it, or the best by value)."""
+
+    @property
+    def points(self) -> frozenset[int]:
+        """Every point the decision was made from: the chooser and the neighbours."""
+        return frozenset((self.chooser, *self.neighbours))
 
 
 class Selector:
-    def __init__(self, points: PointSet, params: SelectionParams) -> None:
+    def __init__(self, points: PointSet, params: SelectionParams, *, reachable: Reachability | None = None) -> None:
         if len(points) == 0:
             raise SelectionError('the primitive database is empty: nothing has been observed yet')
         if points.states.shape[1] != len(params.weights):
@@ -84,6 +102,7 @@ class Selector:
                                  f'{len(params.weights)} weights are configured')
         self.points = points
         self.params = params
+        self.reachable = reachable
         self._scale: NDArray[np.float64] = np.sqrt(np.asarray(params.weights, dtype=float))
         scaled = points.states * self._scale
         self._tree = cKDTree(scaled)
@@ -97,11 +116,10 @@ class Selector:
     def revision(self) -> int:
         return self.points.revision
 
-    def decide(self, query: Sequence[float]) -> Decision:
-        q = self._scaled(query)
-        k = min(self._k, len(self.points))
-        distances, index = self._tree.query(q, k=k)
-        distances, index = np.atleast_1d(distances), np.atleast_1d(index)
+    def decide(self, query: Sequence[float], *, exclude: Collection[int] = ()) -> Decision:
+        """The decision at ``query``, from points reachable from it and not among the ids in ``exclude``."""
+        state = self._state(query)
+        index, distances = self._nearest(state, self._k, exclude)
         kinds = self.points.kinds[index]
         if self.params.vote == 1:
             code = int(kinds[0])
@@ -113,22 +131,49 @@ class Selector:
         if same.sum() >= self.params.n:
             chosen, chosen_d = index[same][:self.params.n], distances[same][:self.params.n]
         else:
-            members, tree = self._by_kind[code]
-            m = min(self.params.n, len(members))
-            chosen_d, local = tree.query(q, k=m)
-            chosen_d, local = np.atleast_1d(chosen_d), np.atleast_1d(local)
-            chosen = members[local]
+            chosen, chosen_d = self._nearest(state, self.params.n, exclude, self._by_kind[code])
         weights = self.kernel_weights(chosen_d)
         return Decision(kind=self.points.kind_names[code], sub_goal=self.blend(chosen, weights),
                         neighbours=tuple(int(self.points.ids[i]) for i in chosen),
-                        distances=tuple(float(d) for d in chosen_d), weights=tuple(float(w) for w in weights))
+                        distances=tuple(float(d) for d in chosen_d), weights=tuple(float(w) for w in weights),
+                        chooser=int(self.points.ids[chosen[0]]))
 
-    def _scaled(self, query: Sequence[float]) -> NDArray[np.float64]:
-        """``query`` in the trees' coordinates; SelectionError for one of the wrong size or not finite."""
-        q: NDArray[np.float64] = np.asarray(query, dtype=float)
-        if q.shape != self._scale.shape or not np.all(np.isfinite(q)):
+    def _nearest(self, state: NDArray[np.float64], k: int, exclude: Collection[int],
+                 subset: tuple[NDArray[np.intp], cKDTree] | None = None) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        """The ``k`` nearest points usable from ``state`` (of ``subset``: its members and their tree), nearest
+        first, and their distances; the nearest of all when none is usable.
+
+        The tree is asked for four times as many each round until ``k`` usable ones are among them, so the
+        usual decision, where the nearest are usable, costs one query.
+        """
+        members, tree = subset if subset is not None else (None, self._tree)
+        q, size = state * self._scale, tree.n
+        wanted = min(k, size)
+        while True:
+            distances, local = tree.query(q, k=wanted)
+            distances, local = np.atleast_1d(distances), np.atleast_1d(local)
+            index = local if members is None else members[local]
+            usable = self._usable(state, index, exclude)
+            if usable.sum() >= k or wanted == size:
+                break
+            wanted = min(wanted * 4, size)
+        if not usable.any():
+            return index[:k], distances[:k]
+        return index[usable][:k], distances[usable][:k]
+
+    def _usable(self, state: NDArray[np.float64], index: NDArray[np.intp], exclude: Collection[int]) -> NDArray[np.bool_]:
+        """Which of the points ``index`` a decision at ``state`` may use."""
+        usable = ~np.isin(self.points.ids[index], list(exclude)) if exclude else np.ones(len(index), dtype=bool)
+        if self.reachable is not None and usable.any():
+            usable[usable] = self.reachable(state, self.points.states[index[usable]])
+        return usable
+
+    def _state(self, query: Sequence[float]) -> NDArray[np.float64]:
+        """``query`` as an array; SelectionError for one of the wrong size or not finite."""
+        state: NDArray[np.float64] = np.asarray(query, dtype=float)
+        if state.shape != self._scale.shape or not np.all(np.isfinite(state)):
             raise SelectionError(f'query {list(query)} is not a finite {len(self._scale)}-dimensional state')
-        return q * self._scale
+        return state
 
     def kernel_weights(self, distances: NDArray[np.float64], log_bias: NDArray[np.float64] | float = 0.0) -> NDArray[np.float64]:
         """``K(d) * exp(log_bias)`` scaled so the largest is 1, computed in logs.

@@ -17,6 +17,9 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
 from lfo_msgs_py.values import BoardTilt, ObjectState
 from lfo_primitives_ros.maze.layout import Layout, Wall
 
@@ -32,6 +35,7 @@ __all__ = [
     'MazeGeometry',
     'Observation',
     'ObservationAssembler',
+    'WallSight',
     'acceleration_of',
     'tilt_for',
 ]
@@ -300,3 +304,37 @@ class ObservationAssembler:
         index = bisect.bisect_right([t.stamp_ns for t in self._tilts], marble.stamp_ns) - 1
         tilt = self._tilts[max(index, 0)]
         return Observation(marble.stamp_ns, marble.x, marble.y, marble.vx, marble.vy, tilt.x, tilt.y)
+
+
+class WallSight:
+    """Which data points a maze state may select from: those the marble could roll to in a straight line.
+
+    A point is usable when the segment from the state's marble position to the point's start position
+    (the first two coordinates of each) meets no wall grown by the marble's radius, which its centre cannot
+    enter, less ``contact_m``: a marble pressed on a wall sits on the grown wall's edge, and vision noise
+    (about 0.4 mm) puts it a little inside, which must not hide the points along the same wall. A point
+    across a wall, however near, is another lane: its corner, its wall, its value mean nothing here.
+    Walls are grown as boxes (square corners), so a segment passing a wall's end within about 2 mm of the
+    rounded reach of the marble counts as blocked too. Vectorised over points and walls (the slab test),
+    since the selector asks at every decision.
+    """
+
+    def __init__(self, layout: Layout, *, contact_m: float = 0.001) -> None:
+        grow = layout.marble_radius - contact_m
+        bounds = np.array([(w.x_min, w.y_min, w.x_max, w.y_max) for w in layout.walls], dtype=float)
+        self._low, self._high = bounds[:, :2] - grow, bounds[:, 2:] + grow
+        """W x 2: each grown wall's corners."""
+
+    def __call__(self, query: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray[np.bool_]:
+        start = query[:2]
+        delta = (states[:, :2] - start)[:, None, :]  # M x 1 x 2, against W x 2 walls
+        with np.errstate(divide='ignore', invalid='ignore'):
+            t_low, t_high = (self._low - start) / delta, (self._high - start) / delta
+        # Along a coordinate the segment does not change, it is inside the wall's slab for every t or for none.
+        inside = (self._low < start) & (start < self._high)
+        still = delta == 0.0
+        enter = np.where(still, np.where(inside, -np.inf, np.inf), np.minimum(t_low, t_high))
+        leave = np.where(still, np.where(inside, np.inf, -np.inf), np.maximum(t_low, t_high))
+        crossed = np.maximum(enter.max(axis=2), 0.0) < np.minimum(leave.min(axis=2), 1.0)  # M x W
+        usable: NDArray[np.bool_] = ~crossed.any(axis=1)
+        return usable

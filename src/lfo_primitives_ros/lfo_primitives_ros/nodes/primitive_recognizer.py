@@ -6,7 +6,9 @@ tilt on ``/maze/joint_states``), and the topic its games are judged on (``/maze/
 Live or from ``bag_play``, play is cut into the task's primitives; every instance is committed to
 the primitive database in its own transaction the moment it ends, then published on
 ``/primitives/instances``; a crash loses nothing already published, and a running selector picks
-the new points up by itself. The environment-model samples the recogniser observes (the hockey's
+the new points up by itself. A new database records the task's environment file (the maze's layout, the
+hockey's table); one built for another, or recording none, stops the node at start (exit code 2) with
+both named. The environment-model samples the recogniser observes (the hockey's
 impacts: paddles, rims, the puck's slowing) are committed as they come, one transaction per message.
 
     ros2 run lfo_primitives_ros primitive_recognizer --ros-args -p database:=var/maze/observed.db
@@ -30,7 +32,7 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher, subscrip
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent, PrimitiveInstance
-from lfo_primitives_ros.bindings import RecognizerInput, declare_task
+from lfo_primitives_ros.bindings import RecognizerInput, declare_task, task_environment
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 
 PARAMS = (
@@ -49,8 +51,9 @@ class PrimitiveRecognizerNode(Node):
         config = declare_parameters(self, (*PARAMS, *task.recognizer_params))
         self._recognition = task.make_recognizer(config, config['follow_games'])
         self._recognition.source = config['source']
+        environment = task_environment(task, config)
         try:
-            self._database = PrimitiveDatabase(config['database'], create=True, task=task.name)
+            self._database = PrimitiveDatabase(config['database'], create=True, task=task.name, environment=environment)
         except DatabaseError as error:
             raise ParameterError(str(error)) from None
         self._stored: Counter[str] = Counter()

@@ -23,8 +23,14 @@ sub-goals weighted by value, and every decision carries what
 The database is reread whenever its revision changes (the recogniser or the learner wrote to it),
 in the background, so the cell never pauses; an empty database is reported on ``/diagnostics`` and
 waited for. A file that is not a primitive database, of another schema version, or of another task
-(a hockey database given to a maze selector) stops the node at start (exit code 2) with the file and
-the problem named.
+(a hockey database given to a maze selector), or built for another environment than the task's
+file (the maze's ``layout``, the hockey's ``table``) or recording none, stops the node at start
+(exit code 2) with the file and the problem named.
+
+Only points usable from the state are selected from: the task binding's reachability (the maze: no
+point across a wall from the marble). A primitive its controller reports over within ``at_once_s``
+of its decision leaves the state as it was; the decisions after it do not use the points it was made
+from (:mod:`lfo_primitives_ros.framework.executive`).
 """
 
 from __future__ import annotations
@@ -43,7 +49,7 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import GameEvent, GameEventKind, PrimitiveOutcome
-from lfo_primitives_ros.bindings import TaskBinding, declare_task
+from lfo_primitives_ros.bindings import TaskBinding, declare_task, task_environment
 from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
 from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams, executive_params
 from lfo_primitives_ros.framework.practice import PracticeParams, ValueSelector, practice_params
@@ -63,8 +69,12 @@ def _params(task: TaskBinding) -> tuple[Param, ...]:
               description='Points of the chosen kind the sub-goal averages.'),
         Param(name='vote', type=int, default=SelectionParams.vote, low=1, high=1000,
               description='1: the nearest point chooses the kind; N: a vote among the N nearest.'),
+        task.environment_param,
         Param(name='preempt_on_new_kind', type=bool, default=ExecutiveParams.preempt_on_new_kind,
               description='End the running primitive as soon as the state selects another kind.'),
+        Param(name='at_once_s', type=float, default=ExecutiveParams.at_once_s, low=0.0, high=10.0,
+              description='A primitive reported over this soon after its decision ended at once: the next decisions '
+                          'do not use its points.'),
         Param(name='reload_period_s', type=float, default=1.0, low=0.05, high=3600.0,
               description='How often the database revision is checked (wall s).'),
         *(Param(name=f'time_limit_s.{kind}', type=float, default=ExecutiveParams.default_time_limit_s, low=0.1, high=600.0,
@@ -85,8 +95,10 @@ class PrimitiveSelectorNode(Node):
         super().__init__('primitive_selector')
         task = declare_task(self)
         config = declare_parameters(self, _params(task))
+        self._environment = task_environment(task, config)
+        self._reachable = task.make_reachability(config) if task.make_reachability is not None else None
         try:
-            self._database = PrimitiveDatabase(config['database'], task=task.name)
+            self._database = PrimitiveDatabase(config['database'], task=task.name, environment=self._environment)
             self._task = task.name  # the reload thread opens its own connection (one per thread, as sqlite3 wants)
             self._params = selection_params(config)
         except (DatabaseError, ValueError) as error:
@@ -136,10 +148,10 @@ class PrimitiveSelectorNode(Node):
 
     def _load(self, revision: int) -> None:
         try:
-            with PrimitiveDatabase(self._database.path, task=self._task) as database:
+            with PrimitiveDatabase(self._database.path, task=self._task, environment=self._environment) as database:
                 points = database.snapshot()
-            selector = Selector(points, self._params) if self._practice is None \
-                else ValueSelector(points, self._params, self._practice)
+            selector = Selector(points, self._params, reachable=self._reachable) if self._practice is None \
+                else ValueSelector(points, self._params, self._practice, reachable=self._reachable)
         except (DatabaseError, SelectionError) as error:
             if str(error) != self._selection_problem:  # retried every period: say it once
                 kept = 'keeping the points read before' if self._executive.selector else 'holding the board'

@@ -6,7 +6,9 @@ Task-generic (``--task``, default maze; see :mod:`lfo_primitives_ros.bindings`):
 its recorded order through the same recogniser and the same inputs the ``primitive_recognizer`` node
 runs live, so a bag gives the same instances whether it is replayed into the graph or read here
 (without a graph, in a second). The task's recogniser parameters are options (the maze:
-``--layout``, the hockey: ``--table``). The database is written once every bag has been read whole
+``--layout``, the hockey: ``--table``); the database records that file (its name and content hash), so
+the selector and the harnesses refuse it on another layout, and adding to a database built for
+another is refused here. The database is written once every bag has been read whole
 (one transaction per instance, one per bag's environment-model samples), so a bad bag stores nothing. A
 recording with no game events (a cell with no referee) is read as one game with ``--one-game``.
 A bag holding intent labels (``/sim/demonstrator/intent``, recorded from the
@@ -38,7 +40,7 @@ from lfo_msgs_py.envelope import EncodingError
 from lfo_msgs_py.ros.params import Param, ParameterError
 from lfo_msgs_py.values import GameEvent, GameEventKind, IntentLabel, PrimitiveInstance
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages
-from lfo_primitives_ros.bindings import TASK_NAMES, Recognition, TaskBinding, load_task
+from lfo_primitives_ros.bindings import TASK_NAMES, Recognition, TaskBinding, load_task, task_environment
 from lfo_primitives_ros.framework.database import DatabaseError, ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.segments import NONE, Agreement, Segment, agreement, confusion, labelled_segments
 
@@ -189,6 +191,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(arguments)
     config = {param.name: getattr(args, param.name) for param in task.recognizer_params}
     try:
+        environment = task_environment(task, config)
         results = []
         for bag in args.bags:
             recognition = task.make_recognizer(config, not args.one_game)
@@ -197,7 +200,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for suffix in ('', '-wal', '-shm'):
                 Path(f'{args.database}{suffix}').unlink(missing_ok=True)
         args.database.parent.mkdir(parents=True, exist_ok=True)
-        with PrimitiveDatabase(args.database, create=True, task=task.name) as database:
+        with PrimitiveDatabase(args.database, create=True, task=task.name, environment=environment) as database:
             for _, result in results:
                 for instance in result.instances:
                     database.add(instance)
@@ -211,7 +214,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if by_kind:
         print(by_kind)
     models = ''.join(f', {model} {n}' for model, n in sorted(samples.items()))
-    print(f'{args.database}: {total} instances' + (f'; environment-model samples:{models[1:]}' if samples else ''))
+    print(f'{args.database}: {total} instances' + (f'; environment-model samples:{models[1:]}' if samples else '')
+          + f'; built for {environment}')
     return 0
 
 

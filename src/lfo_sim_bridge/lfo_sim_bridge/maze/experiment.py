@@ -9,7 +9,8 @@ ends (time, falls, stuck, 10 s penalties, cost, completed), then the totals, and
 every game. The agent decides from the true marble state (no camera or vision in the loop), so a
 game takes about a second. Game ``i`` of a run with ``--seed s`` is simulated with seed ``s + i``.
 
-Exit code 2 with the file named when the database or the parameter file cannot be used.
+Exit code 2 with the file named when the database or the parameter file cannot be used, or the database was
+built for another layout than ``--layout`` (or records none).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import TextIO
 
 from lfo_msgs_py.config import resolve_config_path
 from lfo_primitives_ros.framework.agent import Agent
-from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import DatabaseError, Environment, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, format_table
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
@@ -77,8 +78,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error('--dynamics-noise must be within [0, 1] m/s^2')
     cell = CellParams(marble=MarbleParams(acceleration_noise=args.dynamics_noise))
     try:
-        layout = load_layout(resolve_config_path(args.layout))
-        with PrimitiveDatabase(args.database, task='maze') as database:
+        layout_path = resolve_config_path(args.layout)
+        layout = load_layout(layout_path)
+        with PrimitiveDatabase(args.database, task='maze', environment=Environment.of_file(layout_path)) as database:
             points = database.snapshot()
         agent = maze_agent(points, layout, resolve_config_path(args.agent))
     except (LayoutError, DatabaseError, SelectionError, OSError, ValueError) as error:

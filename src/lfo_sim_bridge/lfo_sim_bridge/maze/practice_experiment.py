@@ -40,7 +40,7 @@ from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.values import ActivePrimitive, GameEvent
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages, string_data
 from lfo_primitives_ros.framework.agent import Agent
-from lfo_primitives_ros.framework.database import DatabaseError, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import DatabaseError, Environment, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import GameRecord, GameTally
 from lfo_primitives_ros.framework.practice import Learner, ValueSelector
 from lfo_primitives_ros.framework.selection import SelectionError
@@ -319,8 +319,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error('--dynamics-noise must be within [0, 2] m/s^2')
     try:
         layout = resolve_config_path(args.layout)
-        load_layout(layout)  # a bad layout is named here, not in a worker
-        with PrimitiveDatabase(args.database, task='maze') as database:
+        load_layout(layout)  # a bad layout is named here, not in a worker, as is a database built for another
+        with PrimitiveDatabase(args.database, task='maze', environment=Environment.of_file(layout)) as database:
             sources = database.sources(origin='observed')
         bags = args.bags or [Path(source) for source in sources]
         demos = demonstration_records(bags)

@@ -1,0 +1,57 @@
+"""The maze's sight across its board: which data points a state may select from (none across a wall)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfo_primitives_ros.maze.task import WallSight
+from support.primitives import LAYOUT
+
+SIGHT = WallSight(LAYOUT)
+ON_TOP_WALL = 0.1095 - LAYOUT.marble_radius  # a marble's centre pressed on the top wall
+
+
+def _usable(start: tuple[float, float], *ends: tuple[float, float]) -> list[bool]:
+    states = np.array([(x, y, 0.0, 0.0, 0.0, 0.0) for x, y in ends])
+    return SIGHT(np.array((*start, 0.1, -0.1, 0.01, 0.0)), states).tolist()
+
+
+def test_a_point_across_a_wall_is_not_usable_however_near_and_one_in_the_lane_is() -> None:
+    # The top lane above the upper inner wall (y 0.035-0.040): 3 cm below, across it, is the middle lane.
+    assert _usable((0.0, 0.05), (0.0, 0.02), (0.1, 0.06), (-0.12, 0.1)) == [False, True, True]
+    # Through the gap at the wall's right end (x 0.070-0.132) the marble rolls straight down; past the end's
+    # corner it does not: a marble's centre cannot come within its radius of the wall.
+    assert _usable((0.1256, 0.06), (0.1256, 0.0), (0.0775, 0.0)) == [True, True]
+    assert _usable((0.06, 0.05), (0.09, 0.02), (0.05, 0.0)) == [False, False]
+
+
+def test_a_marble_pressed_on_a_wall_sees_the_points_along_it_despite_vision_noise() -> None:
+    assert _usable((-0.1, ON_TOP_WALL + 0.0004), (0.1, ON_TOP_WALL), (0.1, ON_TOP_WALL + 0.0004), (-0.1, ON_TOP_WALL)) \
+        == [True, True, True]
+
+
+def _walked(start: tuple[float, float], ends: np.ndarray, grow: float) -> list[bool]:
+    """Whether each segment from ``start`` stays out of every grown wall, at 400 points along it."""
+    walls = np.array([(w.x_min, w.y_min, w.x_max, w.y_max) for w in LAYOUT.walls])
+    along = np.array(start) + np.linspace(0.0, 1.0, 400)[None, :, None] * (ends[:, None, :2] - np.array(start))  # E x T x 2
+    x, y = along[..., 0, None], along[..., 1, None]
+    inside = (walls[:, 0] - grow < x) & (x < walls[:, 2] + grow) & (walls[:, 1] - grow < y) & (y < walls[:, 3] + grow)
+    return (~inside.any(axis=(1, 2))).tolist()
+
+
+def test_the_vectorised_test_agrees_with_walking_each_segment() -> None:
+    rng = np.random.default_rng(3)
+    inside = []
+    while len(inside) < 300:  # marble positions on the board clear of every wall (holes do not block sight)
+        x, y = rng.uniform(-0.13, 0.13), rng.uniform(-0.108, 0.108)
+        if LAYOUT.clearance(x, y) >= LAYOUT.marble_radius:
+            inside.append((x, y))
+    starts, ends = inside[:100], np.array([(x, y, 0.0, 0.0, 0.0, 0.0) for x, y in inside[100:]])
+    blocked = 0
+    for start in starts:
+        walked = _walked(start, ends, LAYOUT.marble_radius - 0.001)
+        seen = SIGHT(np.array((*start, 0.0, 0.0, 0.0, 0.0)), ends).tolist()
+        disagree = [i for i, (a, b) in enumerate(zip(walked, seen, strict=True)) if a != b]
+        assert len(disagree) <= 1, (start, disagree)  # a segment grazing a corner between two walking steps
+        blocked += seen.count(False)
+    assert 0.3 < blocked / (100 * 200) < 0.9  # both answers are common on a board of three lanes
