@@ -1,5 +1,5 @@
-# blob_tracker for the maze: the marble on the board, calibrated by the four corner markers.
-# markers must be the layout's markers (config/maze/layouts/serpentine.yaml); a test checks it.
+# blob_tracker for the maze: the marble on the board, calibrated by the four corner markers, which are
+# read from the layout file (its `markers`, where the simulator draws them too): no copy here to go stale.
 # The colour ranges are for the light the reference colours were seen in: each image is corrected to
 # that light first (lfo_vision/lighting.py), so they hold from half to one and a half times the
 # brightness and under colour casts. vision_setup measures all three for a real cell; these are the
@@ -8,7 +8,7 @@
 blob_tracker:
   ros__parameters:
     frame_id: board
-    markers: [-0.135, 0.1125, 0.135, 0.1125, 0.135, -0.1125, -0.135, -0.1125]
+    layout: maze/layouts/serpentine.yaml   # the maze's layout; the same file as the other nodes' `layout`
     marker_hsv_low: [100, 120, 100]
     marker_hsv_high: [130, 255, 255]
     marker_radius_m: 0.004       # the markers are discs (the simulator draws them this size): a partly covered one is left out

@@ -17,6 +17,7 @@ import rclpy
 import yaml
 from rclpy.signals import SignalHandlerOptions
 
+from lfo_msgs_py.ros.params import ParameterError
 from lfo_vision.config import load_tracker_params
 from lfo_vision.nodes.blob_tracker import PARAMS, BlobTrackerNode
 from lfo_vision.tracker import TrackerParams
@@ -78,3 +79,12 @@ def test_the_node_takes_the_shipped_files_reference_colours(cell: str) -> None:
     assert len(without_ros.reference_points) >= 24
     with _node_from(path) as tracker_node:
         assert list(tracker_node.get_parameter('reference_bgr').value) == [c for bgr in without_ros.reference_bgr for c in bgr]
+
+
+def test_a_layout_the_markers_cannot_be_read_from_stops_the_node_naming_it(tmp_path: Path) -> None:
+    path = tmp_path / 'vision.yaml'
+    values = {key: value for key, value in REQUIRED_ONLY.items() if key != 'markers'}
+    path.write_text(yaml.safe_dump({'blob_tracker': {'ros__parameters': {**values, 'layout': str(tmp_path / 'none.yaml')}}}))
+    with pytest.raises(ParameterError, match=r"parameter 'layout': cannot read the markers from .*none\.yaml"):
+        with _node_from(path):
+            pass

@@ -13,6 +13,7 @@ from lfo_sim_bridge.camera import surface_rotation
 from lfo_sim_bridge.maze.render import RenderParams
 from lfo_vision.calibration import SurfaceCalibration
 from lfo_vision.camera_info import CalibrationError, load_calibration
+from lfo_vision.config import load_tracker_params
 from lfo_vision.images import image_to_bgr
 from lfo_vision.tracker import FrameError
 from support.ros_graph import REPO_ROOT
@@ -33,8 +34,9 @@ def test_a_point_above_the_surface_maps_back_to_where_it_is(tilt: tuple[float, f
 
 
 def test_the_tracker_config_uses_the_layouts_markers() -> None:
-    config = yaml.safe_load((REPO_ROOT / 'config' / 'maze' / 'vision.yaml').read_text())['blob_tracker']['ros__parameters']
-    assert [tuple(config['markers'][i:i + 2]) for i in range(0, 8, 2)] == [tuple(m) for m in LAYOUT.markers]
+    path = REPO_ROOT / 'config' / 'maze' / 'vision.yaml'
+    config = yaml.safe_load(path.read_text())['blob_tracker']['ros__parameters']
+    assert 'markers' not in config and load_tracker_params(path).markers == LAYOUT.markers  # read from the layout
     assert config['marble']['radius_m'] == LAYOUT.marble_radius
     assert config['marker_radius_m'] == RenderParams().marker_radius  # what the simulator draws
 

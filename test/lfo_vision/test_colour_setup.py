@@ -148,6 +148,8 @@ def test_the_command_writes_a_parameter_file_the_tracker_loads_and_a_preview(tmp
     assert code == 0, printed
     params = load_tracker_params(output)
     assert params.objects[0].name == 'marble' and params.marker_colour.low[0] > 90  # the markers are blue
+    written = yaml.safe_load(output.read_text())['blob_tracker']['ros__parameters']
+    assert 'markers' not in written and params.markers == LAYOUT.markers  # still the layout's, not a copy
     assert 'marble: at (' in printed and f'{output}: written' in printed
     preview = cv2.imread(str(output.with_suffix('.png')))
     assert preview is not None and preview.shape == (480, 640, 3)

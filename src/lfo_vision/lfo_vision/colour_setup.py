@@ -45,7 +45,7 @@ import numpy as np
 
 from lfo_vision.blobs import MAX_ASPECT, Blob, ColourRange, coarse_hsv, find_blobs, measure
 from lfo_vision.calibration import SurfaceCalibration, SurfaceCalibrator
-from lfo_vision.config import tracker_params
+from lfo_vision.config import surface_markers, tracker_params
 from lfo_vision.lens import Lens
 from lfo_vision.lighting import choose_reference_points
 from lfo_vision.tracker import BlobTracker, ObjectSpec, TrackerParams
@@ -186,9 +186,10 @@ def _frames(frames: Sequence[np.ndarray]) -> np.ndarray:
 
 
 def _surface_points(values: Mapping[str, Any]) -> np.ndarray:
-    flat = list(values.get('markers') or [])
-    if len(flat) < 8 or len(flat) % 2:
-        raise SetupError(f"the template's 'markers' must be x, y of 4 or more markers, got {len(flat)} values")
+    try:
+        flat = surface_markers(values)
+    except ValueError as error:
+        raise SetupError(f"the template's markers: {error}") from None
     if not values.get('objects'):
         raise SetupError("the template's 'objects' names nothing to track")
     return np.array(flat, dtype=float).reshape(-1, 2)

@@ -3,6 +3,12 @@
 One conversion serves the ``blob_tracker`` node (its declared parameters) and everything that
 runs the tracker without ROS (tests, benchmarks, the experiment harness) from the same
 ``config/<cell>/vision.yaml``, so they cannot drift apart.
+
+Where the markers are on the surface is the surface's own description where it has one: the maze's
+layout file lists its corner markers, and ``layout`` names it (as every maze node's ``layout`` does), so
+vision keeps no copy of them to fall out of step when the layout changes. A cell whose surface file
+has none (the hockey table: its markers are vision's, the simulator draws them from vision's file)
+lists them in ``markers``.
 """
 
 from __future__ import annotations
@@ -13,11 +19,12 @@ from typing import Any
 
 import yaml
 
+from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.paramfile import node_parameters
 from lfo_vision.blobs import ColourRange
 from lfo_vision.tracker import ObjectSpec, TrackerParams
 
-__all__ = ['load_tracker_params', 'tracker_params']
+__all__ = ['load_tracker_params', 'surface_markers', 'tracker_params']
 
 # Left to the dataclasses' defaults when absent, so the node (which declares them with those
 # defaults) and everything reading a file without them track alike.
@@ -34,11 +41,38 @@ def _colour(values: Mapping[str, Any], prefix: str) -> ColourRange:
         raise ValueError(f"parameter '{prefix}hsv_low/high': {error}") from None
 
 
+def surface_markers(values: Mapping[str, Any]) -> list[float]:
+    """The markers' surface positions (m), flat (x0, y0, x1, y1, ...): the ``layout`` file's ``markers``
+    ([x, y] each; a relative path is in the installed config directory), or the ``markers`` parameter.
+
+    ValueError naming the file for one that cannot be read or lists no markers, or when both or neither are given.
+    """
+    given, layout = list(values.get('markers') or []), values.get('layout') or ''
+    if given and layout:
+        raise ValueError(f"parameters 'markers' and 'layout': give the markers once, not in both (layout {layout})")
+    if not layout:
+        if not given:
+            raise ValueError("parameter 'markers' or 'layout': where the surface's markers are (m), or the layout "
+                             'file listing them')
+        markers = given
+    else:
+        try:
+            document = yaml.safe_load(resolve_config_path(layout).read_text())
+        except (OSError, yaml.YAMLError) as error:  # ConfigNotFound too
+            raise ValueError(f"parameter 'layout': cannot read the markers from {layout}: {error}") from None
+        listed = document.get('markers') if isinstance(document, dict) else None
+        if not isinstance(listed, list) or not all(isinstance(m, list) and len(m) == 2 for m in listed):
+            raise ValueError(f"parameter 'layout': {layout} lists no markers as [[x, y], ...]")
+        markers = [c for m in listed for c in m]
+    if len(markers) < 8 or len(markers) % 2 or not all(isinstance(c, (int, float)) and not isinstance(c, bool)
+                                                      for c in markers):
+        raise ValueError(f"parameter 'markers': expected x, y of 4 or more markers, got {markers}")
+    return [float(c) for c in markers]
+
+
 def tracker_params(values: Mapping[str, Any]) -> TrackerParams:
-    """TrackerParams from flat parameter names (``markers``, ``marble.hsv_low``, ...)."""
-    markers = list(values['markers'])
-    if len(markers) < 8 or len(markers) % 2:
-        raise ValueError(f"parameter 'markers': expected x, y of 4 or more markers, got {len(markers)} values")
+    """TrackerParams from flat parameter names (``markers`` or ``layout``, ``marble.hsv_low``, ...)."""
+    markers = surface_markers(values)
     pixels = list(values.get('marker_pixels') or [])
     if pixels and len(pixels) != len(markers):
         raise ValueError(f"parameter 'marker_pixels': expected u, v of each of the {len(markers) // 2} markers, "

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lfo_primitives_ros.framework.database import PointSet
-from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams, Selector
+from lfo_primitives_ros.framework.selection import SEARCH_LIMIT, SelectionError, SelectionParams, Selector
 from support.primitives import points
 
 DATA = points(
@@ -138,3 +138,12 @@ def test_the_sub_goal_of_a_kind_scarce_among_the_nearest_is_made_from_usable_poi
     decision = Selector(data, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=2),
                         reachable=_same_side_of_a_wall_at(0.5)).decide((0.0, 0.0))
     assert decision.kind == 'roll_off_wall' and decision.neighbours == (100, 102)  # not 101, across the wall
+
+
+def test_past_the_search_limit_with_nothing_usable_the_nearest_decide() -> None:
+    # A state from which none of the SEARCH_LIMIT nearest is usable (a marble seen inside a wall): bounded work.
+    across = [(0.51 + 1e-4 * i, 0.0) for i in range(SEARCH_LIMIT)]
+    data = points([*across, (-1.0, 0.0)], ['guide'] * SEARCH_LIMIT + ['leave_corner'], [{'vx': 0.0}] * (SEARCH_LIMIT + 1))
+    decision = Selector(data, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=1),
+                        reachable=_same_side_of_a_wall_at(0.5)).decide((0.49, 0.0))
+    assert decision.kind == 'guide' and decision.neighbours == (100,)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from lfo_msgs_py.values import PrimitiveInstance
-from lfo_primitives_ros.framework.database import PrimitiveDatabase
+from lfo_primitives_ros.framework.database import Environment, PrimitiveDatabase
 from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.experiment import main
 
@@ -29,7 +29,7 @@ def database(tmp_path: Path) -> Path:
         ('idle', (0.5, 0.0, 1.0, 0.0, -0.84, 0.0), {'x': -0.84, 'y': 0.0}),
         ('idle', (0.6, 0.2, 0.0, 0.0, -0.8, 0.0), {'x': -0.84, 'y': 0.0}),
     ]
-    with PrimitiveDatabase(path, create=True, task='hockey') as db:
+    with PrimitiveDatabase(path, create=True, task='hockey', environment=Environment.of_file(CONFIG / 'table.yaml')) as db:
         for i, (kind, state, goal) in enumerate(points):
             db.add(PrimitiveInstance(kind=kind, start_state=state, sub_goal=goal, source='test', game=1,
                                      start_ns=i * 10**9, end_ns=i * 10**9 + 5 * 10**8))
@@ -52,3 +52,7 @@ def test_the_harness_refuses_a_database_it_cannot_use(tmp_path: Path, capsys: py
     (tmp_path / 'not.db').write_text('no database')
     assert main(['--database', str(tmp_path / 'not.db'), '--agent', str(CONFIG / 'agent.yaml')]) == 2
     assert 'not.db' in capsys.readouterr().err
+    PrimitiveDatabase(tmp_path / 'other.db', create=True, task='hockey',
+                      environment=Environment(name='other_table.yaml', sha256='0' * 64)).close()
+    assert main(['--database', str(tmp_path / 'other.db'), '--agent', str(CONFIG / 'agent.yaml')]) == 2
+    assert "was built for 'other_table.yaml' (sha256 000000000000), not for 'table.yaml'" in capsys.readouterr().err

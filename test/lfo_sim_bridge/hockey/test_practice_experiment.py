@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from lfo_msgs_py.values import PrimitiveInstance
-from lfo_primitives_ros.framework.database import ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import Environment, ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.hockey.models import ExactModels
 from lfo_primitives_ros.hockey.table import load_table
 from lfo_sim_bridge.hockey.practice_experiment import ShotRow, main, paired_difference, running_average
@@ -45,7 +45,7 @@ def _samples(rng: np.random.Generator) -> list[ModelSample]:
 def database(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Shots to select from, and the person's model samples: the observed database the harness starts from."""
     path = tmp_path_factory.mktemp('observed') / 'observed.db'
-    with PrimitiveDatabase(path, create=True, task='hockey') as db:
+    with PrimitiveDatabase(path, create=True, task='hockey', environment=Environment.of_file(CONFIG / 'table.yaml')) as db:
         for i, (kind, goal) in enumerate([('straight_shot', {'target_y': 0.0, 'speed': 1.6}),
                                           ('bank_shot', {'target_y': 0.0, 'rim_x': 0.0, 'rim_y': 0.487, 'speed': 1.6}),
                                           ('idle', {'x': -0.84, 'y': 0.0})]):
@@ -103,6 +103,9 @@ def test_a_database_it_cannot_use_is_named_with_exit_code_2(tmp_path: Path, caps
     (tmp_path / 'not.db').write_text('no database')
     assert _run(tmp_path / 'not.db', tmp_path / 'out') == 2
     assert 'not.db' in capsys.readouterr().err
+    PrimitiveDatabase(tmp_path / 'unrecorded.db', create=True, task='hockey').close()
+    assert _run(tmp_path / 'unrecorded.db', tmp_path / 'out') == 2
+    assert 'records no layout or table it was built for' in capsys.readouterr().err
 
 
 def test_the_running_average_is_of_the_last_five_shots_that_crossed() -> None:

@@ -15,7 +15,8 @@ wall is a place the marble cannot roll to, and doing what was done there (its co
 meaningless here. A task may say which points a state can use (a :data:`Reachability`, from its binding);
 the others are not candidates, as are the points a caller excludes (the executive's, for points whose
 primitive just ended at once here). The trees are searched for more neighbours until enough usable ones
-are found; when none is usable at all, the decision is made as if every point were, rather than none.
+are found, up to ``SEARCH_LIMIT``; when none of those is usable, the decision is made as if every point
+were, rather than none.
 """
 
 from __future__ import annotations
@@ -32,7 +33,12 @@ from scipy.spatial import cKDTree
 
 from lfo_primitives_ros.framework.database import PointSet
 
-__all__ = ['Decision', 'Reachability', 'SelectionError', 'SelectionParams', 'Selector', 'selection_params']
+__all__ = ['SEARCH_LIMIT', 'Decision', 'Reachability', 'SelectionError', 'SelectionParams', 'Selector', 'selection_params']
+
+SEARCH_LIMIT = 256
+"""The most neighbours a decision searches for usable ones. Farther points are far in the weighted distance
+anyway, and a state from which nothing is usable (a marble seen inside a grown wall) must not cost a search
+of the whole database: at 10^4 random points that took up to 145 ms."""
 
 Reachability = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
 """``reachable(query, states)``: for each row of the M x D ``states`` (data points' start states), whether a
@@ -143,20 +149,20 @@ class Selector:
         """The ``k`` nearest points usable from ``state`` (of ``subset``: its members and their tree), nearest
         first, and their distances; the nearest of all when none is usable.
 
-        The tree is asked for four times as many each round until ``k`` usable ones are among them, so the
-        usual decision, where the nearest are usable, costs one query.
+        The tree is asked for four times as many each round until ``k`` usable ones are among them (or
+        ``SEARCH_LIMIT`` were asked for), so the usual decision, where the nearest are usable, costs one query.
         """
         members, tree = subset if subset is not None else (None, self._tree)
-        q, size = state * self._scale, tree.n
-        wanted = min(k, size)
+        q, limit = state * self._scale, min(tree.n, max(k, SEARCH_LIMIT))
+        wanted = min(k, limit)
         while True:
             distances, local = tree.query(q, k=wanted)
             distances, local = np.atleast_1d(distances), np.atleast_1d(local)
             index = local if members is None else members[local]
             usable = self._usable(state, index, exclude)
-            if usable.sum() >= k or wanted == size:
+            if usable.sum() >= k or wanted == limit:
                 break
-            wanted = min(wanted * 4, size)
+            wanted = min(wanted * 4, limit)
         if not usable.any():
             return index[:k], distances[:k]
         return index[usable][:k], distances[usable][:k]

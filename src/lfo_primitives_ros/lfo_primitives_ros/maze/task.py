@@ -327,14 +327,13 @@ class WallSight:
 
     def __call__(self, query: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray[np.bool_]:
         start = query[:2]
-        delta = (states[:, :2] - start)[:, None, :]  # M x 1 x 2, against W x 2 walls
-        with np.errstate(divide='ignore', invalid='ignore'):
-            t_low, t_high = (self._low - start) / delta, (self._high - start) / delta
-        # Along a coordinate the segment does not change, it is inside the wall's slab for every t or for none.
-        inside = (self._low < start) & (start < self._high)
-        still = delta == 0.0
-        enter = np.where(still, np.where(inside, -np.inf, np.inf), np.minimum(t_low, t_high))
-        leave = np.where(still, np.where(inside, np.inf, -np.inf), np.maximum(t_low, t_high))
-        crossed = np.maximum(enter.max(axis=2), 0.0) < np.minimum(leave.min(axis=2), 1.0)  # M x W
-        usable: NDArray[np.bool_] = ~crossed.any(axis=1)
+        delta = states[:, :2] - start
+        # A coordinate that does not change moves by a hair instead: from inside a wall's slab its entry and exit
+        # go to -inf and +inf (inside for every t), from outside both to one side (inside for none).
+        step = 1.0 / np.where(delta == 0.0, 1e-300, delta)[:, None, :]  # M x 1 x 2, against W x 2 walls
+        t_low, t_high = (self._low - start) * step, (self._high - start) * step
+        enter = np.minimum(t_low, t_high).max(axis=2)
+        leave = np.maximum(t_low, t_high).min(axis=2)
+        crossed = (np.maximum(enter, 0.0) < np.minimum(leave, 1.0)).any(axis=1)
+        usable: NDArray[np.bool_] = ~crossed
         return usable

@@ -14,7 +14,8 @@ absolute error), with the environment models learned from the database's samples
 simulator's exact ones (``--models both``: the exact agent plays the same seeds too; the table's
 noise is the same for both).
 
-Exit code 2 with the file named when the database or the parameter file cannot be used.
+Exit code 2 with the file named when the database or the parameter file cannot be used, or the database was
+built for another table than ``--table`` (or records none).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from typing import TextIO
 from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.values import PaddlePoint, PaddleTrajectory
 from lfo_primitives_ros.framework.agent import Agent, agent_from_parameters
-from lfo_primitives_ros.framework.database import DatabaseError, PointSet, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import DatabaseError, Environment, PointSet, PrimitiveDatabase
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.framework.stepping import AgentLoop
 from lfo_primitives_ros.hockey.arm_driver import ArmDriverParams, Workspace
@@ -255,7 +256,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = sys.stdout
     players = ['learned', 'exact'] if args.models == 'both' else [args.models]
     try:
-        table = load_table(resolve_config_path(args.table))
+        table_path = resolve_config_path(args.table)
+        table = load_table(table_path)
+        PrimitiveDatabase(args.database, task='hockey', environment=Environment.of_file(table_path)).close()
         setup = Setup(database=args.database, agent_file=resolve_config_path(args.agent), table=table,
                        urdf=resolve_config_path(args.urdf),
                        params=PlayParams(duration_s=args.game_s, tally=True, plant=args.plant))

@@ -50,7 +50,7 @@ import numpy as np
 
 from lfo_msgs_py.config import resolve_config_path
 from lfo_msgs_py.values import ObjectState
-from lfo_primitives_ros.framework.database import DatabaseError, ModelSample, PrimitiveDatabase
+from lfo_primitives_ros.framework.database import DatabaseError, Environment, ModelSample, PrimitiveDatabase
 from lfo_primitives_ros.framework.selection import SelectionError
 from lfo_primitives_ros.framework.stepping import Controller
 from lfo_primitives_ros.hockey import task
@@ -440,9 +440,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error('--jobs must be at least 1, --game-s positive, --games not negative, --vision-noise-m in [0, 0.01)')
     started = time.perf_counter()
     try:
-        table = load_table(resolve_config_path(args.table))
+        table_path = resolve_config_path(args.table)
+        table = load_table(table_path)
         urdf, agent_file = resolve_config_path(args.urdf), resolve_config_path(args.agent)
-        with PrimitiveDatabase(args.database, task=_TASK) as database:  # a bad file is named here, before any shot
+        # A bad file, or one built for another table, is named here, before any shot.
+        with PrimitiveDatabase(args.database, task=_TASK, environment=Environment.of_file(table_path)) as database:
             LearnedModels.from_database(database)
             database.snapshot()
     except (TableError, DatabaseError, SelectionError, OSError, ValueError) as error:

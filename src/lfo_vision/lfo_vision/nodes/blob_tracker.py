@@ -4,7 +4,9 @@ Subscribes ``/camera/image_raw`` (sensor-data QoS) and ``/camera/camera_info``; 
 nav_msgs/Odometry per object per image it was seen in, in the surface frame (``frame_id``),
 stamped with that image's stamp. Objects, their colours and the surface's markers are
 parameters (``config/maze/vision.yaml`` for the maze, ``config/hockey/vision.yaml`` for the air
-hockey puck and paddles seen from the humanoid's moving head).
+hockey puck and paddles seen from the humanoid's moving head); the maze's markers are read from its
+layout file (``layout``), which the simulator draws them from, so the two cannot disagree. A layout
+that cannot be read or lists no markers stops the node at start (exit code 2), naming it.
 
     ros2 run lfo_vision blob_tracker --ros-args --params-file config/maze/vision.yaml
 
@@ -41,8 +43,11 @@ from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParam
 
 PARAMS = (
     Param(name='frame_id', type=str, default=TrackerParams.frame_id, description='The surface frame estimates are given in.'),
-    Param(name='markers', type=list[float],
-          description='Surface positions (m) of the markers: x0, y0, x1, y1, ... (four or more).'),
+    Param(name='markers', type=list[float], default=[],
+          description='Surface positions (m) of the markers: x0, y0, x1, y1, ... (four or more); empty: the layout\'s.'),
+    Param(name='layout', type=str, default='',
+          description="The surface's layout file whose 'markers' ([x, y] each, m) are the markers (the maze's layout); "
+                      'a relative path is looked up in the installed config directory. Empty: the markers parameter.'),
     Param(name='marker_pixels', type=list[float], default=[],
           description='Where each marker appears from the camera\'s nominal pose (u0, v0, ...), to tell them apart at '
                       'first sight; empty: four corner markers seen from straight above.'),
