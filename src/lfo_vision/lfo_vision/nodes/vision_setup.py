@@ -8,8 +8,8 @@
 Takes a few frames of the still cell, from the live camera (``/camera/image_raw`` and
 ``/camera/camera_info``, sensor-data QoS, as ``blob_tracker`` takes them), from a bag holding those
 topics, or from image files with the camera's calibration file. The template is the cell's vision
-parameter file: its geometry (markers, objects and their sizes) is kept, its colour ranges are
-ignored. The markers, the objects and the surface's reference colours are found
+parameter file: its geometry (the markers, or the layout file they are read from; the objects and
+their sizes) is kept, its colour ranges are ignored. The markers, the objects and the surface's reference colours are found
 (:mod:`lfo_vision.colour_setup`), checked on every frame, and written into ``--output`` (the
 template with the colours filled in, for ``blob_tracker --ros-args --params-file``), beside a
 preview image (``--preview``, by default the output's name with ``.png``) showing what was found.
