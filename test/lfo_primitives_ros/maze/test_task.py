@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lfo_primitives_ros.maze.layout import load_layout
 from lfo_primitives_ros.maze.task import WallSight
 from support.primitives import LAYOUT
 
@@ -55,3 +56,36 @@ def test_the_vectorised_test_agrees_with_walking_each_segment() -> None:
         assert len(disagree) <= 1, (start, disagree)  # a segment grazing a corner between two walking steps
         blocked += seen.count(False)
     assert 0.3 < blocked / (100 * 200) < 0.9  # both answers are common on a board of three lanes
+
+
+NARROW = '''
+schema: lfo_maze_layout
+version: 1
+name: narrow_test
+board: {width: 0.276, height: 0.231}
+marble_radius: 0.0064
+walls:
+  - [-0.138, 0.1095, 0.138, 0.1155]
+  - [-0.138, -0.1155, 0.138, -0.1095]
+  - [-0.138, -0.1155, -0.132, 0.1155]
+  - [0.132, -0.1155, 0.138, 0.1155]
+  - [-0.132, 0.0575, 0.080, 0.0625]   # 5 mm walls, 5 cm lanes between them
+  - [-0.080, 0.0025, 0.132, 0.0075]
+holes: [[0.0, -0.06, 0.0075]]
+markers: [[-0.135, 0.1125], [0.135, 0.1125], [0.135, -0.1125], [-0.135, -0.1125]]
+start: [-0.1254, 0.1029]
+goal: [0.108, -0.08, 0.010]
+path: [[-0.1254, 0.1029], [0.1254, 0.1029], [0.1254, 0.035], [-0.1254, 0.035], [-0.1254, -0.08], [0.108, -0.08]]
+'''
+
+
+def test_on_narrow_lanes_the_corner_across_a_five_millimetre_wall_is_not_usable(tmp_path) -> None:
+    path = tmp_path / 'narrow.yaml'
+    path.write_text(NARROW)
+    sight = WallSight(load_layout(path))
+    # The marble in the middle lane's top left corner; 1.8 cm above it, across the 5 mm wall, the top lane's corner,
+    # and under the lower wall the bottom lane; along its own lane, and down through the gap at its left end, it rolls.
+    corner = (-0.1256, 0.0511, 0.0, 0.0, 0.0, 0.0)
+    states = np.array([(-0.1256, 0.0689, 0.0, 0.0, 0.0, 0.0), (-0.07, -0.0039, 0.0, 0.0, 0.0, 0.0),
+                       (0.05, 0.0511, 0.0, 0.0, 0.0, 0.0), (-0.1256, -0.03, 0.0, 0.0, 0.0, 0.0)])
+    assert sight(np.array(corner), states).tolist() == [False, False, True, True]
