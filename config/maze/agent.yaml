@@ -37,7 +37,7 @@ practice_learner:
 /**:
   ros__parameters:
     task: maze
-    layout: maze/layouts/serpentine.yaml
+    layout: maze/layouts/serpentine.yaml   # as cell.yaml's; maze/narrow.yaml changes both
     max_tilt: 0.03
     velocity_gain: 3.0
     press: 0.08

@@ -1,7 +1,6 @@
-# The simulated maze: the shipped layout, the scripted demonstrator on the knobs, real time.
+# The simulated maze: the scripted demonstrator on the knobs, real time (the layout: cell.yaml).
 maze_sim:
   ros__parameters:
-    layout: maze/layouts/serpentine.yaml
     seed: 0
     time_mode: real_time
     real_time_factor: 1.0

@@ -141,3 +141,14 @@ def test_dry_run_prints_what_ros2_run_would_start(processes: ProcessRunner) -> N
     overrides = Path(line.split()[-1])
     assert overrides.name == 'maze_driver.overrides.yaml'
     assert yaml.safe_load(overrides.read_text()) == {'maze_driver': {'ros__parameters': {'use_sim_time': True}}}
+
+
+def test_a_params_file_for_every_node_plays_a_cell_in_another_setting(processes: ProcessRunner) -> None:
+    """The narrow maze in the simulated cell: every node is given maze/narrow.yaml after its own files."""
+    code, output = processes.run([CELL, 'maze_sim', '--dry-run', '--params-file', 'maze/narrow.yaml'], name='cell')
+    assert code == 0
+    for line in output.splitlines():
+        files = line.split('--params-file ')[1:]
+        assert files[-2].strip().endswith('/config/maze/narrow.yaml'), line  # then the node's overrides
+    code, output = processes.run([CELL, 'maze_sim', '--dry-run', '--params-file', 'maze/wide.yaml'], name='cell')
+    assert code == 2 and "--params-file 'maze/wide.yaml' does not exist" in output

@@ -1,6 +1,7 @@
 """The shipped demonstration bags: standard rosbag2, what a real cell records, from the demonstrator.
 
-The maze's: three games. The hockey's: over ten minutes of the scripted person's play in under 30 MB.
+The maze's: three games per layout, as a person's differ: quick the short way, steady and careful the long way.
+The hockey's: over ten minutes of the scripted person's play in under 30 MB.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from lfo_primitives_ros.bindings import load_task
 from lfo_primitives_ros.hockey import task as hockey
 from support.ros_graph import REPO_ROOT
 
-BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+MAZE_FOLDERS = {'serpentine': REPO_ROOT / 'bags' / 'maze', 'narrow': REPO_ROOT / 'bags' / 'maze_narrow'}
+BAGS = [bag for folder in MAZE_FOLDERS.values() for bag in sorted(folder.glob('demo_*'))]
 PRIMITIVES = {'roll_to_corner', 'roll_off_wall', 'guide', 'roll_from_wall', 'leave_corner'}
 
 
@@ -29,12 +31,30 @@ def _decode(message, cls):
     return codecs.envelope_from_msg(deserialize_message(message.data, String), cls)
 
 
-def test_three_demonstrations_are_shipped() -> None:
-    assert [bag.name for bag in BAGS] == ['demo_1', 'demo_2', 'demo_3']
-    assert sum(f.stat().st_size for bag in BAGS for f in bag.iterdir()) < 15e6
+def test_three_demonstrations_are_shipped_per_layout() -> None:
+    for folder in MAZE_FOLDERS.values():
+        assert [bag.name for bag in sorted(folder.glob('demo_*'))] == ['demo_1', 'demo_2', 'demo_3'], folder
+        assert sum(f.stat().st_size for bag in folder.glob('demo_*') for f in bag.iterdir()) < 15e6
 
 
-@pytest.mark.parametrize('bag', BAGS, ids=lambda b: b.name)
+def _game_seconds(bag: Path) -> float:
+    events = [_decode(m, GameEvent) for m in read_messages(open_bag(bag), topics=['/maze/game_events'])]
+    return (events[-1].stamp_ns - events[0].stamp_ns) / 1e9
+
+
+@pytest.mark.parametrize('layout', MAZE_FOLDERS)
+def test_the_games_differ_as_a_persons_quick_the_short_way_careful_the_long(layout: str) -> None:
+    """The paper's person took 23.3, 30.3 and 32.7 s; the narrow layout's long way is about 0.2 m longer."""
+    bags = sorted(MAZE_FOLDERS[layout].glob('demo_*'))
+    descriptions = [open_bag(bag).custom_data['description'] for bag in bags]
+    for description, plan in zip(descriptions, ("'quick' (short way", "'steady' (long way", "'careful' (long way"),
+                                 strict=True):
+        assert f'layout {layout}, plan {plan}' in description
+    quick, steady, careful = (_game_seconds(bag) for bag in bags)
+    assert quick < 25.0 and steady > quick + 5.0 and careful > steady + 2.5, (quick, steady, careful)
+
+
+@pytest.mark.parametrize('bag', BAGS, ids=lambda b: f'{b.parent.name}/{b.name}')
 def test_a_bag_holds_one_demonstrated_game_and_says_where_it_came_from(bag) -> None:
     info = open_bag(bag)
     assert info.custom_data['origin'] == 'scripted demonstrator (simulation)'
@@ -45,8 +65,17 @@ def test_a_bag_holds_one_demonstrated_game_and_says_where_it_came_from(bag) -> N
     assert counts['/maze/joint_states'] > 200 * duration and counts['/maze/knobs'] > 200 * duration
     events = [_decode(m, GameEvent) for m in messages if m.topic == '/maze/game_events']
     assert [e.kind for e in events] == [GameEventKind.STARTED, GameEventKind.GOAL]
-    assert 20.0 <= (events[1].stamp_ns - events[0].stamp_ns) / 1e9 <= 40.0
+    assert 20.0 <= (events[1].stamp_ns - events[0].stamp_ns) / 1e9 <= 45.0
     intents = [_decode(m, IntentLabel) for m in messages if m.topic == '/sim/demonstrator/intent']
+    assert {i.kind for i in intents} <= PRIMITIVES
+    # Recorded from before the game began (bag_record once came up 1.8 s into a game on a busy machine).
+    assert min(m.timestamp_ns for m in messages if m.timestamp_ns > 0) <= events[0].stamp_ns
+
+
+@pytest.mark.parametrize('folder', MAZE_FOLDERS.values(), ids=list(MAZE_FOLDERS))
+def test_each_layouts_bags_hold_every_primitive_among_them(folder: Path) -> None:
+    intents = [_decode(m, IntentLabel) for bag in folder.glob('demo_*')
+               for m in read_messages(open_bag(bag), topics=['/sim/demonstrator/intent'])]
     assert {i.kind for i in intents} == PRIMITIVES
 
 

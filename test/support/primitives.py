@@ -16,6 +16,8 @@ from support.ros_graph import REPO_ROOT
 
 LAYOUT = load_layout(REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml')
 BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+NARROW_BAGS = sorted((REPO_ROOT / 'bags' / 'maze_narrow').glob('demo_*'))
+"""The second shipped layout's demonstrations (config/maze/layouts/narrow.yaml)."""
 
 
 def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]],
@@ -29,10 +31,10 @@ def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[s
 
 
 @functools.cache
-def recognised(bag: Path) -> BagRecognition:
+def recognised(bag: Path, layout: str = 'serpentine') -> BagRecognition:
     maze = load_task('maze')
     return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(REPO_ROOT / 'config' / 'maze' / 'layouts' /
-                                                                      'serpentine.yaml')}, True))
+                                                                      f'{layout}.yaml')}, True))
 
 
 def write_observed(path: Path) -> int:

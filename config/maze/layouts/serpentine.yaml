@@ -42,16 +42,42 @@ path:
   - [-0.0250, -0.1029]
   - [0.0100, -0.0750]
   - [0.1080, -0.0750]
-demonstration:
-  - {kind: leave_corner, to: [-0.1094, 0.1029], press: [0.0, 0.08]}
-  - {kind: roll_to_corner, to: [0.1256, 0.1031], press: [0.0, 0.08]}
-  - {kind: leave_corner, to: [0.1256, 0.0869], press: [0.08, 0.0]}
-  - {kind: roll_to_corner, to: [0.1256, -0.0286], press: [0.08, 0.0]}
-  - {kind: leave_corner, to: [0.1094, -0.0284], press: [0.0, -0.08]}
-  - {kind: roll_off_wall, to: [-0.089, -0.032], press: [0.0, -0.08]}
-  - {kind: guide, to: [-0.080, -0.062]}
-  - {kind: guide, to: [-0.050, -0.108]}
-  - {kind: roll_from_wall, to: [-0.025, -0.1029], press: [0.0, -0.10]}
-  - {kind: roll_from_wall, to: [-0.016, -0.093]}
-  - {kind: guide, to: [0.008, -0.076]}
-  - {kind: guide, to: [0.108, -0.075]}
+# The person's three games (as the paper's differed: 23.3, 30.3 and 32.7 s). Two ways lead from the
+# top-right corner to the goal: the long way along the walls (down the right wall into the corner on
+# the lower inner wall, along it and off its end, down to the bottom wall and around the hole against
+# it), and the short way past the holes (released from the right wall, guided across the middle lane
+# below its holes, down through the left gap and straight to the goal past the hole under the lower
+# inner wall): no corner to stop in, fewer walls to lean on.
+demonstrations:
+  - name: quick
+    route: short way past the holes
+    style: {speed: 0.042, corner_approach_speed: 0.025, speed_spread: 0.03}
+    steps:
+      - {kind: leave_corner, to: [-0.1094, 0.1029], press: [0.0, 0.08]}
+      - {kind: roll_to_corner, to: [0.1256, 0.1031], press: [0.0, 0.08]}
+      - {kind: leave_corner, to: [0.1256, 0.0869], press: [0.08, 0.0]}
+      - {kind: roll_from_wall, to: [0.1256, -0.004], press: [0.08, 0.0]}
+      - {kind: roll_from_wall, to: [0.118, -0.010]}           # letting go of the wall: off it, then guiding
+      - {kind: guide, to: [-0.095, -0.022]}
+      - {kind: guide, to: [-0.084, -0.060]}
+      - {kind: guide, to: [0.108, -0.075]}
+  - name: steady
+    route: long way along the walls
+    style: {speed: 0.034, speed_spread: 0.03}
+    steps: &walls
+      - {kind: leave_corner, to: [-0.1094, 0.1029], press: [0.0, 0.08]}
+      - {kind: roll_to_corner, to: [0.1256, 0.1031], press: [0.0, 0.08]}
+      - {kind: leave_corner, to: [0.1256, 0.0869], press: [0.08, 0.0]}
+      - {kind: roll_to_corner, to: [0.1256, -0.0286], press: [0.08, 0.0]}
+      - {kind: leave_corner, to: [0.1094, -0.0284], press: [0.0, -0.08]}
+      - {kind: roll_off_wall, to: [-0.089, -0.032], press: [0.0, -0.08]}
+      - {kind: guide, to: [-0.080, -0.062]}
+      - {kind: guide, to: [-0.050, -0.108]}
+      - {kind: roll_from_wall, to: [-0.025, -0.1029], press: [0.0, -0.10]}
+      - {kind: roll_from_wall, to: [-0.016, -0.093]}
+      - {kind: guide, to: [0.008, -0.076]}
+      - {kind: guide, to: [0.108, -0.075]}
+  - name: careful
+    route: long way along the walls
+    style: {speed: 0.031, corner_approach_speed: 0.012, slow_radius: 0.04, speed_spread: 0.03}
+    steps: *walls

@@ -4,6 +4,11 @@
     cell maze_sim --duration 30           # stop cleanly after 30 s
     cell my_cells/lab.yaml --config-dir my_config
     cell maze_sim --dry-run [--json]      # print the command lines, start nothing
+    cell maze_agent --params-file maze/narrow.yaml   # every node also given this file, after its own
+
+``--params-file`` plays a cell in another setting without another cell file: its ``/**`` entries reach every
+node declaring the parameter (the maze's layout), its node-named ones that node (the selector's database).
+It comes after each node's own files and before the cell's ``parameters:``, which still win.
 
 Exit codes: 0 a clean stop; 1 a required node exited or a node failed; 2 the description or an
 executable is wrong (nothing was started).
@@ -12,6 +17,7 @@ executable is wrong (nothing was started).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import shlex
@@ -47,6 +53,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument('--duration', type=_positive, help='stop the cell cleanly after this many seconds')
     parser.add_argument('--stop-timeout', type=_positive, default=10.0,
                         help='seconds a node gets to exit after SIGINT before SIGTERM (default 10)')
+    parser.add_argument('--params-file', action='append', default=[], metavar='FILE',
+                        help='a parameter file given to every node after its own (relative: in the config directory); '
+                             'may be repeated')
     parser.add_argument('--dry-run', action='store_true', help='print the command lines and start nothing')
     parser.add_argument('--json', action='store_true', help='with --dry-run: print the plan as JSON')
     args = parser.parse_args(argv)
@@ -55,12 +64,24 @@ def main(argv: list[str] | None = None) -> None:
     overrides = tempfile.mkdtemp(prefix='cell-') if args.dry_run else None
     with tempfile.TemporaryDirectory(prefix='cell-') as run_dir:
         try:
-            cell = load_cell(args.cell, config_dir=args.config_dir)
+            cell = with_params_files(load_cell(args.cell, config_dir=args.config_dir), args.params_file)
             processes = plan(cell, overrides_dir=Path(overrides or run_dir))
         except (CellDescriptionError, ExecutableNotFound) as error:
             print(f'[cell] error: {error}', file=sys.stderr)
             sys.exit(EXIT_BAD_DESCRIPTION)
         _run(cell, processes, args)
+
+
+def with_params_files(cell: CellDescription, names: list[str]) -> CellDescription:
+    """The cell with every node also given these parameter files, after its own."""
+    files = []
+    for name in names:
+        path = (cell.config_dir / name).resolve()
+        if not path.is_file():
+            raise CellDescriptionError(f'--params-file {name!r} does not exist (looked for {path})')
+        files.append(path)
+    return dataclasses.replace(cell, nodes=tuple(dataclasses.replace(node, params_files=(*node.params_files, *files))
+                                                 for node in cell.nodes))
 
 
 def _run(cell: CellDescription, processes: list[NodeProcess], args: argparse.Namespace) -> None:

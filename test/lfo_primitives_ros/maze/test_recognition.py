@@ -5,6 +5,8 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
+import pytest
+
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
 from lfo_primitives_ros.bags.store import BagRecorder
 from lfo_primitives_ros.framework.database import PrimitiveDatabase
@@ -13,17 +15,21 @@ from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
 from lfo_primitives_ros.nodes import recognize_demonstrations as recognize
 from lfo_sim_bridge.maze.play import play_demonstration
-from support.primitives import BAGS, LAYOUT, recognised
+from support.primitives import BAGS, LAYOUT, NARROW_BAGS, recognised
 
 
-def test_the_three_bags_hold_all_five_primitives_as_the_demonstrator_intended_them() -> None:
-    instances = [i for bag in BAGS for i in recognised(bag).instances]
+@pytest.mark.parametrize(('layout', 'bags'), [('serpentine', BAGS), ('narrow', NARROW_BAGS)])
+def test_the_three_bags_hold_all_five_primitives_as_the_demonstrator_intended_them(layout: str, bags: list[Path]) -> None:
+    instances = [i for bag in bags for i in recognised(bag, layout).instances]
     assert {i.kind for i in instances} == set(KINDS)
     matched = total = 0
-    for bag in BAGS:
-        result = recognised(bag).agreement(tolerance_s=0.2)
+    for bag in bags:
+        result = recognised(bag, layout).agreement(tolerance_s=0.2)
         matched += result.matched
         total += max(result.recognised, result.labelled)
+        # A game begins at rest in the start corner (a frame taken before the start, delivered after it, began a
+        # bogus 0.18 s roll_to_corner into it).
+        assert recognised(bag, layout).instances[0].kind == 'leave_corner', bag
     assert matched / total >= 0.9, f'{matched} of {total} instances agree with the intent labels'
 
 
@@ -147,3 +153,26 @@ def test_without_a_referee_all_play_is_one_game() -> None:
         observer.on_tilt(_tilt(t))
         found += observer.on_marble(_marble(t, x + max(0.0, t - 0.5) * 0.04, y, 0.04 if t > 0.5 else 0.0))
     assert [(i.kind, i.game) for i in found] == [('leave_corner', 1)]
+
+
+def test_a_game_begins_at_its_start_not_with_frames_stamped_before_it_that_come_later() -> None:
+    """The referee dates a start back to the first sighting at rest (rest_s), so the frames from then on came
+    before the event; a frame taken before it (the marble still being put down) may come after it. Fed to
+    recognition, such a frame began a bogus 0.18 s roll_to_corner into the start corner."""
+    observer = _observer()
+    x, y = LAYOUT.start
+    found: list[PrimitiveInstance] = []
+
+    def frame(t: float, *, moving: bool = False) -> None:
+        observer.on_tilt(_tilt(t))
+        rolled = max(0.0, t - 1.5) * 0.04
+        found.extend(observer.on_marble(_marble(t, x + rolled, y, 0.05 if moving else (0.04 if rolled else 0.0))))
+
+    for i in range(7):  # seen at rest at the start from 1.0 s: the referee's start, judged 0.1 s later
+        frame(1.0 + i / 60)
+    start = _game_event(1.0, GameEventKind.STARTED)
+    found.extend(observer.on_game_event(start))
+    frame(1.0 - 1 / 60, moving=True)  # taken while the hand put the marble down, delivered late
+    for i in range(7, 120):  # at rest in the start corner, then out of it along the top wall
+        frame(1.0 + i / 60)
+    assert [(i.kind, i.start_ns) for i in found] == [('leave_corner', start.stamp_ns)]

@@ -16,6 +16,16 @@ Layouts are YAML files (``config/maze/layouts/*.yaml``), all in metres in the ``
     path: [[x, y], ...]                              # from start to goal, through free space
     demonstration:                                   # optional: the scripted demonstrator's plan
       - {kind: leave_corner, to: [x, y], press: [ax, ay]}
+    demonstrations:                                  # or several plans (not both): a person's variety
+      - name: quick                                  # unique; the simulator's `demonstration` parameter picks one
+        route: short, past the hole                  # which way it takes where the layout offers a choice
+        style: {speed: 0.055}                        # the demonstrator's settings this game (DemonstratorParams)
+        steps: [{kind: leave_corner, to: [x, y], press: [ax, ay]}, ...]
+
+A person does not play every game alike, and where a layout offers a choice of way (short past a
+hole, long along the walls) the demonstrations should take both, so that the learner has real
+alternatives: hence several named plans, each with its own route and style. A file with the single
+``demonstration`` list (version 1 as first written) reads as one plan named ``default``.
 
 The reference path measures progress (how far along the maze the marble is) for the task
 criterion and for detecting a marble stuck without progress. The simulator, the recogniser and
@@ -36,6 +46,7 @@ from typing import Any
 import yaml
 
 __all__ = [
+    'DemonstrationPlan',
     'Hole',
     'Layout',
     'LayoutError',
@@ -48,8 +59,9 @@ __all__ = [
 SCHEMA = 'lfo_maze_layout'
 VERSION = 1
 _KEYS = {'schema', 'version', 'name', 'board', 'marble_radius', 'walls', 'holes', 'markers', 'start', 'goal',
-         'path', 'demonstration'}
-_OPTIONAL = {'demonstration'}
+         'path', 'demonstration', 'demonstrations'}
+_OPTIONAL = {'demonstration', 'demonstrations'}
+_PLAN_KEYS = {'name', 'route', 'style', 'steps'}
 
 
 class LayoutError(ValueError):
@@ -90,6 +102,21 @@ class Manoeuvre:
     kind: str
     to: tuple[float, float]
     press: tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class DemonstrationPlan:
+    """One way the scripted person plays the layout: its steps, the route they take and the player's style.
+
+    ``style`` holds settings of the demonstrator (its ``DemonstratorParams`` field names, such as
+    ``speed``) that differ in this game; the simulator checks the names, as this module does not know
+    the demonstrator.
+    """
+
+    name: str
+    route: str
+    style: tuple[tuple[str, float], ...]
+    steps: tuple[Manoeuvre, ...]
 
 
 class ReferencePath:
@@ -158,7 +185,15 @@ class Layout:
     start: tuple[float, float]
     goal: Hole
     path: ReferencePath
-    demonstration: tuple[Manoeuvre, ...]
+    demonstrations: tuple[DemonstrationPlan, ...]
+
+    def plan(self, name: str) -> DemonstrationPlan:
+        """The demonstration plan of that name (a KeyError naming the layout's plans if there is none)."""
+        for plan in self.demonstrations:
+            if plan.name == name:
+                return plan
+        known = ', '.join(p.name for p in self.demonstrations) or 'none'
+        raise KeyError(f"layout '{self.name}' has no demonstration plan {name!r} (its plans: {known})")
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from a point to the nearest wall."""
@@ -246,23 +281,58 @@ def _parse(document: Any, where: str, source: Path | None) -> Layout:
     if len(path) < 2:
         raise LayoutError(f'{where}: path needs at least 2 points')
 
-    plan = []
-    for i, step in enumerate(document.get('demonstration') or []):
-        at = f'{where}: demonstration[{i}]'
-        if not isinstance(step, dict) or not {'kind', 'to'} <= set(step) <= {'kind', 'to', 'press'}:
-            raise LayoutError(f'{at}: expected {{kind, to, press}}')
-        if not isinstance(step['kind'], str) or not step['kind']:
-            raise LayoutError(f'{at}: kind must be a primitive name')
-        plan.append(Manoeuvre(kind=step['kind'], to=_numbers(step['to'], 2, f'{at}.to'),
-                              press=_numbers(step.get('press', [0.0, 0.0]), 2, f'{at}.press')))
+    if 'demonstration' in document and 'demonstrations' in document:
+        raise LayoutError(f'{where}: give demonstration (one plan) or demonstrations (several), not both')
+    if document.get('demonstration'):
+        plans = [DemonstrationPlan(name='default', route='', style=(),
+                                   steps=_steps(document['demonstration'], f'{where}: demonstration'))]
+    else:
+        plans = _plans(document.get('demonstrations') or [], where)
+    if len({plan.name for plan in plans}) != len(plans):
+        raise LayoutError(f'{where}: demonstrations: plan names must be unique')
 
     layout = Layout(
         name=str(document['name']), source=source, width=width, height=height, marble_radius=radius,
         walls=tuple(walls), holes=tuple(holes), markers=markers, start=start, goal=Hole(gx, gy, gr),
-        path=ReferencePath(path), demonstration=tuple(plan),
+        path=ReferencePath(path), demonstrations=tuple(plans),
     )
     _check_playable(layout, where)
     return layout
+
+
+def _steps(entries: Any, where: str) -> tuple[Manoeuvre, ...]:
+    if not isinstance(entries, list) or not entries:
+        raise LayoutError(f'{where}: expected a non-empty list of {{kind, to, press}}')
+    steps = []
+    for i, step in enumerate(entries):
+        at = f'{where}[{i}]'
+        if not isinstance(step, dict) or not {'kind', 'to'} <= set(step) <= {'kind', 'to', 'press'}:
+            raise LayoutError(f'{at}: expected {{kind, to, press}}')
+        if not isinstance(step['kind'], str) or not step['kind']:
+            raise LayoutError(f'{at}: kind must be a primitive name')
+        steps.append(Manoeuvre(kind=step['kind'], to=_numbers(step['to'], 2, f'{at}.to'),
+                               press=_numbers(step.get('press', [0.0, 0.0]), 2, f'{at}.press')))
+    return tuple(steps)
+
+
+def _plans(entries: Any, where: str) -> list[DemonstrationPlan]:
+    if not isinstance(entries, list):
+        raise LayoutError(f'{where}: demonstrations must be a list of plans')
+    plans = []
+    for i, entry in enumerate(entries):
+        at = f'{where}: demonstrations[{i}]'
+        if not isinstance(entry, dict) or not {'name', 'steps'} <= set(entry) <= _PLAN_KEYS:
+            raise LayoutError(f'{at}: expected {{name, route, style, steps}}')
+        if not isinstance(entry['name'], str) or not entry['name']:
+            raise LayoutError(f'{at}: name must be a non-empty string')
+        style = entry.get('style') or {}
+        if not isinstance(style, dict) or not all(isinstance(k, str) for k in style):
+            raise LayoutError(f'{at}: style must map setting names to numbers')
+        values = _numbers(list(style.values()), len(style), f'{at}.style')
+        plans.append(DemonstrationPlan(name=entry['name'], route=str(entry.get('route', '')),
+                                       style=tuple(zip(style, values, strict=True)),
+                                       steps=_steps(entry['steps'], f'{at}.steps')))
+    return plans
 
 
 def _check_playable(layout: Layout, where: str) -> None:

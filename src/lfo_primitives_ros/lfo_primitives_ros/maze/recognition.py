@@ -34,6 +34,11 @@ from lfo_primitives_ros.maze.task import (
 __all__ = ['MazeRecognizer', 'PlayObserver']
 
 _ENDS_ON_WALL = {EventKind.ROLLED_OFF: 'roll_off_wall', EventKind.RELEASED: 'roll_from_wall'}
+_KEPT_FRAMES = 120
+"""Observations kept for a start that arrives late: 2 s at 60 Hz."""
+_LATE_START_NS = 1_000_000_000
+"""The latest a start arrives after the frames it began with (the referee's rest_s, 0.1 s, many times over);
+older frames kept are another game's, maybe on another clock (the bag before)."""
 
 
 class MazeRecognizer:
@@ -148,6 +153,13 @@ class PlayObserver:
     an outcome it never reached, and observations outside a game are ignored. With
     ``follow_games=False`` (a cell where nothing referees games) all play is one game from the
     first observation.
+
+    A game (or play resumed) begins at its event's stamp, not when the event arrives: the referee
+    dates a start back to the first sighting at rest, so the frames from then on came before it and
+    are played to the recogniser when it does; frames stamped before it that come after it (the
+    referee's and this node's subscriptions are not delivered in one order) are not part of the game.
+    Fed to it, a frame taken while the marble was still being put down began a bogus 0.18 s
+    roll-to-corner into the start corner.
     """
 
     def __init__(self, recognizer: MazeRecognizer, *, follow_games: bool = True) -> None:
@@ -159,6 +171,8 @@ class PlayObserver:
             self.recognizer.start(1)
             self._playing = True
         self._last_ns = -1
+        self._recent: deque[Observation] = deque(maxlen=_KEPT_FRAMES)
+        """The latest observations, for a game whose start arrives after its first frames."""
 
     @property
     def game(self) -> int:
@@ -170,7 +184,9 @@ class PlayObserver:
 
     @source.setter
     def source(self, source: str) -> None:
+        """Another source (bag): nothing seen before is of its games."""
         self.recognizer.source = source
+        self._recent.clear()
 
     def take_samples(self) -> list[ModelSample]:
         """The maze learns no environment model from what it observes: none."""
@@ -187,6 +203,9 @@ class PlayObserver:
 
     def on_observation(self, obs: Observation) -> list[PrimitiveInstance]:
         """An observation already paired with its tilt (a node's own assembler did it)."""
+        if self._recent and obs.stamp_ns < self._recent[-1].stamp_ns:
+            self._recent.clear()  # another bag, or a restarted simulator, on a clock from zero again
+        self._recent.append(obs)
         if not self._playing or obs.stamp_ns <= self._last_ns:
             return []
         self._last_ns = obs.stamp_ns
@@ -198,8 +217,14 @@ class PlayObserver:
         if event.kind in (GameEventKind.STARTED, GameEventKind.RESUMED):
             self.recognizer.start(event.game)
             self._playing = True
-            self._last_ns = -1  # another bag, or a restarted simulator, may run on a clock from zero again
-        elif event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
+            # Only what was seen from the event on; that may be on a clock from zero again (another bag).
+            self._last_ns = event.stamp_ns - 1
+            found = []
+            for obs in [o for o in self._recent if 0 <= o.stamp_ns - event.stamp_ns <= _LATE_START_NS]:
+                self._last_ns = obs.stamp_ns
+                found += self.recognizer.feed(obs)
+            return found
+        if event.kind in (GameEventKind.FELL, GameEventKind.STUCK):
             self.recognizer.abandon()
         elif event.kind is GameEventKind.GOAL and self._playing:
             self._playing = False

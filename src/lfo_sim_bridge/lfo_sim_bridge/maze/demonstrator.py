@@ -1,6 +1,6 @@
 """A scripted player that plays the maze through the knobs the way a skilled person does.
 
-It follows the layout's ``demonstration`` plan, one manoeuvre at a time: it steers the marble
+It follows one of the layout's demonstration plans, one manoeuvre at a time: it steers the marble
 towards the manoeuvre's target at a comfortable speed and, where the plan says so, keeps a steady
 push towards a wall so that the marble rolls along it or rests in a corner, as people do to move
 fast without falling. What makes it human rather than a controller:
@@ -10,22 +10,26 @@ fast without falling. What makes it human rather than a controller:
 - it commands the board through the knobs, so the motors' lag is part of what it copes with.
 
 It logs which manoeuvre it intended when: the labels recognition is later checked against.
+
+A person does not play every game alike: each plan has its route and its style (faster and riskier,
+slower and more careful: settings of :class:`DemonstratorParams` that differ in that game). Given a
+plan's name the demonstrator plays it every game; otherwise the layout's plans in turn, game by game.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_primitives_ros.maze.layout import Layout, Manoeuvre
+from lfo_primitives_ros.maze.layout import DemonstrationPlan, Layout, Manoeuvre
 from lfo_primitives_ros.maze.task import tilt_for
 from lfo_sim_bridge.maze.physics import MarbleState
 
 __all__ = ['Demonstrator', 'DemonstratorParams', 'Intent']
-
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -65,27 +69,45 @@ class Intent:
 
 
 class Demonstrator:
-    def __init__(self, layout: Layout, params: DemonstratorParams, rng: np.random.Generator) -> None:
-        if not layout.demonstration:
+    def __init__(self, layout: Layout, params: DemonstratorParams, rng: np.random.Generator, *,
+                 plan: str = '') -> None:
+        if not layout.demonstrations:
             raise ValueError(f"layout '{layout.name}' has no demonstration plan for the demonstrator to follow")
+        plans = (layout.plan(plan),) if plan else layout.demonstrations
+        fields = {f.name for f in dataclasses.fields(DemonstratorParams)}
+        for each in plans:
+            unknown = sorted({name for name, _ in each.style} - fields)
+            if unknown:
+                raise ValueError(f"layout '{layout.name}', plan '{each.name}': style names no demonstrator "
+                                 f"setting {', '.join(unknown)} (settings: {', '.join(sorted(fields))})")
         self.layout = layout
-        self.params = params
+        self._plans = plans
+        self._base = params
         self._rng = rng
         self._seen: deque[tuple[float, MarbleState]] = deque()
         self._next_update_s = 0.0
         self._tremor = [0.0, 0.0]
         self._tilt = (0.0, 0.0)
         self.step = 0
-        self._speed = params.speed
+        self.games = 0
+        self._choose(plans[0])
+        self._speed = self.params.speed
         self._from = layout.start
         self.intents: list[Intent] = []
 
     @property
     def plan(self) -> tuple[Manoeuvre, ...]:
-        return self.layout.demonstration
+        """The steps of the plan played in this game."""
+        return self.played.steps
+
+    def _choose(self, plan: DemonstrationPlan) -> None:
+        self.played = plan
+        self.params = dataclasses.replace(self._base, **dict(plan.style))
 
     def restart(self, now_s: float) -> None:
-        """A new game: back to the first manoeuvre."""
+        """A new game: the next plan (or the one asked for), back to its first manoeuvre."""
+        self._choose(self._plans[self.games % len(self._plans)])
+        self.games += 1
         self.step = 0
         self._seen.clear()
         self._from = self.layout.start

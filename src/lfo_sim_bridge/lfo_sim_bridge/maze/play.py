@@ -58,12 +58,15 @@ class DemonstratedGame:
 
 
 def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.0,
-                       params: DemonstratorParams | None = None, cell: CellParams | None = None) -> DemonstratedGame:
-    """One game; while a hand holds the marble (``cell.hand``) the player lets go of the knobs."""
+                       params: DemonstratorParams | None = None, cell: CellParams | None = None,
+                       plan: str = '') -> DemonstratedGame:
+    """One game of the layout's first plan, or of ``plan``; while a hand holds the marble (``cell.hand``) the player
+    lets go of the knobs."""
     maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.TELEOP)
-    player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000))
+    player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000),
+                          plan=plan)
     periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
     events = [maze.cell.start_game()]
     player.restart(maze.time_s)

@@ -82,10 +82,13 @@ PARAMS = (
     Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
     Param(name='player', type=str, default='none', choices=('none', 'demonstrator'),
           description='Who turns the knobs: nobody, or the scripted demonstrator.'),
+    Param(name='demonstration', type=str, default='',
+          description="The layout's demonstration plan the demonstrator plays every game; empty: its plans in turn."),
     Param(name='games', type=int, default=0, low=0, high=100_000,
           description='Games to play before stopping play; 0 keeps starting new ones.'),
     Param(name='exit_after_games', type=bool, default=False,
-          description='Exit (code 0) once `games` games are played, ending a recording or an experiment.'),
+          description='Exit (code 0) `game_pause_s` after the last of `games` games, ending a recording or an '
+                      "experiment: the cell's referee, judging from vision, sees the game end only after it has."),
     Param(name='game_pause_s', type=float, default=2.0, low=0.0, high=60.0,
           description='Simulated pause between a goal and the next game.'),
     Param(name='start_delay_s', type=float, default=3.0, low=0.0, high=600.0,
@@ -153,7 +156,11 @@ class MazeSimNode(Node):
             colour_gains=tuple(config['colour_gains'])), rng)
         self._player = None
         if config['player'] == 'demonstrator':
-            self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng)
+            try:
+                self._player = Demonstrator(layout, DemonstratorParams(knob_ratio=config['knob_ratio']), rng,
+                                            plan=config['demonstration'])
+            except (KeyError, ValueError) as error:
+                raise ParameterError(f"parameter 'demonstration': {error.args[0]}") from None
         try:
             self._link = peer_from_address(config['link_path'])
         except (ValueError, OSError) as error:
@@ -174,6 +181,8 @@ class MazeSimNode(Node):
         self._stop = threading.Event()
         self.finished = False
         self._games_played = 0
+        self._exit_s: float | None = None
+        """When to exit after the last game (exit_after_games)."""
         self._next_game_s: float | None = config['start_delay_s']
         self._intents_sent = 0
         self._frames_published = 0
@@ -283,6 +292,11 @@ class MazeSimNode(Node):
         if self._next_game_s is not None and now >= self._next_game_s:
             self._next_game_s = None
             self._start_game()
+        if self._exit_s is not None and now >= self._exit_s:
+            self.get_logger().info(f'{self._games_played} game(s) played; exiting')
+            self._exit_s = None
+            self._stop.set()
+            self.finished = True
         if cell.periods % self._frame_periods == 0:
             self._publish_frame(now)
         self._publish_intents()
@@ -292,6 +306,8 @@ class MazeSimNode(Node):
         event = self._cell.start_game()
         if self._player is not None:
             self._player.restart(self._cell.time_s)
+            plan = self._player.played
+            self.get_logger().info(f"game {event.game}: the demonstrator plays plan '{plan.name}' {plan.route}".rstrip())
         self._on_event(event)
 
     def _on_event(self, event: GameEvent) -> None:
@@ -309,9 +325,7 @@ class MazeSimNode(Node):
             if games == 0 or self._games_played < games:
                 self._next_game_s = self._cell.time_s + self._config['game_pause_s']
             elif self._config['exit_after_games']:
-                self.get_logger().info(f'{self._games_played} game(s) played; exiting')
-                self._stop.set()
-                self.finished = True
+                self._exit_s = self._cell.time_s + self._config['game_pause_s']
 
     def _publish_intents(self) -> None:
         if self._player is None:
