@@ -17,6 +17,8 @@ from support.ros_graph import REPO_ROOT
 LAYOUT_FILE = REPO_ROOT / 'config' / 'maze' / 'layouts' / 'serpentine.yaml'
 LAYOUT = load_layout(LAYOUT_FILE)
 BAGS = sorted((REPO_ROOT / 'bags' / 'maze').glob('demo_*'))
+NARROW_BAGS = sorted((REPO_ROOT / 'bags' / 'maze_narrow').glob('demo_*'))
+"""The second shipped layout's demonstrations (config/maze/layouts/narrow.yaml)."""
 ENVIRONMENTS = {'maze': Environment.of_file(LAYOUT_FILE),
                 'hockey': Environment.of_file(REPO_ROOT / 'config' / 'hockey' / 'table.yaml')}
 """What each task's databases are built for: its shipped layout or table, as the nodes' defaults name them."""
@@ -25,6 +27,7 @@ ENVIRONMENTS = {'maze': Environment.of_file(LAYOUT_FILE),
 def empty_database(path: Path, task: str) -> None:
     """A new database of ``task`` with nothing in it yet, built for its shipped environment."""
     PrimitiveDatabase(path, create=True, task=task, environment=ENVIRONMENTS[task]).close()
+
 
 
 def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[str, float]],
@@ -38,9 +41,9 @@ def points(states: list[tuple[float, ...]], kinds: list[str], goals: list[dict[s
 
 
 @functools.cache
-def recognised(bag: Path) -> BagRecognition:
+def recognised(bag: Path, layout: str = 'serpentine') -> BagRecognition:
     maze = load_task('maze')
-    return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(LAYOUT_FILE)}, True))
+    return recognise_bag(bag, maze, maze.make_recognizer({'layout': str(LAYOUT_FILE.with_name(f'{layout}.yaml'))}, True))
 
 
 def write_observed(path: Path) -> int:
