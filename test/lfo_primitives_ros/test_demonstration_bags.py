@@ -61,11 +61,12 @@ def test_a_bag_holds_one_demonstrated_game_and_says_where_it_came_from(bag) -> N
     messages = list(read_messages(info))
     counts = Counter(m.topic for m in messages)
     duration = (info.end_ns - info.start_ns) / 1e9
-    assert counts['/vision/marble'] > 55 * duration * 0.9  # 60 Hz vision, almost every frame
-    assert counts['/maze/joint_states'] > 200 * duration and counts['/maze/knobs'] > 200 * duration
     events = [_decode(m, GameEvent) for m in messages if m.topic == '/maze/game_events']
     assert [e.kind for e in events] == [GameEventKind.STARTED, GameEventKind.GOAL]
-    assert 20.0 <= (events[1].stamp_ns - events[0].stamp_ns) / 1e9 <= 45.0
+    game = (events[1].stamp_ns - events[0].stamp_ns) / 1e9
+    assert 20.0 <= game <= 45.0
+    assert counts['/vision/marble'] > 55 * game * 0.9  # 60 Hz vision during the game (the marble is off the board before)
+    assert counts['/maze/joint_states'] > 200 * duration and counts['/maze/knobs'] > 200 * duration
     intents = [_decode(m, IntentLabel) for m in messages if m.topic == '/sim/demonstrator/intent']
     assert {i.kind for i in intents} <= PRIMITIVES
     # Recorded from before the game began (bag_record once came up 1.8 s into a game on a busy machine).

@@ -21,7 +21,9 @@ def test_every_goal_fall_and_stuck_marble_the_simulator_judged_is_judged_from_th
     cell = CellParams(marble=MarbleParams(acceleration_noise=2.0), referee=rules,
                       hand=HandParams(time_s=2.0, short_of_goal=True))
     layout, tracker = load_layout(CONFIG / 'layouts' / 'serpentine.yaml'), load_tracker_params(CONFIG / 'vision.yaml')
-    games = [judge_game(GameSetup(layout=layout, seed=seed, cell=cell, referee=rules, tracker=tracker)) for seed in (13, 33)]
+    # The careful player: on the noisy board its slow rolls get stuck as well as fall (the quick one only falls).
+    games = [judge_game(GameSetup(layout=layout, seed=seed, cell=cell, referee=rules, tracker=tracker, plan='careful'))
+             for seed in (13, 33)]
     agreement = match(games, tolerance_s=0.2)
     assert agreement.truth[K.FELL] >= 2 and agreement.truth[K.STUCK] >= 2 and agreement.truth[K.GOAL] == 2
     assert agreement.holds, '\n'.join([agreement.table(), *agreement.misses])

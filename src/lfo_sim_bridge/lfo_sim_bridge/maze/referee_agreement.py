@@ -63,6 +63,8 @@ class GameSetup:
     tracker: TrackerParams
     render: RenderParams = field(default_factory=RenderParams)
     camera: CameraModel = field(default_factory=CameraModel)
+    plan: str = ''
+    """The layout's demonstration plan played (empty: its first)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,7 +96,7 @@ def judge(setup: GameSetup, game: DemonstratedGame) -> JudgedGame:
 def judge_game(setup: GameSetup) -> JudgedGame:
     """Play the game of ``setup`` and judge it from its camera frames."""
     cv2.setNumThreads(1)
-    return judge(setup, play_demonstration(setup.layout, seed=setup.seed, cell=setup.cell))
+    return judge(setup, play_demonstration(setup.layout, seed=setup.seed, cell=setup.cell, plan=setup.plan))
 
 
 @dataclass
