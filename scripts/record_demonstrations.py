@@ -22,10 +22,11 @@ metadata names the scripted demonstrator as origin. The graph is the cell file's
 (the hockey referee, say) is in the recording too. Run it on a ROS_DOMAIN_ID of its own.
 
 A take is kept only if its game events say it was played out (a maze game that ended at the goal, a
-hockey game that ended with the final whistle) and the bag holds it from its beginning. A busy machine can make the driver lose its board link,
-the cell hold and the game be aborted; such a take is refused (exit 1, saying why) and its bag is not
-kept, so a folder of demonstrations never holds one. Each bag is written in a temporary folder and moved
-to ``--out`` once accepted.
+hockey game that ended with the final whistle) and the bag holds it from its beginning. A busy machine
+can make the driver lose its board link, the cell hold and the game be aborted, or bring bag_record up
+after the game began; such a take is refused (exit 1, saying why) and its bag is not kept, so a folder
+of demonstrations never holds one. Each bag is written in a temporary folder and moved to ``--out``
+once accepted.
 """
 
 from __future__ import annotations
