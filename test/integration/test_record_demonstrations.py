@@ -30,15 +30,17 @@ _SPEC.loader.exec_module(record_demonstrations)
 STARTED, GOAL, ABORTED = GameEventKind.STARTED, GameEventKind.GOAL, GameEventKind.ABORTED
 
 
-def _cell_playing(kinds: list[GameEventKind]):
-    """A stand-in for `cell FILE`: writes the bag its bag_record node was to write, holding these game events."""
+def _cell_playing(kinds: list[GameEventKind], *, clock_from_s: float = 0.0):
+    """A stand-in for `cell FILE`: writes the bag its bag_record node was to write, holding these game events (the
+    first at 1 s, the next at 2 s, ...), each as received when the recorder's clock ran (from ``clock_from_s``)."""
     def run(command: list[str], check: bool) -> subprocess.CompletedProcess:
         cell = yaml.safe_load(Path(command[-1]).read_text())
         (recorder_node,) = [node for node in cell['nodes'] if node['name'] == 'bag_record']
         recorder = BagRecorder(recorder_node['parameters']['output'])
         for i, kind in enumerate(kinds):
             message = codecs.envelope_to_msg(GameEvent(stamp_ns=(i + 1) * 10**9, game=1, kind=kind))
-            recorder.write('/maze/game_events', 'std_msgs/msg/String', (i + 1) * 10**9, serialize_message(message))
+            received_ns = round(max(i + 1, clock_from_s) * 1e9)
+            recorder.write('/maze/game_events', 'std_msgs/msg/String', received_ns, serialize_message(message))
         recorder.close()
         return subprocess.CompletedProcess(command, 0)
     return run
@@ -67,6 +69,16 @@ def test_a_take_that_ended_at_the_goal_is_kept(tmp_path: Path, monkeypatch: pyte
     out.mkdir()
     assert record_demonstrations.record('maze', out, _take(tmp_path)) == out / 'demo_1'
     assert (out / 'demo_1' / 'metadata.yaml').is_file()
+
+
+def test_a_take_the_recorder_joined_late_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """bag_record came up 1.8 s into a game on a busy machine: the bag missed its first two primitives."""
+    monkeypatch.setattr(record_demonstrations.subprocess, 'run', _cell_playing([STARTED, GOAL], clock_from_s=2.8))
+    out = tmp_path / 'bags'
+    out.mkdir()
+    with pytest.raises(SystemExit, match=r'the recorder came up 1\.80 s after the game began'):
+        record_demonstrations.record('maze', out, _take(tmp_path))
+    assert list(out.iterdir()) == []
 
 
 @pytest.mark.parametrize(('task', 'kinds', 'kept'), [
