@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 
@@ -55,7 +55,7 @@ class LiveCell:
                                       start_new_session=True)
         rclpy.init()
         self.node = rclpy.create_node(self._node_name)
-        self._executor = SingleThreadedExecutor()
+        self._executor = EventsExecutor()  # as the cell's nodes spin: its own receive delay stays out of the figures
         self._executor.add_node(self.node)
         return self
 

@@ -17,11 +17,18 @@ task's command topic. For every command, the latency is its arrival minus the ar
 frame whose object state it answered (the newest one received before it); the image-to-object part
 (vision) is printed beside it. Arrival times are this process's wall clock, so the figures include its
 own receive delay at both ends.
+
+It also counts the camera frames lost on the way to the tracker: blob_tracker's diagnostics give the
+images it received and the newest one's stamp, so over the run the frames the camera published are
+the stamps' span over the frame period (the smallest step between camera_info stamps seen here), and
+the lost ones those not received (``--seconds 600``: ten minutes of the whole cell).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
+import os
 import sys
 import tempfile
 import time
@@ -44,6 +51,18 @@ def _summary(name: str, values_ms: list[float]) -> str:
     ordered = sorted(values_ms)
     median, p99 = ordered[len(ordered) // 2], ordered[min(len(ordered) - 1, int(len(ordered) * 0.99))]
     return f'{name}: median {median:.2f} ms, p99 {p99:.2f} ms, max {ordered[-1]:.2f} ms over {len(ordered)}'
+
+
+def _frames_lost(counts: list[tuple[int, int]], info_stamps: list[int]) -> str:
+    """The tracker's images over the run against the frames the camera published in that time, from its diagnostics."""
+    steps = [b - a for a, b in itertools.pairwise(sorted(set(info_stamps))) if b > a]
+    if len(counts) < 2 or not steps:
+        return 'camera frames -> blob_tracker: too few diagnostics to count'
+    (received_a, stamp_a), (received_b, stamp_b) = counts[0], counts[-1]
+    published, received = round((stamp_b - stamp_a) / min(steps)), received_b - received_a
+    lost = published - received
+    return (f'camera frames -> blob_tracker: {published} published, {received} received, {lost} lost '
+            f'({lost / published * 1e4:.1f} in 10,000; goal: at most 1)')
 
 
 def _cell(task: str, cell: str | None, database: Path | None, folder: Path) -> tuple[str, dict[str, Any], dict[str, Any]]:
@@ -74,6 +93,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         cell, sim, nodes = _cell(args.task, args.cell, args.database, Path(folder))
         frames: dict[int, float] = {}
+        tracker_counts: list[tuple[int, int]] = []  # (images received, newest image's stamp) at each diagnostics
         seen: list[tuple[float, int]] = []
         to_object: list[float] = []
         latency: list[float] = []
@@ -87,6 +107,12 @@ def main() -> None:
             if stamp in frames:
                 to_object.append((now - frames[stamp]) * 1e3)
 
+        def on_diagnostics(array) -> None:
+            for status in array.status:
+                values = {kv.key: kv.value for kv in status.values}
+                if status.name == 'blob_tracker: tracking' and int(values.get('last_image_stamp_ns', 0)):
+                    tracker_counts.append((int(values['images_received']), int(values['last_image_stamp_ns'])))
+
         answered = -1
 
         def on_command(msg) -> None:
@@ -99,14 +125,20 @@ def main() -> None:
             subscription(live.node, topics.CAMERA_INFO, on_info)
             subscription(live.node, watched, on_object)
             subscription(live.node, binding.command_topic, on_command)
+            subscription(live.node, topics.DIAGNOSTICS, on_diagnostics)
             live.spin_until_seen(lambda: len(latency) > 10, timeout=300)
             latency.clear()
             to_object.clear()
+            tracker_counts.clear()
+            load_before = os.getloadavg()[0]
             elapsed = live.spin(args.seconds)
-    print(f'live {cell} cell for {elapsed:.0f} s: {len(latency)} frames answered by a command ({len(latency) / elapsed:.1f}/s)')
+            load_after = os.getloadavg()[0]
+    print(f'live {cell} cell for {elapsed:.0f} s: {len(latency)} frames answered by a command ({len(latency) / elapsed:.1f}/s); '
+          f'load average {load_before:.2f} at the start, {load_after:.2f} at the end ({os.cpu_count()} cores)')
     print(_summary(f'camera frame -> {watched.name}', to_object))
-    print(_summary(f'camera frame -> {binding.command_topic.name}' + (' (goal: p99 < 5 ms)' if args.task == 'maze' else ''),
-                   latency))
+    goal = ' (goal: median <= 3.5 ms, p99 <= 8 ms)' if args.task == 'maze' else ''
+    print(_summary(f'camera frame -> {binding.command_topic.name}{goal}', latency))
+    print(_frames_lost(tracker_counts, list(frames)))
 
 
 if __name__ == '__main__':

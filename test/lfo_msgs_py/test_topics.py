@@ -51,6 +51,17 @@ def test_images_use_sensor_data_qos_and_ground_truth_is_marked() -> None:
     assert topics.sim_object_topic('marble').simulation_only
 
 
+def test_camera_images_are_best_effort_and_half_a_second_deep() -> None:
+    """A subscriber that falls behind by up to 30 frames at 60 Hz loses none; a slow one never holds up the camera."""
+    from rclpy.qos import ReliabilityPolicy
+
+    from lfo_msgs_py.ros.qos import qos_profile
+
+    profile = qos_profile(topics.CAMERA_IMAGE)
+    assert profile.reliability is ReliabilityPolicy.BEST_EFFORT
+    assert profile.depth >= 30
+
+
 @pytest.mark.parametrize('name', ['', '1marble', 'marble/x', 'mar ble'])
 def test_object_names_must_be_ros_name_tokens(name: str) -> None:
     with pytest.raises(ValueError, match='not a valid ROS name token'):

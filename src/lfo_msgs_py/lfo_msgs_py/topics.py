@@ -56,8 +56,9 @@ _NAME_TOKEN = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 class QosKind(enum.Enum):
     """How a topic trades loss against latency; each kind maps to one rclpy profile.
 
-    SENSOR_DATA: best effort, keep last 5. Camera images, where a late frame is worth less than
-        the next one (the ROS sensor-data profile).
+    SENSOR_DATA: best effort, keep last 30. Camera images, where a late frame is worth less than
+        the next one (the ROS sensor-data profile, but half a second deep: a subscriber held up that
+        long loses no frame).
     STATE: reliable, keep last 10. Estimated and measured state at 60-200 Hz that bags record
         and learners replay, so none of it should be lost on a healthy link.
     COMMAND: reliable, keep last 1. Actuator set-points: only the newest one may ever act.

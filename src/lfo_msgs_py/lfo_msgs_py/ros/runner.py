@@ -18,7 +18,8 @@ import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -36,8 +37,12 @@ def run_node(factory: Callable[[], Node | Sequence[Node]], *, name: str, args: S
     Several nodes in one process share one executor: on two cores every process of the graph
     costs a few per cent of a core for its DDS participant alone.
 
-    The single-threaded executor is used on purpose: on two cores the multi-threaded one starves
-    60 Hz timers, and the events executor does not return on SIGINT in this rclpy.
+    The events executor (rclpy's C++ one) is used on purpose: the single-threaded executor rebuilds
+    its wait set in Python for every callback it runs, which on two cores made it the largest part
+    of a camera frame's way to a tilt command (a process with five controller nodes takes ten
+    messages a frame) and, on a busy machine, let a tracker fall behind its camera; the
+    multi-threaded one starves 60 Hz timers there. Its ``spin()`` never returns on a signal in this
+    rclpy, hence the loop of short ``spin_once`` calls.
     """
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -49,7 +54,7 @@ def run_node(factory: Callable[[], Node | Sequence[Node]], *, name: str, args: S
             rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
             return EXIT_BAD_CONFIG
         nodes = [made] if isinstance(made, Node) else list(made)
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()
         for node in nodes:
             executor.add_node(node)
         try:

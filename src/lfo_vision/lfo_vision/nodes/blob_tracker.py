@@ -144,6 +144,8 @@ class BlobTrackerNode(Node):
         self._skipped: Counter[str] = Counter()
         self._unseen = UnseenWatch(list(config['objects']))
         self.received = self.processed = 0
+        self._last_stamp_ns = 0
+        """The newest image's stamp: with ``images_received`` it tells how many frames of a steady camera were lost."""
         self._arrivals: deque[float] = deque(maxlen=120)
         self._durations: deque[float] = deque(maxlen=120)
         self._last_result = None
@@ -170,6 +172,7 @@ class BlobTrackerNode(Node):
 
     def _on_image(self, msg: Image) -> None:
         self.received += 1
+        self._last_stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec  # as sent, even if unusable
         self._arrivals.append(time.monotonic())
         if self._tracker is None or self._info is None:
             self._skip('no_camera_info', f'no {topics.CAMERA_INFO.name} received yet')
@@ -239,6 +242,7 @@ class BlobTrackerNode(Node):
         durations = sorted(self._durations)
         values: dict[str, object] = {
             'input_rate_hz': f'{rate:.1f}', 'images_received': self.received, 'images_processed': self.processed,
+            'last_image_stamp_ns': self._last_stamp_ns,
             'processing_ms_median': f'{durations[len(durations) // 2] * 1e3:.3f}' if durations else '-',
             'processing_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
             'debug_images_published': self.debug_images,
