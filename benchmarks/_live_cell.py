@@ -4,10 +4,14 @@
         subscription(live.node, topic, callback)
         live.spin_until_seen(lambda: bool(received))
         elapsed = live.spin(seconds)
+
+:class:`FramePath` watches a camera frame's way through a cell to the command made of it, and counts
+the frames the tracker did not receive.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
 import signal
 import subprocess
@@ -23,10 +27,13 @@ from rclpy.experimental import EventsExecutor
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 
+from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.endpoints import subscription
+from lfo_msgs_py.topics import TopicSpec
 from support.cells import hockey_cell, maze_cell
 from support.devices import free_udp_port
 
-__all__ = ['LiveCell']
+__all__ = ['FramePath', 'LiveCell', 'load', 'summary']
 
 
 class LiveCell:
@@ -79,3 +86,90 @@ class LiveCell:
         self.node.destroy_node()
         rclpy.shutdown()
         self._tmp.cleanup()
+
+
+def summary(name: str, values: list[float], unit: str = 'ms') -> str:
+    if not values:
+        return f'{name}: no samples'
+    ordered = sorted(values)
+    median, p99 = ordered[len(ordered) // 2], ordered[min(len(ordered) - 1, int(len(ordered) * 0.99))]
+    return f'{name}: median {median:.2f} {unit}, p99 {p99:.2f} {unit}, max {ordered[-1]:.2f} {unit} over {len(ordered)}'
+
+
+class FramePath:
+    """A camera frame's way to the command made of it, and the frames lost on the way to the tracker.
+
+    Watches the camera's ``camera_info`` (published with each image, same stamp), the tracked
+    object (stamped with its image's stamp) and the task's command topic. A command's latency is its
+    arrival minus the arrival of the frame whose object state it answered (the newest one received
+    before it; only the first command made of a frame counts). Arrival times are this process's
+    wall clock, so the figures include its own receive delay at both ends.
+
+    blob_tracker's diagnostics give the images it received and the newest one's stamp, so the frames
+    the camera published meanwhile are the stamps' span over the frame period (the smallest step
+    between the camera_info stamps seen here), and those not received were lost.
+    """
+
+    def __init__(self, node: Any, *, watched: TopicSpec, command: TopicSpec) -> None:
+        self.watched, self.command = watched, command
+        self.to_object: list[float] = []
+        """Camera frame -> object estimate (ms)."""
+        self.latency: list[float] = []
+        """Camera frame -> command (ms)."""
+        self._frames: dict[int, float] = {}
+        self._seen: list[int] = []
+        self._answered = -1
+        self._tracker: list[tuple[int, int]] = []  # (images received, newest image's stamp) at each diagnostics
+        subscription(node, topics.CAMERA_INFO, self._on_info)
+        subscription(node, watched, self._on_object)
+        subscription(node, command, self._on_command)
+        subscription(node, topics.DIAGNOSTICS, self._on_diagnostics)
+
+    def clear(self) -> None:
+        """Forget what was measured so far (the cell starting up)."""
+        self.to_object.clear()
+        self.latency.clear()
+        self._tracker.clear()
+
+    def _on_info(self, msg: Any) -> None:
+        self._frames[codecs.stamp_from_msg(msg.header.stamp)] = time.monotonic()
+
+    def _on_object(self, msg: Any) -> None:
+        now, stamp = time.monotonic(), codecs.stamp_from_msg(msg.header.stamp)
+        self._seen.append(stamp)
+        if stamp in self._frames:
+            self.to_object.append((now - self._frames[stamp]) * 1e3)
+
+    def _on_command(self, msg: Any) -> None:
+        if self._seen and self._seen[-1] in self._frames and self._seen[-1] != self._answered:
+            self._answered = self._seen[-1]
+            self.latency.append((time.monotonic() - self._frames[self._answered]) * 1e3)
+
+    def _on_diagnostics(self, array: Any) -> None:
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if status.name == 'blob_tracker: tracking' and int(values.get('last_image_stamp_ns', 0)):
+                self._tracker.append((int(values['images_received']), int(values['last_image_stamp_ns'])))
+
+    def frames_lost(self) -> tuple[int, int] | None:
+        """Frames published and lost to the tracker since :meth:`clear`; None before two diagnostics."""
+        steps = [b - a for a, b in itertools.pairwise(sorted(self._frames)) if b > a]
+        if len(self._tracker) < 2 or not steps:
+            return None
+        (received_a, stamp_a), (received_b, stamp_b) = self._tracker[0], self._tracker[-1]
+        published = round((stamp_b - stamp_a) / min(steps))
+        return published, published - (received_b - received_a)
+
+    def report(self, goal: str = '') -> str:
+        lost = self.frames_lost()
+        counted = ('camera frames -> blob_tracker: too few diagnostics to count' if lost is None else
+                   f'camera frames -> blob_tracker: {lost[0]} published, {lost[0] - lost[1]} received, {lost[1]} lost '
+                   f'({lost[1] / max(lost[0], 1) * 1e4:.1f} in 10,000; goal: at most 1)')
+        return '\n'.join((summary(f'camera frame -> {self.watched.name}', self.to_object),
+                          summary(f'camera frame -> {self.command.name}{goal}', self.latency), counted))
+
+
+def load() -> str:
+    """The load average now, for the figures printed beside it (the machine is shared)."""
+    one, five, _ = os.getloadavg()
+    return f'load average {one:.2f} (5 min {five:.2f}) on {os.cpu_count()} cores'
