@@ -1,6 +1,7 @@
 """The maze agent's games through the live graph beside the in-process harness's, on the same board and noise.
 
     source scripts/env.sh && python benchmarks/live_vs_harness.py [--games 20] [--dynamics-noise 0] [--database DB]
+    source scripts/env.sh && python benchmarks/live_vs_harness.py --hogs 2   # beside two CPU-bound processes
 
 The harness (``maze_experiment``'s games: the same core objects as the graph, deciding from the true
 marble state, each game a fresh cell with seed ``seed + i``) and the live agent cell (``cell maze_agent``
@@ -12,15 +13,20 @@ and for the live games what could make them differ: the simulator's own judgemen
 (``/sim/maze/game_events``) beside the referee's, the tracker's marble against the simulator's at the
 same stamp (vision noise), the camera frame to tilt command latency, the frames lost to the
 tracker, the simulator's speed against real time (a loaded machine slows it) and the load.
+``--hogs N`` starts N CPU-bound processes (``while True: pass``) beside the live cell, as a busy robot PC
+would have, and the driver's link outages (from its diagnostics) are printed: the goal is none.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import math
+import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,6 +66,8 @@ class LiveGames:
 
     def __init__(self, node: object) -> None:
         self.referee, self.simulator = GameTally(), GameTally()
+        self.link: dict[str, str] = {}
+        """The driver's link figures, as its diagnostics last gave them (outages, scheduling)."""
         self.position_error_mm: list[float] = []
         self.velocity_error_mm_s: list[float] = []
         self._truth: dict[int, tuple[float, float, float, float]] = {}
@@ -69,6 +77,12 @@ class LiveGames:
         envelope_subscription(node, topics.SIM_GAME_EVENTS, GameEvent, self.simulator.on_event)
         subscription(node, topics.sim_object_topic('marble'), self._on_truth)
         subscription(node, topics.vision_topic('marble'), self._on_estimate)
+        subscription(node, topics.DIAGNOSTICS, self._on_diagnostics)
+
+    def _on_diagnostics(self, array: object) -> None:
+        for status in array.status:  # type: ignore[attr-defined]
+            if status.name == 'maze_driver: link':
+                self.link = {kv.key: kv.value for kv in status.values}
 
     def _on_truth(self, msg: object) -> None:
         state = codecs.object_state_from_msg(msg)
@@ -92,10 +106,23 @@ class LiveGames:
         return (self._last[0] - self._first[0]) / 1e9 / (self._last[1] - self._first[1])
 
 
-def live(database: Path, games: int, seed: int, noise: float) -> tuple[LiveGames, FramePath, str, str]:
+@contextlib.contextmanager
+def cpu_hogs(count: int) -> Iterator[None]:
+    """``count`` processes that only burn CPU, stopped (by their ids) when the block ends."""
+    hogs = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(count)]
+    try:
+        yield
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+
+
+def live(database: Path, games: int, seed: int, noise: float, hogs: int) -> tuple[LiveGames, FramePath, str, str]:
     sim = {'games': games, 'dynamics_noise': noise, 'seed': seed}
     nodes = {'primitive_selector': {'database': str(database)}, 'game_report': {'games': 0}}
-    with LiveCell(node_name='live_vs_harness', domain_id=105, cell='maze_agent', sim=sim, nodes=nodes) as cell:
+    with (cpu_hogs(hogs),
+          LiveCell(node_name='live_vs_harness', domain_id=105, cell='maze_agent', sim=sim, nodes=nodes) as cell):
         watched = LiveGames(cell.node)
         path = FramePath(cell.node, watched=topics.vision_topic('marble'), command=topics.MAZE_TILT_COMMANDS)
         before = load()
@@ -119,14 +146,16 @@ def main() -> int:
     parser.add_argument('--dynamics-noise', type=float, default=0.0,
                         help="random accelerations of the marble (m/s^2), maze_sim's dynamics_noise (config/maze/sim.yaml: 0)")
     parser.add_argument('--database', type=Path, default=ROOT / 'var' / 'maze' / 'observed.db')
+    parser.add_argument('--hogs', type=int, default=0, help='CPU-bound processes to run beside the live cell')
     args = parser.parse_args()
     if not args.database.exists():
         parser.error(f'{args.database} does not exist: make var/maze/observed.db (or make run) builds it')
-    print(f'{args.games} games each, dynamics noise {args.dynamics_noise:g} m/s^2, database {args.database}', flush=True)
+    print(f'{args.games} games each, dynamics noise {args.dynamics_noise:g} m/s^2, database {args.database}, '
+          f'{args.hogs} CPU-bound processes beside the live cell', flush=True)
     started = time.monotonic()
     in_process = harness(args.database, args.games, args.seed, args.dynamics_noise)
     print(f'harness ({time.monotonic() - started:.0f} s wall):\n{format_table(in_process)}', flush=True)
-    watched, path, before, after = live(args.database, args.games, args.seed, args.dynamics_noise)
+    watched, path, before, after = live(args.database, args.games, args.seed, args.dynamics_noise, args.hogs)
     graph = watched.referee.records[:args.games]
     print(f'live graph, judged by the referee from vision:\n{format_table(graph)}')
     print(f'live graph, as the simulator judged the same games:\n{format_table(watched.simulator.records[:args.games])}')
@@ -138,6 +167,8 @@ def main() -> int:
     print(summary('vision: marble position error', watched.position_error_mm, 'mm'))
     print(summary('vision: marble velocity error', watched.velocity_error_mm_s, 'mm/s'))
     print(path.report())
+    print(f"driver's link: {watched.link.get('outages', '?')} outages (goal: none), link thread "
+          f"{watched.link.get('scheduling', '?')}, {watched.link.get('lost_frames', '?')} frames lost")
     print(f'simulator at {watched.real_time_factor:.3f}x real time; {before} at the start, {after} at the end')
     return 0
 

@@ -9,3 +9,4 @@ maze_driver:
     max_rate: 0.5
     command_timeout_s: 0.1
     link_timeout_s: 0.1
+    link_priority: 40          # SCHED_FIFO for the thread answering the board: no lost link beside CPU-bound processes

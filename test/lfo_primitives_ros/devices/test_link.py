@@ -9,7 +9,9 @@ every loop is bounded and ends by itself.
 
 from __future__ import annotations
 
+import dataclasses
 import select
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -190,6 +192,7 @@ def test_a_dropped_link_is_lost_within_the_timeout_and_reconnects_without_a_rest
         rig.peer.read()
         rig.supervisor.poll(0)
     assert not rig.supervisor.up and len(rig.events) == 2  # one outage, reported once
+    assert rig.supervisor.figures()['outages'] == 1
     rig.peer.plug()
     for _ in range(20):  # the supervisor reopens; the device hears from it and talks again
         rig.clock.now += PARAMS.reconnect_period_s
@@ -212,6 +215,25 @@ def test_no_device_is_reported_once_and_tried_again_and_again(rig: Rig) -> None:
         rig.clock.now += PARAMS.reconnect_period_s + PARAMS.timeout_s * 1.01
     assert rig.events == [('down', False)]
     assert not rig.supervisor.up and rig.supervisor.reason
+    assert rig.supervisor.figures()['outages'] == 0  # never up: nothing was lost
+
+
+def test_a_link_thread_asked_for_a_real_time_priority_gets_it_or_says_why(rig: Rig) -> None:
+    """The link keeps running either way: on the normal scheduler when the right to SCHED_FIFO is missing."""
+    supervisor = LinkSupervisor(rig.supervisor.link, PROTOCOL, handle=lambda message, send: None,
+                                params=dataclasses.replace(PARAMS, priority=10))
+    supervisor.start()
+    try:
+        for _ in range(200):
+            if supervisor.scheduling != 'normal':
+                break
+            time.sleep(0.005)
+        scheduling = str(supervisor.figures()['scheduling'])
+        assert scheduling == 'SCHED_FIFO 10' or scheduling.startswith('normal (SCHED_FIFO 10 refused')
+    finally:
+        supervisor.stop()
+    with pytest.raises(ValueError, match='priority'):
+        LinkParams(priority=100)
 
 
 def test_a_burst_from_the_device_neither_blocks_nor_loses_count(rig: Rig) -> None:

@@ -11,6 +11,7 @@ the driver can stop trusting it and report it. And a lost link is reopened every
 from __future__ import annotations
 
 import math
+import os
 import select
 import threading
 import time
@@ -39,11 +40,21 @@ class LinkParams:
     """No valid frame for this long (wall time) and an open link is lost."""
     reconnect_period_s: float = 0.5
     """How long a lost link stays closed before it is opened again."""
+    priority: int = 0
+    """The link thread's real-time (SCHED_FIFO) priority, 1-99; 0 leaves it to the normal scheduler.
+
+    The device needs its answer within a control period however busy the PC is: with CPU-bound processes beside
+    it, a thread of the normal scheduler can wait for a core long enough for the device's watchdog (and the
+    link timeout) to fire. It takes a core only while it answers; without the right to it (CAP_SYS_NICE, or an
+    rtprio limit) the thread stays on the normal scheduler and :attr:`LinkSupervisor.scheduling` says why."""
 
     def __post_init__(self) -> None:
-        for name, value in vars(self).items():
+        for name in ('timeout_s', 'reconnect_period_s'):
+            value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive finite number, got {value}')
+        if not 0 <= self.priority <= 99:
+            raise ValueError(f'priority must be within 0-99 (0: the normal scheduler), got {self.priority}')
 
 
 class LinkSupervisor(Generic[T]):
@@ -68,6 +79,10 @@ class LinkSupervisor(Generic[T]):
         """Valid frames received, over every connection."""
         self.reason = 'not opened yet'
         """Why the link is down (empty while up)."""
+        self.outages = 0
+        """How often the link was lost after it had been up."""
+        self.scheduling = 'normal'
+        """How the link thread is scheduled: ``SCHED_FIFO <priority>``, or normal (and why, if a priority was asked)."""
         self._handle, self._on_up, self._on_down, self._clock = handle, on_up, on_down, clock
         self._open = False
         self._next_open = -math.inf
@@ -81,7 +96,8 @@ class LinkSupervisor(Generic[T]):
         decoder = self.decoder
         values: dict[str, object] = {'link': self.link.name, 'frames': self.frames, 'dropped_frames': decoder.dropped,
                                      'crc_errors': decoder.crc_errors, 'lost_frames': decoder.sequence.lost,
-                                     'late_frames': decoder.sequence.late}
+                                     'late_frames': decoder.sequence.late, 'outages': self.outages,
+                                     'scheduling': self.scheduling}
         if not self.up:
             values['reason'] = self.reason
         return values
@@ -98,6 +114,12 @@ class LinkSupervisor(Generic[T]):
         self.link.close()
 
     def _run(self) -> None:
+        if self.params.priority:
+            try:  # pid 0: this thread alone, not the process's others (the ROS executor stays where it was)
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.params.priority))
+                self.scheduling = f'SCHED_FIFO {self.params.priority}'
+            except OSError as error:
+                self.scheduling = f'normal (SCHED_FIFO {self.params.priority} refused: {error.strerror})'
         while not self._stop.is_set():
             self.poll(_POLL_S)
 
@@ -148,6 +170,7 @@ class LinkSupervisor(Generic[T]):
         self._next_open = self._clock() + self.params.reconnect_period_s
         self.reason = str(error)
         was_up, self.up = self.up, False
+        self.outages += was_up
         if was_up or not self._reported:
             self._reported = True
             self._on_down(self.reason, was_up)

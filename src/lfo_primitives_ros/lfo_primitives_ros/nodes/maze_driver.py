@@ -66,6 +66,10 @@ PARAMS = (
           description='Wall time without a STATUS frame after which the link is lost.'),
     Param(name='reconnect_period_s', type=float, default=_LINK.reconnect_period_s, low=0.05, high=60.0,
           description='How often to try reopening a lost link.'),
+    Param(name='link_priority', type=int, default=_LINK.priority, low=0, high=99,
+          description='Real-time (SCHED_FIFO) priority of the thread that answers the board, 0: the normal scheduler; '
+                      'keeps the link up beside CPU-bound processes. Needs CAP_SYS_NICE or an rtprio limit, '
+                      'else the thread stays normal (logged, and on /diagnostics).'),
     Param(name='resume_mode_after_link_loss', type=bool, default=False,
           description='Re-enter the mode (and level again if unlevelled) once the link is back (simulation); '
                       'otherwise hold until asked.'),
@@ -93,7 +97,8 @@ class MazeDriverNode(Node):
         self._last_rejection = ''
         self._link = LinkSupervisor(
             link, BOARD_FORMAT, handle=self._on_frame, on_up=self._on_link_up, on_down=self._on_link_down,
-            params=LinkParams(timeout_s=config['link_timeout_s'], reconnect_period_s=config['reconnect_period_s']))
+            params=LinkParams(timeout_s=config['link_timeout_s'], reconnect_period_s=config['reconnect_period_s'],
+                              priority=config['link_priority']))
         self._joint_pub = publisher(self, topics.MAZE_JOINT_STATES)
         self._knob_pub = publisher(self, topics.MAZE_KNOBS)
         subscription(self, topics.MAZE_TILT_COMMANDS, self._on_command)
@@ -173,7 +178,7 @@ class MazeDriverNode(Node):
 
     # -- the link thread -----------------------------------------------------------------------------
     def _on_link_up(self) -> None:
-        self.get_logger().info(f'motor board answering on {self._link.link.name}')
+        self.get_logger().info(f'motor board answering on {self._link.link.name} (link thread: {self._link.scheduling})')
 
     def _on_link_down(self, reason: str, was_up: bool) -> None:
         if not was_up:
