@@ -12,6 +12,7 @@ context shut down.
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 import threading
@@ -54,6 +55,9 @@ def run_node(factory: Callable[[], Node | Sequence[Node]], *, name: str, args: S
             rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
             return EXIT_BAD_CONFIG
         nodes = [made] if isinstance(made, Node) else list(made)
+        # What start-up made (modules, type support, a database, a layout) lives as long as the process: out of
+        # the collector's way, a full collection scans only what came since, not pausing a 60 Hz callback for it.
+        gc.freeze()
         executor = EventsExecutor()
         for node in nodes:
             executor.add_node(node)
