@@ -68,6 +68,8 @@ class LiveGames:
         self.referee, self.simulator = GameTally(), GameTally()
         self.link: dict[str, str] = {}
         """The driver's link figures, as its diagnostics last gave them (outages, scheduling)."""
+        self.board: dict[str, str] = {}
+        """The driver's board figures (watchdog_holds: no command for its command timeout, the board held)."""
         self.position_error_mm: list[float] = []
         self.velocity_error_mm_s: list[float] = []
         self._truth: dict[int, tuple[float, float, float, float]] = {}
@@ -83,6 +85,8 @@ class LiveGames:
         for status in array.status:  # type: ignore[attr-defined]
             if status.name == 'maze_driver: link':
                 self.link = {kv.key: kv.value for kv in status.values}
+            if status.name == 'maze_driver: board':
+                self.board = {kv.key: kv.value for kv in status.values}
 
     def _on_truth(self, msg: object) -> None:
         state = codecs.object_state_from_msg(msg)
@@ -126,7 +130,9 @@ def live(database: Path, games: int, seed: int, noise: float, hogs: int) -> tupl
         watched = LiveGames(cell.node)
         path = FramePath(cell.node, watched=topics.vision_topic('marble'), command=topics.MAZE_TILT_COMMANDS)
         before = load()
-        cell.spin_until_seen(lambda: len(watched.referee.records) >= games, timeout=games * _GAME_TIMEOUT_S)
+        for played in range(1, games + 1):  # a line per game, so a long run shows how it goes
+            cell.spin_until_seen(lambda played=played: len(watched.referee.records) >= played, timeout=_GAME_TIMEOUT_S)
+            print(format_table(watched.referee.records[-1:], header=False, total=False), flush=True)
         after = load()
     return watched, path, before, after
 
@@ -168,7 +174,8 @@ def main() -> int:
     print(summary('vision: marble velocity error', watched.velocity_error_mm_s, 'mm/s'))
     print(path.report())
     print(f"driver's link: {watched.link.get('outages', '?')} outages (goal: none), link thread "
-          f"{watched.link.get('scheduling', '?')}, {watched.link.get('lost_frames', '?')} frames lost")
+          f"{watched.link.get('scheduling', '?')}, {watched.link.get('lost_frames', '?')} frames lost; "
+          f"{watched.board.get('watchdog_holds', '?')} holds for want of a command (command_timeout_s)")
     print(f'simulator at {watched.real_time_factor:.3f}x real time; {before} at the start, {after} at the end')
     return 0
 
