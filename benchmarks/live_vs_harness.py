@@ -21,12 +21,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import io
 import math
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,6 +40,7 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription, subscription  # noq
 from lfo_msgs_py.values import GameEvent  # noqa: E402
 from lfo_primitives_ros.framework.database import PrimitiveDatabase  # noqa: E402
 from lfo_primitives_ros.framework.games import GameRecord, GameTally, format_table  # noqa: E402
+from lfo_primitives_ros.framework.stepping import AgentLoop  # noqa: E402
 from lfo_primitives_ros.maze.layout import load_layout  # noqa: E402
 from lfo_sim_bridge.maze.cell import CellParams  # noqa: E402
 from lfo_sim_bridge.maze.experiment import play_games  # noqa: E402
@@ -46,15 +48,19 @@ from lfo_sim_bridge.maze.physics import MarbleParams  # noqa: E402
 from lfo_sim_bridge.maze.play import maze_agent  # noqa: E402
 
 LAYOUT = 'maze/layouts/serpentine.yaml'
+_START_TIMEOUT_S = 600.0
 _GAME_TIMEOUT_S = 180.0
 """Wall time a live game may take at most (a 300 s abort at a slowed simulator would take longer: the run stops)."""
 
 
-def harness(database: Path, games: int, seed: int, noise: float) -> list[GameRecord]:
+def harness(database: Path, games: int, seed: int, noise: float,
+            loop: Callable[[AgentLoop], AgentLoop] = lambda loop: loop) -> list[GameRecord]:
+    """The harness's games; ``loop`` may put something between the agent and the board (command_stalls.py)."""
     layout = load_layout(resolve_config_path(LAYOUT))
     with PrimitiveDatabase(database, task='maze') as db:
         points = db.snapshot()
     agent = maze_agent(points, layout, resolve_config_path('maze/agent.yaml'))
+    agent = dataclasses.replace(agent, loop=loop(agent.loop))
     rows = play_games(layout, agent, games=games, seed=seed, out=io.StringIO(),
                       cell=CellParams(marble=MarbleParams(acceleration_noise=noise)))
     return [GameRecord(game=int(r['game']), time_s=float(r['time_s']), falls=int(r['falls']), stuck=int(r['stuck']),
@@ -75,11 +81,17 @@ class LiveGames:
         self._truth: dict[int, tuple[float, float, float, float]] = {}
         self._first: tuple[int, float] | None = None
         self._last: tuple[int, float] | None = None
-        envelope_subscription(node, topics.MAZE_GAME_EVENTS, GameEvent, self.referee.on_event)
+        self.playing = False
+        """The referee has seen a game start."""
+        envelope_subscription(node, topics.MAZE_GAME_EVENTS, GameEvent, self._on_game_event)
         envelope_subscription(node, topics.SIM_GAME_EVENTS, GameEvent, self.simulator.on_event)
         subscription(node, topics.sim_object_topic('marble'), self._on_truth)
         subscription(node, topics.vision_topic('marble'), self._on_estimate)
         subscription(node, topics.DIAGNOSTICS, self._on_diagnostics)
+
+    def _on_game_event(self, event: GameEvent) -> None:
+        self.playing = True
+        self.referee.on_event(event)
 
     def _on_diagnostics(self, array: object) -> None:
         for status in array.status:  # type: ignore[attr-defined]
@@ -130,6 +142,8 @@ def live(database: Path, games: int, seed: int, noise: float, hogs: int) -> tupl
         watched = LiveGames(cell.node)
         path = FramePath(cell.node, watched=topics.vision_topic('marble'), command=topics.MAZE_TILT_COMMANDS)
         before = load()
+        # Nine processes starting beside CPU-bound ones take minutes before the first game.
+        cell.spin_until_seen(lambda: watched.playing, timeout=_START_TIMEOUT_S)
         for played in range(1, games + 1):  # a line per game, so a long run shows how it goes
             cell.spin_until_seen(lambda played=played: len(watched.referee.records) >= played, timeout=_GAME_TIMEOUT_S)
             print(format_table(watched.referee.records[-1:], header=False, total=False), flush=True)
