@@ -13,18 +13,21 @@ nodes:
     params_files: [maze/cell.yaml, maze/sim.yaml]
     parameters: {player: none, games: 10, clock_rate_hz: 60.0}   # /clock with each camera frame: 9 nodes take it
     required: true
+    nice: -10   # the camera-to-command path first: CPU-bound processes beside the cell cannot stall it
   - name: maze_driver
     package: lfo_primitives_ros
     executable: maze_driver
     params_files: [maze/cell.yaml, maze/driver.yaml]
     parameters: {mode: agent, resume_mode_after_link_loss: true, link_timeout_s: 0.25}
     required: true
+    nice: -10
   - name: blob_tracker
     package: lfo_vision
     executable: blob_tracker
     params_files: [maze/vision.yaml]
     respawn: true
     respawn_delay: 1.0
+    nice: -10
   - name: referee                     # the games as the cell sees them (/maze/game_events), as on a real cell
     package: lfo_primitives_ros
     executable: referee
@@ -35,11 +38,13 @@ nodes:
     executable: primitive_selector
     params_files: [maze/agent.yaml]
     required: true
+    nice: -10
   - name: primitive_controllers       # one node per primitive (<kind>_controller), one process
     package: lfo_primitives_ros
     executable: primitive_controllers
     params_files: [maze/agent.yaml]
     required: true
+    nice: -10
   - name: game_report
     package: lfo_primitives_ros
     executable: game_report

@@ -14,18 +14,21 @@ nodes:
     params_files: [maze/cell.yaml, maze/sim.yaml]
     parameters: {player: none, games: 5, clock_rate_hz: 60.0, dynamics_noise: 1.0}
     required: true
+    nice: -10   # the camera-to-command path first: CPU-bound processes beside the cell cannot stall it
   - name: maze_driver
     package: lfo_primitives_ros
     executable: maze_driver
     params_files: [maze/cell.yaml, maze/driver.yaml]
     parameters: {mode: agent, resume_mode_after_link_loss: true, link_timeout_s: 0.25}
     required: true
+    nice: -10
   - name: blob_tracker
     package: lfo_vision
     executable: blob_tracker
     params_files: [maze/vision.yaml]
     respawn: true
     respawn_delay: 1.0
+    nice: -10
   - name: referee                     # the games as the cell sees them (/maze/game_events), as on a real cell
     package: lfo_primitives_ros
     executable: referee
@@ -37,11 +40,13 @@ nodes:
     params_files: [maze/agent.yaml]
     parameters: {database: var/maze/practice.db, practice.enabled: true, reload_period_s: 0.25}
     required: true
+    nice: -10
   - name: primitive_controllers
     package: lfo_primitives_ros
     executable: primitive_controllers
     params_files: [maze/agent.yaml]
     required: true
+    nice: -10
   - name: practice_learner          # killed, it is restarted and goes on from every committed lesson
     package: lfo_primitives_ros
     executable: practice_learner

@@ -21,6 +21,14 @@ def test_the_shipped_maze_cell_loads() -> None:
     assert all(node.parameters['use_sim_time'] is True for node in cell.nodes)
 
 
+def test_the_agent_cells_put_the_camera_to_command_path_first() -> None:
+    for name in ('maze_agent', 'maze_practice'):
+        nice = {node.name: node.nice for node in load_cell(name, config_dir=CONFIG).nodes}
+        path = ('maze_sim', 'maze_driver', 'blob_tracker', 'primitive_selector', 'primitive_controllers')
+        assert all(nice[node] < 0 for node in path)
+        assert all(nice[node] == 0 for node in nice if node not in path)
+
+
 def _write(tmp_path: Path, document: object, name: str = 'lab') -> str:
     (tmp_path / 'cells').mkdir(exist_ok=True)
     path = tmp_path / 'cells' / f'{name}.yaml'
@@ -48,6 +56,8 @@ NODE = {'name': 'clock', 'package': 'lfo_sim_bridge', 'executable': 'sim_clock'}
         ({'cell': 'lab', 'nodes': [{**NODE, 'required': True, 'respawn': True}]}, 'required and respawn exclude'),
         ({'cell': 'lab', 'nodes': [{**NODE, 'respawn_delay': True}]}, 'respawn_delay must be an integer or a number'),
         ({'cell': 'lab', 'nodes': [{**NODE, 'respawn_delay': -1}]}, 'respawn_delay -1.0 must be within'),
+        ({'cell': 'lab', 'nodes': [{**NODE, 'nice': -21}]}, 'nice -21 must be within'),
+        ({'cell': 'lab', 'nodes': [{**NODE, 'nice': 1.5}]}, 'nice must be an integer'),
         ({'cell': 'lab', 'nodes': [{**NODE, 'parameters': {'rate_hz': None}}]}, "parameter 'rate_hz'"),
         ({'cell': 'lab', 'nodes': [{**NODE, 'parameters': {'rate_hz': float('nan')}}]}, 'not a finite number'),
         ({'cell': 'lab', 'nodes': [{**NODE, 'parameters': {'ids': [1, 'a']}}]}, 'of one scalar type'),

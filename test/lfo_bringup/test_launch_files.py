@@ -68,6 +68,7 @@ def test_launch_file_and_cell_start_the_same_nodes(
             'required': isinstance(node.on_exit, Shutdown),
             'respawn': node.respawn,
             'respawn_delay': node.respawn_delay,
+            'nice': int(node.prefix.removeprefix('nice -n ')) if node.prefix else 0,
         }
         for node in description.entities
         if isinstance(node, Node)

@@ -16,6 +16,7 @@ One YAML file per cell, ``config/cells/<cell>.yaml``, is the single description 
         required: true                  # its exit stops the whole cell
         respawn: false                  # restart it when it exits (not with required)
         respawn_delay: 1.0              # seconds before a restart
+        nice: 0                         # its scheduling priority, -20 (first) to 19; below 0 needs CAP_SYS_NICE
 
 Loading checks everything a typo could break (unknown or missing keys, wrong types, duplicate
 node names, parameter files that do not exist) and raises :class:`CellDescriptionError` naming
@@ -54,7 +55,7 @@ _TOKEN = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 _TOPIC = re.compile(r'^~?/?[A-Za-z_][A-Za-z0-9_/]*$')
 _NODE_KEYS = {
     'name', 'package', 'executable', 'params_files', 'parameters', 'remappings',
-    'required', 'respawn', 'respawn_delay',
+    'required', 'respawn', 'respawn_delay', 'nice',
 }
 _CELL_KEYS = {'cell', 'description', 'use_sim_time', 'nodes'}
 
@@ -76,6 +77,10 @@ class NodeDescription:
     required: bool
     respawn: bool
     respawn_delay_s: float
+    nice: int = 0
+    """The process's niceness: a camera-to-command path at -10 is not held back by CPU-bound processes beside the
+    cell (at 0, each stall of a tenth of a second cost the agent falls). Where lowering it is not allowed, ``nice``
+    says so in the node's output and the node runs at its parent's."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -176,6 +181,9 @@ def _node(entry: Any, index: int, cell_use_sim_time: bool | None, config_dir: Pa
     delay = float(_expect(entry.get('respawn_delay', 1.0), (int, float), where, 'respawn_delay'))
     if not 0.0 <= delay <= 3600.0:
         raise CellDescriptionError(f'{where}: respawn_delay {delay} must be within [0, 3600] s')
+    nice = _expect(entry.get('nice', 0), int, where, 'nice')
+    if not -20 <= nice <= 19:
+        raise CellDescriptionError(f'{where}: nice {nice} must be within [-20, 19]')
     return NodeDescription(
         name=entry['name'],
         package=entry['package'],
@@ -186,6 +194,7 @@ def _node(entry: Any, index: int, cell_use_sim_time: bool | None, config_dir: Pa
         required=required,
         respawn=respawn,
         respawn_delay_s=delay,
+        nice=nice,
     )
 
 

@@ -1,8 +1,8 @@
 """The launch_ros form of a cell description, for ``ros2 launch`` on a robot PC.
 
 Launch files stay one line over :func:`cell_launch_description`, so the nodes, parameter files,
-remappings, ``required`` (a Shutdown on exit) and ``respawn`` that ``ros2 launch`` starts are
-exactly those the ``cell`` supervisor starts from the same YAML file.
+remappings, ``required`` (a Shutdown on exit), ``respawn`` and ``nice`` (a ``nice -n`` prefix) that
+``ros2 launch`` starts are exactly those the ``cell`` supervisor starts from the same YAML file.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ def cell_launch_description(cell_name: str) -> Any:
                 respawn_delay=node.respawn_delay_s,
                 on_exit=Shutdown(reason=f"required node '{node.name}' exited") if node.required else None,
                 output='screen',
+                prefix=f'nice -n {node.nice}' if node.nice else None,
             )
         )
     return LaunchDescription(actions)

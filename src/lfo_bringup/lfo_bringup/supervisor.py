@@ -67,6 +67,7 @@ class NodeProcess:
             'required': self.node.required,
             'respawn': self.node.respawn,
             'respawn_delay': self.node.respawn_delay_s,
+            'nice': self.node.nice,
         }
 
 
@@ -77,7 +78,9 @@ def plan(cell: CellDescription, *, overrides_dir: Path) -> list[NodeProcess]:
     """
     processes = []
     for node in cell.nodes:
-        command = [str(find_executable(node.package, node.executable)), '--ros-args', '-r', f'__node:={node.name}']
+        # ``nice`` sets it before the node's exec, so every thread the node makes has it, as launch's prefix does.
+        niceness = ['nice', '-n', str(node.nice)] if node.nice else []
+        command = [*niceness, str(find_executable(node.package, node.executable)), '--ros-args', '-r', f'__node:={node.name}']
         for path in (*node.params_files, write_overrides(node, overrides_dir)):
             command += ['--params-file', str(path)]
         for old, new in node.remappings:
@@ -154,7 +157,9 @@ class CellSupervisor:
             return
         running.process = process
         running.pids.append(process.pid)
-        self.log(f"started '{running.spec.node.name}' (pid {process.pid})")
+        # Where lowering it is not allowed, `nice` says so in the node's output and starts it at the parent's.
+        nice = f', nice {running.spec.node.nice}' if running.spec.node.nice else ''
+        self.log(f"started '{running.spec.node.name}' (pid {process.pid}{nice})")
         threading.Thread(target=self._pump, args=(running, process, running.generation), daemon=True).start()
 
     def _on_signal(self, signum: int, _frame: object) -> None:

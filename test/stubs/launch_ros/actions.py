@@ -17,3 +17,4 @@ class Node:
         self.respawn_delay = kwargs.get('respawn_delay')
         self.on_exit = kwargs.get('on_exit')
         self.output = kwargs.get('output')
+        self.prefix = kwargs.get('prefix')
