@@ -49,8 +49,8 @@ from lfo_sim_bridge.maze.play import maze_agent  # noqa: E402
 
 LAYOUT = 'maze/layouts/serpentine.yaml'
 _START_TIMEOUT_S = 600.0
-_GAME_TIMEOUT_S = 180.0
-"""Wall time a live game may take at most (a 300 s abort at a slowed simulator would take longer: the run stops)."""
+_GAME_TIMEOUT_S = 900.0
+"""Wall time a live game may take at most: its 300 s abort on a simulator slowed to half real time, and the hand."""
 
 
 def harness(database: Path, games: int, seed: int, noise: float,
