@@ -12,6 +12,7 @@ from lfo_sim_bridge.maze import practice_experiment
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.practice_experiment import Job, Phase, play_job
 from support.primitives import BAGS, recognised, write_observed
+from support.ros_graph import REPO_ROOT
 
 
 def test_an_action_observed_to_be_fast_that_is_not_is_tried_found_out_and_given_up(tmp_path: Path) -> None:
@@ -37,24 +38,37 @@ def test_an_action_observed_to_be_fast_that_is_not_is_tried_found_out_and_given_
     assert values[bad] > values[good]  # what practice taught: that "fast" action is worse than the observed one
 
 
-def test_the_experiment_writes_every_game_a_plot_and_a_summary(tmp_path: Path, capsys) -> None:
+def test_the_experiment_writes_every_game_the_curves_with_intervals_the_protocol_per_variant(tmp_path: Path,
+                                                                                            capsys) -> None:
     database = tmp_path / 'observed.db'
     write_observed(database)
     out = tmp_path / 'results'
-    assert practice_experiment.main(['--database', str(database), '--out', str(out), '--trials', '1',
-                                     '--protocol', '1', '2', '1', '--workers', '2']) == 0
+    variants = [str(REPO_ROOT / 'config/maze/variants' / name) for name in ('level_offset.yaml', 'actuator.yaml')]
+    assert practice_experiment.main(['--database', str(database), '--out', str(out), '--trials', '1', '--runs', '2',
+                                     '--protocol', '1', '2', '1', '--workers', '2', '--variants', *variants]) == 0
     printed = capsys.readouterr()
     rows = list(csv.DictReader((out / 'games.csv').open()))
+    protocol = [('protocol', 'observation')] + [('protocol', 'practice')] * 2 + [('protocol', 'practised')]
     assert [(row['experiment'], row['agent']) for row in rows] == \
-        [('demonstration', 'person')] * 3 + [('fig6', 'observation')] * 3 + [('fig6', 'practice')] * 3 + \
-        [('protocol', 'observation')] + [('protocol', 'practice')] * 2 + [('protocol', 'practised')]
-    assert [row['seed'] for row in rows[3:9]] == ['0', '1', '2'] * 2  # both agents meet the same boards
+        [('demonstration', 'person')] * 3 + [('fig6', 'observation')] * 6 + [('fig6', 'practice')] * 6 + protocol * 2
+    assert [row['seed'] for row in rows[3:15]] == ['0', '1', '2', '10000', '10001', '10002'] * 2  # same boards
+    assert [row['replicate'] for row in rows[3:9]] == ['0'] * 3 + ['1'] * 3
+    assert [row['variant'] for row in rows[15:]] == ['level_offset'] * 4 + ['actuator'] * 4
+    assert {row['variant'] for row in rows[3:15]} == {'nominal'}  # Fig. 6 on the --variant board, nominal by default
     assert all(row['completed'] == 'True' for row in rows)
-    assert int(rows[8]['points']) > int(rows[6]['points'])  # the practising agent's database grew as it played
+    assert int(rows[14]['points']) > int(rows[12]['points'])  # the practising agent's database grew as it played
+    fig6 = list(csv.DictReader((out / 'fig6.csv').open()))
+    assert [(row['agent'], row['trial'], row['runs']) for row in fig6] == [('observation', '1', '2'), ('practice', '1', '2')]
+    for row in fig6:  # each trial's mean 3-game cost over the runs, inside its interval
+        assert float(row['ci95_low_s']) <= float(row['mean_cost_s']) <= float(row['ci95_high_s'])
+    table = list(csv.DictReader((out / 'protocol.csv').open()))
+    assert [(row['variant'], row['phase'], row['games']) for row in table] == \
+        [(v, p, g) for v in ('level_offset', 'actuator') for p, g in (('observation', '1'), ('practice', '2'),
+                                                                     ('practised', '1'))]
     assert (out / 'fig6.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-    assert 'learning from practice' in printed.out and 'practised' in printed.out
-    assert '10/10 games' in printed.err  # the progress line
-    with PrimitiveDatabase(out / 'protocol.db') as db:
+    assert 'last minus first [95 % interval]' in printed.out and 'level_offset' in printed.out
+    assert '20/20 games' in printed.err  # the progress line
+    with PrimitiveDatabase(out / 'protocol_actuator.db') as db:
         assert db.snapshot().origins.count('practice') > 0
 
 
@@ -65,3 +79,6 @@ def test_inputs_that_cannot_be_used_are_named(tmp_path: Path, capsys) -> None:
     write_observed(database)
     assert practice_experiment.main(['--database', str(database), '--bags', str(tmp_path)]) == 2
     assert 'not a rosbag2 bag' in capsys.readouterr().err
+    (tmp_path / 'bad.yaml').write_text('maze_sim:\n  ros__parameters:\n    variant:\n      name: bad\n')
+    assert practice_experiment.main(['--database', str(database), '--variant', str(tmp_path / 'bad.yaml')]) == 2
+    assert "'variant.description' is missing" in capsys.readouterr().err

@@ -8,6 +8,12 @@ driver must level it with the level sensor before the encoder angles mean anythi
 Each tilt axis is a geared DC motor under voltage control: its rate approaches ``effort * max_rate``
 with the motor's time constant (so the acceleration is torque-limited), efforts inside a small
 deadband do not move it (static friction), and mechanical stops end the travel.
+
+Two things a real board has and its model need not (both zero by default, the nominal board): play
+in the gears (``backlash_rad``: the encoder on the motor turns that far before the board follows, so
+the tilt the driver counts and the board's differ by up to half of it), and a level sensor whose
+zero is off by less than its resolution (``level_bias_rad``: levelling to where it reads zero leaves
+the board tilted by that much, which the driver cannot know).
 """
 
 from __future__ import annotations
@@ -43,15 +49,30 @@ class BoardParams:
     watchdog_s: float = 0.05
     """The board stops the motors when no COMMAND has arrived for this long."""
     status_rate_hz: float = 240.0
+    backlash_rad: float = 0.0
+    """Total play between motor and board (rad of board tilt)."""
+    level_bias_rad: tuple[float, float] = (0.0, 0.0)
+    """What the level sensor reads on a truly level board, per axis."""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.backlash_rad) and 0.0 <= self.backlash_rad < self.stop_rad):
+            raise ValueError(f'backlash_rad must be within [0, stop_rad), got {self.backlash_rad}')
+        if len(self.level_bias_rad) != 2 or not all(math.isfinite(b) for b in self.level_bias_rad):
+            raise ValueError(f'level_bias_rad must be two finite numbers, got {self.level_bias_rad}')
+        if not (math.isfinite(self.time_constant_s) and self.time_constant_s > 0.0):
+            raise ValueError(f'time_constant_s must be positive, got {self.time_constant_s}')
 
 
 class TiltMotor:
-    """One tilt axis: angle (rad, true tilt of the board about this axis) and rate (rad/s)."""
+    """One tilt axis: the motor's angle (rad of board tilt, what its encoder counts), its rate
+    (rad/s) and the board's angle about this axis (``tilt``), which lags the motor through the gears' play."""
 
     def __init__(self, params: BoardParams, angle: float) -> None:
         self._p = params
+        self._play = params.backlash_rad / 2
         self.angle = angle
         self.rate = 0.0
+        self.tilt = angle
 
     def step(self, effort: float, dt: float) -> None:
         p = self._p
@@ -66,6 +87,12 @@ class TiltMotor:
         if abs(self.angle) > p.stop_rad:
             self.angle = math.copysign(p.stop_rad, self.angle)
             self.rate = 0.0
+        # The board stays where it is (its gimbal's friction) until the motor takes up the play.
+        play = self._play
+        if self.angle - self.tilt > play:
+            self.tilt = self.angle - play
+        elif self.tilt - self.angle > play:
+            self.tilt = self.angle + play
 
 
 class SimulatedMotorBoard:
@@ -90,7 +117,7 @@ class SimulatedMotorBoard:
     @property
     def tilt(self) -> tuple[float, float]:
         """The board's true tilt (rad) about x and y."""
-        return (self.motors[0].angle, self.motors[1].angle)
+        return (self.motors[0].tilt, self.motors[1].tilt)
 
     @property
     def tilt_rate(self) -> tuple[float, float]:
@@ -129,6 +156,7 @@ class SimulatedMotorBoard:
         if self.zeroed:
             flags |= _ZEROED
         noise_x, noise_y = self._rng.normal(0.0, p.level_noise_rad, 2).tolist()
+        bias_x, bias_y = p.level_bias_rad
         seq = self.last_sent_seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
         motor_x, motor_y = self.motors
@@ -139,5 +167,5 @@ class SimulatedMotorBoard:
             round((motor_x.angle - zero_x) * p.motor_counts_per_rad),
             round((motor_y.angle - zero_y) * p.motor_counts_per_rad),
             round(knob_x * p.knob_counts_per_rad), round(knob_y * p.knob_counts_per_rad),
-            motor_x.angle + noise_x, motor_y.angle + noise_y,
+            motor_x.tilt + bias_x + noise_x, motor_y.tilt + bias_y + noise_y,
         )

@@ -8,10 +8,15 @@ The host's bytes go in through :meth:`SimulatedMazeCell.receive`; each :meth:`st
 next STATUS frame's bytes and the game events of that period. Nothing here knows about ROS, pseudo
 terminals or wall time, so the ``maze_sim`` node, the tests and the experiment harness run the same
 cell and get the same result for the same seed.
+
+A camera sees the marble through its calibration; :attr:`CellParams.camera` is that calibration's
+error (none by default), and :meth:`SimulatedMazeCell.seen_marble` the marble where a camera so
+calibrated puts it: what the in-process agent decides from, and where ``maze_sim`` draws it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,9 +28,44 @@ from lfo_primitives_ros.maze.layout import Layout
 from lfo_primitives_ros.maze.referee import RefereeParams
 from lfo_sim_bridge.maze.board import BoardParams, SimulatedMotorBoard
 from lfo_sim_bridge.maze.game import GameReferee, HandParams
-from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics
+from lfo_sim_bridge.maze.physics import MarbleParams, MarblePhysics, MarbleState
 
-__all__ = ['CellParams', 'SimulatedMazeCell']
+__all__ = ['CameraError', 'CellParams', 'SimulatedMazeCell']
+
+
+@dataclass(frozen=True, kw_only=True)
+class CameraError:
+    """A camera calibration's error on the board plane: a similarity from true to seen positions.
+
+    A board's camera is calibrated from markers at the board's surface while the marble's centre
+    rides a radius above it, markers are placed by hand, and the camera is not quite square to the
+    board: what the vision reports is off by a small shift, scale and rotation about the board's centre.
+    """
+
+    offset_m: tuple[float, float] = (0.0, 0.0)
+    scale_error: float = 0.0
+    """Seen distances from the centre are (1 + scale_error) times the true ones."""
+    rotation_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        if len(self.offset_m) != 2 or not all(math.isfinite(v) for v in (*self.offset_m, self.scale_error,
+                                                                          self.rotation_rad)):
+            raise ValueError(f'a camera error must be finite (offset two numbers), got {self}')
+        if not -0.5 < self.scale_error < 0.5:
+            raise ValueError(f'scale_error {self.scale_error} is no calibration error, but another board')
+
+    def seen(self, state: MarbleState) -> MarbleState:
+        """The marble's state as the mis-calibrated camera reports it (velocity by the same linear map)."""
+        if self == _NO_CAMERA_ERROR:
+            return state
+        k = 1.0 + self.scale_error
+        c, s = k * math.cos(self.rotation_rad), k * math.sin(self.rotation_rad)
+        ox, oy = self.offset_m
+        return MarbleState(c * state.x - s * state.y + ox, s * state.x + c * state.y + oy,
+                           c * state.vx - s * state.vy, s * state.vx + c * state.vy)
+
+
+_NO_CAMERA_ERROR = CameraError()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -34,6 +74,7 @@ class CellParams:
     board: BoardParams = field(default_factory=BoardParams)
     referee: RefereeParams = field(default_factory=RefereeParams)
     hand: HandParams = field(default_factory=HandParams)
+    camera: CameraError = field(default_factory=CameraError)
 
 
 class SimulatedMazeCell:
@@ -71,6 +112,10 @@ class SimulatedMazeCell:
         Before the first game and after a game's end the person has it (out of the goal, to the start).
         """
         return self.referee.running and self._put_back is None
+
+    def seen_marble(self) -> MarbleState:
+        """The marble where the cell's camera, with its calibration error, sees it."""
+        return self.params.camera.seen(self.physics.state)
 
     @property
     def link_errors(self) -> int:

@@ -42,10 +42,14 @@ class MarbleParams:
     wall_friction: float = 0.1
     acceleration_noise: float = 0.0
     """Standard deviation (m/s^2) of a random in-plane acceleration added each step."""
+    radius_m: float = 0.0
+    """The marble's radius; 0: the layout's marble. A board variant may roll another marble than the
+    one the layout (and the demonstrations) assumed: its walls and holes then meet it at another distance."""
     step_s: float = 1.0 / 1200.0
 
     def __post_init__(self) -> None:
-        for name in ('rolling_resistance', 'static_resistance', 'restitution', 'wall_friction', 'acceleration_noise'):
+        for name in ('rolling_resistance', 'static_resistance', 'restitution', 'wall_friction', 'acceleration_noise',
+                     'radius_m'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f'{name} must be a finite non-negative number, got {value}')
@@ -70,7 +74,7 @@ class MarblePhysics:
         self.layout = layout
         self.params = params
         self._rng = rng or np.random.default_rng(0)
-        self.radius = layout.marble_radius
+        self.radius = params.radius_m or layout.marble_radius
         self._x0 = -layout.width / 2
         self._y0 = -layout.height / 2
         self._nx = math.ceil(layout.width / _CELL) + 1

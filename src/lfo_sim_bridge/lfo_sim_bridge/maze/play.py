@@ -114,7 +114,8 @@ def maze_agent(points: PointSet, layout: Layout, path: Path, *, practising: bool
 def play_agent(layout: Layout, loop: AgentLoop, *, seed: int, camera_rate_hz: float = 60.0,
                cell: CellParams | None = None,
                watch: Callable[[ActivePrimitive | GameEvent], None] | None = None) -> AgentGame:
-    """One game of the agent, deciding at every camera frame from the true state (no vision).
+    """One game of the agent, deciding at every camera frame from the marble's state as the cell's camera
+    sees it (the true state unless ``cell.camera`` gives its calibration an error; no vision).
 
     ``loop`` is the agent's selector and controllers stepped as the graph steps them
     (:class:`~lfo_primitives_ros.framework.stepping.AgentLoop`). ``watch`` sees every decision and
@@ -140,7 +141,7 @@ def play_agent(layout: Layout, loop: AgentLoop, *, seed: int, camera_rate_hz: fl
                 watch(event)
         if maze.cell.periods % periods_per_frame or not maze.cell.marble_on_board:
             continue  # between frames, or a hand holds the marble
-        s = maze.cell.physics.state
+        s = maze.cell.seen_marble()
         obs = Observation(round(maze.time_s * 1e9), s.x, s.y, s.vx, s.vy, *maze.driver.tilt)
         step = loop.step(obs)
         if step.decision is not None and watch is not None:

@@ -56,6 +56,7 @@ from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams
 from lfo_sim_bridge.maze.game import HandParams
 from lfo_sim_bridge.maze.physics import MarbleParams
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
+from lfo_sim_bridge.maze.variant import FIELDS, NOMINAL, PREFIX, VariantError, variant_from_values
 from lfo_sim_bridge.pacing import FramePacer
 from lfo_vision.camera_info import CalibrationError, calibration_to_msg, load_calibration
 
@@ -111,6 +112,13 @@ PARAMS = (
     Param(name='clock_rate_hz', type=float, default=240.0, low=1.0, high=240.0,
           description='How often /clock is published; must divide the board rate. Every node under '
                       'use_sim_time takes each one, which costs a Python node several per cent of a core at 240 Hz.'),
+    # A board variant (config/maze/variants/*.yaml, lfo_sim_bridge/maze/variant.py): nominal unless a file sets it.
+    Param(name=f'{PREFIX}name', type=str, default=NOMINAL.name, description='The board variant.'),
+    Param(name=f'{PREFIX}description', type=str, default=NOMINAL.description,
+          description='What the variant is and why its values are plausible.'),
+    *(Param(name=field.key, type=list[float] if field.pair else float, description=field.description,
+            default=list(field.nominal) if isinstance(field.nominal, tuple) else field.nominal,
+            length=2 if field.pair else None, low=field.low, high=field.high) for field in FIELDS),
 )
 
 _CAMERA_FRAME = 'camera_optical_frame'
@@ -132,11 +140,21 @@ class MazeSimNode(Node):
             layout = load_layout(resolve_config_path(config['layout']))
         except (LayoutError, ConfigNotFound) as error:
             raise ParameterError(f"parameter 'layout': {error}") from None
-        cell_params = CellParams(
-            marble=MarbleParams(acceleration_noise=config['dynamics_noise']),
-            referee=RefereeParams(stuck_timeout_s=config['stuck_timeout_s']),
-            hand=HandParams(time_s=config['hand_time_s'], short_of_goal=True),
-        )
+        # rclpy ignores a file's parameters nobody declared: a misspelt variant key would leave the board nominal.
+        unknown = sorted(name for name in getattr(self, '_parameter_overrides', {})
+                         if name.startswith(PREFIX) and name not in config)
+        if unknown:
+            raise ParameterError(f"unknown variant parameter(s) {', '.join(unknown)}")
+        try:
+            variant = variant_from_values({name: tuple(value) if isinstance(value, list) else value
+                                           for name, value in config.items() if name.startswith(PREFIX)},
+                                          base=CellParams(
+                                              marble=MarbleParams(acceleration_noise=config['dynamics_noise']),
+                                              referee=RefereeParams(stuck_timeout_s=config['stuck_timeout_s']),
+                                              hand=HandParams(time_s=config['hand_time_s'], short_of_goal=True)))
+        except VariantError as error:
+            raise ParameterError(str(error)) from None
+        cell_params = variant.cell
         self._cell = SimulatedMazeCell(layout, cell_params, seed=config['seed'])
         self._frame_periods = _periods(config, 'camera_rate_hz', cell_params.board.status_rate_hz)
         self._clock_periods = _periods(config, 'clock_rate_hz', cell_params.board.status_rate_hz)
@@ -184,7 +202,7 @@ class MazeSimNode(Node):
         self._thread = threading.Thread(target=self._run, name='maze_sim', daemon=True)
         self.get_logger().info(
             f"layout '{layout.name}', motor board on {self._link.address}, {config['time_mode']} time, "
-            f"player {config['player']}"
+            f"player {config['player']}, board variant '{variant.name}'"
         )
         self._thread.start()
 
@@ -333,7 +351,8 @@ class MazeSimNode(Node):
             stamp_ns=round(now * 1e9), x=tilt[0], y=tilt[1], vx=rate[0], vy=rate[1])))
         if not self._config['publish_images']:
             return
-        frame = self._renderer.render(tilt, (marble.x, marble.y) if cell.marble_on_board else None)
+        seen = cell.seen_marble()  # a variant's calibration error: the vision finds the marble off its true place
+        frame = self._renderer.render(tilt, (seen.x, seen.y) if cell.marble_on_board else None)
         image = Image(height=frame.shape[0], width=frame.shape[1], encoding='bgr8', step=frame.shape[1] * 3)
         image.header.stamp = stamp
         image.header.frame_id = _CAMERA_FRAME
