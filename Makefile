@@ -36,9 +36,11 @@ run: $(BUILD_STAMP)
 $(DATABASE): $(BUILD_STAMP) $(wildcard bags/maze/demo_*/*)
 	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations bags/maze/demo_* --database $@ --replace || { rm -f $@; exit 1; }
 
-## Learning from practice, the paper's Fig. 6 and hardware protocol, in one process: CSV, plot and a summary table.
+## Learning from practice, the paper's Fig. 6 (5 runs, on a board unlike the person's) and the hardware protocol on
+## every board variant, in one process: CSVs, plot and a summary table.
 experiment: $(DATABASE)
-	$(ENV) && ros2-run lfo_sim_bridge maze_practice --database $(DATABASE) --out results/practice
+	$(ENV) && ros2-run lfo_sim_bridge maze_practice --database $(DATABASE) --out results/practice --workers 2 \
+		--variant maze/variants/sticky_surface.yaml --variants config/maze/variants/*.yaml
 
 ## The agent learning from practice in the live graph (5 games), into a copy of the observed database.
 practice: $(DATABASE)

@@ -23,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from lfo_msgs_py.paramfile import node_parameters
 from lfo_sim_bridge.maze.cell import CellParams
 
 __all__ = ['FIELDS', 'NOMINAL', 'PREFIX', 'BoardVariant', 'VariantError', 'VariantField', 'load_variant',
@@ -157,27 +158,15 @@ def variant_from_values(values: Mapping[str, Any], *, base: CellParams | None = 
     return BoardVariant(name=text['name'], description=text['description'], cell=cell, source=source)
 
 
-def _flatten(tree: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
-    """Nested parameter dictionaries as ROS reads them: ``{a: {b: 1}}`` is the parameter ``a.b``."""
-    flat: dict[str, Any] = {}
-    for key, value in tree.items():
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
-
-
 def load_variant(path: Path, *, base: CellParams | None = None) -> BoardVariant:
     """The variant of a ``maze_sim`` parameter file (``maze_sim: ros__parameters: variant: ...``)."""
     try:
         document = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as error:
         raise VariantError(f'{path}: cannot read the variant file: {error}') from None
-    parameters = document.get(_NODE, {}).get('ros__parameters') if isinstance(document, dict) else None
-    if not isinstance(parameters, dict) or not isinstance(parameters.get('variant'), dict):
+    flat = node_parameters(document if isinstance(document, dict) else None, _NODE)
+    if not any(key.startswith(PREFIX) for key in flat):
         raise VariantError(f"{path}: not a variant file: expected '{_NODE}: ros__parameters: variant: ...'")
-    flat = _flatten(parameters)
     others = sorted(key for key in flat if not key.startswith(PREFIX))
     if others:  # the harness sets the rest itself; a file that sets them would mean another run under maze_sim
         raise VariantError(f'{path}: a variant file holds only variant.* parameters, not {", ".join(others)}')
