@@ -207,3 +207,16 @@ def test_success_or_a_sub_goal_without_the_keys_asks_for_no_retry() -> None:
     assert careful_retry(fell, LearningParams(careful_keys=('x',), careful_factor=0.5))[0].sub_goal == {'x': 0.05}
     with pytest.raises(ValueError, match='careful_factor'):
         LearningParams(careful_factor=1.0)
+
+
+def test_a_valuable_point_across_a_wall_is_no_candidate_whatever_its_value() -> None:
+    # The case: a cheap point just across a wall outweighed its distance cost (lambda d) and was chosen.
+    data = points([(0.52, 0.0), (0.3, 0.0), (0.2, 0.0)], ['roll_to_corner', 'guide', 'leave_corner'],
+                  [{'x': 1.0}, {'x': 2.0}, {'x': 3.0}], [1.0, 20.0, 30.0])
+    wall = ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0),
+                         reachable=lambda query, states: (states[:, 0] < 0.5) == (query[0] < 0.5))
+    assert ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0)).decide((0.48, 0.0)).kind == 'roll_to_corner'
+    decision = wall.decide((0.48, 0.0))
+    assert decision.kind == 'guide' and decision.chooser == 101 and 100 not in decision.points
+    assert wall.with_points(data).decide((0.48, 0.0)).kind == 'guide'  # a newer snapshot keeps the walls
+    assert wall.decide((0.48, 0.0), exclude={101}).kind == 'leave_corner'

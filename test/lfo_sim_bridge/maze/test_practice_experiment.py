@@ -11,7 +11,7 @@ from lfo_primitives_ros.framework.database import PrimitiveDatabase
 from lfo_sim_bridge.maze import practice_experiment
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.practice_experiment import Job, Phase, play_job
-from support.primitives import BAGS, recognised, write_observed
+from support.primitives import BAGS, LAYOUT_FILE, recognised, write_observed
 from support.ros_graph import REPO_ROOT
 
 
@@ -82,3 +82,7 @@ def test_inputs_that_cannot_be_used_are_named(tmp_path: Path, capsys) -> None:
     (tmp_path / 'bad.yaml').write_text('maze_sim:\n  ros__parameters:\n    variant:\n      name: bad\n')
     assert practice_experiment.main(['--database', str(database), '--variant', str(tmp_path / 'bad.yaml')]) == 2
     assert "'variant.description' is missing" in capsys.readouterr().err
+    moved = tmp_path / 'moved.yaml'  # another board of the same schema: the database's points are not on it
+    moved.write_text(LAYOUT_FILE.read_text().replace('name: serpentine', 'name: moved'))
+    assert practice_experiment.main(['--database', str(database), '--layout', str(moved)]) == 2
+    assert "was built for 'serpentine.yaml'" in (err := capsys.readouterr().err) and "not for 'moved.yaml'" in err

@@ -23,7 +23,7 @@ from lfo_primitives_ros.framework.stepping import AgentLoop, RunningPrimitive
 from lfo_primitives_ros.maze.controllers import controller_maker
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
-from lfo_primitives_ros.maze.task import KINDS, Observation
+from lfo_primitives_ros.maze.task import KINDS, Observation, WallSight
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
 from lfo_sim_bridge.maze.in_process import InProcessMaze
@@ -58,12 +58,15 @@ class DemonstratedGame:
 
 
 def play_demonstration(layout: Layout, *, seed: int, camera_rate_hz: float = 60.0,
-                       params: DemonstratorParams | None = None, cell: CellParams | None = None) -> DemonstratedGame:
-    """One game; while a hand holds the marble (``cell.hand``) the player lets go of the knobs."""
+                       params: DemonstratorParams | None = None, cell: CellParams | None = None,
+                       plan: str = '') -> DemonstratedGame:
+    """One game of the layout's first plan, or of ``plan``; while a hand holds the marble (``cell.hand``) the player
+    lets go of the knobs."""
     maze = InProcessMaze(layout, seed=seed, cell=cell)
     maze.level()
     maze.set_mode(Mode.TELEOP)
-    player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000))
+    player = Demonstrator(layout, params or DemonstratorParams(), np.random.default_rng(seed + 1000),
+                          plan=plan)
     periods_per_frame = round(1.0 / camera_rate_hz / maze.cell.period_s)
     events = [maze.cell.start_game()]
     player.restart(maze.time_s)
@@ -107,8 +110,10 @@ class AgentGame:
 
 
 def maze_agent(points: PointSet, layout: Layout, path: Path, *, practising: bool = False) -> Agent:
-    """The maze agent its parameter file describes, on ``layout``, as the graph's nodes build it."""
-    return agent_from_parameters(points, path, kinds=KINDS, make_controller=controller_maker(layout), practising=practising)
+    """The maze agent its parameter file describes, on ``layout``, as the graph's nodes build it (selecting from no
+    point across a wall)."""
+    return agent_from_parameters(points, path, kinds=KINDS, make_controller=controller_maker(layout), practising=practising,
+                                 reachable=WallSight(layout))
 
 
 def play_agent(layout: Layout, loop: AgentLoop, *, seed: int, camera_rate_hz: float = 60.0,
