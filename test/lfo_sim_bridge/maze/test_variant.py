@@ -22,7 +22,7 @@ OPEN = Layout(
     name='open', source=None, width=1.0, height=1.0, marble_radius=0.0064,
     walls=(Wall(-0.5, -0.5, 0.5, -0.49), Wall(-0.5, 0.49, 0.5, 0.5), Wall(-0.5, -0.5, -0.49, 0.5), Wall(0.49, -0.5, 0.5, 0.5)),
     holes=(), markers=((0, 0),) * 4, start=(0.0, 0.0), goal=Hole(-0.4, -0.4, 0.01),
-    path=ReferencePath([(0.0, 0.0), (-0.4, -0.4)]), demonstration=(),
+    path=ReferencePath([(0.0, 0.0), (-0.4, -0.4)]), demonstrations=(),
 )
 
 
