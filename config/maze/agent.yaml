@@ -26,15 +26,12 @@ primitive_selector:
       value_temperature_s: 1.0
 # How the learner updates the values (Q += learning_rate * share * (target - Q)) and marks its points;
 # an execution within merge_distance of a point it was made from updates that point, adding none.
-# A failed execution is retried more gently: the same sub-goal with its velocities times careful_factor.
 practice_learner:
   ros__parameters:
     database: var/maze/observed.db
     learning_rate: 0.5
     merge_distance: 0.01
     source: practice
-    careful_keys: [vx, vy]
-    careful_factor: 0.7
 # Every node given this file: the task they serve (lfo_primitives_ros/bindings/maze.py), and the
 # controllers' settings (`primitive_controllers` runs one node per kind, named <kind>_controller).
 /**:

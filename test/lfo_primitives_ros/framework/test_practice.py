@@ -16,7 +16,6 @@ from lfo_primitives_ros.framework.practice import (
     LearningParams,
     PracticeParams,
     ValueSelector,
-    careful_retry,
 )
 from lfo_primitives_ros.framework.selection import SelectionError, SelectionParams
 from support.primitives import points
@@ -172,41 +171,6 @@ def test_a_stopping_learner_learns_what_has_not_settled_yet(tmp_path: Path) -> N
         learner.add(item)
     assert learner.commit(round(7e9)) == []  # not settled
     assert len(learner.flush()) == 2
-
-
-def test_a_failed_action_is_retried_more_gently_where_it_was_decided(tmp_path: Path) -> None:
-    database = observed(tmp_path / 'p.db')
-    params = LearningParams(careful_keys=('vx', 'vy'), careful_factor=0.5)
-    fast = {'x': 0.1, 'vx': 0.04, 'vy': -0.02}
-    game = [event(0.0, GameEventKind.STARTED),
-            ActivePrimitive(stamp_ns=round(1e9), sequence=1, kind='guide', sub_goal=fast, state=(0.3, 0.0),
-                            basis=(1,), basis_weights=(1.0,), basis_distances=(0.3,), expected_cost_s=5.0),
-            event(2.0, GameEventKind.FELL), decision(2.0, 2, kind=''), event(2.0, GameEventKind.RESUMED),
-            decision(3.0, 3, expected=4.0), event(6.0, GameEventKind.GOAL)]
-    learner = Learner(database, params)
-    for item in game:
-        learner.add(item)
-    assert len(learner.commit(round(10e9))) == 3  # two executions and the gentler retry of the one that fell
-    snapshot = database.snapshot()
-    failed, retry = snapshot.sub_goals[2], snapshot.sub_goals[3]
-    assert failed == fast and retry == {'x': 0.1, 'vx': 0.02, 'vy': -0.01}  # only how hard it drives changes
-    assert snapshot.states[3].tolist() == [0.3, 0.0]
-    # Valued at what the failed one cost without its fall (2 s, then 3 s to the goal): tried before it next time.
-    assert snapshot.values[3] == pytest.approx(5.0) and snapshot.values[2] == pytest.approx(15.0)
-
-
-def test_success_or_a_sub_goal_without_the_keys_asks_for_no_retry() -> None:
-    tracker = ExperienceTracker()
-    for item in GAME:
-        tracker.add(item)
-    fell, passed = tracker.ready(round(10e9))
-    assert fell.failures == 1 and passed.failures == 0
-    assert careful_retry(fell, LearningParams()) is None  # no careful keys: off
-    assert careful_retry(fell, LearningParams(careful_keys=('vx',))) is None  # GAME's sub-goals have only x
-    assert careful_retry(passed, LearningParams(careful_keys=('x',))) is None
-    assert careful_retry(fell, LearningParams(careful_keys=('x',), careful_factor=0.5))[0].sub_goal == {'x': 0.05}
-    with pytest.raises(ValueError, match='careful_factor'):
-        LearningParams(careful_factor=1.0)
 
 
 def test_a_valuable_point_across_a_wall_is_no_candidate_whatever_its_value() -> None:

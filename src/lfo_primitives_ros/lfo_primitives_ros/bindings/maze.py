@@ -218,10 +218,6 @@ BINDING = TaskBinding(
         Param(name='merge_distance', type=float, default=_LEARNING.merge_distance, low=0.0, high=1e3,
               description='An execution this near (weighted distance) a point it was made from adds no new point.'),
         Param(name='source', type=str, default=_LEARNING.source, description='The source the practice points are marked with.'),
-        Param(name='careful_keys', type=list[str], default=list(_LEARNING.careful_keys),
-              description='Sub-goal entries scaled by careful_factor in the gentler retry of a failed action; empty: none.'),
-        Param(name='careful_factor', type=float, default=_LEARNING.careful_factor, low=0.05, high=0.95,
-              description='How much gentler (times the careful_keys) the retry of a failed action is.'),
         Param(name='settle_s', type=float, default=1.0, low=0.0, high=10.0,
               description='How long (s, node clock) decisions and game events wait for each other before learning; '
                           "more than the referee's vanish_s, which it stamps a fall with before it publishes it."),

@@ -57,8 +57,8 @@ from lfo_primitives_ros.framework.database import PointSet, PrimitiveDatabase
 from lfo_primitives_ros.framework.games import PENALTY_S
 from lfo_primitives_ros.framework.selection import Decision, Reachability, SelectionError, SelectionParams, Selector
 
-__all__ = ['Experience', 'ExperienceTracker', 'Learner', 'LearningParams', 'PracticeParams', 'ValueSelector', 'careful_retry',
-           'learning_params', 'lesson', 'practice_params']
+__all__ = ['Experience', 'ExperienceTracker', 'Learner', 'LearningParams', 'PracticeParams', 'ValueSelector', 'learning_params',
+           'lesson', 'practice_params']
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -240,18 +240,12 @@ class LearningParams:
     the game's own cost-to-go after the primitive, learned when the game reaches the goal."""
     source: str = 'practice'
     """The ``source`` of the practice points, so a run's own points can be told apart."""
-    careful_keys: tuple[str, ...] = ()
-    """The sub-goal entries that set how hard a primitive is driven (the maze's velocities); empty: no careful retries."""
-    careful_factor: float = 0.7
-    """A failed execution is retried with those entries times this (see :func:`careful_retry`)."""
 
     def __post_init__(self) -> None:
         if not 0 < self.learning_rate <= 1:
             raise ValueError(f'learning_rate ({self.learning_rate}) must be within (0, 1]')
         if not (math.isfinite(self.merge_distance) and self.merge_distance >= 0):
             raise ValueError(f'merge_distance ({self.merge_distance}) must be finite and non-negative')
-        if not 0 < self.careful_factor < 1:
-            raise ValueError(f'careful_factor ({self.careful_factor}) must be within (0, 1): a retry is gentler')
 
 
 def lesson(experience: Experience, params: LearningParams) -> tuple[dict[int, float], PrimitiveInstance | None]:
@@ -265,29 +259,6 @@ def lesson(experience: Experience, params: LearningParams) -> tuple[dict[int, fl
                                  source=params.source, game=experience.game, start_ns=decision.stamp_ns,
                                  end_ns=experience.end_ns)
     return rates, instance
-
-
-def careful_retry(experience: Experience, params: LearningParams) -> tuple[PrimitiveInstance, float] | None:
-    """After a failure, a gentler version of the failed action to try next time, and its (hopeful) value.
-
-    The observed data offers no alternative where every demonstration did the same thing (the three
-    shipped games guide the marble past the same hole at the same speed): a failed action then only
-    gets worse in value while staying the best there is, and practice can never find out that a slower
-    one would pass. So a failure adds, at the state it was decided in, the same action with its
-    ``careful_keys`` (how hard it drives) times ``careful_factor``, valued at what the failed one cost
-    without its penalties: below the failed one's new value, so the next decision there tries it and
-    practice then learns what it really costs (a careful action that fails too is retried more
-    gently still). None without failures, or when the sub-goal has none of the keys.
-    """
-    sub_goal = experience.decision.sub_goal
-    if not experience.failures or not set(params.careful_keys) & set(sub_goal):
-        return None
-    decision = experience.decision
-    gentle = {key: value * params.careful_factor if key in params.careful_keys else value for key, value in sub_goal.items()}
-    instance = PrimitiveInstance(kind=decision.kind, start_state=decision.state, sub_goal=gentle,
-                                 source=params.source, game=experience.game, start_ns=decision.stamp_ns,
-                                 end_ns=experience.end_ns)
-    return instance, experience.target_s - PENALTY_S * experience.failures
 
 
 class Learner:
@@ -316,9 +287,6 @@ class Learner:
         for experience in self._returns(self.tracker.ready(now_ns)):
             rates, instance = lesson(experience, self.params)
             added.append(self.database.learn(rates=rates, target=experience.target_s, instance=instance))
-            retry = careful_retry(experience, self.params)
-            if retry is not None:  # its own transaction: a learner killed between the two loses only the retry
-                added.append(self.database.learn(rates={}, target=retry[1], instance=retry[0]))
             self.lessons += 1
         return added
 
@@ -357,6 +325,4 @@ def learning_params(values: Mapping[str, Any]) -> LearningParams:
     defaults = LearningParams()
     return LearningParams(learning_rate=values.get('learning_rate', defaults.learning_rate),
                           merge_distance=values.get('merge_distance', defaults.merge_distance),
-                          source=values.get('source', defaults.source),
-                          careful_keys=tuple(values.get('careful_keys', defaults.careful_keys)),
-                          careful_factor=values.get('careful_factor', defaults.careful_factor))
+                          source=values.get('source', defaults.source))
