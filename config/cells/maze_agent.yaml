@@ -13,7 +13,8 @@ nodes:
     params_files: [maze/cell.yaml, maze/sim.yaml]
     parameters: {player: none, games: 10, clock_rate_hz: 60.0}   # /clock with each camera frame: 9 nodes take it
     required: true
-    nice: -10   # the camera-to-command path first: CPU-bound processes beside the cell cannot stall it
+    nice: -10   # every node of the cell: CPU-bound processes beside it cannot stall the camera-to-command path,
+                # and a node left at 0 starts late beside the others (a referee that missed game 1's start)
   - name: maze_driver
     package: lfo_primitives_ros
     executable: maze_driver
@@ -33,6 +34,7 @@ nodes:
     executable: referee
     params_files: [maze/cell.yaml]
     required: true
+    nice: -10
   - name: primitive_selector
     package: lfo_primitives_ros
     executable: primitive_selector
@@ -50,9 +52,11 @@ nodes:
     executable: game_report
     parameters: {games: 10}
     required: true
+    nice: -10
   - name: scene_markers               # the layout, the marble and the agent's intent for RViz / Foxglove
     package: lfo_primitives_ros
     executable: scene_markers
     params_files: [maze/agent.yaml]   # the controllers' layout
     respawn: true
     respawn_delay: 1.0
+    nice: -10

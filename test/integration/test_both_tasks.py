@@ -57,7 +57,7 @@ def test_one_game_of_each_task_through_the_same_shared_nodes(processes: ProcessR
                      nodes={'primitive_selector': {'database': str(database)}, 'game_report': {'games': 1},
                             'referee': {'max_game_s': MAZE_GAME_S}})
     cell = processes.start([CELL, maze], name='maze')
-    assert probe.spin_until(lambda: cell.popen.poll() is not None, 240)  # hearing the decisions as they come
+    assert probe.spin_until(lambda: cell.popen.poll() is not None, 240), cell.output()[-3000:]  # hearing the decisions
     assert cell.wait() == 0, cell.output()[-3000:]
     header, game, total, _mean = _rows(cell.output())
     assert header[:3] == ['game', 'time', '(s)'] and game[0] == '1' and game[-1] == 'NO', game
@@ -76,7 +76,7 @@ def test_one_game_of_each_task_through_the_same_shared_nodes(processes: ProcessR
                          nodes={'referee': {'game_s': HOCKEY_GAME_S}, 'game_report': {'games': 1},
                                 'primitive_selector': agent, 'primitive_controllers': agent})
     cell = processes.start([CELL, hockey], name='hockey')
-    assert probe.spin_until(lambda: cell.popen.poll() is not None, 300)
+    assert probe.spin_until(lambda: cell.popen.poll() is not None, 300), cell.output()[-3000:]
     assert cell.wait() == 0, cell.output()[-3000:]
     header, game, total = _rows(cell.output())
     assert header == ['game', 'time', '(s)', 'for', 'against', 'straight', 'bank', 'on', 'target', 'saves'], header

@@ -21,12 +21,13 @@ def test_the_shipped_maze_cell_loads() -> None:
     assert all(node.parameters['use_sim_time'] is True for node in cell.nodes)
 
 
-def test_the_agent_cells_put_the_camera_to_command_path_first() -> None:
+def test_the_agent_cells_run_every_node_ahead_of_processes_beside_them() -> None:
+    # The camera-to-command path ahead of CPU-bound processes; the rest of the cell with it, or its referee (at 0
+    # beside nodes at -10 in synchronous time) came up after game 1 had started and judged it from a late start.
     for name in ('maze_agent', 'maze_practice'):
         nice = {node.name: node.nice for node in load_cell(name, config_dir=CONFIG).nodes}
-        path = ('maze_sim', 'maze_driver', 'blob_tracker', 'primitive_selector', 'primitive_controllers')
-        assert all(nice[node] < 0 for node in path)
-        assert all(nice[node] == 0 for node in nice if node not in path)
+        assert {'maze_sim', 'maze_driver', 'blob_tracker', 'primitive_selector', 'primitive_controllers', 'referee'} <= set(nice)
+        assert all(value < 0 for value in nice.values()), nice
 
 
 def _write(tmp_path: Path, document: object, name: str = 'lab') -> str:
