@@ -7,20 +7,24 @@ controllers, the referee, game_report and scene_markers processes of both are th
 executables, told the task by ``task``; what is checked is what they printed and published (the game's
 row and totals, the decisions, each task's scene in its own frame), never how long it took. The maze
 game is cut short by the referee's ``max_game_s`` (``MAZE_GAME_S``: aborted, its row says so;
-``test_maze_agent`` plays one to the goal); the hockey agent, its database recognised from the shipped
+``test_maze_agent`` plays one to the goal), the marble moved by the agent's tilts between its start and its end
+as the referee's events tell (synchronous time and nice -10 give the cell both cores, so this probe at nice 0 may
+discover the selector only after the game and hear nothing but its latched last state: the events are latched
+a hundred deep, the decisions one); the hockey agent, its database recognised from the shipped
 demonstration, plays the scripted person to the referee's final whistle after ``HOCKEY_GAME_S``.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
 from visualization_msgs.msg import MarkerArray
 
 from lfo_msgs_py import codecs, frames, topics
-from lfo_msgs_py.ros.endpoints import subscription
-from lfo_msgs_py.values import ActivePrimitive
+from lfo_msgs_py.ros.endpoints import envelope_subscription, subscription
+from lfo_msgs_py.values import ActivePrimitive, GameEvent, GameEventKind
 from lfo_primitives_ros.hockey.task import KINDS as HOCKEY_KINDS
 from lfo_primitives_ros.maze.task import KINDS as MAZE_KINDS
 from support.cells import hockey_cell, maze_cell
@@ -50,6 +54,8 @@ def test_one_game_of_each_task_through_the_same_shared_nodes(processes: ProcessR
                                                              tmp_path: Path) -> None:
     scenes = _scene_frames(probe)
     decided: list[str] = []
+    events: list[GameEvent] = []
+    envelope_subscription(probe.node, topics.MAZE_GAME_EVENTS, GameEvent, events.append)
     subscription(probe.node, topics.PRIMITIVE_ACTIVE, lambda m: decided.append(codecs.envelope_from_msg(m, ActivePrimitive).kind))
     database = tmp_path / 'maze.db'
     write_observed(database)
@@ -64,7 +70,9 @@ def test_one_game_of_each_task_through_the_same_shared_nodes(processes: ProcessR
     assert abs(float(game[1]) - MAZE_GAME_S) < 0.05, game  # aborted at the referee's limit
     assert total[0] == 'total' and total[-1] == '0/1'
     assert probe.spin_until(lambda: frames.BOARD in scenes, 10), scenes
-    assert {kind for kind in decided if kind} <= set(MAZE_KINDS) and any(decided), decided
+    assert probe.spin_until(lambda: [e.kind for e in events] == [GameEventKind.STARTED, GameEventKind.ABORTED], 10), events
+    assert math.dist((events[0].x, events[0].y), (events[1].x, events[1].y)) > 0.02, events  # a level board holds it still
+    assert {kind for kind in decided if kind} <= set(MAZE_KINDS), decided
 
     decided.clear()
     database = tmp_path / 'hockey.db'

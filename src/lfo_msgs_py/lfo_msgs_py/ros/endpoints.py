@@ -13,6 +13,7 @@ from typing import Any, TypeVar
 
 from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 from std_msgs.msg import String
 
@@ -30,9 +31,16 @@ def publisher(node: Node, topic: TopicSpec) -> Publisher:
     return node.create_publisher(topic.msg_class(), topic.name, qos_profile(topic))
 
 
-def subscription(node: Node, topic: TopicSpec, callback: Callable[[Any], None]) -> Subscription:
-    """``callback`` takes ``Any``: the message class is the topic's, known only at run time."""
-    return node.create_subscription(topic.msg_class(), topic.name, callback, qos_profile(topic))
+def subscription(node: Node, topic: TopicSpec, callback: Callable[[Any], None], *, depth: int | None = None) -> Subscription:
+    """``callback`` takes ``Any``: the message class is the topic's, known only at run time.
+
+    ``depth`` replaces the topic's history depth on this end only (the two ends need not agree on it): a
+    subscriber that must not lose a message while its process is held up keeps more than the topic's depth.
+    """
+    qos = qos_profile(topic)
+    if depth is not None:
+        qos = QoSProfile(history=qos.history, depth=depth, reliability=qos.reliability, durability=qos.durability)
+    return node.create_subscription(topic.msg_class(), topic.name, callback, qos)
 
 
 def envelope_subscription(node: Node, topic: TopicSpec, cls: type[E], callback: Callable[[E], None]) -> Subscription:

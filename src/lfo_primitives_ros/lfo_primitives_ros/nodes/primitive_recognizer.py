@@ -43,6 +43,11 @@ PARAMS = (
           description="Recognise only within games (the task's game events); false: all play is one game."),
 )
 
+RECORDING_DEPTH = 1000
+"""Messages of each input held for the node while it is held up (10 s of the hockey paddle's 100 Hz): its
+inputs keep 10, and a recogniser beside busy processes, its disk slow to commit, lost a sighting that way and cut
+a replayed demonstration into fewer instances than the file gives. A recorder must lose nothing it was sent."""
+
 
 class PrimitiveRecognizerNode(Node):
     def __init__(self) -> None:
@@ -63,7 +68,7 @@ class PrimitiveRecognizerNode(Node):
         self._instances_pub = publisher(self, topics.PRIMITIVE_INSTANCES)
         envelope_subscription(self, task.game_events, GameEvent, self._on_game_event)
         for feed in task.recognizer_inputs:
-            subscription(self, feed.topic, lambda msg, feed=feed: self._on_input(feed, msg))
+            subscription(self, feed.topic, lambda msg, feed=feed: self._on_input(feed, msg), depth=RECORDING_DEPTH)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id='primitive_database', tasks={'recognition': self._health})
         self.get_logger().info(f'recognising {task.name} play into {self._database.path} '
                                f'({self._database.count()} instances so far)')
