@@ -54,6 +54,8 @@ def test_the_person_plays_the_baseline_through_the_graph_to_the_final_whistle(pr
     assert probe.spin_until(lambda: any(e.kind is GameEventKind.ENDED for e in truth), 360), (events, truth)
     assert probe.spin_until(lambda: any(e.kind is GameEventKind.ENDED for e in events), 10), events
 
+    # The referee's game: up to its final whistle (a serve the simulator makes after it starts the referee's game 2).
+    events = events[:[e.kind for e in events].index(GameEventKind.ENDED) + 1]
     kinds = [e.kind for e in events]
     assert kinds[:2] == [GameEventKind.STARTED, GameEventKind.SERVED]
     goals = [e for e in events if e.kind is GameEventKind.GOAL]
