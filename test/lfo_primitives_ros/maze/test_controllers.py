@@ -14,7 +14,7 @@ from lfo_primitives_ros.framework.executive import Executive, ExecutiveParams
 from lfo_primitives_ros.framework.selection import SelectionParams, Selector
 from lfo_primitives_ros.framework.stepping import AgentLoop
 from lfo_primitives_ros.maze.controllers import ControllerParams, PrimitiveController
-from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation
+from lfo_primitives_ros.maze.task import KINDS, SUB_GOAL_KEYS, ContactParams, Observation, acceleration_of
 from lfo_sim_bridge.maze.play import maze_agent, play_agent
 from support.primitives import LAYOUT, observed_points, points
 from support.ros_graph import REPO_ROOT
@@ -106,3 +106,16 @@ def test_a_roll_to_the_corner_the_marble_sits_in_is_not_chosen_again_and_again(a
         assert kinds == ['roll_to_corner'] * len(kinds) and len(kinds) >= 5
     else:
         assert kinds == ['roll_to_corner', 'leave_corner']
+
+
+def test_a_roll_along_a_wall_begun_out_in_the_lane_presses_back_towards_its_wall() -> None:
+    """A marble knocked 15 mm off the lower inner wall (or a roll off it chosen there) goes back to the wall its
+    sub-goal's end lies on, rather than roll on free into the middle lane's holes (20 mm above it)."""
+    wall_top = -0.035 + LAYOUT.marble_radius
+    controller = PrimitiveController('roll_off_wall', LAYOUT, PARAMS, ContactParams())
+    off_wall = Observation(0, 0.05, wall_top + 0.015, -0.03, 0.0, 0.0, 0.0)
+    controller.begin(off_wall, {'x': -0.083, 'y': -0.034, 'vx': -0.024, 'vy': -0.024, 'bx': 0.006, 'by': 0.016})
+    command, result, _ = controller.step(off_wall)
+    assert result is None
+    _, ay = acceleration_of(command.x, command.y)
+    assert ay <= -PARAMS.press  # at least the press towards the wall below it

@@ -185,3 +185,18 @@ def test_a_game_begins_at_its_start_not_with_frames_stamped_before_it_that_come_
     for i in range(7, 120):  # at rest in the start corner, then out of it along the top wall
         frame(1.0 + i / 60)
     assert [(i.kind, i.start_ns) for i in found] == [('leave_corner', start.stamp_ns)]
+
+
+def test_a_guide_goes_through_where_the_persons_way_bent() -> None:
+    """A free roll up from (0, -0.02) to (0.01, 0) in half a second, then slowly along the lane to (0.1, 0): its via
+    point is the bend, not where it was halfway in time (on the second leg), which would cut the corner."""
+    recognizer = MazeRecognizer(LAYOUT, ContactParams(), source='test')
+    recognizer.start(1)
+    frames = [(0.5 * i / 30, 0.01 * i / 30, -0.02 + 0.02 * i / 30, 0.02, 0.04) for i in range(30)]
+    frames += [(0.5 + 3.0 * i / 180, 0.01 + 0.09 * i / 180, 0.0, 0.03, 0.0) for i in range(181)]
+    found = []
+    for t, x, y, vx, vy in frames:
+        found += recognizer.feed(Observation(round(t * 1e9), x, y, vx, vy, 0.0, 0.0))
+    found += recognizer.finish()
+    assert [i.kind for i in found] == ['guide']
+    assert abs(found[0].sub_goal['via_x'] - 0.01) < 0.002 and abs(found[0].sub_goal['via_y']) < 0.002, found[0].sub_goal

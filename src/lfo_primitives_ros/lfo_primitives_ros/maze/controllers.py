@@ -10,10 +10,13 @@ and what the primitive presses against:
 - *roll_off_wall* rolls along the wall to its end at the sub-goal's exit velocity, then takes the
   sub-goal's final tilt;
 - *roll_from_wall* rolls on the wall towards the point where the teacher left it;
-- *guide* rolls free through the sub-goal's halfway point towards its end point at its speed, and on
+- *guide* rolls free through the sub-goal's via point (where the person's way bent) towards its end point at its speed, and on
   at the end velocity once there (the last free roll of a game goes into the goal).
 
-Wall kinds keep a gentle push towards the wall the marble is on, as people do. A controller
+Wall kinds keep a gentle push towards the wall the marble is on, as people do, and towards the nearest wall
+along the way when it is off every wall: with the push only in contact, a marble knocked off the lower inner
+wall rolled on free and fell into the middle lane's holes 30-40 mm above it (6 of the 11 falls in 120 games of the
+observation-only agent on the six board variants; none with the push). A controller
 decides completion with the same observable events recognition cuts primitives by
 (:class:`~lfo_primitives_ros.maze.task.ContactEvents`), so "done" means what it meant when the
 person was watched; an event that ends the primitive the wrong way (a roll off a wall that left
@@ -58,6 +61,9 @@ _FAILS = {
     'guide': {EventKind.CAPTURED},
 }
 _PRESSES = {'roll_to_corner', 'roll_off_wall', 'roll_from_wall'}
+_BACK_TO_WALL_M = 0.03
+"""A wall kind presses a marble this far off every wall (its surface to the wall's) back to the nearest wall along
+its way: less than half of a lane (7 cm), so never towards the wall across it."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,7 +82,7 @@ class ControllerParams:
     press: float = 0.08
     """Acceleration (m/s^2) pressing the marble onto the wall it rolls on."""
     arrive_m: float = 0.006
-    """A guide within this of a point (its halfway point, its end) has reached it."""
+    """A guide within this of a point (its via point, its end) has reached it."""
     release_lead_m: float = 0.015
     """A roll from a wall stops pressing this far before the point where it is to leave the wall."""
 
@@ -190,7 +196,11 @@ class PrimitiveController:
         if along:
             self._wall_normal = (along[0].nx, along[0].ny)
         elif not contacts:
-            self._wall_normal = None
+            # Off every wall (knocked off it, or chosen out in a lane): press towards the nearest wall along the
+            # way, so the marble goes back to it rather than wander on into the lane's holes.
+            near = [c for c in self._geometry.contacts(obs.x, obs.y, within=_BACK_TO_WALL_M)
+                    if abs(c.nx * ux + c.ny * uy) < 0.5]
+            self._wall_normal = (near[0].nx, near[0].ny) if near else None
         return self._wall_normal or (0.0, 0.0)
 
     def _tilt(self, ax: float, ay: float) -> TiltCommand:

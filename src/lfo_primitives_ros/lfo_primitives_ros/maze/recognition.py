@@ -16,6 +16,7 @@ instance's boundary is where the event happened, not where it was confirmed.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections import deque
 
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, ObjectState, PrimitiveInstance
@@ -39,6 +40,25 @@ _KEPT_FRAMES = 120
 _LATE_START_NS = 1_000_000_000
 """The latest a start arrives after the frames it began with (the referee's rest_s, 0.1 s, many times over);
 older frames kept are another game's, maybe on another clock (the bag before)."""
+
+
+def _furthest_from_chord(path: list[tuple[int, float, float]], start: tuple[float, float],
+                         end: tuple[float, float]) -> tuple[float, float]:
+    """The point of ``path`` furthest from the straight line between its two ends.
+
+    A guide goes to its via point and then to its end in straight lines, so the via point must be where the
+    person's way bent. The point reached halfway in time cut the corner of a way that first rose from the
+    bottom wall and then ran along the lane: the agent's straight line to it passed within 2 mm of the edge
+    of the hole the person went around (4 of the 11 falls in 120 games on the board variants; none after).
+    """
+    (x0, y0), (x1, y1) = start, end
+    dx, dy = x1 - x0, y1 - y0
+    length = math.hypot(dx, dy)
+    if length < 1e-9:
+        _, x, y = max(path, key=lambda p: math.hypot(p[1] - x0, p[2] - y0))
+        return x, y
+    _, x, y = max(path, key=lambda p: abs((p[1] - x0) * dy - (p[2] - y0) * dx))
+    return x, y
 
 
 class MazeRecognizer:
@@ -137,10 +157,10 @@ class MazeRecognizer:
         if start is None or at.stamp_ns <= start.stamp_ns:
             return []
         sub_goal = at.sub_goal(kind)
-        if kind == 'guide':  # a free roll need not be straight: where it was halfway shapes the way
-            halfway = (start.stamp_ns + at.stamp_ns) // 2
-            via = min(self._path, key=lambda p: abs(p[0] - halfway))
-            sub_goal.update(via_x=via[1], via_y=via[2])
+        if kind == 'guide':  # a free roll need not be straight: where it strayed furthest from straight shapes the way
+            way = [p for p in self._path if p[0] <= at.stamp_ns] or self._path
+            via = _furthest_from_chord(way, (start.x, start.y), (at.x, at.y))
+            sub_goal.update(via_x=via[0], via_y=via[1])
         return [PrimitiveInstance(kind=kind, start_state=start.state, sub_goal=sub_goal, source=self.source,
                                   game=self.game, start_ns=start.stamp_ns, end_ns=at.stamp_ns)]
 

@@ -72,7 +72,7 @@ SUB_GOAL_KEYS: dict[str, tuple[str, ...]] = {
     'roll_off_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
     # Where and how fast the marble leaves the wall.
     'roll_from_wall': ('x', 'y', 'vx', 'vy', 'bx', 'by'),
-    # Where the free roll ends and the velocity there; the recogniser adds where it was halfway (via_x, via_y).
+    # Where the free roll ends and the velocity there; the recogniser adds where its way bent (via_x, via_y).
     'guide': ('x', 'y', 'vx', 'vy'),
 }
 """Each kind's sub-goal: the outcome its instance reached, in the end-of-primitive state's terms."""
