@@ -21,8 +21,8 @@ RECOGNIZER = executable('lfo_primitives_ros', 'primitive_recognizer')
 PLAY = executable('lfo_primitives_ros', 'bag_play')
 SHIPPED = sorted((REPO_ROOT / 'bags' / 'hockey').glob('demo_*'))[0]
 REPLAY_S = 15.0
-"""Of the shipped bag's play, replayed at a quarter speed: at half speed a recogniser beside four busy processes fell
-behind and dropped sightings (one instance fewer, in two full-suite runs of three)."""
+"""Of the shipped bag's play, replayed at its recorded speed: the recogniser keeps 1000 messages of each input
+(``RECORDING_DEPTH``), so a recogniser held up for seconds by a busy machine takes every sighting in late."""
 
 
 def _first_seconds(bag: Path, seconds: float, out: Path) -> Path:
@@ -47,7 +47,7 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
                                  name='recognizer')
     recognizer.wait_for_output('recognising hockey play into', timeout=30)
     assert probe.spin_until(lambda: all(probe.node.count_subscribers(topic) for topic in replayed), 30)  # discovered
-    code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=0.25', '-p',
+    code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=1.0', '-p',
                                   f'topics:={replayed}'], name='play', timeout=180)
     assert code == 0, output
     expected = recognise_bag(bag, hockey, hockey.make_recognizer({'table': 'hockey/table.yaml'}, True))

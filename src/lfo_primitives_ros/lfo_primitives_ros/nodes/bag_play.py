@@ -18,7 +18,7 @@ import time
 
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from lfo_msgs_py import codecs, topics
@@ -40,6 +40,19 @@ PARAMS = (
                       'message: a subscriber discovered later misses the bag\'s beginning.'),
 )
 
+PLAY_DEPTH = 1000
+"""Messages a reliable topic's player keeps for a subscriber that has not acknowledged them: the topic's own depth (10:
+0.1 s of the hockey paddle's 100 Hz) lets a subscriber whose process is not scheduled for that long lose what the
+bag holds. Best-effort topics (the images) keep their depth: nothing is resent on them, and a thousand images would
+take a gigabyte. Latched topics keep theirs too: a late subscriber is to get their last messages, not a thousand."""
+
+
+def _play_qos(qos: QoSProfile) -> QoSProfile:
+    if qos.reliability != ReliabilityPolicy.RELIABLE or qos.durability != DurabilityPolicy.VOLATILE:
+        return qos
+    return QoSProfile(history=qos.history, depth=max(qos.depth, PLAY_DEPTH), reliability=qos.reliability,
+                      durability=qos.durability)
+
 
 class BagPlayNode(Node):
     def __init__(self) -> None:
@@ -59,8 +72,8 @@ class BagPlayNode(Node):
             spec = topics.find_topic(name)
             package, _, message = msg_type.split('/')
             msg_class = getattr(importlib.import_module(f'{package}.msg'), message)
-            self._topic_pubs[name] = self.create_publisher(
-                msg_class, name, qos_profile(spec) if spec and spec.msg_type == msg_type else QoSProfile(depth=100))
+            self._topic_pubs[name] = self.create_publisher(msg_class, name, _play_qos(
+                qos_profile(spec) if spec and spec.msg_type == msg_type else QoSProfile(depth=100)))
         self._clock = publisher(self, topics.CLOCK) if config['publish_clock'] else None
         self._rate = config['rate']
         self._wait_s = config['wait_for_subscribers_s']
