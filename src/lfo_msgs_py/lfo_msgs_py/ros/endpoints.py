@@ -13,13 +13,12 @@ from typing import Any, TypeVar
 
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 from std_msgs.msg import String
 
 from lfo_msgs_py.codecs import EncodingError, envelope_from_msg
 from lfo_msgs_py.envelope import Envelope
-from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.ros.qos import qos_profile, with_depth
 from lfo_msgs_py.topics import TopicSpec
 
 __all__ = ['envelope_subscription', 'publisher', 'subscription']
@@ -37,9 +36,7 @@ def subscription(node: Node, topic: TopicSpec, callback: Callable[[Any], None], 
     ``depth`` replaces the topic's history depth on this end only (the two ends need not agree on it): a
     subscriber that must not lose a message while its process is held up keeps more than the topic's depth.
     """
-    qos = qos_profile(topic)
-    if depth is not None:
-        qos = QoSProfile(history=qos.history, depth=depth, reliability=qos.reliability, durability=qos.durability)
+    qos = qos_profile(topic) if depth is None else with_depth(qos_profile(topic), depth)
     return node.create_subscription(topic.msg_class(), topic.name, callback, qos)
 
 

@@ -11,7 +11,7 @@ from rclpy.qos import (
 
 from lfo_msgs_py.topics import QosKind, TopicSpec
 
-__all__ = ['SENSOR_DATA_DEPTH', 'qos_profile']
+__all__ = ['SENSOR_DATA_DEPTH', 'qos_profile', 'with_depth']
 
 
 def _reliable(depth: int, durability: DurabilityPolicy = DurabilityPolicy.VOLATILE) -> QoSProfile:
@@ -43,3 +43,9 @@ _PROFILES: dict[QosKind, QoSProfile] = {
 def qos_profile(topic: TopicSpec | QosKind) -> QoSProfile:
     """The profile to publish and subscribe ``topic`` with, the same on both ends."""
     return _PROFILES[topic.qos if isinstance(topic, TopicSpec) else topic]
+
+
+def with_depth(profile: QoSProfile, depth: int) -> QoSProfile:
+    """``profile`` keeping ``depth`` messages: the depth is one end's own, so the two ends stay compatible."""
+    return QoSProfile(history=profile.history, depth=depth, reliability=profile.reliability,
+                      durability=profile.durability)

@@ -24,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.endpoints import publisher
 from lfo_msgs_py.ros.params import Param, ParameterError, declare_parameters
-from lfo_msgs_py.ros.qos import qos_profile
+from lfo_msgs_py.ros.qos import qos_profile, with_depth
 from lfo_msgs_py.ros.runner import run_node
 from lfo_primitives_ros.bags.store import BagError, open_bag, read_messages
 
@@ -50,8 +50,7 @@ take a gigabyte. Latched topics keep theirs too: a late subscriber is to get the
 def _play_qos(qos: QoSProfile) -> QoSProfile:
     if qos.reliability != ReliabilityPolicy.RELIABLE or qos.durability != DurabilityPolicy.VOLATILE:
         return qos
-    return QoSProfile(history=qos.history, depth=max(qos.depth, PLAY_DEPTH), reliability=qos.reliability,
-                      durability=qos.durability)
+    return with_depth(qos, max(qos.depth, PLAY_DEPTH))
 
 
 class BagPlayNode(Node):
