@@ -11,7 +11,13 @@ nodes:
     package: lfo_sim_bridge
     executable: maze_sim
     params_files: [maze/cell.yaml, maze/sim.yaml]
-    parameters: {player: none, games: 10, clock_rate_hz: 60.0}   # /clock with each camera frame: 9 nodes take it
+    # /clock with each camera frame (9 nodes take it); the first game once the agent listens, however slow its start
+    parameters:
+      player: none
+      games: 10
+      clock_rate_hz: 60.0
+      await_nodes: [maze_driver, blob_tracker, referee, primitive_selector, leave_corner_controller,
+                    roll_to_corner_controller, roll_off_wall_controller, roll_from_wall_controller, guide_controller]
     required: true
     nice: -10   # every node of the cell: CPU-bound processes beside it cannot stall the camera-to-command path,
                 # and a node left at 0 starts late beside the others (a referee that missed game 1's start)

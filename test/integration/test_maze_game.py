@@ -80,6 +80,27 @@ def test_the_simulated_clock_can_tick_with_each_camera_frame(processes: ProcessR
     assert min(round(p) for p in periods) == 1, periods
 
 
+def test_the_first_game_waits_for_the_awaited_nodes(processes: ProcessRunner, probe: GraphProbe, tmp_path: Path) -> None:
+    """However long the agent takes to start, its first game starts only once it listens, the start delay after."""
+    started: list[GameEvent] = []
+    ticks: list[int] = []
+    probe.node.create_subscription(topics.SIM_GAME_EVENTS.msg_class(), topics.SIM_GAME_EVENTS.name,
+                                   lambda m: started.append(codecs.envelope_from_msg(m, GameEvent)),
+                                   qos_profile(topics.SIM_GAME_EVENTS))
+    probe.node.create_subscription(topics.CLOCK.msg_class(), topics.CLOCK.name,
+                                   lambda m: ticks.append(codecs.stamp_from_msg(m.clock)), qos_profile(topics.CLOCK))
+    sim = processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'publish_images:=false',
+                           '-p', f'link_path:={tmp_path / "board"}', '-p', 'start_delay_s:=1.0',
+                           '-p', 'await_nodes:=[scene_markers]'], name='maze_sim')
+    assert probe.spin_until(lambda: ticks and ticks[-1] > 5e9, 60), ticks[-1:]
+    assert started == [], started  # five simulated seconds, five times the start delay: no game without its agent
+    markers = processes.start([executable('lfo_primitives_ros', 'scene_markers')], name='scene_markers')
+    assert probe.spin_until(lambda: bool(started), 60), markers.output()[-2000:]
+    assert started[0].kind is GameEventKind.STARTED and started[0].stamp_ns >= 6e9, started
+    assert '1 awaited node(s) up after' in sim.wait_for_output('awaited node(s) up')
+    assert 'the first game waits for scene_markers' in sim.output()
+
+
 class _HandDriver:
     """The driver's side of the motor board link, answered (or not) by the test."""
 

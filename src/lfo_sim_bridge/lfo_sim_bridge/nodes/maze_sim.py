@@ -9,7 +9,10 @@ Ground truth goes to ``/sim/`` topics only: ``/sim/marble``, ``/sim/board`` and 
 simulator judges them, ``/sim/maze/game_events``. The cell's ``/maze/game_events`` come from the
 ``referee`` node, which judges from vision as on a real cell; to let it see a fall, the person's
 hand holds a fallen (or stuck) marble off the board for ``hand_time_s`` before putting it back, and
-the marble is off the board (not in the images) before the first game and between games.
+the marble is off the board (not in the images) before the first game and between games. With
+``await_nodes``, the first game's ``start_delay_s`` counts only once those nodes are up: an agent cell's
+processes start in a few seconds on a quiet machine and in many more on a busy one, and a game started
+before its controllers listen is lost to them (the agent cells name every node of their agent).
 
 Time modes: ``real_time`` paces board periods against the wall clock (times ``real_time_factor``);
 ``synchronous`` simulates the next period as soon as the driver has answered the last STATUS
@@ -94,6 +97,9 @@ PARAMS = (
           description='Simulated pause between a goal and the next game.'),
     Param(name='start_delay_s', type=float, default=3.0, low=0.0, high=600.0,
           description='Simulated time before the first game starts (for levelling).'),
+    Param(name='await_nodes', type=list[str], default=[],
+          description="Nodes (by name) each up with its subscriptions before the first game's start delay counts: "
+                      'controllers still loading when the game starts would cost the agent its first seconds.'),
     Param(name='stuck_timeout_s', type=float, default=_RULES.stuck_timeout_s, low=0.5, high=600.0,
           description='No progress along the reference path for this long is a stuck marble.'),
     Param(name='hand_time_s', type=float, default=2.0, low=0.0, high=60.0,
@@ -125,6 +131,53 @@ PARAMS = (
 )
 
 _CAMERA_FRAME = 'camera_optical_frame'
+
+
+class Awaited:
+    """The nodes the first game waits for, looked up in the ROS graph a few times a second of wall time.
+
+    A node counts as up once it has a subscription: nodes create theirs at the end of construction,
+    after loading a layout or a database. One not up after ``WARN_PERIOD_S`` is named in the log, then
+    every ``WARN_PERIOD_S``, because a misspelt name would otherwise hold the cell in silence.
+    """
+
+    CHECK_PERIOD_S = 0.2
+    WARN_PERIOD_S = 10.0
+
+    def __init__(self, node: Node, names: list[str]) -> None:
+        self._node = node
+        self.names = list(names)
+        self._since = time.monotonic()
+        self._next_check = self._since
+        self._next_warning = self._since + self.WARN_PERIOD_S
+        if self.names:
+            node.get_logger().info(f"the first game waits for {', '.join(self.names)}")
+
+    def all_up(self) -> bool:
+        """Whether every awaited node is up now; once true, nothing is awaited any more."""
+        now = time.monotonic()
+        if now < self._next_check:
+            return False
+        self._next_check = now + self.CHECK_PERIOD_S
+        up = {name for name, namespace in self._node.get_node_names_and_namespaces()
+              if name in self.names and self._subscribes(name, namespace)}
+        missing = [name for name in self.names if name not in up]
+        if missing:
+            if now >= self._next_warning:
+                self._next_warning = now + self.WARN_PERIOD_S
+                self._node.get_logger().warn(
+                    f"the first game still waits for {', '.join(missing)} after {now - self._since:.0f} s: "
+                    "check that the cell starts them under these names")
+            return False
+        self._node.get_logger().info(f'{len(self.names)} awaited node(s) up after {now - self._since:.1f} s')
+        self.names = []
+        return True
+
+    def _subscribes(self, name: str, namespace: str) -> bool:
+        try:
+            return bool(self._node.get_subscriber_names_and_types_by_node(name, namespace))
+        except RuntimeError:  # rclpy's NodeNameNonExistentError: it left the graph since it was listed
+            return False
 
 
 def _periods(config: dict, name: str, board_rate_hz: float) -> int:
@@ -201,7 +254,8 @@ class MazeSimNode(Node):
         self._games_played = 0
         self._exit_s: float | None = None
         """When to exit after the last game (exit_after_games)."""
-        self._next_game_s: float | None = config['start_delay_s']
+        self._awaited = Awaited(self, config['await_nodes'])
+        self._next_game_s: float | None = None if self._awaited.names else config['start_delay_s']
         self._intents_sent = 0
         self._frames_published = 0
         self._driver_stalls = 0
@@ -307,6 +361,8 @@ class MazeSimNode(Node):
             self._clock_pub.publish(ClockMsg(clock=codecs.stamp_to_msg(round(now * 1e9))))
         for event in events:
             self._on_event(event)
+        if self._awaited.names and self._awaited.all_up():
+            self._next_game_s = now + self._config['start_delay_s']
         if self._next_game_s is not None and now >= self._next_game_s:
             self._next_game_s = None
             self._start_game()
