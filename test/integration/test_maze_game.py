@@ -11,6 +11,7 @@ import serial
 from std_srvs.srv import SetBool
 
 from lfo_msgs_py import codecs, topics
+from lfo_msgs_py.ros.endpoints import envelope_subscription, subscription
 from lfo_msgs_py.ros.qos import qos_profile
 from lfo_msgs_py.values import GameEvent, GameEventKind
 from lfo_primitives_ros.devices.framing import FrameDecoder
@@ -84,11 +85,8 @@ def test_the_first_game_waits_for_the_awaited_nodes(processes: ProcessRunner, pr
     """However long the agent takes to start, its first game starts only once it listens, the start delay after."""
     started: list[GameEvent] = []
     ticks: list[int] = []
-    probe.node.create_subscription(topics.SIM_GAME_EVENTS.msg_class(), topics.SIM_GAME_EVENTS.name,
-                                   lambda m: started.append(codecs.envelope_from_msg(m, GameEvent)),
-                                   qos_profile(topics.SIM_GAME_EVENTS))
-    probe.node.create_subscription(topics.CLOCK.msg_class(), topics.CLOCK.name,
-                                   lambda m: ticks.append(codecs.stamp_from_msg(m.clock)), qos_profile(topics.CLOCK))
+    envelope_subscription(probe.node, topics.SIM_GAME_EVENTS, GameEvent, started.append)
+    subscription(probe.node, topics.CLOCK, lambda m: ticks.append(codecs.stamp_from_msg(m.clock)))
     sim = processes.start([executable('lfo_sim_bridge', 'maze_sim'), '--ros-args', '-p', 'publish_images:=false',
                            '-p', f'link_path:={tmp_path / "board"}', '-p', 'start_delay_s:=1.0',
                            '-p', 'await_nodes:=[scene_markers]'], name='maze_sim')
