@@ -58,7 +58,7 @@ def test_only_the_active_controller_commands_and_it_reports_how_its_primitive_en
     subscription(probe.node, topics.MAZE_TILT_COMMANDS, lambda m: commands.append((m.data[0], m.data[1])))
     subscription(probe.node, topics.PRIMITIVE_STATUS,
                  lambda m: outcomes.append(codecs.envelope_from_msg(m, PrimitiveOutcome)))
-    assert probe.spin_until(lambda: active.get_subscription_count() >= 5 and marble.get_subscription_count() >= 5, 20)
+    assert probe.spin_until(lambda: active.get_subscription_count() >= 5 and marble.get_subscription_count() >= 1, 20)
 
     def play(seconds: float, start: float, path) -> int:
         sent = 0

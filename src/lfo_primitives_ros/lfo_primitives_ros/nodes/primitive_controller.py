@@ -42,12 +42,14 @@ from lfo_msgs_py.ros.endpoints import envelope_subscription, publisher
 from lfo_msgs_py.ros.params import Param, declare_parameters
 from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import ActivePrimitive, PrimitiveOutcome
-from lfo_primitives_ros.bindings import declare_task
+from lfo_primitives_ros.bindings import Observations, declare_task
 from lfo_primitives_ros.framework.stepping import CANNOT_BEGIN, ControllerGate
 
 
 class PrimitiveControllerNode(Node):
-    def __init__(self, *, kind: str | None = None, process: ProcessArguments | None = None) -> None:
+    def __init__(self, *, kind: str | None = None, process: ProcessArguments | None = None,
+                 observations: Observations | None = None) -> None:
+        """``observations``: the process's one subscription, which passes every observation to :meth:`observe`."""
         if process is None:
             super().__init__('primitive_controller')
         else:
@@ -67,7 +69,7 @@ class PrimitiveControllerNode(Node):
         self._command_pub = publisher(self, task.command_topic)
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
-        self._observations = task.observe(self, self._on_observation, False)
+        self._observations = observations or task.observe(self, self.observe, False)
         self._diagnostics = DiagnosticsPublisher(self, hardware_id=task.name, tasks={self.kind: self._health})
         self.get_logger().info(f'{self.kind} controller ready ({task.name}; {_line(self._described)})')
 
@@ -76,7 +78,8 @@ class PrimitiveControllerNode(Node):
         if failed is not None:
             self._report(failed)
 
-    def _on_observation(self, obs: Any) -> None:
+    def observe(self, obs: Any) -> None:
+        """Command for this observation if this controller's primitive is running; report how it ended."""
         command, outcome = self._gate.on_observation(obs)
         if command is not None:
             self._command_pub.publish(self._to_msg(command))
@@ -142,15 +145,27 @@ class ProcessArguments:
         return cls(ros_args=['--ros-args', *kept], parameters=[Parameter(k, value=v) for k, v in values.items()])
 
 
-def _every_kind(process: ProcessArguments) -> list[PrimitiveControllerNode]:
-    """One controller node per kind of the process's ``task``, read the way every node reads it."""
-    reader = Node('primitive_controllers', cli_args=process.ros_args, use_global_arguments=False,
-                  parameter_overrides=process.parameters)
-    try:
-        task = declare_task(reader)
-    finally:
-        reader.destroy_node()
-    return [PrimitiveControllerNode(kind=kind, process=process) for kind in task.kinds]
+def _every_kind(process: ProcessArguments) -> list[Node]:
+    """One controller node per kind of the process's ``task``, read the way every node reads it, and their observer.
+
+    The observer, a node named as the process, holds the one subscription to the observations and
+    passes each to every controller: rclpy takes and deserialises a message once per subscription
+    (an Odometry about 60 us, and as much again to dispatch it), and with one per controller the
+    active one's command waited on up to four others, 0.7 ms of the camera-to-command path.
+    """
+    observer = Node('primitive_controllers', cli_args=process.ros_args, use_global_arguments=False,
+                    parameter_overrides=process.parameters)
+    task = declare_task(observer)
+    controllers: list[PrimitiveControllerNode] = []
+
+    def each(obs: Any) -> None:
+        for controller in controllers:
+            controller.observe(obs)
+
+    observations = task.observe(observer, each, False)
+    controllers += [PrimitiveControllerNode(kind=kind, process=process, observations=observations)
+                    for kind in task.kinds]
+    return [observer, *controllers]
 
 
 def main_all() -> None:
