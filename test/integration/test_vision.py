@@ -135,7 +135,7 @@ def test_bad_images_are_skipped_once_per_cause_and_the_node_stays_up(processes: 
     for cause in ('encoding', 'size', 'empty', 'out_of_order'):
         assert int(status[f'skipped_{cause}']) >= 1, status
     output = tracker.output()
-    assert output.count("image encoding 'mono8' is not bgr8 or rgb8") == 1
+    assert output.count("image encoding 'mono8' is not one of bgr8, rgb8, bayer_rggb8") == 1
     assert 'Traceback' not in output
 
 

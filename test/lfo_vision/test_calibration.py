@@ -9,12 +9,12 @@ import pytest
 import yaml
 from sensor_msgs.msg import Image
 
-from lfo_sim_bridge.camera import surface_rotation
+from lfo_sim_bridge.camera import raw_image, surface_rotation
 from lfo_sim_bridge.maze.render import RenderParams
 from lfo_vision.calibration import SurfaceCalibration
 from lfo_vision.camera_info import CalibrationError, load_calibration
 from lfo_vision.config import load_tracker_params
-from lfo_vision.images import image_to_bgr
+from lfo_vision.images import BAYER_TO_BGR, image_to_bgr
 from lfo_vision.tracker import FrameError
 from support.ros_graph import REPO_ROOT
 
@@ -83,10 +83,32 @@ def test_bgr8_is_a_view_and_rgb8_is_converted() -> None:
     assert padded.shape == (2, 4, 3) and padded[1, 0].tolist() == [16, 17, 18]
 
 
+@pytest.mark.parametrize('encoding', BAYER_TO_BGR)
+def test_a_bayer_image_is_demosaiced_to_the_colours_its_filter_saw(encoding: str) -> None:
+    """A flat colour under each 2x2 filter layout (the layout's name: its top-left block, row by row)."""
+    bgr = (30, 120, 220)
+    seen = {'r': bgr[2], 'g': bgr[1], 'b': bgr[0]}
+    block = encoding.removeprefix('bayer_').removesuffix('8')
+    raw = np.array([[seen[block[0]], seen[block[1]]], [seen[block[2]], seen[block[3]]]], np.uint8)
+    msg = Image(width=8, height=6, encoding=encoding, step=8)
+    msg.data.frombytes(np.tile(raw, (3, 4)).tobytes())
+    image = image_to_bgr(msg)
+    assert image.shape == (6, 8, 3) and image[3, 4].tolist() == list(bgr)
+
+
+def test_the_simulated_bayer_camera_sends_what_the_tracker_reads_back() -> None:
+    frame = np.full((6, 8, 3), (40, 170, 90), np.uint8)  # flat: interpolation gives every channel back
+    raw = raw_image(frame, 'bayer_rggb8')
+    msg = Image(width=8, height=6, encoding='bayer_rggb8', step=raw.strides[0])
+    msg.data.frombytes(raw.tobytes())
+    assert raw.shape == (6, 8) and (image_to_bgr(msg) == frame).all()
+    assert raw_image(frame, 'bgr8') is frame
+
+
 @pytest.mark.parametrize(
     ('msg', 'cause'),
     [(_image('mono8'), 'encoding'), (_image('bgr16'), 'encoding'), (_image(width=0, height=0), 'empty'),
-     (_image(size=20), 'size'), (_image(step=10), 'size')],
+     (_image(size=20), 'size'), (_image(step=10), 'size'), (_image('bayer_rggb8', width=3, step=3), 'size')],
 )
 def test_images_the_tracker_cannot_use_are_refused_with_a_cause(msg: Image, cause: str) -> None:
     with pytest.raises(FrameError) as error:

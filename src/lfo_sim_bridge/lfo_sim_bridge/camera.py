@@ -27,7 +27,13 @@ import numpy as np
 if TYPE_CHECKING:
     from lfo_vision.camera_info import CameraCalibration
 
-__all__ = ['CameraModel', 'Pinhole', 'Sensor', 'surface_rotation']
+__all__ = ['ENCODINGS', 'CameraModel', 'Pinhole', 'Sensor', 'raw_image', 'surface_rotation']
+
+_BAYER_CHANNELS = {'bayer_rggb8': (2, 1, 1, 0)}
+"""The bgr channel each photosite of a 2x2 filter block sees: top left, top right, bottom left, bottom right."""
+
+ENCODINGS = ('bgr8', *_BAYER_CHANNELS)
+"""What a simulated camera can send: colour pixels, or a Bayer-filtered sensor's raw image."""
 
 
 def _rx(angle: float) -> np.ndarray:
@@ -179,3 +185,18 @@ class Sensor:
             cv2.GaussianBlur(frame, (3, 3), 0, dst=frame)
         self._frames += 1
         return frame
+
+
+def raw_image(frame: np.ndarray, encoding: str) -> np.ndarray:
+    """The frame (HxWx3 bgr8) as the camera sends it in ``encoding``: itself, or each photosite's one channel.
+
+    A Bayer sensor's pixel sees one colour, so its raw image is one byte a pixel (a third of bgr8's)
+    and the receiver interpolates the other two; that is how machine-vision cameras are read.
+    """
+    if encoding == 'bgr8':
+        return frame
+    channels = _BAYER_CHANNELS[encoding]
+    raw = np.empty(frame.shape[:2], np.uint8)
+    for (row, column), channel in zip(((0, 0), (0, 1), (1, 0), (1, 1)), channels, strict=True):
+        raw[row::2, column::2] = frame[row::2, column::2, channel]
+    return raw

@@ -52,7 +52,7 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_msgs_py.values import BoardTilt, GameEvent, GameEventKind, IntentLabel, ObjectState
 from lfo_primitives_ros.maze.layout import LayoutError, load_layout
 from lfo_primitives_ros.maze.referee import RefereeParams
-from lfo_sim_bridge.camera import CameraModel
+from lfo_sim_bridge.camera import ENCODINGS, CameraModel, raw_image
 from lfo_sim_bridge.device_link import peer_from_address
 from lfo_sim_bridge.maze.cell import CellParams, SimulatedMazeCell
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams
@@ -84,6 +84,8 @@ PARAMS = (
     Param(name='camera_rate_hz', type=float, default=60.0, low=1.0, high=240.0,
           description='Camera frame rate; the board period (1/240 s) must divide the frame period.'),
     Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
+    Param(name='image_encoding', type=str, default='bgr8', choices=ENCODINGS,
+          description="The camera's images: colour pixels, or a Bayer sensor's raw image (a third of the bytes)."),
     Param(name='player', type=str, default='none', choices=('none', 'demonstrator'),
           description='Who turns the knobs: nobody, or the scripted demonstrator.'),
     Param(name='demonstration', type=str, default='',
@@ -423,10 +425,12 @@ class MazeSimNode(Node):
             return
         seen = cell.seen_marble()  # a variant's calibration error: the vision finds the marble off its true place
         frame = self._renderer.render(tilt, (seen.x, seen.y) if cell.marble_on_board else None)
-        image = Image(height=frame.shape[0], width=frame.shape[1], encoding='bgr8', step=frame.shape[1] * 3)
+        encoding = self._config['image_encoding']
+        raw = raw_image(frame, encoding)
+        image = Image(height=raw.shape[0], width=raw.shape[1], encoding=encoding, step=raw.strides[0])
         image.header.stamp = stamp
         image.header.frame_id = _CAMERA_FRAME
-        image.data.frombytes(frame.data)
+        image.data.frombytes(raw.data)
         self._image_pub.publish(image)
         self._frames_published += 1
         self._camera_info.header.stamp = stamp
