@@ -27,6 +27,7 @@ from rclpy.experimental import EventsExecutor
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 
+from lfo_bringup.description import load_cell
 from lfo_msgs_py import codecs, topics
 from lfo_msgs_py.ros.endpoints import subscription
 from lfo_msgs_py.topics import TopicSpec
@@ -60,6 +61,7 @@ class LiveCell:
             path = maze_cell(folder, cell=self._cell_name, sim=self._sim, nodes=self._nodes)
         self._cell = subprocess.Popen(['cell', str(path)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       start_new_session=True)
+        self.niceness = _take_niceness(min(node.nice for node in load_cell(str(path)).nodes))
         rclpy.init()
         self.node = rclpy.create_node(self._node_name)
         self._executor = EventsExecutor()  # as the cell's nodes spin: its own receive delay stays out of the figures
@@ -86,6 +88,21 @@ class LiveCell:
         self.node.destroy_node()
         rclpy.shutdown()
         self._tmp.cleanup()
+
+
+def _take_niceness(wanted: int) -> int:
+    """This process's niceness made the cell's, as the command's consumer (the driver) has it; the one it has.
+
+    Arrival times are taken here, so a watcher left at 0 beside a cell at -10 waits for a core behind
+    the cell's nodes, and its wait (about 1 ms at the median, measured on the maze agent) was counted
+    as the graph's latency.
+    """
+    try:
+        os.nice(wanted - os.nice(0))
+    except PermissionError:
+        print(f'cannot take the niceness of the cell ({wanted}) without CAP_SYS_NICE: its figures include this '
+              f"process's own wait for a core at {os.nice(0)}", file=sys.stderr)
+    return os.nice(0)
 
 
 def summary(name: str, values: list[float], unit: str = 'ms') -> str:

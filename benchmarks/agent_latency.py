@@ -14,7 +14,8 @@ blob_tracker -> player -> ``/hockey/paddle_trajectory``, the arm command ``arm_d
 What is measured is :class:`_live_cell.FramePath`'s: the latency from the arrival of a camera frame
 (its ``camera_info``) to the arrival of the tracked object (``/vision/marble`` or ``/vision/puck``) and
 of the first command made of it, at this process, and the camera frames lost on the way to the
-tracker over the run (``--seconds 600``: ten minutes of the whole cell).
+tracker over the run (``--seconds 600``: ten minutes of the whole cell). This process takes the cell's
+niceness, as the driver that takes the command has it (see :class:`_live_cell.LiveCell`).
 """
 
 from __future__ import annotations
@@ -68,7 +69,7 @@ def main() -> None:
             elapsed = live.spin(args.seconds)
             after = load()
     print(f'live {cell} cell for {elapsed:.0f} s: {len(path.latency)} frames answered by a command '
-          f'({len(path.latency) / elapsed:.1f}/s); {before} at the start, {after} at the end')
+          f'({len(path.latency) / elapsed:.1f}/s); {before} at the start, {after} at the end; watched at nice {live.niceness}')
     print(path.report(' (goal: median <= 3.5 ms, p99 <= 8 ms)' if args.task == 'maze' else ''))
 
 
