@@ -10,4 +10,3 @@ maze_sim:
     start_delay_s: 3.0
     dynamics_noise: 0.0
     image_noise: 2.0
-    image_encoding: bayer_rggb8   # a machine-vision camera's raw image: a third of bgr8's bytes, half its way to the tracker

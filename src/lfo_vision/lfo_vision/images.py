@@ -1,10 +1,11 @@
 """sensor_msgs/Image to a numpy bgr8 array, refusing what cannot be tracked with a reason.
 
 Besides bgr8 and rgb8, the raw images of a colour camera's Bayer filter (``bayer_rggb8`` and the other
-three layouts of REP/sensor_msgs' image encodings), demosaiced here by OpenCV's bilinear interpolation.
-A machine-vision camera sends those natively, and at a byte per pixel a 640x480 frame crosses to the
-tracker in less than half the time of bgr8 (measured here: 1.7 ms against 4.1 ms, median), for
-0.13-0.18 ms of demosaicing: the camera-to-command path is the frame's way to the tracker first.
+three layouts of sensor_msgs' image encodings), as machine-vision cameras send them, demosaiced here by
+OpenCV's bilinear interpolation (0.1-0.2 ms for 640x480). Colour is then interpolated from neighbours,
+which costs accuracy at the marble's edge: on the simulated camera's images of a demonstrated game,
+position error median 0.20 mm against 0.08 mm from bgr8, velocity 8.3 against 2.3 mm/s (edge-aware
+demosaicing did no better, VNG took 2.2 ms). A camera that can debayer on board is better set to bgr8.
 """
 
 from __future__ import annotations

@@ -24,6 +24,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from lfo_msgs_py.memory import keep_freed_buffers
 from lfo_msgs_py.ros.params import ParameterError
 
 __all__ = ['EXIT_BAD_CONFIG', 'run_node']
@@ -45,6 +46,7 @@ def run_node(factory: Callable[[], Node | Sequence[Node]], *, name: str, args: S
     multi-threaded one starves 60 Hz timers there. Its ``spin()`` never returns on a signal in this
     rclpy, hence the loop of short ``spin_once`` calls.
     """
+    keep_freed_buffers()  # a camera image's buffers, allocated and freed at 60 Hz: see lfo_msgs_py.memory
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
     rclpy.init(args=list(sys.argv if args is None else args), signal_handler_options=SignalHandlerOptions.NO)

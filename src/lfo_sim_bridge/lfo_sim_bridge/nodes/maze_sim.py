@@ -85,7 +85,7 @@ PARAMS = (
           description='Camera frame rate; the board period (1/240 s) must divide the frame period.'),
     Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
     Param(name='image_encoding', type=str, default='bgr8', choices=ENCODINGS,
-          description="The camera's images: colour pixels, or a Bayer sensor's raw image (a third of the bytes)."),
+          description="The camera's images: colour pixels, or a Bayer sensor's raw image (the tracker demosaics it)."),
     Param(name='player', type=str, default='none', choices=('none', 'demonstrator'),
           description='Who turns the knobs: nobody, or the scripted demonstrator.'),
     Param(name='demonstration', type=str, default='',
