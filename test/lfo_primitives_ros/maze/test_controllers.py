@@ -119,3 +119,20 @@ def test_a_roll_along_a_wall_begun_out_in_the_lane_presses_back_towards_its_wall
     assert result is None
     _, ay = acceleration_of(command.x, command.y)
     assert ay <= -PARAMS.press  # at least the press towards the wall below it
+
+
+@pytest.mark.parametrize('kind', ['guide', 'roll_from_wall'])
+def test_a_roll_heading_over_a_hole_is_steered_clear_of_it_and_one_passing_wide_is_not(kind: str) -> None:
+    """The middle lane's hole at (0.020, 0.002): rolling at it 1 mm above its centre, the marble is pushed up,
+    away from the centre; 20 mm above it, the command is what it would be on a board without holes."""
+    def lateral(y: float, params: ControllerParams) -> float:
+        controller = PrimitiveController(kind, LAYOUT, params, ContactParams())
+        obs = Observation(0, 0.005, y, 0.05, 0.0, 0.0, 0.0)
+        controller.begin(obs, {'x': 0.07, 'y': y, 'vx': 0.05, 'vy': 0.0, 'via_x': 0.04, 'via_y': y, 'bx': 0.0, 'by': 0.0})
+        command, result, _ = controller.step(obs)
+        assert result is None
+        return acceleration_of(command.x, command.y)[1]
+
+    blind = ControllerParams(hole_push=0.0)
+    assert lateral(0.003, PARAMS) - lateral(0.003, blind) >= 0.5 * PARAMS.hole_push
+    assert lateral(0.022, PARAMS) == lateral(0.022, blind)

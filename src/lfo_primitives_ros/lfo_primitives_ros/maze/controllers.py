@@ -13,7 +13,8 @@ and what the primitive presses against:
 - *guide* rolls free through the sub-goal's via point (where the person's way bent) towards its end point at its speed, and on
   at the end velocity once there (the last free roll of a game goes into the goal).
 
-Wall kinds keep a gentle push towards the wall the marble is on, as people do, and towards the nearest wall
+Every kind steers the marble clear of a hole its roll is heading over (none aims into one, but each steered by
+its own goal alone). Wall kinds keep a gentle push towards the wall the marble is on, as people do, and towards the nearest wall
 along the way when it is off every wall: with the push only in contact, a marble knocked off the lower inner
 wall rolled on free and fell into the middle lane's holes 30-40 mm above it (6 of the 11 falls in 120 games of the
 observation-only agent on the six board variants; none with the push). A controller
@@ -85,6 +86,12 @@ class ControllerParams:
     """A guide within this of a point (its via point, its end) has reached it."""
     release_lead_m: float = 0.015
     """A roll from a wall stops pressing this far before the point where it is to leave the wall."""
+    hole_margin_m: float = 0.006
+    """A marble whose roll would bring its centre within a hole's radius and this much of the hole's centre..."""
+    hole_horizon_s: float = 0.4
+    """...within this time, rolling on as it rolls now, is steered clear of it."""
+    hole_push: float = 0.2
+    """Acceleration (m/s^2) steering clear of a hole, at a roll straight over its centre (less the nearer it misses)."""
 
 
 def controller_params(values: Mapping[str, Any]) -> ControllerParams:
@@ -112,6 +119,7 @@ class PrimitiveController:
         self._layout = layout.name
         self._geometry = MazeGeometry(layout, contact)
         self._events = ContactEvents(self._geometry)
+        self._holes = layout.holes
         self._goal: dict[str, float] = {}
         self._wall_normal: tuple[float, float] | None = None
         self._via = False
@@ -145,6 +153,8 @@ class PrimitiveController:
             if event.kind in _FAILS[self.kind]:
                 result, detail = OutcomeResult.FAILED, f'{event.kind.value} instead'
         ax, ay = self._acceleration(obs)
+        clear_x, clear_y = self._clear_of_holes(obs)
+        ax, ay = ax + clear_x, ay + clear_y
         if not (math.isfinite(ax) and math.isfinite(ay)):  # never turn a bad number into a tilt
             return TiltCommand(x=0.0, y=0.0), OutcomeResult.FAILED, f'no finite command from {obs}'
         return self._tilt(ax, ay), result, detail
@@ -183,6 +193,37 @@ class PrimitiveController:
             nx, ny = self._pressing(obs, ux, uy)
             ax -= p.press * nx
             ay -= p.press * ny
+        return ax, ay
+
+    def _clear_of_holes(self, obs: Observation) -> tuple[float, float]:
+        """The acceleration that steers the marble's roll clear of the holes it is heading over, if any.
+
+        The roll is taken straight on at the marble's velocity for ``hole_horizon_s``; where it comes
+        within a hole's radius and ``hole_margin_m`` of the hole's centre, the marble is pushed from the
+        centre towards that closest point (across its way), harder the nearer the centre. None of the
+        primitives aims into a hole, but each steers by its own goal alone: a marble released from a
+        wall in a 5 cm lane, or knocked off its line by the board, rolled over a hole in the lane's
+        middle with nothing to turn it.
+        """
+        p = self.params
+        speed2 = obs.vx * obs.vx + obs.vy * obs.vy
+        reach = math.sqrt(speed2) * p.hole_horizon_s + p.hole_margin_m
+        ax = ay = 0.0
+        for hole in self._holes:
+            rx, ry = hole.x - obs.x, hole.y - obs.y
+            clear = hole.radius + p.hole_margin_m
+            if abs(rx) > reach + clear or abs(ry) > reach + clear:
+                continue
+            t = min(max((rx * obs.vx + ry * obs.vy) / speed2, 0.0), p.hole_horizon_s) if speed2 > 1e-12 else 0.0
+            cx, cy = obs.x + obs.vx * t - hole.x, obs.y + obs.vy * t - hole.y
+            miss = math.hypot(cx, cy)
+            if miss >= clear:
+                continue
+            if miss < 1e-6:  # straight over the centre: either side, the one to the left of the way
+                cx, cy, miss = -obs.vy, obs.vx, math.sqrt(speed2) or 1.0
+            push = p.hole_push * (clear - miss) / clear
+            ax += push * cx / miss
+            ay += push * cy / miss
         return ax, ay
 
     def _past(self, dx: float, dy: float) -> bool:
