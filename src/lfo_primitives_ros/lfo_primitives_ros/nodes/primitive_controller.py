@@ -69,7 +69,7 @@ class PrimitiveControllerNode(Node):
         self._command_pub = publisher(self, task.command_topic)
         self._status_pub = publisher(self, topics.PRIMITIVE_STATUS)
         envelope_subscription(self, topics.PRIMITIVE_ACTIVE, ActivePrimitive, self._on_active)
-        self._observations = observations or task.observe(self, self.observe, False)
+        self._observations = task.observe(self, self.observe, False) if observations is None else observations
         self._diagnostics = DiagnosticsPublisher(self, hardware_id=task.name, tasks={self.kind: self._health})
         self.get_logger().info(f'{self.kind} controller ready ({task.name}; {_line(self._described)})')
 
