@@ -124,7 +124,9 @@ class FramePath:
 
     blob_tracker's diagnostics give the images it received and the newest one's stamp, so the frames
     the camera published meanwhile are the stamps' span over the frame period (the smallest step
-    between the camera_info stamps seen here), and those not received were lost.
+    between the camera_info stamps seen here), and those not received were lost. Its own count from the
+    gaps in the stamps it received says how: in one long gap (the tracker held up, with as long a wait
+    between two images) or frame by frame (the transport dropping them).
     """
 
     def __init__(self, node: Any, *, watched: TopicSpec, command: TopicSpec) -> None:
@@ -137,6 +139,7 @@ class FramePath:
         self._seen: list[int] = []
         self._answered = -1
         self._tracker: list[tuple[int, int]] = []  # (images received, newest image's stamp) at each diagnostics
+        self._gaps: list[dict[str, str]] = []  # the tracker's own count of gaps, first and latest since clear()
         subscription(node, topics.CAMERA_INFO, self._on_info)
         subscription(node, watched, self._on_object)
         subscription(node, command, self._on_command)
@@ -147,6 +150,7 @@ class FramePath:
         self.to_object.clear()
         self.latency.clear()
         self._tracker.clear()
+        self._gaps.clear()
 
     def _on_info(self, msg: Any) -> None:
         self._frames[codecs.stamp_from_msg(msg.header.stamp)] = time.monotonic()
@@ -167,6 +171,8 @@ class FramePath:
             values = {kv.key: kv.value for kv in status.values}
             if status.name == 'blob_tracker: tracking' and int(values.get('last_image_stamp_ns', 0)):
                 self._tracker.append((int(values['images_received']), int(values['last_image_stamp_ns'])))
+                self._gaps[1:] = []
+                self._gaps.append(values)
 
     def frames_lost(self) -> tuple[int, int] | None:
         """Frames published and lost to the tracker since :meth:`clear`; None before two diagnostics."""
@@ -182,6 +188,13 @@ class FramePath:
         counted = ('camera frames -> blob_tracker: too few diagnostics to count' if lost is None else
                    f'camera frames -> blob_tracker: {lost[0]} published, {lost[0] - lost[1]} received, {lost[1]} lost '
                    f'({lost[1] / max(lost[0], 1) * 1e4:.1f} in 10,000; goal: at most 1)')
+        if len(self._gaps) == 2 and 'frames_missed' in self._gaps[1]:
+            first, last = self._gaps
+            counted += (f"\n  blob_tracker's count from its stamps: "
+                        f"{int(last['frames_missed']) - int(first['frames_missed'])} missed in "
+                        f"{int(last['frame_gaps']) - int(first['frame_gaps'])} gaps, the longest "
+                        f"{last['longest_gap_frames']} frames; longest wait between two images {last['longest_pause_ms']} ms "
+                        f"(both since the tracker started)")
         return '\n'.join((summary(f'camera frame -> {self.watched.name}', self.to_object),
                           summary(f'camera frame -> {self.command.name}{goal}', self.latency), counted))
 

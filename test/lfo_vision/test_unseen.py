@@ -1,4 +1,5 @@
-"""What a person starting a cell is told, once, when the tracker cannot find what it was configured for."""
+"""What a person starting a cell is told, once, when the tracker cannot find what it was configured for; and the
+frames it counts as never arrived."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import numpy as np
 from lfo_sim_bridge.maze.render import MazeRenderer, RenderParams
 from lfo_vision.blobs import ColourRange
 from lfo_vision.lens import Lens
-from lfo_vision.tracker import BlobTracker, TrackerParams, UnseenWatch
+from lfo_vision.tracker import BlobTracker, FrameGaps, TrackerParams, UnseenWatch
 
 from .conftest import CAMERA, LAYOUT, shipped_tracker_params
 
@@ -60,3 +61,15 @@ def test_an_object_seen_then_gone_is_told_as_not_seen_and_a_tracked_one_never() 
     assert _told(shipped_tracker_params(), RenderParams(), images=200, marble_until=200) == []
     [(image, name, was_found, _)] = _told(shipped_tracker_params(), RenderParams(), images=200, marble_until=30)
     assert (image, name, was_found) == (30 + 119, 'marble', True)
+
+
+def test_frames_that_never_arrived_are_counted_from_the_gaps_in_the_stamps() -> None:
+    gaps = FrameGaps()
+    # A 60 Hz camera: frames 0-9 arrive, 10-14 do not (one gap of 5), 15-19 arrive, 21 and 23 go missing
+    # alone (two gaps of 1); then the simulator restarts its clock, and from there every frame arrives.
+    arrived = [*range(10), *range(15, 20), 20, 22, 24, 25]
+    for frame in arrived:
+        gaps.observe(frame * FRAME_NS)
+    for frame in range(30):
+        gaps.observe(1_000 + frame * FRAME_NS)
+    assert (gaps.missed, gaps.gaps, gaps.longest) == (7, 3, 5)

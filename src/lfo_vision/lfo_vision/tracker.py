@@ -71,7 +71,7 @@ from lfo_vision.kalman import ConstantVelocityFilter
 from lfo_vision.lens import Lens
 from lfo_vision.lighting import Illuminant, relaxed
 
-__all__ = ['BlobTracker', 'FrameError', 'ObjectSpec', 'TrackerParams', 'TrackingResult', 'UnseenWatch']
+__all__ = ['BlobTracker', 'FrameError', 'FrameGaps', 'ObjectSpec', 'TrackerParams', 'TrackingResult', 'UnseenWatch']
 
 
 class FrameError(ValueError):
@@ -490,3 +490,39 @@ class UnseenWatch:
                     tell.append((name, name in self._found))
         return tell
 
+
+
+class FrameGaps:
+    """The frames of a steady camera that never arrived, told from the gaps in the stamps of those that did.
+
+    Counting received images against the camera's own count needs both ends' figures at one moment; the
+    stamps alone say it here, and how: one long gap is the receiver held up (its process not scheduled
+    while the queue filled), many single frames are the transport dropping them. The frame period is the
+    smallest step between consecutive stamps seen so far; a step of more than 1.5 periods missed the frames
+    in between. Stamps that go back (a simulator restarted, a bag played again) start the count's reference
+    afresh, counting nothing.
+    """
+
+    def __init__(self) -> None:
+        self.missed = 0
+        """Frames missed in all gaps."""
+        self.gaps = 0
+        """Separate gaps (a run of consecutive frames missed is one)."""
+        self.longest = 0
+        """The most consecutive frames missed."""
+        self._last_ns: int | None = None
+        self._period_ns: int | None = None
+
+    def observe(self, stamp_ns: int) -> None:
+        last, self._last_ns = self._last_ns, stamp_ns
+        if last is None or stamp_ns <= last:
+            return
+        step = stamp_ns - last
+        if self._period_ns is None or step < self._period_ns:
+            self._period_ns = step
+            return
+        if step > 1.5 * self._period_ns:
+            missed = round(step / self._period_ns) - 1
+            self.missed += missed
+            self.gaps += 1
+            self.longest = max(self.longest, missed)

@@ -12,7 +12,10 @@ that cannot be read or lists no markers stops the node at start (exit code 2), n
 
 Images it cannot use (another encoding, a size that disagrees with its data or the camera info,
 an empty image, a stamp not after the last) are skipped and each cause is logged once and
-counted on ``/diagnostics``, with the input rate, processing time and each object's state.
+counted on ``/diagnostics``, with the input rate, processing time and each object's state, and the
+frames of the camera that never arrived: how many, in how many gaps of its stamps, the longest gap,
+and the longest wait between two images received (one long gap with a long wait is the tracker held
+up; many single frames, the transport dropping them).
 The annotated image on ``/vision/debug_image`` (estimates and markers drawn on the camera image) is
 made on request: while ``publish_debug_image`` is true, which can be changed while the node runs
 (``ros2 param set /blob_tracker publish_debug_image true``), and only while someone subscribes, so
@@ -39,7 +42,7 @@ from lfo_msgs_py.ros.runner import run_node
 from lfo_vision.config import tracker_params
 from lfo_vision.images import image_to_bgr
 from lfo_vision.lens import SUPPORTED_MODELS, Lens
-from lfo_vision.tracker import BlobTracker, FrameError, ObjectSpec, TrackerParams, UnseenWatch
+from lfo_vision.tracker import BlobTracker, FrameError, FrameGaps, ObjectSpec, TrackerParams, UnseenWatch
 
 PARAMS = (
     Param(name='frame_id', type=str, default=TrackerParams.frame_id, description='The surface frame estimates are given in.'),
@@ -151,6 +154,9 @@ class BlobTrackerNode(Node):
         self.received = self.processed = 0
         self._last_stamp_ns = 0
         """The newest image's stamp: with ``images_received`` it tells how many frames of a steady camera were lost."""
+        self._gaps = FrameGaps()
+        self._longest_pause_s = 0.0
+        """The longest wait between two images received: a tracker held up, rather than frames dropped on the way."""
         self._arrivals: deque[float] = deque(maxlen=120)
         self._durations: deque[float] = deque(maxlen=120)
         self._last_result = None
@@ -178,7 +184,11 @@ class BlobTrackerNode(Node):
     def _on_image(self, msg: Image) -> None:
         self.received += 1
         self._last_stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec  # as sent, even if unusable
-        self._arrivals.append(time.monotonic())
+        self._gaps.observe(self._last_stamp_ns)
+        now = time.monotonic()
+        if self._arrivals:
+            self._longest_pause_s = max(self._longest_pause_s, now - self._arrivals[-1])
+        self._arrivals.append(now)
         if self._tracker is None or self._info is None:
             self._skip('no_camera_info', f'no {topics.CAMERA_INFO.name} received yet')
             return
@@ -248,6 +258,8 @@ class BlobTrackerNode(Node):
         values: dict[str, object] = {
             'input_rate_hz': f'{rate:.1f}', 'images_received': self.received, 'images_processed': self.processed,
             'last_image_stamp_ns': self._last_stamp_ns,
+            'frames_missed': self._gaps.missed, 'frame_gaps': self._gaps.gaps, 'longest_gap_frames': self._gaps.longest,
+            'longest_pause_ms': f'{self._longest_pause_s * 1e3:.1f}',
             'processing_ms_median': f'{durations[len(durations) // 2] * 1e3:.3f}' if durations else '-',
             'processing_ms_max': f'{durations[-1] * 1e3:.3f}' if durations else '-',
             'debug_images_published': self.debug_images,
