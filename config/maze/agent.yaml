@@ -19,10 +19,15 @@ primitive_selector:
     # Learning from practice (framework/practice.py): off, the observation-only agent (nearest
     # neighbour). On: the lowest Q_i + distance_cost_s * d_i among the `candidates` nearest points
     # chooses; sub-goals weigh candidates by exp(-(Q_i - Q_min) / value_temperature_s).
+    # distance_cost_s: 1 cm of position costs 10 s, more than the few seconds between one primitive's value and
+    # the next one's along the way. At 300 s (3 s a centimetre) a point 1-2 cm further on won over the one the
+    # marble was at, for being nearer the goal: the agent skipped ahead, leaving a corner in a lane's middle
+    # beside a hole (narrow layout, 40 practice games on each of six board variants: 29 falls at 300 s,
+    # 16 at 1000 s, both beside the hole test of maze/task.py BoardSight, without the steel marble).
     practice:
       enabled: false
       candidates: 8
-      distance_cost_s: 300.0
+      distance_cost_s: 1000.0
       value_temperature_s: 1.0
 # How the learner updates the values (Q += learning_rate * share * (target - Q)) and marks its points;
 # an execution within merge_distance of a point it was made from updates that point, adding none.

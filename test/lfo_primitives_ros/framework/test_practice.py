@@ -178,7 +178,7 @@ def test_a_valuable_point_across_a_wall_is_no_candidate_whatever_its_value() -> 
     data = points([(0.52, 0.0), (0.3, 0.0), (0.2, 0.0)], ['roll_to_corner', 'guide', 'leave_corner'],
                   [{'x': 1.0}, {'x': 2.0}, {'x': 3.0}], [1.0, 20.0, 30.0])
     wall = ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0),
-                         reachable=lambda query, states: (states[:, 0] < 0.5) == (query[0] < 0.5))
+                         reachable=lambda query, states, sub_goals: (states[:, 0] < 0.5) == (query[0] < 0.5))
     assert ValueSelector(data, PARAMS, PracticeParams(distance_cost_s=10.0)).decide((0.48, 0.0)).kind == 'roll_to_corner'
     decision = wall.decide((0.48, 0.0))
     assert decision.kind == 'guide' and decision.chooser == 101 and 100 not in decision.points

@@ -100,7 +100,7 @@ def test_decisions_match_a_brute_force_search_on_random_data() -> None:
 
 def _same_side_of_a_wall_at(wall_x: float):
     """A task's reachability: a wall across the first coordinate at ``wall_x``."""
-    return lambda query, states: (states[:, 0] < wall_x) == (query[0] < wall_x)
+    return lambda query, states, sub_goals: (states[:, 0] < wall_x) == (query[0] < wall_x)
 
 
 ACROSS = points([(0.6, 0.0), (0.2, 0.0), (0.1, 0.0)], ['guide', 'roll_off_wall', 'roll_off_wall'],
@@ -112,6 +112,19 @@ def test_a_point_across_a_wall_is_not_near_however_near_it_is() -> None:
     assert Selector(ACROSS, params).decide((0.45, 0.0)).kind == 'guide'
     decision = Selector(ACROSS, params, reachable=_same_side_of_a_wall_at(0.5)).decide((0.45, 0.0))
     assert decision.kind == 'roll_off_wall' and decision.neighbours == (101, 102) and decision.chooser == 101
+
+
+def test_a_point_whose_sub_goal_the_task_cannot_reach_from_here_is_not_usable() -> None:
+    # The task sees each candidate's own sub-goal beside its start: the nearest's goal (vx 1) lies beyond a hole.
+    seen: list[tuple[float, ...]] = []
+
+    def reachable(query, states, sub_goals):
+        seen.extend((float(state[0]), goal['vx']) for state, goal in zip(states, sub_goals, strict=True))
+        return np.array([goal['vx'] != 1.0 for goal in sub_goals])
+
+    decision = Selector(ACROSS, SelectionParams(weights=(1.0, 1.0), alpha=0.0, n=2), reachable=reachable).decide((0.45, 0.0))
+    assert decision.kind == 'roll_off_wall' and 100 not in decision.points
+    assert (0.6, 1.0) in seen and (0.2, 2.0) in seen  # each start with its own sub-goal
 
 
 def test_the_search_goes_on_past_many_points_across_a_wall_to_the_usable_ones() -> None:

@@ -1,20 +1,21 @@
-"""The maze's sight across its board: which data points a state may select from (none across a wall)."""
+"""The maze's sight across its board: which data points a state may select from (none across a wall, none whose way
+from the marble passes over a hole)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from lfo_primitives_ros.maze.layout import load_layout
-from lfo_primitives_ros.maze.task import WallSight
+from lfo_primitives_ros.maze.task import BoardSight
 from support.primitives import LAYOUT
 
-SIGHT = WallSight(LAYOUT)
+SIGHT = BoardSight(LAYOUT)
 ON_TOP_WALL = 0.1095 - LAYOUT.marble_radius  # a marble's centre pressed on the top wall
 
 
 def _usable(start: tuple[float, float], *ends: tuple[float, float]) -> list[bool]:
     states = np.array([(x, y, 0.0, 0.0, 0.0, 0.0) for x, y in ends])
-    return SIGHT(np.array((*start, 0.1, -0.1, 0.01, 0.0)), states).tolist()
+    return SIGHT(np.array((*start, 0.1, -0.1, 0.01, 0.0)), states, [{}] * len(states)).tolist()
 
 
 def test_a_point_across_a_wall_is_not_usable_however_near_and_one_in_the_lane_is() -> None:
@@ -51,7 +52,7 @@ def test_the_vectorised_test_agrees_with_walking_each_segment() -> None:
     blocked = 0
     for start in starts:
         walked = _walked(start, ends, LAYOUT.marble_radius - 0.001)
-        seen = SIGHT(np.array((*start, 0.0, 0.0, 0.0, 0.0)), ends).tolist()
+        seen = SIGHT(np.array((*start, 0.0, 0.0, 0.0, 0.0)), ends, [{}] * len(ends)).tolist()
         disagree = [i for i, (a, b) in enumerate(zip(walked, seen, strict=True)) if a != b]
         assert len(disagree) <= 1, (start, disagree)  # a segment grazing a corner between two walking steps
         blocked += seen.count(False)
@@ -82,10 +83,31 @@ path: [[-0.1254, 0.1029], [0.1254, 0.1029], [0.1254, 0.035], [-0.1254, 0.035], [
 def test_on_narrow_lanes_the_corner_across_a_five_millimetre_wall_is_not_usable(tmp_path) -> None:
     path = tmp_path / 'narrow.yaml'
     path.write_text(NARROW)
-    sight = WallSight(load_layout(path))
+    sight = BoardSight(load_layout(path))
     # The marble in the middle lane's top left corner; 1.8 cm above it, across the 5 mm wall, the top lane's corner,
     # and under the lower wall the bottom lane; along its own lane, and down through the gap at its left end, it rolls.
     corner = (-0.1256, 0.0511, 0.0, 0.0, 0.0, 0.0)
     states = np.array([(-0.1256, 0.0689, 0.0, 0.0, 0.0, 0.0), (-0.07, -0.0039, 0.0, 0.0, 0.0, 0.0),
                        (0.05, 0.0511, 0.0, 0.0, 0.0, 0.0), (-0.1256, -0.03, 0.0, 0.0, 0.0, 0.0)])
-    assert sight(np.array(corner), states).tolist() == [False, False, True, True]
+    assert sight(np.array(corner), states, [{}] * len(states)).tolist() == [False, False, True, True]
+
+
+def test_a_point_whose_way_from_the_marble_passes_over_a_hole_is_not_usable(tmp_path) -> None:
+    path = tmp_path / 'narrow.yaml'
+    path.write_text(NARROW)
+    sight = BoardSight(load_layout(path))
+    # The marble at the bottom lane's left end, level with its hole (x 0, y -0.06, radius 7.5 mm); every point
+    # starts beside it, in sight. Its corner straight across the hole is no place to roll to; the bottom-right
+    # corner, whose way passes 21 mm below the hole, is; so is a guide bending 3 cm below the hole to the same
+    # place, and leaving a corner, whose sub-goal is a tilt and a velocity, not a place.
+    marble = np.array((-0.1254, -0.06, 0.0, 0.0, 0.0, 0.0))
+    states = np.array([(-0.12, -0.06, 0.0, 0.0, 0.0, 0.0)] * 5)
+    sub_goals = [{'x': 0.1254, 'y': -0.06, 'bx': 0.0, 'by': 0.01},
+                 {'x': 0.1254, 'y': -0.1029, 'bx': 0.0, 'by': 0.01},
+                 {'x': 0.1254, 'y': -0.06, 'vx': 0.03, 'vy': 0.0, 'via_x': 0.0, 'via_y': -0.09},
+                 {'x': 0.1254, 'y': -0.06, 'vx': 0.03, 'vy': 0.0},
+                 {'bx': 0.01, 'by': 0.0, 'vx': 0.03, 'vy': 0.0}]
+    assert sight(marble, states, sub_goals).tolist() == [False, True, True, False, True]
+    # The way is judged from the marble, not from where the point started: from beyond the hole, the same corner is.
+    beyond = np.array((0.05, -0.06, 0.0, 0.0, 0.0, 0.0))
+    assert sight(beyond, np.array([(0.06, -0.06, 0.0, 0.0, 0.0, 0.0)]), sub_goals[:1]).tolist() == [True]

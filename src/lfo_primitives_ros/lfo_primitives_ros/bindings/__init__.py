@@ -10,7 +10,7 @@ demonstration records, how ``scene_markers`` draws it for a person
 (its surface, its tracked objects, a decision), and what ``game_report``'s table of games counts.
 Also the file that describes the task's world (the maze's layout, the hockey's table), which a primitive
 database records it was built for (:func:`task_environment`), and which data points selection may use
-from a state (the maze: not one across a wall).
+from a state (the maze: not one across a wall, nor one whose way passes over a hole).
 
 A task is a module of this package (``maze.py``; the air hockey cell adds ``hockey.py``) defining
 ``BINDING``; nodes load it by name through :func:`load_task`, so no node imports a task's modules
@@ -217,7 +217,7 @@ class TaskBinding:
     primitive database records it was built for, and what the selector checks it is given."""
     make_reachability: Callable[[Mapping[str, Any]], Reachability] | None = None
     """From the node's values of ``environment_param``: which data points a state may select from (the maze: not
-    one across a wall); raises ParameterError. None: every point, wherever it is."""
+    one across a wall, or whose way passes over a hole); raises ParameterError. None: every point, wherever it is."""
 
 
 def task_environment(task: TaskBinding, config: Mapping[str, Any]) -> Environment:

@@ -34,7 +34,7 @@ from lfo_primitives_ros.maze.layout import Layout, LayoutError, load_layout
 from lfo_primitives_ros.maze.recognition import MazeRecognizer, PlayObserver
 from lfo_primitives_ros.maze.referee import MazeReferee, RefereeParams, referee_params
 from lfo_primitives_ros.maze.scene import MazeScene
-from lfo_primitives_ros.maze.task import ContactParams, Observation, ObservationAssembler, WallSight
+from lfo_primitives_ros.maze.task import BoardSight, ContactParams, Observation, ObservationAssembler
 
 __all__ = ['BINDING', 'MazeObservations']
 
@@ -224,5 +224,5 @@ BINDING = TaskBinding(
     ),
     make_practice=MazePractice,
     environment_param=_LAYOUT_PARAM,
-    make_reachability=lambda config: WallSight(_layout(config)),
+    make_reachability=lambda config: BoardSight(_layout(config)),
 )

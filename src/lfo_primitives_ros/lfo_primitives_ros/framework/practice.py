@@ -8,8 +8,8 @@ execution measured.
 
 - **Selection** (:class:`ValueSelector`): the ``candidates`` nearest points, and as many nearest
   observed ones, are the only actions considered (of those usable from the state: the maze's not
-  across a wall, see :mod:`~lfo_primitives_ros.framework.selection`; a distance cost alone let a
-  valuable point through a wall outweigh its distance), so the observed data bounds what is tried and
+  across a wall, nor with a way over a hole, see :mod:`~lfo_primitives_ros.framework.selection`; a
+  distance cost alone let a valuable point through a wall outweigh its distance), so the observed data bounds what is tried and
   practice points piling up at the states the agent visits never crowd the observed alternatives
   out of the choice (without that, a bad habit copied into practice points stayed). The one with the
   lowest ``Q_i + lambda d_i`` chooses the kind; ``lambda`` (``distance_cost_s``, seconds per unit

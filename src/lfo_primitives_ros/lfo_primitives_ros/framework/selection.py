@@ -12,7 +12,8 @@ selection found are reused for the sub-goal whenever enough of them are of the c
 
 Near in the weighted distance is not always near on the task's ground: a maze point 2 cm away across a
 wall is a place the marble cannot roll to, and doing what was done there (its corner, its wall) is
-meaningless here. A task may say which points a state can use (a :data:`Reachability`, from its binding);
+meaningless here, as is a corner whose way from here passes over a hole. A task may say which points a
+state can use (a :data:`Reachability`, from its binding);
 the others are not candidates, as are the points a caller excludes (the executive's, for points whose
 primitive just ended at once here). The trees are searched for more neighbours until enough usable ones
 are found, up to ``SEARCH_LIMIT``; when none of those is usable, the decision is made as if every point
@@ -40,9 +41,11 @@ SEARCH_LIMIT = 256
 anyway, and a state from which nothing is usable (a marble seen inside a grown wall) must not cost a search
 of the whole database: at 10^4 random points that took up to 145 ms."""
 
-Reachability = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]
-"""``reachable(query, states)``: for each row of the M x D ``states`` (data points' start states), whether a
-decision at the D-dimensional state ``query`` may use it; vectorised, as it is asked at every decision."""
+Reachability = Callable[[NDArray[np.float64], NDArray[np.float64], Sequence[Mapping[str, float]]], NDArray[np.bool_]]
+"""``reachable(query, states, sub_goals)``: for each of M data points (its row of the M x D start ``states``
+and its sub-goal), whether a decision at the D-dimensional state ``query`` may use it; vectorised over the
+states, as it is asked at every decision. The sub-goal says where doing what was done there would take the
+task from ``query`` (a maze corner across a hole is not a place to roll to)."""
 
 
 class SelectionError(RuntimeError):
@@ -171,7 +174,9 @@ class Selector:
         """Which of the points ``index`` a decision at ``state`` may use."""
         usable = ~np.isin(self.points.ids[index], list(exclude)) if exclude else np.ones(len(index), dtype=bool)
         if self.reachable is not None and usable.any():
-            usable[usable] = self.reachable(state, self.points.states[index[usable]])
+            candidates = index[usable]
+            usable[usable] = self.reachable(state, self.points.states[candidates],
+                                            [self.points.sub_goals[int(i)] for i in candidates])
         return usable
 
     def _state(self, query: Sequence[float]) -> NDArray[np.float64]:

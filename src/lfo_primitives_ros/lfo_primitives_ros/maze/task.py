@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import bisect
 import enum
+import itertools
 import math
 from collections import deque
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +29,7 @@ __all__ = [
     'KINDS',
     'STATE_NAMES',
     'SUB_GOAL_KEYS',
+    'BoardSight',
     'Contact',
     'ContactEvents',
     'ContactParams',
@@ -35,7 +38,6 @@ __all__ = [
     'MazeGeometry',
     'Observation',
     'ObservationAssembler',
-    'WallSight',
     'acceleration_of',
     'tilt_for',
 ]
@@ -306,17 +308,26 @@ class ObservationAssembler:
         return Observation(marble.stamp_ns, marble.x, marble.y, marble.vx, marble.vy, tilt.x, tilt.y)
 
 
-class WallSight:
-    """Which data points a maze state may select from: those the marble could roll to in a straight line.
+class BoardSight:
+    """Which data points a maze state may select from: those whose start the marble could roll to in a straight
+    line, and whose way from here does not pass over a hole.
 
-    A point is usable when the segment from the state's marble position to the point's start position
-    (the first two coordinates of each) meets no wall grown by the marble's radius, which its centre cannot
-    enter, less ``contact_m``: a marble pressed on a wall sits on the grown wall's edge, and vision noise
-    (about 0.4 mm) puts it a little inside, which must not hide the points along the same wall. A point
-    across a wall, however near, is another lane: its corner, its wall, its value mean nothing here.
-    Walls are grown as boxes (square corners), so a segment passing a wall's end within about 2 mm of the
-    rounded reach of the marble counts as blocked too. Vectorised over points and walls (the slab test),
-    since the selector asks at every decision.
+    A point's start is usable when the segment from the state's marble position to it (the first two
+    coordinates of each) meets no wall grown by the marble's radius, which its centre cannot enter, less
+    ``contact_m``: a marble pressed on a wall sits on the grown wall's edge, and vision noise (about 0.4 mm)
+    puts it a little inside, which must not hide the points along the same wall. A point across a wall,
+    however near, is another lane: its corner, its wall, its value mean nothing here. Walls are grown as
+    boxes (square corners), so a segment passing a wall's end within about 2 mm of the rounded reach of the
+    marble counts as blocked too. Vectorised over points and walls (the slab test), since the selector asks
+    at every decision.
+
+    A point whose sub-goal is a place (a corner, where to leave a wall, where a guide ends, through its via
+    point) is not usable either when the way from the marble there, straight as its controller takes it,
+    comes within a hole's radius of the hole's centre: the marble would drop on the way. On 5 cm lanes with
+    holes in their middles, a corner chosen from the lane's middle (the bottom-right one, from 7 cm left of
+    the lane's end) took the marble straight over a hole; with this test the observation-only agent fell 19
+    times in 240 games on six board variants, against 28 without it. A sub-goal without a place (leaving a
+    corner: a tilt and a velocity) is judged by its start alone.
     """
 
     def __init__(self, layout: Layout, *, contact_m: float = 0.001) -> None:
@@ -324,9 +335,17 @@ class WallSight:
         bounds = np.array([(w.x_min, w.y_min, w.x_max, w.y_max) for w in layout.walls], dtype=float)
         self._low, self._high = bounds[:, :2] - grow, bounds[:, 2:] + grow
         """W x 2: each grown wall's corners."""
+        self._holes = np.array([(h.x, h.y) for h in layout.holes], dtype=float).reshape(-1, 2)
+        self._hole_radii = np.array([h.radius for h in layout.holes], dtype=float)
 
-    def __call__(self, query: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray[np.bool_]:
-        start = query[:2]
+    def __call__(self, query: NDArray[np.float64], states: NDArray[np.float64],
+                 sub_goals: Sequence[Mapping[str, float]]) -> NDArray[np.bool_]:
+        usable = self._in_sight(query[:2], states)
+        if len(self._holes) and usable.any():
+            usable &= ~self._over_a_hole(query[:2], sub_goals, usable)
+        return usable
+
+    def _in_sight(self, start: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray[np.bool_]:
         delta = states[:, :2] - start
         # A coordinate that does not change moves by a hair instead: from inside a wall's slab its entry and exit
         # go to -inf and +inf (inside for every t), from outside both to one side (inside for none).
@@ -334,6 +353,33 @@ class WallSight:
         t_low, t_high = (self._low - start) * step, (self._high - start) * step
         enter = np.minimum(t_low, t_high).max(axis=2)
         leave = np.maximum(t_low, t_high).min(axis=2)
-        crossed = (np.maximum(enter, 0.0) < np.minimum(leave, 1.0)).any(axis=1)
-        usable: NDArray[np.bool_] = ~crossed
-        return usable
+        crossed: NDArray[np.bool_] = (np.maximum(enter, 0.0) < np.minimum(leave, 1.0)).any(axis=1)
+        return ~crossed
+
+    def _over_a_hole(self, start: NDArray[np.float64], sub_goals: Sequence[Mapping[str, float]],
+                     among: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Which of the points (of those ``among``) have a way from ``start`` to their sub-goal over a hole."""
+        owners, froms, tos = [], [], []
+        for i, goal in enumerate(sub_goals):
+            if not among[i] or 'x' not in goal or 'y' not in goal:
+                continue
+            way = [(float(start[0]), float(start[1]))]
+            if 'via_x' in goal and 'via_y' in goal:
+                way.append((goal['via_x'], goal['via_y']))
+            way.append((goal['x'], goal['y']))
+            for a, b in itertools.pairwise(way):
+                owners.append(i)
+                froms.append(a)
+                tos.append(b)
+        over = np.zeros(len(sub_goals), dtype=bool)
+        if not owners:
+            return over
+        a, b = np.array(froms), np.array(tos)  # S x 2 segments, against H holes
+        ab = b - a
+        length2 = np.maximum((ab * ab).sum(axis=1), 1e-18)[:, None]
+        t = np.clip(((self._holes[None, :, :] - a[:, None, :]) * ab[:, None, :]).sum(axis=2) / length2, 0.0, 1.0)
+        nearest = a[:, None, :] + t[:, :, None] * ab[:, None, :]
+        gap2 = ((nearest - self._holes[None, :, :]) ** 2).sum(axis=2)
+        hit = (gap2 < self._hole_radii[None, :] ** 2).any(axis=1)
+        np.logical_or.at(over, np.array(owners), hit)
+        return over

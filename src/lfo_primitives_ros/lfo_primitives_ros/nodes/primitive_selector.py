@@ -28,9 +28,9 @@ file (the maze's ``layout``, the hockey's ``table``) or recording none, stops th
 (exit code 2) with the file and the problem named.
 
 Only points usable from the state are selected from: the task binding's reachability (the maze: no
-point across a wall from the marble). A primitive its controller reports over within ``at_once_s``
-of its decision leaves the state as it was; the decisions after it do not use the points it was made
-from (:mod:`lfo_primitives_ros.framework.executive`).
+point across a wall from the marble, none whose way from it passes over a hole). A primitive its
+controller reports over within ``at_once_s`` of its decision leaves the state as it was; the decisions
+after it do not use the points it was made from (:mod:`lfo_primitives_ros.framework.executive`).
 """
 
 from __future__ import annotations

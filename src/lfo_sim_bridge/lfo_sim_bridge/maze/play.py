@@ -23,7 +23,7 @@ from lfo_primitives_ros.framework.stepping import AgentLoop, RunningPrimitive
 from lfo_primitives_ros.maze.controllers import controller_maker
 from lfo_primitives_ros.maze.driver import Mode
 from lfo_primitives_ros.maze.layout import Layout
-from lfo_primitives_ros.maze.task import KINDS, Observation, WallSight
+from lfo_primitives_ros.maze.task import KINDS, BoardSight, Observation
 from lfo_sim_bridge.maze.cell import CellParams
 from lfo_sim_bridge.maze.demonstrator import Demonstrator, DemonstratorParams, Intent
 from lfo_sim_bridge.maze.in_process import InProcessMaze
@@ -111,9 +111,9 @@ class AgentGame:
 
 def maze_agent(points: PointSet, layout: Layout, path: Path, *, practising: bool = False) -> Agent:
     """The maze agent its parameter file describes, on ``layout``, as the graph's nodes build it (selecting from no
-    point across a wall)."""
+    point across a wall, none whose way from the marble passes over a hole)."""
     return agent_from_parameters(points, path, kinds=KINDS, make_controller=controller_maker(layout), practising=practising,
-                                 reachable=WallSight(layout))
+                                 reachable=BoardSight(layout))
 
 
 def play_agent(layout: Layout, loop: AgentLoop, *, seed: int, camera_rate_hz: float = 60.0,
