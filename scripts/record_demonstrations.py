@@ -24,9 +24,10 @@ metadata names the scripted demonstrator as origin. The graph is the cell file's
 A take is kept only if its game events say it was played out (a maze game that ended at the goal, a
 hockey game that ended with the final whistle) and the bag holds it from its beginning. A busy machine
 can make the driver lose its board link, the cell hold and the game be aborted, or bring bag_record up
-after the game began; such a take is refused (exit 1, saying why) and its bag is not kept, so a folder
-of demonstrations never holds one. Each bag is written in a temporary folder and moved to ``--out``
-once accepted.
+after the game began; such a take is refused, saying why, and its bag is not kept, so a folder of
+demonstrations never holds one. It is recorded again, up to ``--attempts`` takes of the seed (exit 1
+after the last). Each bag is written in a temporary folder and moved to ``--out`` once accepted. A maze
+game starts only once the recorder, the driver, the tracker and the referee are up (``await_nodes``).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -72,7 +74,7 @@ class Demonstration:
     origin: str
     seeds: tuple[int, ...]
     compression: str
-    overrides: Callable[[Take], dict[str, dict]]
+    overrides: Callable[[Take], dict[str, dict[str, Any]]]
     """Parameters per node over the cell file's (``'*'``: for every node)."""
     describe: Callable[[Take], str]
     played_out: Callable[[list[GameEventKind]], bool]
@@ -91,11 +93,20 @@ def _plan(take: Take) -> DemonstrationPlan:
     return plans[(take.seed - 1) % len(plans)]
 
 
-def _maze(take: Take) -> dict[str, dict]:
+_MAZE_WITNESSES = ['bag_record', 'maze_driver', 'blob_tracker', 'referee']
+"""The nodes a maze take is lost without, the cell's own (``config/cells/maze_sim.yaml``) and the recorder: the game
+starts 5 s after they are up, not 5 s after the simulator is.
+
+With a fixed delay alone, on a busy machine the recorder and the referee first received the marble 1.8 s into
+the game: the referee never saw it at the start, judged no game, and 8 of 14 takes were refused."""
+
+
+def _maze(take: Take) -> dict[str, dict[str, Any]]:
     link = f'{take.tmp}/board'
     return {'*': {'layout': take.layout},
             'maze_sim': {'link_path': link, 'time_mode': 'synchronous', 'seed': take.seed, 'games': 1,
-                         'exit_after_games': True, 'start_delay_s': 5.0, 'demonstration': _plan(take).name},
+                         'exit_after_games': True, 'start_delay_s': 5.0, 'await_nodes': _MAZE_WITNESSES,
+                         'demonstration': _plan(take).name},
             'maze_driver': {'port': link, **_SLOW_MACHINE}}
 
 
@@ -106,7 +117,7 @@ def _describe_maze(take: Take) -> str:
             f'seed {take.seed}')
 
 
-def _hockey(take: Take) -> dict[str, dict]:
+def _hockey(take: Take) -> dict[str, dict[str, Any]]:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:  # the emulated joint controller's port
         probe.bind(('127.0.0.1', 0))
         address = f'udp://127.0.0.1:{probe.getsockname()[1]}'
@@ -166,6 +177,10 @@ def _check(bag: Path, task: str) -> str | None:
     return refusal(task, events) or late_start(first_ns or 0, events)
 
 
+class Refused(Exception):
+    """A take that is no demonstration, why in its message; its bag was not kept."""
+
+
 def record(task: str, out: Path, take: Take) -> Path:
     """One take recorded into ``take.tmp`` and moved to ``out`` if it was played out; exits saying why if not."""
     demonstration = TASKS[task]
@@ -190,9 +205,23 @@ def record(task: str, out: Path, take: Take) -> Path:
         sys.exit(f'recording seed {take.seed} failed (cell exited with {result.returncode}); nothing kept')
     reason = _check(recorded, task)
     if reason is not None:
-        sys.exit(f'recording seed {take.seed} refused: {reason}; {bag} not kept')
+        raise Refused(f'recording seed {take.seed} refused: {reason}; {bag} not kept')
     shutil.move(recorded, bag)
     return bag
+
+
+def record_until_kept(task: str, out: Path, *, seed: int, duration_s: float | None, layout: str,
+                      attempts: int) -> Path:
+    """The seed's take, recorded again after a refusal (a busy machine's, not the person's) up to ``attempts`` times."""
+    for attempt in range(1, attempts + 1):
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                return record(task, out, Take(tmp=tmp, seed=seed, duration_s=duration_s, layout=layout))
+            except Refused as refused:
+                why = refused
+        if attempt < attempts:
+            print(f'{why}; recording it again ({attempt + 1}/{attempts})', flush=True)
+    sys.exit(f'{why} (after {attempts} attempt(s))')
 
 
 def main() -> None:
@@ -203,6 +232,8 @@ def main() -> None:
     parser.add_argument('--duration', type=float, help='hockey: simulated seconds of play per bag (default 132)')
     parser.add_argument('--layout', default='maze/layouts/serpentine.yaml',
                         help='maze: the layout file (relative: in the installed config directory)')
+    parser.add_argument('--attempts', type=int, default=3, choices=range(1, 11), metavar='1..10',
+                        help='takes per seed before giving up: a refused one is recorded again (default 3)')
     args = parser.parse_args()
     demonstration = TASKS[args.task]
     if args.duration is not None and demonstration.duration_s is None:
@@ -210,9 +241,9 @@ def main() -> None:
     out = args.out or ROOT / 'bags' / args.task
     out.mkdir(parents=True, exist_ok=True)
     for seed in args.seeds or demonstration.seeds:
-        with tempfile.TemporaryDirectory() as tmp:
-            take = Take(tmp=tmp, seed=seed, duration_s=args.duration or demonstration.duration_s, layout=args.layout)
-            print(f'recorded {record(args.task, out, take)}')
+        bag = record_until_kept(args.task, out, seed=seed, duration_s=args.duration or demonstration.duration_s,
+                                layout=args.layout, attempts=args.attempts)
+        print(f'recorded {bag}')
 
 
 if __name__ == '__main__':

@@ -8,6 +8,10 @@ nodes:
     package: lfo_sim_bridge
     executable: maze_sim
     params_files: [maze/cell.yaml, maze/sim.yaml]
+    # the first game once they are up: a referee that first receives the marble after it has left the start
+    # judges no game (scripts/record_demonstrations.py, which adds its recorder: 8 of 14 takes lost without)
+    parameters:
+      await_nodes: [maze_driver, blob_tracker, referee]
     required: true
   - name: maze_driver
     package: lfo_primitives_ros

@@ -56,7 +56,7 @@ def test_an_aborted_take_is_refused_and_its_bag_is_not_kept(tmp_path: Path, monk
     monkeypatch.setattr(record_demonstrations.subprocess, 'run', _cell_playing([STARTED, ABORTED]))
     out = tmp_path / 'bags'
     out.mkdir()
-    with pytest.raises(SystemExit) as refused:
+    with pytest.raises(record_demonstrations.Refused) as refused:
         record_demonstrations.record('maze', out, _take(tmp_path))
     assert str(refused.value) == (f'recording seed 1 refused: the take did not end at the goal (its game events: '
                                   f'started, aborted); {out / "demo_1"} not kept')
@@ -76,9 +76,56 @@ def test_a_take_the_recorder_joined_late_is_refused(tmp_path: Path, monkeypatch:
     monkeypatch.setattr(record_demonstrations.subprocess, 'run', _cell_playing([STARTED, GOAL], clock_from_s=2.8))
     out = tmp_path / 'bags'
     out.mkdir()
-    with pytest.raises(SystemExit, match=r'the recorder came up 1\.80 s after the game began'):
+    with pytest.raises(record_demonstrations.Refused, match=r'the recorder came up 1\.80 s after the game began'):
         record_demonstrations.record('maze', out, _take(tmp_path))
     assert list(out.iterdir()) == []
+
+
+def _takes(*plays: list[GameEventKind]):
+    """A stand-in for `cell FILE` whose k-th run plays the k-th of ``plays``; the cell files it was given."""
+    cells: list[dict] = []
+    def run(command: list[str], check: bool) -> subprocess.CompletedProcess:
+        cells.append(yaml.safe_load(Path(command[-1]).read_text()))
+        return _cell_playing(plays[len(cells) - 1])(command, check)
+    return run, cells
+
+
+def test_a_refused_take_is_recorded_again_and_the_next_is_kept(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """The referee first saw the marble after it had left the start: no game judged, and a user had to run it again."""
+    run, cells = _takes([], [STARTED, GOAL])
+    monkeypatch.setattr(record_demonstrations.subprocess, 'run', run)
+    out = tmp_path / 'bags'
+    out.mkdir()
+    bag = record_demonstrations.record_until_kept('maze', out, seed=2, duration_s=None,
+                                                  layout='maze/layouts/serpentine.yaml', attempts=3)
+    assert bag == out / 'demo_2' and (bag / 'metadata.yaml').is_file()
+    assert len(cells) == 2
+    assert 'game events: none); ' in capsys.readouterr().out
+
+
+def test_a_seed_refused_at_every_attempt_ends_the_script_saying_why(tmp_path: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    run, cells = _takes([STARTED, ABORTED], [STARTED, ABORTED])
+    monkeypatch.setattr(record_demonstrations.subprocess, 'run', run)
+    out = tmp_path / 'bags'
+    out.mkdir()
+    with pytest.raises(SystemExit, match=r'game events: started, aborted\); .* not kept \(after 2 attempt\(s\)\)$'):
+        record_demonstrations.record_until_kept('maze', out, seed=1, duration_s=None,
+                                                layout='maze/layouts/serpentine.yaml', attempts=2)
+    assert len(cells) == 2 and list(out.iterdir()) == []
+
+
+def test_a_maze_game_waits_for_every_node_a_take_is_lost_without(tmp_path: Path,
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    run, cells = _takes([STARTED, GOAL])
+    monkeypatch.setattr(record_demonstrations.subprocess, 'run', run)
+    out = tmp_path / 'bags'
+    out.mkdir()
+    record_demonstrations.record('maze', out, _take(tmp_path))
+    nodes = {node['name']: node for node in cells[0]['nodes']}
+    awaited = nodes['maze_sim']['parameters']['await_nodes']
+    assert {'bag_record', 'referee', 'blob_tracker', 'maze_driver'} <= set(awaited) <= set(nodes)
 
 
 @pytest.mark.parametrize(('task', 'kinds', 'kept'), [
