@@ -99,7 +99,7 @@ def test_a_point_whose_way_from_the_marble_passes_over_a_hole_is_not_usable(tmp_
     # The marble at the bottom lane's left end, level with its hole (x 0, y -0.06, radius 7.5 mm); every point
     # starts beside it, in sight. Its corner straight across the hole is no place to roll to; the bottom-right
     # corner, whose way passes 21 mm below the hole, is; so is a guide bending 3 cm below the hole to the same
-    # place, and leaving a corner, whose sub-goal is a tilt and a velocity, not a place.
+    # place, and leaving a corner 12 cm short of the hole.
     marble = np.array((-0.1254, -0.06, 0.0, 0.0, 0.0, 0.0))
     states = np.array([(-0.12, -0.06, 0.0, 0.0, 0.0, 0.0)] * 5)
     sub_goals = [{'x': 0.1254, 'y': -0.06, 'bx': 0.0, 'by': 0.01},
@@ -111,3 +111,18 @@ def test_a_point_whose_way_from_the_marble_passes_over_a_hole_is_not_usable(tmp_
     # The way is judged from the marble, not from where the point started: from beyond the hole, the same corner is.
     beyond = np.array((0.05, -0.06, 0.0, 0.0, 0.0, 0.0))
     assert sight(beyond, np.array([(0.06, -0.06, 0.0, 0.0, 0.0, 0.0)]), sub_goals[:1]).tolist() == [True]
+
+
+def test_leaving_a_corner_towards_a_hole_a_few_millimetres_on_is_not_usable(tmp_path) -> None:
+    """Its sub-goal is a tilt and an exit velocity: its way is the 8 mm along that velocity after which it has left."""
+    path = tmp_path / 'narrow.yaml'
+    path.write_text(NARROW)
+    sight = BoardSight(load_layout(path))
+    marble = np.array((-0.0125, -0.06, 0.0, 0.0, 0.0, 0.0))  # 12.5 mm left of the hole's centre, 5 mm from its edge
+    states = np.array([(-0.013, -0.06, 0.0, 0.0, 0.0, 0.0)] * 4)
+    leave = [{'bx': 0.01, 'by': 0.0, 'vx': 0.03, 'vy': 0.0},     # on towards the hole: over it within 8 mm
+             {'bx': -0.01, 'by': 0.0, 'vx': -0.03, 'vy': 0.0},   # back away from it
+             {'bx': 0.0, 'by': 0.01, 'vx': 0.0, 'vy': 0.03},     # up, past its edge 12.5 mm from its centre
+             {'bx': 0.0, 'by': 0.0, 'vx': 0.0, 'vy': 0.0}]       # no way to judge: its start alone
+    assert sight(marble, states, leave).tolist() == [False, True, True, True]
+

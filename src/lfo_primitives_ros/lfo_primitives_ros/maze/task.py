@@ -326,11 +326,15 @@ class BoardSight:
     comes within a hole's radius of the hole's centre: the marble would drop on the way. On 5 cm lanes with
     holes in their middles, a corner chosen from the lane's middle (the bottom-right one, from 7 cm left of
     the lane's end) took the marble straight over a hole; with this test the observation-only agent fell 19
-    times in 240 games on six board variants, against 28 without it. A sub-goal without a place (leaving a
-    corner: a tilt and a velocity) is judged by its start alone.
+    times in 240 games on six board variants, against 28 without it. Leaving a corner has no place in its
+    sub-goal (a tilt and a velocity): its way is the ``clear_m`` along its exit velocity after which the
+    marble has left, as its controller ends it. Judged by its start alone, a corner left towards a hole a few
+    millimetres away was the commonest fall of the practising agent on the narrow layout (19 of 34 in 240
+    games); with its way, 22 falls in all (observation-only: 17 against 19), on the same seeds.
     """
 
-    def __init__(self, layout: Layout, *, contact_m: float = 0.001) -> None:
+    def __init__(self, layout: Layout, *, contact_m: float = 0.001, contact: ContactParams = ContactParams()) -> None:
+        self._leave_m = contact.clear_m
         grow = layout.marble_radius - contact_m
         bounds = np.array([(w.x_min, w.y_min, w.x_max, w.y_max) for w in layout.walls], dtype=float)
         self._low, self._high = bounds[:, :2] - grow, bounds[:, 2:] + grow
@@ -361,16 +365,11 @@ class BoardSight:
         """Which of the points (of those ``among``) have a way from ``start`` to their sub-goal over a hole."""
         owners, froms, tos = [], [], []
         for i, goal in enumerate(sub_goals):
-            if not among[i] or 'x' not in goal or 'y' not in goal:
-                continue
-            way = [(float(start[0]), float(start[1]))]
-            if 'via_x' in goal and 'via_y' in goal:
-                way.append((goal['via_x'], goal['via_y']))
-            way.append((goal['x'], goal['y']))
-            for a, b in itertools.pairwise(way):
-                owners.append(i)
-                froms.append(a)
-                tos.append(b)
+            if among[i]:
+                for a, b in itertools.pairwise(self._way(start, goal)):
+                    owners.append(i)
+                    froms.append(a)
+                    tos.append(b)
         over = np.zeros(len(sub_goals), dtype=bool)
         if not owners:
             return over
@@ -383,3 +382,14 @@ class BoardSight:
         hit = (gap2 < self._hole_radii[None, :] ** 2).any(axis=1)
         np.logical_or.at(over, np.array(owners), hit)
         return over
+
+    def _way(self, start: NDArray[np.float64], goal: Mapping[str, float]) -> list[tuple[float, float]]:
+        """The corners of the straight way from ``start`` to where the sub-goal's primitive ends (none if unknown)."""
+        x, y = float(start[0]), float(start[1])
+        if 'x' in goal and 'y' in goal:
+            via = [(goal['via_x'], goal['via_y'])] if 'via_x' in goal and 'via_y' in goal else []
+            return [(x, y), *via, (goal['x'], goal['y'])]
+        speed = math.hypot(goal.get('vx', 0.0), goal.get('vy', 0.0))
+        if speed == 0.0:
+            return []
+        return [(x, y), (x + self._leave_m * goal['vx'] / speed, y + self._leave_m * goal['vy'] / speed)]
