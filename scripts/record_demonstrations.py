@@ -97,7 +97,7 @@ _MAZE_WITNESSES = ['bag_record', 'maze_driver', 'blob_tracker', 'referee']
 """The nodes a maze take is lost without, the cell's own (``config/cells/maze_sim.yaml``) and the recorder: the game
 starts 5 s after they are up, not 5 s after the simulator is.
 
-With a fixed delay alone, on a busy machine the recorder and the referee first received the marble 1.8 s into
+With a fixed delay alone, on the 2-core VM the recorder and the referee first received the marble 1.8 s into
 the game: the referee never saw it at the start, judged no game, and 8 of 14 takes were refused."""
 
 
@@ -182,7 +182,7 @@ class Refused(Exception):
 
 
 def record(task: str, out: Path, take: Take) -> Path:
-    """One take recorded into ``take.tmp`` and moved to ``out`` if it was played out; exits saying why if not."""
+    """One take recorded into ``take.tmp`` and moved to ``out`` if it was played out; :class:`Refused`, saying why, if not."""
     demonstration = TASKS[task]
     bag = out / f'demo_{take.seed}'
     if bag.exists():
