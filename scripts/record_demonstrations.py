@@ -93,20 +93,11 @@ def _plan(take: Take) -> DemonstrationPlan:
     return plans[(take.seed - 1) % len(plans)]
 
 
-_MAZE_WITNESSES = ['bag_record', 'maze_driver', 'blob_tracker', 'referee']
-"""The nodes a maze take is lost without, the cell's own (``config/cells/maze_sim.yaml``) and the recorder: the game
-starts 5 s after they are up, not 5 s after the simulator is.
-
-With a fixed delay alone, on the 2-core VM the recorder and the referee first received the marble 1.8 s into
-the game: the referee never saw it at the start, judged no game, and 8 of 14 takes were refused."""
-
-
 def _maze(take: Take) -> dict[str, dict[str, Any]]:
     link = f'{take.tmp}/board'
     return {'*': {'layout': take.layout},
             'maze_sim': {'link_path': link, 'time_mode': 'synchronous', 'seed': take.seed, 'games': 1,
-                         'exit_after_games': True, 'start_delay_s': 5.0, 'await_nodes': _MAZE_WITNESSES,
-                         'demonstration': _plan(take).name},
+                         'exit_after_games': True, 'start_delay_s': 5.0, 'demonstration': _plan(take).name},
             'maze_driver': {'port': link, **_SLOW_MACHINE}}
 
 
@@ -191,6 +182,11 @@ def record(task: str, out: Path, take: Take) -> Path:
     overrides = demonstration.overrides(take)
     for node in cell['nodes']:
         node['parameters'] = {**node.get('parameters', {}), **overrides.get('*', {}), **overrides.get(node['name'], {})}
+        if 'await_nodes' in node['parameters']:
+            # The simulator that waits for the cell's nodes before its first game waits for the recorder too. Started
+            # 5 s after the simulator alone, the referee and the recorder first received the marble 1.8 s into the
+            # game on the 2-core VM: no game judged, 8 of 14 takes refused.
+            node['parameters']['await_nodes'] = [*node['parameters']['await_nodes'], 'bag_record']
     cell['cell'] = 'record_demonstration'
     recorded = Path(take.tmp) / bag.name
     cell['nodes'].insert(0, {
