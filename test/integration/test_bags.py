@@ -87,6 +87,18 @@ def test_playing_a_topic_the_bag_lacks_is_refused(processes: ProcessRunner, tmp_
     assert code == 2 and 'has no topic(s) /maze/knobs; it has /chatter' in output
 
 
+def test_playing_to_a_topic_nobody_listens_to_is_told_and_the_bag_still_played(processes: ProcessRunner,
+                                                                               tmp_path: Path) -> None:
+    bag = tmp_path / 'bag'
+    recorder = BagRecorder(bag)
+    recorder.write('/chatter', 'std_msgs/msg/String', 0, b'\x00\x01\x00\x00\x01\x00\x00\x00\x00\x00\x00\x00')
+    recorder.close()
+    code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'wait_for_subscribers_s:=0.3'],
+                                 name='play')
+    assert code == 0 and 'played 1 messages' in output
+    assert 'playing with no subscriber on /chatter after 0.3 s' in output
+
+
 def test_recording_never_overwrites_a_bag(processes: ProcessRunner, tmp_path: Path) -> None:
     (tmp_path / 'bag').mkdir()
     code, output = processes.run([RECORD, '--ros-args', '-p', f'output:={tmp_path / "bag"}', '-p', "topics:=['/x']"],

@@ -48,7 +48,7 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
     recognizer.wait_for_output('recognising hockey play into', timeout=30)
     assert probe.spin_until(lambda: all(probe.node.count_subscribers(topic) for topic in replayed), 30)  # discovered
     code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={bag}', '-p', 'rate:=1.0', '-p',
-                                  f'topics:={replayed}'], name='play', timeout=180)
+                                  f'topics:={replayed}', '-p', 'wait_for_subscribers_s:=60.0'], name='play', timeout=180)
     assert code == 0, output
     expected = recognise_bag(bag, hockey, hockey.make_recognizer({'table': 'hockey/table.yaml'}, True))
 

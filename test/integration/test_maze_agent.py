@@ -161,7 +161,7 @@ def test_the_recognizer_finds_in_a_replayed_bag_what_the_command_finds_in_the_fi
     recognizer.wait_for_output('recognising maze play into', timeout=30)
     assert probe.spin_until(lambda: all(probe.node.count_subscribers(topic) for topic in replayed), 30)  # discovered
     code, output = processes.run([PLAY, '--ros-args', '-p', f'bag:={BAGS[0]}', '-p', 'rate:=2.0', '-p',
-                                  f'topics:={replayed}'], name='play', timeout=120)
+                                  f'topics:={replayed}', '-p', 'wait_for_subscribers_s:=60.0'], name='play', timeout=120)
     assert code == 0, output
     expected = [i.kind for i in recognised(BAGS[0]).instances]
 

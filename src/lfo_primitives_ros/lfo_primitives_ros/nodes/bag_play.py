@@ -4,7 +4,9 @@
 
 Messages are published raw, as recorded, paced by their recorded times divided by ``rate``;
 ``topics`` selects some (all when empty), ``start_offset_s`` skips the bag's beginning, and
-``publish_clock`` publishes the bag's time on ``/clock`` for nodes under ``use_sim_time``. The bag
+``publish_clock`` publishes the bag's time on ``/clock`` for nodes under ``use_sim_time``. Playing
+begins once every played topic has a subscriber, or after ``wait_for_subscribers_s`` with a warning
+naming the topics that have none: a subscriber discovered later misses the bag's beginning. The bag
 is checked whole before the first message is sent: a truncated, corrupt or foreign bag stops the
 node at once with an error naming it (exit code 2). The node exits 0 when the bag is played.
 """
@@ -99,6 +101,10 @@ class BagPlayNode(Node):
         deadline = time.monotonic() + self._wait_s
         while time.monotonic() < deadline and not all(p.get_subscription_count() for p in self._topic_pubs.values()):
             self._stop.wait(0.05)
+        unheard = [name for name, pub in self._topic_pubs.items() if not pub.get_subscription_count()]
+        if unheard:
+            self.get_logger().warn(f'playing with no subscriber on {", ".join(unheard)} after {self._wait_s:g} s '
+                                   '(wait_for_subscribers_s): one discovered later misses the bag\'s beginning')
         self._stop.wait(0.2)
         first_ns = wall_start = None
         for message in self._messages:
