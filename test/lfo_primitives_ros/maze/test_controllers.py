@@ -123,8 +123,9 @@ def test_a_roll_along_a_wall_begun_out_in_the_lane_presses_back_towards_its_wall
 
 @pytest.mark.parametrize('kind', ['guide', 'roll_from_wall'])
 def test_a_roll_heading_over_a_hole_is_steered_clear_of_it_and_one_passing_wide_is_not(kind: str) -> None:
-    """The middle lane's hole at (0.020, 0.002): rolling at it 1 mm above its centre, the marble is pushed up,
-    away from the centre; 20 mm above it, the command is what it would be on a board without holes."""
+    """The middle lane's hole at (0.020, 0.002): rolling at it 1 mm above its centre, or 18 mm (its edge 10.5 mm
+    from the marble's centre: nearer than a marble at full speed can turn), the marble is pushed up, away from the
+    centre; 25 mm above it, the command is what it would be on a board without holes."""
     def lateral(y: float, params: ControllerParams) -> float:
         controller = PrimitiveController(kind, LAYOUT, params, ContactParams())
         obs = Observation(0, 0.005, y, 0.05, 0.0, 0.0, 0.0)
@@ -135,4 +136,20 @@ def test_a_roll_heading_over_a_hole_is_steered_clear_of_it_and_one_passing_wide_
 
     blind = ControllerParams(hole_push=0.0)
     assert lateral(0.003, PARAMS) - lateral(0.003, blind) >= 0.5 * PARAMS.hole_push
-    assert lateral(0.022, PARAMS) == lateral(0.022, blind)
+    assert lateral(0.020, PARAMS) > lateral(0.020, blind)
+    assert lateral(0.027, PARAMS) == lateral(0.027, blind)
+
+
+def test_a_marble_at_rest_beside_a_hole_or_rolling_away_from_it_is_not_pushed_off_it() -> None:
+    """10 mm above the middle lane's hole at (0.020, 0.002), inside its margin: only a roll closing in on it is steered."""
+    def lateral(x: float, vx: float, params: ControllerParams) -> float:
+        controller = PrimitiveController('guide', LAYOUT, params, ContactParams())
+        obs = Observation(0, x, 0.012, vx, 0.0, 0.0, 0.0)
+        controller.begin(obs, {'x': x + math.copysign(0.05, vx), 'y': 0.012, 'vx': vx, 'vy': 0.0})
+        command, _, _ = controller.step(obs)
+        return acceleration_of(command.x, command.y)[1]
+
+    blind = ControllerParams(hole_push=0.0)
+    for x, vx in ((0.020, 0.0), (0.025, 0.03), (0.015, -0.03)):  # at rest over it; past it, rolling away
+        assert lateral(x, vx, PARAMS) == lateral(x, vx, blind)
+    assert lateral(0.010, 0.03, PARAMS) > lateral(0.010, 0.03, blind)  # closing in on it: pushed up, away from it

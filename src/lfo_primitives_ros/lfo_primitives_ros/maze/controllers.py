@@ -86,8 +86,12 @@ class ControllerParams:
     """A guide within this of a point (its via point, its end) has reached it."""
     release_lead_m: float = 0.015
     """A roll from a wall stops pressing this far before the point where it is to leave the wall."""
-    hole_margin_m: float = 0.006
-    """A marble whose roll would bring its centre within a hole's radius and this much of the hole's centre..."""
+    hole_margin_m: float = 0.015
+    """A marble whose roll would bring its centre within a hole's radius and this much of the hole's centre...
+
+    As far as a marble needs to turn away: at ``max_speed`` under ``max_tilt`` (0.21 m/s^2) it takes 8.6 mm to
+    stop closing in, and the board about 0.1 s (6 mm) more to reach that tilt. Steered from 6 mm, marbles
+    crossing the narrow layout's 5 cm lanes came too near a hole to turn."""
     hole_horizon_s: float = 0.4
     """...within this time, rolling on as it rolls now, is steered clear of it."""
     hole_push: float = 0.2
@@ -203,7 +207,8 @@ class PrimitiveController:
         centre towards that closest point (across its way), harder the nearer the centre. None of the
         primitives aims into a hole, but each steers by its own goal alone: a marble released from a
         wall in a 5 cm lane, or knocked off its line by the board, rolled over a hole in the lane's
-        middle with nothing to turn it.
+        middle with nothing to turn it. A marble at rest or rolling away from a hole is left alone: pushed
+        off a hole it was not nearing, slow marbles on a sticky board were held against their goal and stalled.
         """
         p = self.params
         speed2 = obs.vx * obs.vx + obs.vy * obs.vy
@@ -214,13 +219,16 @@ class PrimitiveController:
             clear = hole.radius + p.hole_margin_m
             if abs(rx) > reach + clear or abs(ry) > reach + clear:
                 continue
-            t = min(max((rx * obs.vx + ry * obs.vy) / speed2, 0.0), p.hole_horizon_s) if speed2 > 1e-12 else 0.0
+            closing = rx * obs.vx + ry * obs.vy
+            if closing <= 0.0 or speed2 < 1e-12:  # rolling away from it, or at rest
+                continue
+            t = min(closing / speed2, p.hole_horizon_s)
             cx, cy = obs.x + obs.vx * t - hole.x, obs.y + obs.vy * t - hole.y
             miss = math.hypot(cx, cy)
             if miss >= clear:
                 continue
             if miss < 1e-6:  # straight over the centre: either side, the one to the left of the way
-                cx, cy, miss = -obs.vy, obs.vx, math.sqrt(speed2) or 1.0
+                cx, cy, miss = -obs.vy, obs.vx, math.sqrt(speed2)
             push = p.hole_push * (clear - miss) / clear
             ax += push * cx / miss
             ay += push * cy / miss
