@@ -121,18 +121,24 @@ def test_a_roll_along_a_wall_begun_out_in_the_lane_presses_back_towards_its_wall
     assert ay <= -PARAMS.press  # at least the press towards the wall below it
 
 
+def _lateral(kind: str, x: float, y: float, vx: float, params: ControllerParams) -> float:
+    """The acceleration across a roll along x (m/s^2, up positive) that a controller asks for, heading on at vx."""
+    controller = PrimitiveController(kind, LAYOUT, params, ContactParams())
+    obs = Observation(0, x, y, vx, 0.0, 0.0, 0.0)
+    end = x + math.copysign(0.05, vx)
+    controller.begin(obs, {'x': end, 'y': y, 'vx': vx, 'vy': 0.0, 'via_x': (x + end) / 2, 'via_y': y, 'bx': 0.0, 'by': 0.0})
+    command, result, _ = controller.step(obs)
+    assert result is None
+    return acceleration_of(command.x, command.y)[1]
+
+
 @pytest.mark.parametrize('kind', ['guide', 'roll_from_wall'])
 def test_a_roll_heading_over_a_hole_is_steered_clear_of_it_and_one_passing_wide_is_not(kind: str) -> None:
     """The middle lane's hole at (0.020, 0.002): rolling at it 1 mm above its centre, or 18 mm (its edge 10.5 mm
     from the marble's centre: nearer than a marble at full speed can turn), the marble is pushed up, away from the
     centre; 25 mm above it, the command is what it would be on a board without holes."""
     def lateral(y: float, params: ControllerParams) -> float:
-        controller = PrimitiveController(kind, LAYOUT, params, ContactParams())
-        obs = Observation(0, 0.005, y, 0.05, 0.0, 0.0, 0.0)
-        controller.begin(obs, {'x': 0.07, 'y': y, 'vx': 0.05, 'vy': 0.0, 'via_x': 0.04, 'via_y': y, 'bx': 0.0, 'by': 0.0})
-        command, result, _ = controller.step(obs)
-        assert result is None
-        return acceleration_of(command.x, command.y)[1]
+        return _lateral(kind, 0.005, y, 0.05, params)
 
     blind = ControllerParams(hole_push=0.0)
     assert lateral(0.003, PARAMS) - lateral(0.003, blind) >= 0.5 * PARAMS.hole_push
@@ -143,11 +149,7 @@ def test_a_roll_heading_over_a_hole_is_steered_clear_of_it_and_one_passing_wide_
 def test_a_marble_at_rest_beside_a_hole_or_rolling_away_from_it_is_not_pushed_off_it() -> None:
     """10 mm above the middle lane's hole at (0.020, 0.002), inside its margin: only a roll closing in on it is steered."""
     def lateral(x: float, vx: float, params: ControllerParams) -> float:
-        controller = PrimitiveController('guide', LAYOUT, params, ContactParams())
-        obs = Observation(0, x, 0.012, vx, 0.0, 0.0, 0.0)
-        controller.begin(obs, {'x': x + math.copysign(0.05, vx), 'y': 0.012, 'vx': vx, 'vy': 0.0})
-        command, _, _ = controller.step(obs)
-        return acceleration_of(command.x, command.y)[1]
+        return _lateral('guide', x, 0.012, vx, params)
 
     blind = ControllerParams(hole_push=0.0)
     for x, vx in ((0.020, 0.0), (0.025, 0.03), (0.015, -0.03)):  # at rest over it; past it, rolling away

@@ -212,6 +212,8 @@ class PrimitiveController:
         """
         p = self.params
         speed2 = obs.vx * obs.vx + obs.vy * obs.vy
+        if speed2 < 1e-12:  # at rest: heading over no hole
+            return 0.0, 0.0
         reach = math.sqrt(speed2) * p.hole_horizon_s + p.hole_margin_m
         ax = ay = 0.0
         for hole in self._holes:
@@ -220,7 +222,7 @@ class PrimitiveController:
             if abs(rx) > reach + clear or abs(ry) > reach + clear:
                 continue
             closing = rx * obs.vx + ry * obs.vy
-            if closing <= 0.0 or speed2 < 1e-12:  # rolling away from it, or at rest
+            if closing <= 0.0:  # rolling away from it
                 continue
             t = min(closing / speed2, p.hole_horizon_s)
             cx, cy = obs.x + obs.vx * t - hole.x, obs.y + obs.vy * t - hole.y
