@@ -32,6 +32,18 @@ def pytest_report_header(config: pytest.Config) -> str:
             'their own (localhost discovery)')
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) -> Iterator[None]:
+    """A failed test that started processes reports the end of each one's output: a rare failure is explained by
+    its own run (the logs are in the test's tmp_path too, but pytest keeps only the last three runs' of those)."""
+    outcome = yield
+    report = outcome.get_result()
+    runner = getattr(item, 'funcargs', {}).get('processes')
+    if report.failed and report.when == 'call' and isinstance(runner, ProcessRunner):
+        for name, text in runner.log_tails():
+            report.sections.append((f'Captured output of {name}', text))
+
+
 @pytest.fixture
 def processes(tmp_path: Path) -> Iterator[ProcessRunner]:
     """Start executables as separate processes on the test's own ROS domain; after the test every one of them,

@@ -50,8 +50,12 @@ def test_the_person_plays_the_baseline_through_the_graph_to_the_final_whistle(pr
             (topics.vision_topic('puck'), puck.append),
             (topics.HOCKEY_PADDLE_STATE, lambda m: paddle.append((m.pose.pose.position.x, m.pose.pose.position.y)))):
         node.create_subscription(spec.msg_class(), spec.name, handle, qos_profile(spec))
-    processes.start([CELL, path], name='cell')
-    assert probe.spin_until(lambda: any(e.kind is GameEventKind.ENDED for e in truth), 360), (events, truth)
+    cell = processes.start([CELL, path], name='cell')
+
+    def ended() -> bool:
+        return any(e.kind is GameEventKind.ENDED for e in truth)
+
+    assert probe.spin_until(lambda: ended() or cell.failed(), 360) and ended(), (cell.popen.poll(), events, truth)
     assert probe.spin_until(lambda: any(e.kind is GameEventKind.ENDED for e in events), 10), events
 
     # The referee's game: up to its final whistle (a serve the simulator makes after it starts the referee's game 2).

@@ -32,7 +32,7 @@ def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunne
     """
     path = maze_cell(tmp_path, sim={'time_mode': 'synchronous', 'games': 1, 'start_delay_s': 2.0, 'seed': 4,
                                     'publish_images': False})
-    processes.start([CELL, path], name='cell')
+    cell = processes.start([CELL, path], name='cell')
     events: list[GameEvent] = []
     intents: list[str] = []
     probe.node.create_subscription(topics.SIM_GAME_EVENTS.msg_class(), topics.SIM_GAME_EVENTS.name,
@@ -40,7 +40,11 @@ def test_the_demonstrator_plays_a_game_through_the_graph(processes: ProcessRunne
                                    qos_profile(topics.SIM_GAME_EVENTS))
     probe.node.create_subscription(topics.SIM_INTENT.msg_class(), topics.SIM_INTENT.name,
                                    lambda m: intents.append(m.data), qos_profile(topics.SIM_INTENT))
-    assert probe.spin_until(lambda: any(e.kind is GameEventKind.GOAL for e in events), 840), events
+
+    def scored() -> bool:
+        return any(e.kind is GameEventKind.GOAL for e in events)
+
+    assert probe.spin_until(lambda: scored() or cell.failed(), 840) and scored(), (cell.popen.poll(), events)
     kinds = [e.kind for e in events]
     assert kinds[0] is GameEventKind.STARTED and GameEventKind.FELL not in kinds
     assert 20e9 <= events[-1].stamp_ns - events[0].stamp_ns <= 40e9

@@ -7,7 +7,12 @@ answers ACK, each with a payload of any length.
 
 from __future__ import annotations
 
+import fcntl
+import random
 import socket
+import tempfile
+from pathlib import Path
+from typing import IO
 
 from lfo_primitives_ros.devices.framing import Buffer, FrameFormat, MessageType
 
@@ -30,8 +35,44 @@ PROTOCOL: FrameFormat[Message] = FrameFormat(magic=b'LF', version=1, sequenced=T
                                              messages=(MessageType(DATA, None, _data), MessageType(ACK, None, _ack)))
 
 
+_PORT_LOCKS = Path(tempfile.gettempdir()) / 'lfo-test-udp-ports'
+_claimed: list[IO[str]] = []
+"""Locks on the ports handed out: held until this process exits, so no test run on the machine is given them too."""
+
+
 def free_udp_port() -> int:
-    """A UDP port on 127.0.0.1 that nothing is bound to (the kernel's choice, released again)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
+    """A UDP port on 127.0.0.1 that nothing is bound to, and that no other caller is given while this process lives.
+
+    Not a port the kernel picked and released again (bind to port 0): the kernel hands those out again, and
+    every DDS participant a test starts binds several of them, so one took the simulator's port before the
+    simulator bound it ("Address already in use": 1 of 6 hockey cell runs beside two CPU-bound processes).
+    The port comes from above the kernel's ephemeral range, which only an explicit bind uses.
+    """
+    low, high = _ephemeral_range()
+    ports = list(range(high + 1, 65536)) if high < 65535 else list(range(1024, min(low, 7400)))
+    start = random.randrange(len(ports))
+    _PORT_LOCKS.mkdir(exist_ok=True)
+    for port in ports[start:] + ports[:start]:
+        lock = open(_PORT_LOCKS / str(port), 'a')
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            continue
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            try:
+                probe.bind(('127.0.0.1', port))
+            except OSError:
+                lock.close()
+                continue
+        _claimed.append(lock)
+        return port
+    raise RuntimeError(f'no free UDP port outside the ephemeral range {low}-{high}')
+
+
+def _ephemeral_range() -> tuple[int, int]:
+    try:
+        low, high = Path('/proc/sys/net/ipv4/ip_local_port_range').read_text().split()
+        return int(low), int(high)
+    except (OSError, ValueError):
+        return 32768, 60999  # Linux's default

@@ -124,6 +124,10 @@ class RunningProcess:
         except subprocess.TimeoutExpired:
             raise AssertionError(f'still running after {timeout:g} s; the end of its output:\n{self.output()[-4000:]}') from None
 
+    def failed(self) -> bool:
+        """It has exited with an error: a test waiting for what it would have published can stop waiting."""
+        return self.popen.poll() not in (None, 0)
+
     def signal(self, signum: int) -> None:
         self.popen.send_signal(signum)
 
@@ -185,6 +189,10 @@ class ProcessRunner:
         """Start, wait for the exit, return (code, output)."""
         process = self.start(argv, name=name)
         return process.wait(timeout), process.output()
+
+    def log_tails(self, *, chars: int = 6000) -> list[tuple[str, str]]:
+        """(log file name, its last ``chars``) of every process started: what a failed test's report shows."""
+        return [(process.log_path.name, process.output()[-chars:]) for process in self._started]
 
     def surviving_pids(self) -> list[int]:
         """Processes started by this runner, or by what it started, that are still alive."""

@@ -123,6 +123,9 @@ PARAMS = (
           description="Where the emulated joint controller answers (arm_driver's address); loopback only."),
     Param(name='arm_enable_service', type=str, default='/arm_driver/enable',
           description="Called once the driver answers, so the robot plays (std_srvs/Trigger); empty: the arm holds."),
+    Param(name='arm_enable_answer_s', type=float, default=2.0, low=0.05, high=60.0,
+          description="Wall seconds an answer from arm_enable_service is awaited before it is asked again: a response "
+                      "is lost when the driver sends it before discovering this node's response reader."),
     Param(name='publish_images', type=bool, default=True, description='Render and publish camera images.'),
     Param(name='camera_rate_hz', type=float, default=60.0, low=1.0, high=500.0, description='Camera frame rate.'),
     Param(name='image_noise', type=float, default=HeadCameraParams().noise_std, low=0.0, high=50.0,
@@ -203,6 +206,7 @@ class HockeySimNode(Node):
         self._enable = self.create_client(Trigger, config['arm_enable_service']) if config['arm_enable_service'] else None
         self._enable_call: Future | None = None
         self._enable_next_s = 0.0
+        """When ``_enable_call`` is next made (once refused: a second later), or given up (while it is awaited)."""
         self.arm_enabled = False
 
         self._driver_wait = AnswerWait(config['sync_stall_s'])
@@ -409,8 +413,14 @@ class HockeySimNode(Node):
         if call is None:
             if now >= self._enable_next_s and self._enable.service_is_ready():
                 self._enable_call = self._enable.call_async(Trigger.Request())
+                self._enable_next_s = now + self._config['arm_enable_answer_s']
             return
         if not call.done():
+            if now >= self._enable_next_s:  # enabling is idempotent: asking again is safe, waiting on could be forever
+                self._enable.remove_pending_request(call)
+                self._enable_call = None
+                self.get_logger().warn(f"no answer from {self._enable.srv_name} in {self._config['arm_enable_answer_s']:g} s; "
+                                       'asking again')
             return
         self._enable_call = None
         result = call.result()
