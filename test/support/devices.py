@@ -45,7 +45,7 @@ def free_udp_port() -> int:
 
     Not a port the kernel picked and released again (bind to port 0): the kernel hands those out again, and
     every DDS participant a test starts binds several of them, so one took the simulator's port before the
-    simulator bound it ("Address already in use": 1 of 6 hockey cell runs beside two CPU-bound processes).
+    simulator bound it ("Address already in use": 1 of 12 hockey cell runs beside two CPU-bound processes).
     The port comes from above the kernel's ephemeral range, which only an explicit bind uses.
     """
     low, high = _ephemeral_range()
