@@ -7,14 +7,13 @@ answers ACK, each with a payload of any length.
 
 from __future__ import annotations
 
-import fcntl
 import random
 import socket
-import tempfile
 from pathlib import Path
 from typing import IO
 
 from lfo_primitives_ros.devices.framing import Buffer, FrameFormat, MessageType
+from support.ros_graph import try_lock
 
 __all__ = ['ACK', 'DATA', 'PROTOCOL', 'Message', 'free_udp_port']
 
@@ -35,7 +34,6 @@ PROTOCOL: FrameFormat[Message] = FrameFormat(magic=b'LF', version=1, sequenced=T
                                              messages=(MessageType(DATA, None, _data), MessageType(ACK, None, _ack)))
 
 
-_PORT_LOCKS = Path(tempfile.gettempdir()) / 'lfo-test-udp-ports'
 _claimed: list[IO[str]] = []
 """Locks on the ports handed out: held until this process exits, so no test run on the machine is given them too."""
 
@@ -51,13 +49,9 @@ def free_udp_port() -> int:
     low, high = _ephemeral_range()
     ports = list(range(high + 1, 65536)) if high < 65535 else list(range(1024, min(low, 7400)))
     start = random.randrange(len(ports))
-    _PORT_LOCKS.mkdir(exist_ok=True)
     for port in ports[start:] + ports[:start]:
-        lock = open(_PORT_LOCKS / str(port), 'a')
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            lock.close()
+        lock = try_lock(Path(f'/tmp/lfo-udp-port-{port}.lock'))
+        if lock is None:
             continue
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
             try:

@@ -44,6 +44,18 @@ def _last_held(domain: int) -> float:
         return 0.0
 
 
+def try_lock(path: Path) -> IO[str] | None:
+    """The lock file at ``path``, held exclusively until the returned file is closed; None if another holder on
+    this machine (this test run or a parallel one) has it. Opened to append: trying a held lock leaves its time."""
+    lock = open(path, 'a')
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        lock.close()
+        return None
+    return lock
+
+
 @contextlib.contextmanager
 def claim_domain_id() -> Iterator[int]:
     """Hold a ROS_DOMAIN_ID (30-99) that no other holder on this machine has, for as long as the context lasts.
@@ -52,11 +64,8 @@ def claim_domain_id() -> Iterator[int]:
     that the previous one has just left.
     """
     for domain in sorted(_DOMAIN_RANGE, key=_last_held):
-        lock = open(_domain_lock(domain), 'a')  # 'a': trying a held lock must not touch its time
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            lock.close()
+        lock = try_lock(_domain_lock(domain))
+        if lock is None:
             continue
         try:
             os.utime(lock.fileno())
