@@ -259,7 +259,7 @@ def _plot(path: Path, demos: Sequence[GameRecord], curves: Sequence[Curve], boar
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    figure, axes = plt.subplots(figsize=(8, 4.5), dpi=120)
+    figure, axes = plt.subplots(figsize=(8, 5), dpi=120)
     average = float(np.mean([d.cost_s for d in demos]))
     axes.plot(np.zeros(len(demos)), [d.cost_s for d in demos], 'ks', label='demonstrations')
     axes.axhline(average, color='k', linestyle='--', linewidth=1, label=f'the demonstrations\' average ({average:.2f} s)')
@@ -280,7 +280,7 @@ def _plot(path: Path, demos: Sequence[GameRecord], curves: Sequence[Curve], boar
                    fontsize=9)
     axes.set_xlim(-0.5, curves[0].trials + 0.5)
     axes.grid(alpha=0.3)
-    axes.legend(fontsize=7)
+    axes.legend(fontsize=7, loc='upper center', bbox_to_anchor=(0.5, -0.13), ncols=3, frameon=False)  # off the curves
     figure.tight_layout()
     figure.savefig(path)
     plt.close(figure)
