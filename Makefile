@@ -36,11 +36,11 @@ run: $(BUILD_STAMP)
 $(DATABASE): $(BUILD_STAMP) $(wildcard bags/maze/demo_*/*)
 	$(ENV) && ros2-run lfo_primitives_ros recognize_demonstrations bags/maze/demo_* --database $@ --replace || { rm -f $@; exit 1; }
 
-## Learning from practice, the paper's Fig. 6 (5 runs, on a board unlike the person's) and the hardware protocol on
-## every board variant, in one process: CSVs, plot and a summary table.
+## Learning from practice, the paper's Fig. 6 (10 runs, on the board unlike the person's where the observation-only
+## agent does worst) and the hardware protocol on every board variant, in one process: CSVs, plot and a summary table.
 experiment: $(DATABASE)
-	$(ENV) && ros2-run lfo_sim_bridge maze_practice --database $(DATABASE) --out results/practice --workers 2 \
-		--variant maze/variants/sticky_surface.yaml --variants config/maze/variants/*.yaml
+	$(ENV) && ros2-run lfo_sim_bridge maze_practice --database $(DATABASE) --out results/practice --workers 2 --runs 10 \
+		--variant maze/variants/steel_marble.yaml --variants config/maze/variants/*.yaml
 
 ## The agent learning from practice in the live graph (5 games), into a copy of the observed database.
 practice: $(DATABASE)
